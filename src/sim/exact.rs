@@ -1,0 +1,399 @@
+//! Exact piecewise-linear propagation.
+//!
+//! Between switchings the loop is linear time-invariant with a constant forcing term, so
+//! over a time δ the state moves exactly as `s(δ) = Φ(δ)·s + γ(δ)·f`, where
+//! `[[Φ, γ], [0, 1]] = exp(M·δ)` for the augmented matrix `M = [[A, e], [0, 0]]` (nalgebra's
+//! matrix exponential). For each mode the propagator keeps a table of these maps for
+//! δ_j = Δ/2^j, j = 0…52. One step Δ is then one matrix–vector product, and an event
+//! (reversal x' = 0, play closure x − x_k = ±h) is located by a binary search down the
+//! table: 53 products place the switching instant to the last bit of τ.
+//!
+//! The step Δ is a quarter radian of the fastest mode (`Δ ≤ 0.25/|λ|max`), so that an
+//! event function cannot cross zero twice within one step unless the motion is smaller
+//! than the rounding of its own derivative. With a sampling interval the step is shrunk so
+//! that the samples fall on the step grid.
+
+use std::ops::ControlFlow;
+
+use nalgebra::{Matrix3, Matrix4, Vector3};
+
+use super::Order;
+use super::engine::{
+    Engine, Halt, HybridState, Loop, Memory, RawEvent, RawKind, close_play, open_play, within,
+};
+use super::model::Mode;
+
+/// Levels of the table: δ_52 = Δ·2⁻⁵² is below the rounding of τ for any τ ≥ Δ.
+const LEVELS: usize = 53;
+
+/// The maps of one mode (engaged or gap) at δ_i = base·2^(up − i), i = 0 … up + 52:
+/// `up` doubling levels above the base step (built by squaring) and 52 halvings below.
+#[derive(Debug, Clone)]
+struct ModeTable {
+    base: f64,
+    up: usize,
+    phi: Vec<Matrix3<f64>>,
+    gamma: Vec<Vector3<f64>>,
+}
+
+impl ModeTable {
+    fn new(a: &Matrix3<f64>, forcing_row: usize, base: f64, up: usize) -> Self {
+        let mut m = Matrix4::<f64>::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(a);
+        m[(forcing_row, 3)] = 1.0;
+        let mut phi = Vec::with_capacity(up + LEVELS);
+        let mut gamma = Vec::with_capacity(up + LEVELS);
+        let norm = m.abs().row_sum().max();
+        for j in 0..LEVELS {
+            let delta = base * 0.5_f64.powi(j as i32);
+            let md = m * delta;
+            let e = if norm * delta < 1.0 / 1024.0 {
+                taylor_exp(&md)
+            } else {
+                md.exp()
+            };
+            phi.push(e.fixed_view::<3, 3>(0, 0).into_owned());
+            gamma.push(e.fixed_view::<3, 1>(0, 3).into_owned());
+        }
+        // Doublings: Φ(2δ) = Φ(δ)², γ(2δ) = Φ(δ)·γ(δ) + γ(δ).
+        for _ in 0..up {
+            let (p, g) = (phi[0], gamma[0]);
+            phi.insert(0, p * p);
+            gamma.insert(0, p * g + g);
+        }
+        Self {
+            base,
+            up,
+            phi,
+            gamma,
+        }
+    }
+
+    #[inline]
+    fn levels(&self) -> usize {
+        self.phi.len()
+    }
+
+    #[inline]
+    fn delta(&self, level: usize) -> f64 {
+        self.base * 2.0_f64.powi(self.up as i32 - level as i32)
+    }
+
+    #[inline]
+    fn apply(&self, level: usize, s: &[f64; 3], f: f64) -> [f64; 3] {
+        let v = self.phi[level] * Vector3::from(*s) + self.gamma[level] * f;
+        [v.x, v.y, v.z]
+    }
+
+    /// Advances by `delta ≤ base` using the binary digits of delta/base.
+    fn advance(&self, s: &[f64; 3], f: f64, delta: f64) -> [f64; 3] {
+        let mut s = *s;
+        let mut left = delta;
+        for j in self.up..self.levels() {
+            let d = self.delta(j);
+            if d <= left {
+                s = self.apply(j, &s, f);
+                left -= d;
+            }
+        }
+        s
+    }
+}
+
+/// Doubling levels of the gap table: steps up to 2⁴⁰ base steps, for the slow creep of x
+/// across the play when the backlash output is nearly zero.
+const GAP_DOUBLINGS: usize = 40;
+
+/// exp(X) by its Taylor series, for ‖X‖ < 2⁻¹⁰ (8 terms: truncation below 1e-30).
+fn taylor_exp(x: &Matrix4<f64>) -> Matrix4<f64> {
+    let mut sum = Matrix4::identity();
+    let mut term = Matrix4::identity();
+    for n in 1..=8 {
+        term = term * x / f64::from(n);
+        sum += term;
+    }
+    sum
+}
+
+/// The per-plant part of the exact method: the tables of both modes. Build once per
+/// parameter set and share between runs.
+#[derive(Debug, Clone)]
+pub struct ExactPropagator {
+    lp: Loop,
+    engaged: ModeTable,
+    gap: ModeTable,
+}
+
+impl ExactPropagator {
+    /// Tables for the loop of `scenario`. With `sample_interval` (nondimensional, τ units)
+    /// the step is chosen so that the samples fall on the step grid.
+    pub(crate) fn new(lp: Loop, sample_interval: Option<f64>) -> Self {
+        let (a_engaged, a_gap, row) = matrices(&lp);
+        let step = |a: &Matrix3<f64>| {
+            let rho = spectral_radius(a, lp.dim()).max(1e-3);
+            let mut base = (0.25 / rho).min(1.0);
+            if let Some(dt) = sample_interval.filter(|dt| dt.is_finite() && *dt > 0.0) {
+                base = dt / (dt / base).ceil();
+            }
+            base
+        };
+        Self {
+            lp,
+            engaged: ModeTable::new(&a_engaged, row, step(&a_engaged), 0),
+            gap: ModeTable::new(&a_gap, row, step(&a_gap), GAP_DOUBLINGS),
+        }
+    }
+
+    fn table(&self, memory: Memory) -> &ModeTable {
+        match memory {
+            Memory::Gap(_) => &self.gap,
+            Memory::Up | Memory::Down => &self.engaged,
+        }
+    }
+
+    /// Whether, in the gap with forcing f, x is certain to move monotonically towards the
+    /// edge it is heading for from now on: the velocity transient (a damped oscillator
+    /// around the terminal velocity f) is bounded by its envelope, and the bound is below
+    /// |f|. Then the closure is the only event left and long steps are safe.
+    fn gap_is_monotone(&self, s: &[f64; 3], f: f64) -> bool {
+        if f == 0.0 {
+            return false;
+        }
+        let alpha = s[1] - f;
+        let bound = match self.lp.order {
+            // v' = −v + f: the transient decays monotonically.
+            Order::Second => alpha.abs(),
+            // v'' + 2ζv' + v = f.
+            Order::Third => {
+                let zeta = 0.5 * self.lp.two_zeta;
+                let a = s[2];
+                if zeta < 1.0 - 1e-3 {
+                    let wd = (1.0 - zeta * zeta).sqrt();
+                    alpha.hypot((a + zeta * alpha) / wd)
+                } else if zeta > 1.0 + 1e-3 {
+                    let d = (zeta * zeta - 1.0).sqrt();
+                    let (r1, r2) = (-zeta + d, -zeta - d);
+                    let c1 = (a - r2 * alpha) / (r1 - r2);
+                    c1.abs() + (alpha - c1).abs()
+                } else {
+                    return false;
+                }
+            }
+        };
+        bound < 0.9 * f.abs()
+    }
+}
+
+/// (A engaged, A gap, forcing row) of the nondimensional loop, padded to 3×3.
+fn matrices(lp: &Loop) -> (Matrix3<f64>, Matrix3<f64>, usize) {
+    match lp.order {
+        Order::Third => {
+            let a = |fb: f64| {
+                Matrix3::new(
+                    0.0,
+                    1.0,
+                    0.0, //
+                    0.0,
+                    0.0,
+                    1.0, //
+                    -fb,
+                    -1.0,
+                    -lp.two_zeta,
+                )
+            };
+            (a(lp.k), a(0.0), 2)
+        }
+        Order::Second => {
+            let a = |fb: f64| {
+                Matrix3::new(
+                    0.0, 1.0, 0.0, //
+                    -fb, -1.0, 0.0, //
+                    0.0, 0.0, 0.0,
+                )
+            };
+            (a(lp.k), a(0.0), 1)
+        }
+    }
+}
+
+/// Largest eigenvalue modulus of the active `dim × dim` block.
+fn spectral_radius(a: &Matrix3<f64>, dim: usize) -> f64 {
+    if dim == 2 {
+        let m = a.fixed_view::<2, 2>(0, 0).into_owned();
+        m.complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    } else {
+        a.complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// A run of the exact method: a propagator and the current state.
+#[derive(Debug, Clone)]
+pub(crate) struct ExactEngine<'a> {
+    prop: &'a ExactPropagator,
+    tau: f64,
+    state: HybridState,
+    /// Sign of x' in the gap (the direction of the last motion), for gap reversals.
+    dir: f64,
+}
+
+impl<'a> ExactEngine<'a> {
+    pub fn new(prop: &'a ExactPropagator, tau: f64, state: HybridState) -> Self {
+        let lp = &prop.lp;
+        let dir = if state.v() != 0.0 {
+            state.v().signum()
+        } else {
+            // At rest in velocity: the motion starts in the direction of x'' or, if that is
+            // zero too, of the next derivative.
+            let a = state.a(lp);
+            if a != 0.0 {
+                a.signum()
+            } else {
+                let j = state.jerk(lp);
+                if j != 0.0 { j.signum() } else { 0.0 }
+            }
+        };
+        Self {
+            prop,
+            tau,
+            state,
+            dir,
+        }
+    }
+
+    /// Which event, if any, `s` (in the current mode) is past.
+    fn event_at(&self, s: &[f64; 3]) -> Option<RawKind> {
+        let lp = &self.prop.lp;
+        match self.state.memory {
+            Memory::Up => (s[1] < 0.0).then_some(RawKind::Reversal { from: Mode::Up }),
+            Memory::Down => (s[1] > 0.0).then_some(RawKind::Reversal { from: Mode::Down }),
+            Memory::Gap(c) => {
+                if s[0] > c + lp.h {
+                    Some(RawKind::Closure { to: Mode::Up })
+                } else if s[0] < c - lp.h {
+                    Some(RawKind::Closure { to: Mode::Down })
+                } else if s[1] * self.dir < 0.0 {
+                    Some(RawKind::GapReversal)
+                } else {
+                    None
+                }
+            }
+        }
+    }
+
+    /// Having found an event within (τ, τ + span], locates it by binary search down the
+    /// table and applies its switching.
+    fn locate(&mut self, span: f64, seen: RawKind) -> RawEvent {
+        let table = self.prop.table(self.state.memory);
+        let f = self.state.forcing(&self.prop.lp);
+        let mut s = self.state.s;
+        let mut t = 0.0;
+        for j in 0..table.levels() {
+            let d = table.delta(j);
+            if t + d < span {
+                let cand = table.apply(j, &s, f);
+                if self.event_at(&cand).is_none() {
+                    s = cand;
+                    t += d;
+                }
+            }
+        }
+        // The first state past the event, a step of δ_52 beyond the last one before it.
+        let last = table.levels() - 1;
+        let past = table.apply(last, &s, f);
+        let kind = self.event_at(&past).unwrap_or(seen);
+        let lp = self.prop.lp;
+        let at = HybridState {
+            s: past,
+            memory: self.state.memory,
+        };
+        let state = match kind {
+            RawKind::Reversal { .. } => {
+                self.dir = match self.state.memory {
+                    Memory::Up => -1.0,
+                    _ => 1.0,
+                };
+                open_play(&lp, at)
+            }
+            RawKind::Closure { to } => close_play(&lp, at, to),
+            RawKind::GapReversal => {
+                self.dir = -self.dir;
+                let mut st = at;
+                st.s[1] = 0.0;
+                st
+            }
+        };
+        self.tau += t + table.delta(last);
+        self.state = state;
+        RawEvent {
+            tau: self.tau,
+            kind,
+            state,
+        }
+    }
+}
+
+impl Engine for ExactEngine<'_> {
+    fn current(&self) -> (f64, HybridState) {
+        (self.tau, self.state)
+    }
+
+    fn advance(
+        &mut self,
+        tau_target: f64,
+        x_limit: f64,
+        on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
+    ) -> Halt {
+        if !within(&self.state, x_limit) {
+            return Halt::Diverged;
+        }
+        while self.tau < tau_target {
+            let table = self.prop.table(self.state.memory);
+            let f = self.state.forcing(&self.prop.lp);
+            let left = tau_target - self.tau;
+            let creeping = table.up > 0
+                && left > 2.0 * table.base
+                && self.prop.gap_is_monotone(&self.state.s, f);
+            // A full step, unless the target is nearer (then land on it exactly); while x
+            // creeps monotonically across the play, the longest doubling that fits.
+            let (next, span) = if creeping {
+                let level = (0..table.up)
+                    .find(|&i| table.delta(i) <= left)
+                    .unwrap_or(table.up);
+                (table.apply(level, &self.state.s, f), table.delta(level))
+            } else if left >= table.base * (1.0 - 1e-12) {
+                (table.apply(table.up, &self.state.s, f), table.base)
+            } else {
+                (table.advance(&self.state.s, f, left), left)
+            };
+            if let Some(seen) = self.event_at(&next) {
+                let event = self.locate(span, seen);
+                if !within(&self.state, x_limit) {
+                    return Halt::Diverged;
+                }
+                if on_event(&event).is_break() {
+                    return Halt::Stopped;
+                }
+                continue;
+            }
+            self.state.s = next;
+            if self.dir == 0.0 && next[1] != 0.0 {
+                self.dir = next[1].signum();
+            }
+            self.tau = if span == left {
+                tau_target
+            } else {
+                self.tau + span
+            };
+            if !within(&self.state, x_limit) {
+                return Halt::Diverged;
+            }
+        }
+        Halt::Reached
+    }
+}

@@ -1,0 +1,37 @@
+//! The simulation core: physical parameters, the loop model, two integrators and the
+//! analyses of the paper.
+//!
+//! Units are SI throughout (m, s, Pa, kg). Internally the integrators work in the
+//! nondimensional time τ = t/T, where T is the time constant of the linear element
+//! (T2 for the third-order loop), so that every coefficient is of order one; conversions
+//! happen at the boundary ([`Sample`], [`Event`]).
+//!
+//! Layout:
+//! - [`params`]: physical data, the Table 1 formulas v → (T2, ζ, K), the Hurwitz boundary.
+//! - [`model`]: the loop (second or third order) with the backlash in its feedback path.
+//! - [`exact`] and [`rk4`]: the exact piecewise-linear propagator and the paper's RK4.
+//! - [`simulate`](mod@simulate): trajectories with samples, an event log and a divergence guard.
+//! - [`analysis`]: limit cycles, critical initial displacement, critical amplitude.
+//! - [`describing`]: the describing-function (harmonic balance) prediction.
+//! - [`sweep`]: the same analyses over ranges of h, v and K·T.
+//! - [`paper`]: the paper's printed tables as data, and their reproduction.
+
+pub mod analysis;
+pub mod describing;
+mod engine;
+mod error;
+pub mod exact;
+pub mod model;
+pub mod paper;
+pub mod params;
+pub mod rk4;
+pub mod roots;
+pub mod simulate;
+pub mod sweep;
+
+pub use error::SimError;
+pub use model::{InitialBacklash, Mode, Scenario};
+pub use params::{Order, PhysicalParams, Plant};
+pub use simulate::{
+    Event, EventKind, Method, Rk4Backlash, Sample, SimOptions, StopReason, Trajectory, simulate,
+};

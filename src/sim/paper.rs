@@ -1,0 +1,525 @@
+//! The paper's printed tables, as data, and their reproduction by the model.
+//!
+//! Source: Tran Van Dac, "Digital simulation of hydraulic positional servomechanism
+//! considering the hysteresis backlash and the hydraulic fluid compressibility",
+//! Periodica Polytechnica (Tables 1–6). The values below are copied as printed, misprints
+//! included; each reproduction says where and why the model disagrees.
+//!
+//! What the reproduction found, with the evidence:
+//! - **Table 1** follows from the formulas of [`crate::sim::params`] with m = 20 kg and
+//!   β0 = 5e-10 m²/N (the paper prints 2 kg and 5e-8: with those no row matches). Three
+//!   entries are misprints: 2ζ at 2 % is printed 0.485438 where the formula gives
+//!   0.483438 (one digit; the same formula reproduces every other row to 2e-4); K at
+//!   1.2 % is printed 993.35 where the formula gives 993.56 (the column otherwise rises
+//!   by 0.98–1.0 per row); the "1.48 %" row is the formula at v = 1.4796 %.
+//! - **Hurwitz boundary**: 2ζ = K·T2 at v\* = 1.533 %, not the 1.48 % the paper states;
+//!   at 1.48 % the margin is still +0.0075. An RK4 that holds the feedback over a
+//!   0.03 ms step moves the boundary to about 1.48 % ([`crate::sim::rk4`]).
+//! - **Tables 5, 6 and 4** (v = 2 %) are matched by K = 1000 1/s and 2ζ = 0.483438 (the
+//!   formula's 2ζ), T2 = 5.467e-4 s: "the values the paper's runs used". With the printed
+//!   Table 1 row the critical values are 2.7 % and 1.9 % higher.
+//! - **Second order**: with the paper's K = 957, T = 2.39e-4 s (K·T = 0.229) the loop has
+//!   no limit cycle at all. Its Table 2 is a limit cycle of angular frequency
+//!   √957/2.39e-4 = 1.29437e5 rad/s, so its program used T² as the ẍ coefficient; its
+//!   Fig. 8 and Table 3 amplitude ratio A/h = 48.1339 needs K·T ≈ 1.49e3. Table 3's
+//!   amplitudes are printed a factor 10 too small (Fig. 8: h = 0.01 cm, x0 = 0.481339 cm;
+//!   Table 3: h = 100 µm, A = 481.39 µm).
+
+use std::sync::OnceLock;
+
+use serde::{Deserialize, Serialize};
+
+use super::analysis;
+use super::{
+    InitialBacklash, Method, PhysicalParams, Plant, Scenario, SimError, SimOptions, simulate,
+};
+
+/// Table 1 as printed: v (%), T2·10⁴ (s), 2ζ, K (1/s).
+pub const TABLE1: [[f64; 4]; 12] = [
+    [0.00, 3.850, 0.660744, 987.65],
+    [0.20, 4.037, 0.632414, 988.63],
+    [0.40, 4.217, 0.607724, 989.61],
+    [0.60, 4.391, 0.585964, 990.59],
+    [0.80, 4.558, 0.566610, 991.57],
+    [1.00, 4.720, 0.549256, 992.56],
+    [1.20, 4.878, 0.533588, 993.35],
+    [1.40, 5.031, 0.519356, 994.55],
+    [1.48, 5.091, 0.514042, 994.95],
+    [1.60, 5.180, 0.506358, 995.55],
+    [1.80, 5.325, 0.494430, 996.55],
+    [2.00, 5.467, 0.485438, 997.55],
+];
+
+/// The paper's incompressible case: K = 957 1/s, T2 = 2.39e-4 s.
+pub const INCOMPRESSIBLE: (f64, f64) = (957.0, 2.39e-4);
+
+/// The Hurwitz boundary the paper states (fraction).
+pub const PAPER_V_CRITICAL: f64 = 0.0148;
+
+/// Table 3 as printed: h (µm), limit-cycle amplitude (µm, printed ×1/10).
+pub const TABLE3: [[f64; 2]; 9] = [
+    [10.0, 48.19],
+    [20.0, 96.39],
+    [40.0, 192.79],
+    [60.0, 289.23],
+    [80.0, 386.15],
+    [100.0, 481.39],
+    [120.0, 579.02],
+    [140.0, 675.24],
+    [160.0, 771.71],
+];
+
+/// Fig. 8: the limit cycle at h = 0.01 cm starts at x0 = 0.481339 cm.
+pub const FIG8_RATIO: f64 = 0.481339 / 0.01;
+
+/// Table 4 as printed: t (ms), x (µm), ẋ (10⁻² m/s), ẍ (m/s²); h = 20 µm, x0 = 110.11 µm,
+/// v = 2 %.
+pub const TABLE4: [[f64; 4]; 34] = [
+    [0.00, 110.11, 0.0000, 0.00],
+    [0.50, 104.68, -3.0546, -105.60],
+    [1.00, 75.13, -8.7711, -106.81],
+    [1.50, 20.81, -12.1479, -10.94],
+    [2.00, -35.24, -9.0803, 130.30],
+    [2.50, -60.47, -0.4894, 191.60],
+    [3.00, -38.38, 8.1149, 113.55],
+    [3.50, 11.13, 10.5661, -21.92],
+    [4.00, 55.13, 5.9211, -153.39],
+    [4.50, 59.67, -4.4960, -163.33],
+    [5.12, -20.63, -10.2290, -57.60],
+    [5.62, -31.81, -9.5196, 87.96],
+    [6.12, -63.40, -2.3246, 181.45],
+    [6.50, -59.07, 4.4876, 163.71],
+    [7.00, -20.05, 10.2191, 57.04],
+    [7.50, 32.26, 9.4746, -88.66],
+    [8.00, 63.56, 2.2583, -181.52],
+    [8.63, 43.37, -8.0148, -117.05],
+    [9.13, -6.32, -10.7810, 13.85],
+    [9.88, -63.51, -2.2951, 181.42],
+    [10.50, -43.52, 7.9917, 117.49],
+    [11.00, 6.12, 10.7837, -13.26],
+    [11.50, 52.23, 6.5186, -148.26],
+    [12.13, 59.16, -4.4802, -163.76],
+    [12.63, 20.16, -10.2184, -57.24],
+    [13.13, -3.21, -9.4850, 88.45],
+    [13.63, -63.54, -2.2747, 181.50],
+    [14.51, -20.36, 10.2078, 57.74],
+    [15.01, 31.99, 9.5025, -87.92],
+    [15.51, 63.50, 2.3098, -181.39],
+    [16.14, 43.19, -8.0421, -116.58],
+    [16.64, -6.57, -10.7795, 14.54],
+    [17.14, -52.51, -6.4569, 149.10],
+    [17.76, -59.21, 4.4682, 163.89],
+];
+
+/// Table 5 as printed: h (µm), critical x0 (µm) at v = 2 %.
+pub const TABLE5: [[f64; 2]; 5] = [
+    [0.0, 0.0],
+    [5.0, 27.5],
+    [10.0, 55.0],
+    [15.0, 82.6],
+    [20.0, 110.1],
+];
+
+/// Table 6 as printed: h (µm), critical oscillation amplitude (µm) at v = 2 %.
+pub const TABLE6: [[f64; 2]; 5] = [
+    [0.0, 0.0],
+    [5.0, 16.30],
+    [10.0, 32.58],
+    [15.0, 48.85],
+    [20.0, 65.15],
+];
+
+/// Which third-order parameters at v = 2 % a reproduction uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum PaperValues {
+    /// The printed Table 1 row: K = 997.55, 2ζ = 0.485438, T2 = 5.467e-4 s.
+    Table1,
+    /// The values the paper's runs used: K = 1000, 2ζ = 0.483438, T2 = 5.467e-4 s.
+    #[default]
+    Runs,
+}
+
+impl PaperValues {
+    /// The third-order plant at v = 2 %.
+    pub fn plant(self) -> Plant {
+        let (k, two_zeta) = match self {
+            Self::Table1 => (997.55, 0.485438),
+            Self::Runs => (1000.0, 0.483438),
+        };
+        Plant {
+            order: super::Order::Third,
+            gain: k,
+            time_constant: 5.467e-4,
+            zeta: 0.5 * two_zeta,
+        }
+    }
+
+    /// A short description.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Table1 => "Table 1 row at v = 2 %: K = 997.55 1/s, 2ζ = 0.485438, T2 = 0.5467 ms",
+            Self::Runs => {
+                "values the paper's runs used: K = 1000 1/s, 2ζ = 0.483438, T2 = 0.5467 ms"
+            }
+        }
+    }
+}
+
+/// A printed value beside the computed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Compared {
+    /// As printed.
+    pub paper: f64,
+    /// From the model, in the paper's units.
+    pub computed: Option<f64>,
+}
+
+impl Compared {
+    /// |computed − paper| / |paper|, or the absolute difference where the paper prints 0.
+    pub fn rel_error(&self) -> Option<f64> {
+        let c = self.computed?;
+        Some(if self.paper == 0.0 {
+            c.abs()
+        } else {
+            ((c - self.paper) / self.paper).abs()
+        })
+    }
+}
+
+/// One row of a reproduced table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// The row's input, in the paper's units (v %, h µm, t ms).
+    pub key: f64,
+    /// The printed columns beside the computed ones.
+    pub values: Vec<Compared>,
+    /// Why this row disagrees, if it is known to.
+    pub note: Option<String>,
+}
+
+/// A reproduced table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reproduction {
+    /// "table1", "table3", …
+    pub id: &'static str,
+    /// What the table is and which parameters reproduce it.
+    pub title: String,
+    /// Name and unit of the key column.
+    pub key_label: &'static str,
+    /// Names and units of the value columns.
+    pub value_labels: Vec<&'static str>,
+    /// The rows.
+    pub rows: Vec<Row>,
+    /// What to know about the comparison as a whole.
+    pub notes: Vec<String>,
+}
+
+impl Reproduction {
+    /// The largest relative error over the rows without a note.
+    pub fn max_rel_error(&self) -> f64 {
+        self.rows
+            .iter()
+            .filter(|r| r.note.is_none())
+            .flat_map(|r| r.values.iter().filter_map(Compared::rel_error))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Table 1 from the physical data.
+pub fn table1(phys: &PhysicalParams) -> Result<Reproduction, SimError> {
+    let mut rows = Vec::new();
+    for [v, t2, two_zeta, k] in TABLE1 {
+        let p = phys.third_order(v / 100.0)?;
+        let note = if v == 2.0 {
+            Some("misprint: 2ζ is 0.483438 by the formula (one digit differs)".to_owned())
+        } else if v == 1.2 {
+            Some("misprint: K is 993.56 by the formula (the column rises ~0.99 a row)".to_owned())
+        } else if v == 1.48 {
+            Some("this row was computed at v = 1.4796 %".to_owned())
+        } else {
+            None
+        };
+        rows.push(Row {
+            key: v,
+            values: vec![
+                Compared {
+                    paper: t2,
+                    computed: Some(p.time_constant * 1e4),
+                },
+                Compared {
+                    paper: two_zeta,
+                    computed: Some(p.two_zeta()),
+                },
+                Compared {
+                    paper: k,
+                    computed: Some(p.gain),
+                },
+            ],
+            note,
+        });
+    }
+    let v_star = phys.hurwitz_boundary()?;
+    Ok(Reproduction {
+        id: "table1",
+        title: "Table 1: T2, 2ζ and K versus the air volume ratio v (formulas of Table 1, \
+                m = 20 kg, β0 = 5e-10 m²/N)"
+            .into(),
+        key_label: "v (%)",
+        value_labels: vec!["T2 (1e-4 s)", "2ζ", "K (1/s)"],
+        rows,
+        notes: vec![
+            "The paper prints m = 2 kg and β0 = 5e-8 m²/N; with them no row matches. \
+             m = 20 kg and β0 = 5e-10 m²/N reproduce every other entry to its printed precision."
+                .into(),
+            format!(
+                "Hurwitz boundary 2ζ = K·T2: v* = {} (the paper states 1.48 %, where the \
+                 margin is still {:+.4}).",
+                v_star.map_or("none".to_owned(), |v| format!("{:.4} %", v * 100.0)),
+                phys.third_order(PAPER_V_CRITICAL)?.hurwitz_margin()
+            ),
+        ],
+    })
+}
+
+/// K·T of the second-order loop whose limit cycle has A/h = `ratio` (bisection on the
+/// exact limit-cycle amplitude, which increases with K·T).
+pub fn kt_for_ratio(ratio: f64) -> Result<f64, SimError> {
+    SimError::check(
+        "amplitude ratio",
+        ratio,
+        |r| r > 1.3 && r < 1e4,
+        "1.3 < A/h < 1e4",
+    )?;
+    let amp = |kt: f64| -> f64 {
+        Plant::second(kt, 1.0)
+            .and_then(|p| analysis::limit_cycle(&p, 1.0, Method::Exact))
+            .ok()
+            .and_then(|r| r.cycle)
+            .map_or(0.0, |c| c.amplitude)
+    };
+    let (mut lo, mut hi) = (analysis::limit_cycle_threshold(), 10.0);
+    while amp(hi) < ratio {
+        lo = hi;
+        hi *= 4.0;
+        if hi > 1e9 {
+            return Err(SimError::Invalid(format!("no K·T gives A/h = {ratio}")));
+        }
+    }
+    for _ in 0..100 {
+        let mid = (lo * hi).sqrt();
+        if amp(mid) < ratio {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi / lo - 1.0 < 1e-12 {
+            break;
+        }
+    }
+    Ok((lo * hi).sqrt())
+}
+
+/// The second-order element the paper's runs behaved as: K·T fitted to Fig. 8's ratio
+/// A/h = 48.1339, and the angular frequency √K/T = √957/2.39e-4 of its Table 2.
+pub fn second_order_runs() -> Result<Plant, SimError> {
+    static KT: OnceLock<Result<f64, SimError>> = OnceLock::new();
+    let kt = KT.get_or_init(|| kt_for_ratio(FIG8_RATIO)).clone()?;
+    let omega_n = INCOMPRESSIBLE.0.sqrt() / INCOMPRESSIBLE.1;
+    // Dimensional: T·ẍ + ẋ + K·x_k = 0 with √(K/T) = ω_n and K·T = kt.
+    let t = kt.sqrt() / omega_n;
+    Plant::second(kt / t, t)
+}
+
+/// Table 3 with the second-order element of [`second_order_runs`].
+pub fn table3() -> Result<Reproduction, SimError> {
+    let plant = second_order_runs()?;
+    let paper_plant = Plant::second(INCOMPRESSIBLE.0, INCOMPRESSIBLE.1)?;
+    let literal = analysis::limit_cycle(&paper_plant, 1e-5, Method::Exact)?;
+    let mut rows = Vec::new();
+    for [h, a] in TABLE3 {
+        let r = analysis::limit_cycle(&plant, h * 1e-6, Method::Exact)?;
+        rows.push(Row {
+            key: h,
+            values: vec![Compared {
+                paper: a * 10.0,
+                computed: r.cycle.map(|c| c.amplitude * 1e6),
+            }],
+            note: None,
+        });
+    }
+    Ok(Reproduction {
+        id: "table3",
+        title: format!(
+            "Table 3: second-order limit-cycle amplitude versus h (K·T = {:.2} fitted to Fig. 8; \
+             printed amplitudes ×10)",
+            plant.kt()
+        ),
+        key_label: "h (µm)",
+        value_labels: vec!["A (µm)"],
+        rows,
+        notes: vec![
+            "Table 3's amplitudes are printed a factor 10 too small: Fig. 8 has h = 0.01 cm \
+             with the cycle at x0 = 0.481339 cm, Table 3 has h = 100 µm with A = 481.39 µm."
+                .into(),
+            format!(
+                "With the paper's own K = 957, T = 2.39e-4 s (K·T = 0.229): {}",
+                literal.reason
+            ),
+            "The model is exactly homogeneous, so the computed column is exactly proportional \
+             to h; the paper's 0.1–0.2 % scatter is numerical noise of its method."
+                .into(),
+        ],
+    })
+}
+
+/// Tables 5 and 6 (critical x0 and critical amplitude versus h at v = 2 %).
+pub fn tables5_6(values: PaperValues) -> Result<(Reproduction, Reproduction), SimError> {
+    let plant = values.plant();
+    let unit = analysis::critical(
+        &plant,
+        1.0,
+        InitialBacklash::FromBelow,
+        Method::Exact,
+        1e-10,
+    )?;
+    let mut r5 = Vec::new();
+    let mut r6 = Vec::new();
+    for ([h, x0], [_, a]) in TABLE5.into_iter().zip(TABLE6) {
+        let (x0c, amp) = if h == 0.0 {
+            (Some(0.0), Some(0.0))
+        } else {
+            let r = analysis::critical(
+                &plant,
+                h * 1e-6,
+                InitialBacklash::FromBelow,
+                Method::Exact,
+                1e-10,
+            )?;
+            (
+                r.x0_critical.map(|v| v * 1e6),
+                r.orbit.map(|o| o.amplitude * 1e6),
+            )
+        };
+        r5.push(Row {
+            key: h,
+            values: vec![Compared {
+                paper: x0,
+                computed: x0c,
+            }],
+            note: None,
+        });
+        r6.push(Row {
+            key: h,
+            values: vec![Compared {
+                paper: a,
+                computed: amp,
+            }],
+            note: None,
+        });
+    }
+    let ratio = |x: Option<f64>| x.map_or("none".to_owned(), |v| format!("{v:.5}"));
+    Ok((
+        Reproduction {
+            id: "table5",
+            title: format!(
+                "Table 5: critical initial displacement x0 versus h, {}",
+                values.describe()
+            ),
+            key_label: "h (µm)",
+            value_labels: vec!["x0_c (µm)"],
+            rows: r5,
+            notes: vec![format!(
+                "x0_c/h = {} (x_k(0) = x0 − h); the paper's 110.1/20 = 5.505.",
+                ratio(unit.x0_critical)
+            )],
+        },
+        Reproduction {
+            id: "table6",
+            title: format!(
+                "Table 6: critical oscillation amplitude versus h, {}",
+                values.describe()
+            ),
+            key_label: "h (µm)",
+            value_labels: vec!["A* (µm)"],
+            rows: r6,
+            notes: vec![format!(
+                "A*/h = {} (the unstable symmetric periodic orbit); the paper's 65.15/20 = 3.2575.",
+                ratio(unit.orbit.map(|o| o.amplitude))
+            )],
+        },
+    ))
+}
+
+/// Table 4's time series (h = 20 µm, x0 = 110.11 µm, x_k(0) = x0 − h), exact method.
+pub fn table4(values: PaperValues) -> Result<Reproduction, SimError> {
+    let scenario = Scenario::new(values.plant(), 20e-6, 110.11e-6);
+    let dt = 1e-5;
+    let run = simulate(
+        &scenario,
+        &SimOptions {
+            duration: 0.018,
+            sample_interval: dt,
+            ..SimOptions::default()
+        },
+    )?;
+    let rows = TABLE4
+        .iter()
+        .map(|&[t, x, y, z]| {
+            let s = run.samples.get((t * 1e-3 / dt).round() as usize);
+            let note = if t == 5.12 {
+                Some("typo: x is +20.63 by the sign of the neighbouring rows".to_owned())
+            } else if t == 13.13 {
+                Some("typo: x is about −31 by the neighbouring rows".to_owned())
+            } else if t > 2.5 {
+                Some("after the first minimum the printed series departs from the model".to_owned())
+            } else {
+                None
+            };
+            Row {
+                key: t,
+                values: vec![
+                    Compared {
+                        paper: x,
+                        computed: s.map(|s| s.x * 1e6),
+                    },
+                    Compared {
+                        paper: y,
+                        computed: s.map(|s| s.v * 1e2),
+                    },
+                    Compared {
+                        paper: z,
+                        computed: s.map(|s| s.a),
+                    },
+                ],
+                note,
+            }
+        })
+        .collect();
+    Ok(Reproduction {
+        id: "table4",
+        title: format!(
+            "Table 4: x(t), ẋ(t), ẍ(t) at h = 20 µm, x0 = 110.11 µm, {}",
+            values.describe()
+        ),
+        key_label: "t (ms)",
+        value_labels: vec!["x (µm)", "ẋ (1e-2 m/s)", "ẍ (m/s²)"],
+        rows,
+        notes: vec![
+            "Up to the first minimum (t ≤ 2.5 ms) the printed series agrees with the exact \
+             solution to 0.03 µm in x. From 3 ms on it departs by up to a few µm (x(3 ms): \
+             printed −38.38 µm, exact −40.81 µm). RK4 with 0.01–0.05 ms steps, feedback held or \
+             clamped, gives −40.8 to −43.9 µm, so the gap is not the fixed step; its cause is \
+             unknown (the paper's handling of the play opening at the reversal is a candidate)."
+                .into(),
+        ],
+    })
+}
+
+/// Every reproduced table, in the paper's order.
+pub fn reproduce_all(
+    phys: &PhysicalParams,
+    values: PaperValues,
+) -> Result<Vec<Reproduction>, SimError> {
+    let (t5, t6) = tables5_6(values)?;
+    Ok(vec![table1(phys)?, table3()?, table4(values)?, t5, t6])
+}

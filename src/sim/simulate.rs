@@ -1,0 +1,484 @@
+//! Trajectories: samples at a fixed output interval, the log of switching events, and a
+//! divergence guard that stops an unstable run cleanly with its reason.
+//!
+//! [`Simulation`] advances step by step (the app drives it frame by frame); [`simulate`]
+//! runs a whole trajectory at once. Both give samples and events in SI units and never
+//! return NaN or infinite values: a run whose |x| exceeds the divergence limit stops
+//! there with [`StopReason::Diverged`].
+
+use std::collections::VecDeque;
+use std::ops::ControlFlow;
+
+use serde::{Deserialize, Serialize};
+
+use super::engine::{Engine, Halt, HybridState, Loop, RawEvent, RawKind};
+use super::exact::{ExactEngine, ExactPropagator};
+use super::model::Mode;
+use super::rk4::Rk4Engine;
+use super::{Scenario, SimError};
+
+pub use super::rk4::Rk4Backlash;
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Method {
+    /// Exact piecewise-linear propagation with located switchings (the reference).
+    Exact,
+    /// The paper's fixed-step RK4 with step `dt` (s).
+    Rk4 {
+        /// Step (s).
+        dt: f64,
+        /// How the backlash enters a step.
+        backlash: Rk4Backlash,
+    },
+}
+
+/// Options of a run. Times in seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SimOptions {
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// Output interval (s). For RK4 it is rounded to a whole number of steps.
+    pub sample_interval: f64,
+    /// The integrator.
+    pub method: Method,
+    /// The run stops as diverged when |x| exceeds this factor × max(h, |x0|).
+    pub divergence_factor: f64,
+    /// Most samples kept by [`simulate`]: beyond it every other sample is dropped and the
+    /// interval doubled, so that memory stays bounded for any duration.
+    pub max_samples: usize,
+    /// Most events kept by [`simulate`] (the latest ones; the total is counted).
+    pub max_events: usize,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self {
+            duration: 0.02,
+            sample_interval: 1e-5,
+            method: Method::Exact,
+            divergence_factor: 1e3,
+            max_samples: 100_000,
+            max_events: 10_000,
+        }
+    }
+}
+
+/// The largest number of RK4 steps or output samples one run may ask for.
+pub const MAX_STEPS: f64 = 1e9;
+
+/// The longest run, in time constants T: the exact method needs about four steps per T,
+/// so this bounds the work of one run to a few seconds.
+pub const MAX_DURATION: f64 = 1e8;
+
+impl SimOptions {
+    /// Checks the options against the scenario's time constant `t` (s).
+    pub fn validated(self, t: f64) -> Result<Self, SimError> {
+        SimError::check("duration", self.duration, |d| d >= 0.0, "must be ≥ 0 s")?;
+        SimError::positive("sample interval", self.sample_interval)?;
+        SimError::check(
+            "divergence factor",
+            self.divergence_factor,
+            |f| f > 1.0,
+            "must be > 1",
+        )?;
+        if self.max_samples < 2 {
+            return Err(SimError::Invalid("max_samples must be at least 2".into()));
+        }
+        if let Method::Rk4 { dt, .. } = self.method {
+            SimError::positive("RK4 step dt", dt)?;
+            if dt > 0.5 * t {
+                return Err(SimError::OutOfRange {
+                    name: "RK4 step dt",
+                    value: dt,
+                    expected: "at most half the time constant T (RK4 is unstable beyond)",
+                });
+            }
+            if self.duration / dt > MAX_STEPS {
+                return Err(SimError::Invalid(format!(
+                    "duration {} s with dt {} s needs more than {MAX_STEPS:e} RK4 steps",
+                    self.duration, dt
+                )));
+            }
+        }
+        if self.duration / t > MAX_DURATION {
+            return Err(SimError::Invalid(format!(
+                "duration {} s is more than {MAX_DURATION:e} time constants T = {t} s",
+                self.duration
+            )));
+        }
+        if self.duration / self.sample_interval > MAX_STEPS {
+            return Err(SimError::Invalid(format!(
+                "duration {} s with sample interval {} s needs more than {MAX_STEPS:e} samples",
+                self.duration, self.sample_interval
+            )));
+        }
+        Ok(self)
+    }
+}
+
+/// One output sample, SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Position x (m).
+    pub x: f64,
+    /// Velocity ẋ (m/s).
+    pub v: f64,
+    /// Acceleration ẍ (m/s²).
+    pub a: f64,
+    /// Backlash output x_k (m).
+    pub xk: f64,
+    /// Backlash mode.
+    pub mode: Mode,
+}
+
+/// What happened at an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum EventKind {
+    /// ẋ = 0 while engaged: the play opens (`from` → gap). With h = 0 the feedback simply
+    /// changes direction.
+    Reversal {
+        /// The engaged mode that ended.
+        from: Mode,
+    },
+    /// ẋ = 0 inside the play: x turns without touching its edges.
+    GapReversal,
+    /// x − x_k reached ±h: the play closes (gap → `to`).
+    Closure {
+        /// The engaged mode that began.
+        to: Mode,
+    },
+}
+
+/// A switching (or a reversal in the gap), SI units, state after the switching.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Time (s).
+    pub t: f64,
+    /// What happened.
+    pub kind: EventKind,
+    /// Position x (m).
+    pub x: f64,
+    /// Velocity ẋ (m/s).
+    pub v: f64,
+    /// Acceleration ẍ (m/s²).
+    pub a: f64,
+    /// Backlash output x_k (m) after the event.
+    pub xk: f64,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// The requested duration was simulated.
+    Completed,
+    /// |x| exceeded the divergence limit: the loop is unstable from this initial state.
+    Diverged {
+        /// Time (s) at which it was detected.
+        t: f64,
+        /// The position then (m), finite.
+        x: f64,
+        /// The limit (m).
+        limit: f64,
+    },
+}
+
+impl StopReason {
+    /// A one-line explanation for people.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Completed => "completed".to_owned(),
+            Self::Diverged { t, x, limit } => format!(
+                "diverged: |x| = {:.3e} m exceeded the limit {:.3e} m at t = {:.6e} s",
+                x.abs(),
+                limit,
+                t
+            ),
+        }
+    }
+}
+
+/// A whole run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    /// Samples at `sample_interval`, starting at t = 0.
+    pub samples: Vec<Sample>,
+    /// The actual output interval (s): the requested one, rounded for RK4, and doubled
+    /// each time the sample buffer was thinned.
+    pub sample_interval: f64,
+    /// The latest events (at most `max_events`).
+    pub events: Vec<Event>,
+    /// How many events happened in all.
+    pub events_total: u64,
+    /// Why the run ended.
+    pub stop: StopReason,
+}
+
+enum Runner {
+    Exact {
+        prop: Box<ExactPropagator>,
+        tau: f64,
+        state: HybridState,
+    },
+    Rk4(Rk4Engine),
+}
+
+/// A run in progress. Advance it with [`Simulation::advance_to`].
+pub struct Simulation {
+    scenario: Scenario,
+    lp: Loop,
+    /// The time constant T (s): t = τ·T.
+    t_scale: f64,
+    /// Sample interval in τ.
+    dtau_out: f64,
+    next_sample: u64,
+    x_limit: f64,
+    runner: Runner,
+    stop: Option<StopReason>,
+}
+
+impl Simulation {
+    /// Validates the scenario and options and prepares the run at t = 0. The sample at
+    /// t = 0 is emitted by the first [`Self::advance_to`].
+    pub fn new(scenario: Scenario, options: &SimOptions) -> Result<Self, SimError> {
+        let scenario = scenario.validated()?;
+        let t_scale = scenario.plant.time_constant;
+        let options = options.validated(t_scale)?;
+        let lp = Loop::of(&scenario);
+        let state = HybridState::initial(&scenario);
+        let x_limit = options.divergence_factor * scenario.length_scale();
+        let (runner, dtau_out) = match options.method {
+            Method::Exact => {
+                let dtau = options.sample_interval / t_scale;
+                let prop = Box::new(ExactPropagator::new(lp, Some(dtau)));
+                (
+                    Runner::Exact {
+                        prop,
+                        tau: 0.0,
+                        state,
+                    },
+                    dtau,
+                )
+            }
+            Method::Rk4 { dt, backlash } => {
+                let dtau = dt / t_scale;
+                let stride = (options.sample_interval / dt).round().max(1.0);
+                (
+                    Runner::Rk4(Rk4Engine::new(lp, backlash, dtau, 0.0, state)),
+                    stride * dtau,
+                )
+            }
+        };
+        Ok(Self {
+            scenario,
+            lp,
+            t_scale,
+            dtau_out,
+            next_sample: 0,
+            x_limit,
+            runner,
+            stop: None,
+        })
+    }
+
+    /// The scenario being run.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The output interval (s), after rounding to the RK4 step.
+    pub fn sample_interval(&self) -> f64 {
+        self.dtau_out * self.t_scale
+    }
+
+    /// The divergence limit on |x| (m).
+    pub fn divergence_limit(&self) -> f64 {
+        self.x_limit
+    }
+
+    /// Simulated time so far (s).
+    pub fn time(&self) -> f64 {
+        self.tau() * self.t_scale
+    }
+
+    fn tau(&self) -> f64 {
+        match &self.runner {
+            Runner::Exact { tau, .. } => *tau,
+            Runner::Rk4(e) => e.current().0,
+        }
+    }
+
+    /// The state now, as a sample.
+    pub fn current(&self) -> Sample {
+        let (tau, st) = match &self.runner {
+            Runner::Exact { tau, state, .. } => (*tau, *state),
+            Runner::Rk4(e) => e.current(),
+        };
+        self.sample(tau, &st)
+    }
+
+    /// Why the run stopped, once it has.
+    pub fn stopped(&self) -> Option<StopReason> {
+        self.stop
+    }
+
+    fn sample(&self, tau: f64, st: &HybridState) -> Sample {
+        let t = self.t_scale;
+        Sample {
+            t: tau * t,
+            x: st.x(),
+            v: st.v() / t,
+            a: st.a(&self.lp) / (t * t),
+            xk: st.xk(&self.lp),
+            mode: st.memory.mode(),
+        }
+    }
+
+    fn event(&self, e: &RawEvent) -> Event {
+        let s = self.sample(e.tau, &e.state);
+        Event {
+            t: s.t,
+            kind: match e.kind {
+                RawKind::Reversal { from } => EventKind::Reversal { from },
+                RawKind::GapReversal => EventKind::GapReversal,
+                RawKind::Closure { to } => EventKind::Closure { to },
+            },
+            x: s.x,
+            v: s.v,
+            a: s.a,
+            xk: s.xk,
+        }
+    }
+
+    /// Advances to time `t_end` (s), calling `on_sample` at every output time reached
+    /// (t = 0 included on the first call) and `on_event` at every event. Returns the stop
+    /// reason once the run has diverged; `None` while it can go on.
+    pub fn advance_to(
+        &mut self,
+        t_end: f64,
+        on_sample: &mut dyn FnMut(Sample),
+        on_event: &mut dyn FnMut(Event),
+    ) -> Option<StopReason> {
+        if let Some(stop) = self.stop {
+            return Some(stop);
+        }
+        let tau_end = if t_end.is_finite() {
+            t_end / self.t_scale
+        } else {
+            return None;
+        };
+        if self.next_sample == 0 {
+            on_sample(self.current());
+            self.next_sample = 1;
+        }
+        loop {
+            let tau_sample = self.next_sample as f64 * self.dtau_out;
+            let target = tau_sample.min(tau_end);
+            if self.tau() >= target && target < tau_sample {
+                return None;
+            }
+            let mut raw = Vec::new();
+            let halt = self.run_engine(target, &mut raw);
+            for e in &raw {
+                on_event(self.event(e));
+            }
+            if halt == Halt::Diverged {
+                let now = self.current();
+                let stop = StopReason::Diverged {
+                    t: now.t,
+                    x: if now.x.is_finite() {
+                        now.x
+                    } else {
+                        self.x_limit.copysign(now.x)
+                    },
+                    limit: self.x_limit,
+                };
+                self.stop = Some(stop);
+                return Some(stop);
+            }
+            if self.tau() >= tau_sample * (1.0 - 1e-12) {
+                let mut s = self.current();
+                s.t = tau_sample * self.t_scale;
+                on_sample(s);
+                self.next_sample += 1;
+            }
+            if self.tau() >= tau_end {
+                return None;
+            }
+        }
+    }
+
+    fn run_engine(&mut self, target: f64, raw: &mut Vec<RawEvent>) -> Halt {
+        let x_limit = self.x_limit;
+        let mut push = |e: &RawEvent| {
+            raw.push(*e);
+            ControlFlow::Continue(())
+        };
+        match &mut self.runner {
+            Runner::Exact { prop, tau, state } => {
+                let mut engine = ExactEngine::new(prop, *tau, *state);
+                let halt = engine.advance(target, x_limit, &mut push);
+                (*tau, *state) = engine.current();
+                halt
+            }
+            Runner::Rk4(engine) => engine.advance(target, x_limit, &mut push),
+        }
+    }
+}
+
+/// Runs a whole trajectory.
+///
+/// ```
+/// # use hydroservo::sim::{simulate, PhysicalParams, Scenario, SimOptions, StopReason};
+/// let plant = PhysicalParams::default().third_order(0.02).unwrap();
+/// let scenario = Scenario::new(plant, 20e-6, 100e-6); // h = 20 µm, x0 = 100 µm
+/// let run = simulate(&scenario, &SimOptions::default()).unwrap();
+/// assert_eq!(run.stop, StopReason::Completed);
+/// assert!(run.samples.last().unwrap().x.abs() < 2.0 * 20e-6); // settled within the play
+/// ```
+pub fn simulate(scenario: &Scenario, options: &SimOptions) -> Result<Trajectory, SimError> {
+    let mut sim = Simulation::new(*scenario, options)?;
+    let mut samples = Vec::new();
+    let mut stride = 1_u64;
+    let mut seen = 0_u64;
+    let mut events = VecDeque::new();
+    let mut events_total = 0;
+    let max_samples = options.max_samples;
+    let max_events = options.max_events;
+    let stop = sim.advance_to(
+        options.duration,
+        &mut |s| {
+            if seen % stride == 0 {
+                samples.push(s);
+                if samples.len() > max_samples {
+                    // Thin to every other sample and double the interval.
+                    let mut i = 0;
+                    samples.retain(|_| {
+                        i += 1;
+                        i % 2 == 1
+                    });
+                    stride *= 2;
+                }
+            }
+            seen += 1;
+        },
+        &mut |e| {
+            events_total += 1;
+            if events.len() == max_events {
+                events.pop_front();
+            }
+            if max_events > 0 {
+                events.push_back(e);
+            }
+        },
+    );
+    Ok(Trajectory {
+        samples,
+        sample_interval: sim.sample_interval() * stride as f64,
+        events: events.into(),
+        events_total,
+        stop: stop.unwrap_or(StopReason::Completed),
+    })
+}

@@ -503,6 +503,7 @@ fn write_critical(out: &mut String, r: &CriticalReport, h: f64, json: bool) {
                 "amplitude_ratio": r.orbit.map(|o| o.amplitude / h),
                 "orbit": r.orbit,
                 "hurwitz_margin": r.hurwitz_margin,
+                "diverges_below": r.diverges_below,
                 "reason": r.reason,
             }),
         );

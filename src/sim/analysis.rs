@@ -14,10 +14,14 @@
 //! - the **critical oscillation amplitude** A\* of the third-order loop is |x| at the
 //!   reversals of the symmetric *unstable* periodic orbit, the fixed point of P with one
 //!   multiplier > 1;
-//! - the **critical initial displacement** x0_c = inf{x0 : the run from (x0, 0, 0) with
-//!   the scenario's initial backlash diverges}. A run has diverged when |x| > 1e3·h and
-//!   converged when |x_k| < 1e-4·h at a reversal; the outcome is monotone in x0, so x0_c
-//!   is found by bisection.
+//! - the **critical initial displacement** x0_c: the run from (x0, 0, 0) with the
+//!   scenario's initial backlash diverges for every x0 > x0_c and converges just below
+//!   it. A run has diverged when |x| > 1e3·h and converged when |x_k| < 1e-4·h at a
+//!   reversal. Where the outcome is monotone in x0 (at the default data for v up to
+//!   about 5 %) x0_c = inf{x0 : the run diverges}, found by bisection. For strongly
+//!   unstable loops (v ≳ 8 %) runs from x0 < h, which start engaged, diverge too: then
+//!   the converging x0 form an island below x0_c, and [`CriticalReport::diverges_below`]
+//!   says so.
 //!
 //! Every amplitude is proportional to h and every period independent of it (the model is
 //! homogeneous in (x, x_k, h)), so the analyses run with h = 1 and scale the results.
@@ -45,6 +49,8 @@ const HALF_CYCLE_HORIZON: f64 = 1e4;
 const EARLY_RADIUS: f64 = 1e-2;
 /// … a run is decided once its unstable component exceeds this many times r².
 const EARLY_MARGIN: f64 = 100.0;
+/// Points of (0, x0_c) checked for divergence below the threshold.
+const SCAN_BELOW: u32 = 8;
 /// The most reversals a classification follows before calling the run undecided.
 const MAX_REVERSALS: usize = 20_000;
 
@@ -213,6 +219,9 @@ pub struct CriticalReport {
     pub reason: String,
     /// 2ζ − K·T of the loop without backlash.
     pub hurwitz_margin: f64,
+    /// Some x0 < x0_c (m) whose run diverges as well, if a scan of (0, x0_c) found one:
+    /// the converging initial displacements are then not all of (0, x0_c).
+    pub diverges_below: Option<f64>,
 }
 
 /// Classifies the run of `scenario`: converged, diverged or undecided.
@@ -589,6 +598,7 @@ pub fn critical(
                  decays; the backlash cannot destabilise it"
             ),
             hurwitz_margin: margin,
+            diverges_below: None,
         });
     }
     let saddle = orbit.as_ref().and_then(|o| o.saddle(&flow));
@@ -606,6 +616,7 @@ pub fn critical(
                 orbit: report_orbit,
                 reason: "no run diverged up to x0 = 1e9·h".into(),
                 hurwitz_margin: margin,
+                diverges_below: None,
             });
         }
     }
@@ -623,6 +634,7 @@ pub fn critical(
                 orbit: report_orbit,
                 reason: "every run diverges, however small x0".into(),
                 hurwitz_margin: margin,
+                diverges_below: None,
             });
         }
     }
@@ -636,14 +648,28 @@ pub fn critical(
         }
     }
     let x0c = 0.5 * (lo + hi);
-    Ok(CriticalReport {
-        x0_critical: Some(x0c * h),
-        orbit: report_orbit,
-        reason: format!(
+    // Is the converging set all of (0, x0_c)? Scan it.
+    let diverges_below = (1..=SCAN_BELOW)
+        .map(|i| x0c * f64::from(i) / f64::from(SCAN_BELOW + 1))
+        .find(|&x0| fate(x0) == Fate::Diverged);
+    let reason = match diverges_below {
+        None => format!(
             "the loop without backlash is unstable (2ζ − K·T = {margin:.4} < 0); runs from \
              x0 below x0_c die out inside the play, runs above grow without bound"
         ),
+        Some(x) => format!(
+            "the loop without backlash is unstable (2ζ − K·T = {margin:.4} < 0); runs from \
+             x0 above x0_c grow without bound, and so does the run from x0 = {:.4}·h: only \
+             an island of initial displacements below x0_c dies out",
+            x
+        ),
+    };
+    Ok(CriticalReport {
+        x0_critical: Some(x0c * h),
+        orbit: report_orbit,
+        reason,
         hurwitz_margin: margin,
+        diverges_below: diverges_below.map(|x| x * h),
     })
 }
 

@@ -46,6 +46,9 @@ pub(crate) struct Rk4Engine {
     tau0: f64,
     steps: u64,
     state: HybridState,
+    /// The state one step back: the play opens by position (x falls below its value at
+    /// the step start), which can happen one step after ẋ changed sign.
+    prev: Option<HybridState>,
 }
 
 impl Rk4Engine {
@@ -57,6 +60,7 @@ impl Rk4Engine {
             tau0,
             steps: 0,
             state,
+            prev: None,
         }
     }
 
@@ -128,7 +132,14 @@ impl Rk4Engine {
         let lp = &self.lp;
         let tau_a = self.tau();
         let reversal = |from: Mode| -> RawEvent {
-            let (theta, st) = self.hermite_root(a, b, |s| s[1], 1);
+            // ẋ changed sign in this step or, if not, in the one before.
+            let (theta, st) = match self.prev {
+                Some(p) if a.v() * b.v() > 0.0 && p.v() * a.v() <= 0.0 => {
+                    let (theta, st) = self.hermite_root(&p, a, |s| s[1], 1);
+                    (theta - 1.0, st)
+                }
+                _ => self.hermite_root(a, b, |s| s[1], 1),
+            };
             let mut st = st;
             st.s[1] = 0.0;
             st.memory = match (from, lp.h == 0.0) {
@@ -302,6 +313,7 @@ impl Engine for Rk4Engine {
             if before.memory != after.memory || before.v() * after.v() <= 0.0 {
                 events.clear();
                 self.events_in_step(&before, &after, &mut events);
+                self.prev = Some(before);
                 self.steps += 1;
                 for e in &events {
                     if on_event(e).is_break() {
@@ -309,6 +321,7 @@ impl Engine for Rk4Engine {
                     }
                 }
             } else {
+                self.prev = Some(before);
                 self.steps += 1;
             }
         }

@@ -1,0 +1,21 @@
+//! Shared helpers of the integration tests: the reference data in `tests/data`.
+
+#![allow(dead_code)]
+
+use serde_json::Value;
+
+/// The reference figures (paper tables and the independent reference computation).
+pub fn reference() -> Value {
+    let text = include_str!("data/reference.json");
+    serde_json::from_str(text).expect("tests/data/reference.json parses")
+}
+
+/// |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+/// A JSON number.
+pub fn num(v: &Value) -> f64 {
+    v.as_f64().expect("a number")
+}

@@ -32,6 +32,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// The linear element at air ratio v: T2, ζ, K and the Hurwitz margin (Table 1 formulas).
+    #[command(allow_negative_numbers = true)]
     Params {
         /// Air volume ratio v, a fraction in [0, 1) (0.02 is 2 %).
         #[arg(long)]
@@ -43,6 +44,7 @@ enum Command {
         json: bool,
     },
     /// Table 1: the paper's printed rows beside the formulas, with relative errors.
+    #[command(allow_negative_numbers = true)]
     Table1 {
         #[command(flatten)]
         phys: PhysArgs,
@@ -50,6 +52,7 @@ enum Command {
         json: bool,
     },
     /// The air ratio v* at which the loop without backlash loses stability (2ζ = K·T2).
+    #[command(allow_negative_numbers = true)]
     Hurwitz {
         #[command(flatten)]
         phys: PhysArgs,
@@ -57,17 +60,18 @@ enum Command {
         json: bool,
     },
     /// Simulate one run and print its samples (CSV or JSON).
+    #[command(allow_negative_numbers = true)]
     Simulate {
         #[command(flatten)]
         plant: PlantArgs,
         /// Backlash half-width h (m).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         h: f64,
         /// Initial displacement x0 (m).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         x0: f64,
         /// Initial backlash output x_k(0) (m); default x0 − h (arrived from below).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         xk0: Option<f64>,
         /// Simulated duration (s).
         #[arg(long)]
@@ -88,21 +92,23 @@ enum Command {
         format: Format,
     },
     /// The second-order limit cycle: amplitude (m), period (s), stability.
+    #[command(allow_negative_numbers = true)]
     LimitCycle {
         #[command(flatten)]
         plant: PlantArgs,
         /// Backlash half-width h (m).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         h: f64,
         #[arg(long)]
         json: bool,
     },
     /// Third-order critical values: critical x0 and critical oscillation amplitude.
+    #[command(allow_negative_numbers = true)]
     Critical {
         #[command(flatten)]
         plant: PlantArgs,
         /// Backlash half-width h (m).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         h: f64,
         /// Initial backlash state: arrived at x0 from below (x_k = x0 − h) or above.
         #[arg(long, value_enum, default_value_t = InitialArg::Below)]
@@ -120,6 +126,7 @@ enum Command {
     },
     /// Every table of the paper (1, 3, 4, 5, 6) beside the model, with relative errors and
     /// the explanation of each gap.
+    #[command(allow_negative_numbers = true)]
     Reproduce {
         /// Third-order parameters for Tables 4–6.
         #[arg(long, value_enum, default_value_t = ValuesArg::Runs)]

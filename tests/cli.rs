@@ -1,0 +1,237 @@
+//! Contract: `hydroservo-cli` answers every documented subcommand in SI units with the
+//! documented JSON keys, and refuses bad input (out-of-range or non-finite numbers,
+//! missing K/T, unknown flags) with a message on stderr and a non-zero exit code.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn cli(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hydroservo-cli"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = cli(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = cli(args);
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!err.trim().is_empty(), "{args:?}: empty stderr");
+    err
+}
+
+#[test]
+fn params_json_keys() {
+    let v = json(&["params", "--v", "0.02", "--json"]);
+    for key in [
+        "v",
+        "T",
+        "zeta",
+        "two_zeta",
+        "K",
+        "KT",
+        "hurwitz_margin",
+        "stable",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!((v["T"].as_f64().unwrap() - 5.4679e-4).abs() < 1e-7);
+    assert_eq!(v["stable"], Value::Bool(false));
+    // Physical overrides reach the formulas.
+    let heavy = json(&["params", "--v", "0.02", "--mass", "40", "--json"]);
+    assert!(heavy["T"].as_f64().unwrap() > 1.4 * v["T"].as_f64().unwrap());
+}
+
+#[test]
+fn hurwitz_and_table1() {
+    let v = json(&["hurwitz", "--json"]);
+    assert!((v["v_critical"].as_f64().unwrap() - 0.015328).abs() < 2e-6);
+    let t = json(&["table1", "--json"]);
+    assert_eq!(t[0]["rows"].as_array().unwrap().len(), 12);
+}
+
+#[test]
+fn limit_cycle_and_critical() {
+    let lc = json(&[
+        "limit-cycle",
+        "--order",
+        "2",
+        "--k",
+        "20140",
+        "--t",
+        "1e-3",
+        "--h",
+        "1e-5",
+        "--json",
+    ]);
+    assert!((lc["amplitude"].as_f64().unwrap() / 1e-5 - 4.817).abs() < 1e-3);
+    assert_eq!(lc["stable"], Value::Bool(true));
+    let none = json(&[
+        "limit-cycle",
+        "--order",
+        "2",
+        "--k",
+        "957",
+        "--t",
+        "2.39e-4",
+        "--h",
+        "1e-5",
+        "--json",
+    ]);
+    assert!(none["amplitude"].is_null());
+    assert!(none["reason"].as_str().unwrap().contains("no limit cycle"));
+    let c = json(&[
+        "critical",
+        "--k",
+        "1000",
+        "--t",
+        "5.467e-4",
+        "--two-zeta",
+        "0.483438",
+        "--h",
+        "2e-5",
+        "--json",
+    ]);
+    assert!((c["x0_critical"].as_f64().unwrap() / 2e-5 - 5.51627).abs() < 1e-4);
+    assert!((c["amplitude_critical"].as_f64().unwrap() / 2e-5 - 3.25400).abs() < 1e-4);
+    assert!(c["period"].as_f64().unwrap() > 0.0);
+    let stable = json(&["critical", "--v", "0.01", "--h", "2e-5", "--json"]);
+    assert!(stable["x0_critical"].is_null());
+}
+
+#[test]
+fn simulate_csv_and_json() {
+    let out = cli(&[
+        "simulate", "--v", "0.02", "--h", "2e-5", "--x0", "1e-4", "--t-end", "1e-3", "--dt", "1e-4",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t_s,x_m,v_m_per_s,a_m_per_s2,xk_m,mode"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    assert_eq!(rows.len(), 11);
+    assert!((rows[0][1].parse::<f64>().unwrap() - 1e-4).abs() < 1e-15);
+    let v = json(&[
+        "simulate",
+        "--order",
+        "3",
+        "--k",
+        "1000",
+        "--t",
+        "5.467e-4",
+        "--two-zeta",
+        "0.483438",
+        "--h",
+        "2e-5",
+        "--x0",
+        "1.1011e-4",
+        "--t-end",
+        "1e-3",
+        "--dt",
+        "5e-4",
+        "--format",
+        "json",
+    ]);
+    let x = v["samples"][1]["x"].as_f64().unwrap();
+    assert!((x * 1e6 - 104.68).abs() < 0.1, "{x}");
+    let rk = json(&[
+        "simulate", "--v", "0.02", "--h", "2e-5", "--x0", "1e-4", "--t-end", "1e-3", "--method",
+        "rk4", "--dt", "1e-5", "--sample", "1e-4", "--format", "json",
+    ]);
+    assert_eq!(rk["samples"].as_array().unwrap().len(), 11);
+}
+
+#[test]
+fn reproduce_lists_every_table() {
+    let v = json(&["reproduce", "--json"]);
+    let ids: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["table1", "table3", "table4", "table5", "table6"]);
+}
+
+#[test]
+fn bad_input_fails_clearly() {
+    let e = fails(&["params", "--v", "1.0"]);
+    assert!(e.contains("air volume ratio"), "{e}");
+    fails(&["params", "--v", "-0.1"]);
+    fails(&["params", "--v", "nan"]);
+    fails(&["params", "--v", "abc"]);
+    fails(&["params"]);
+    fails(&["params", "--v", "0.02", "--bogus"]);
+    let e = fails(&["limit-cycle", "--order", "2", "--h", "1e-5"]);
+    assert!(e.contains("--k"), "{e}");
+    let e = fails(&[
+        "limit-cycle",
+        "--order",
+        "2",
+        "--k",
+        "10",
+        "--t",
+        "1e-3",
+        "--h",
+        "-1",
+    ]);
+    assert!(e.contains("backlash"), "{e}");
+    fails(&[
+        "limit-cycle",
+        "--order",
+        "2",
+        "--k",
+        "10",
+        "--t",
+        "1e-3",
+        "--h",
+        "inf",
+    ]);
+    fails(&["critical", "--k", "1000", "--t", "5e-4", "--h", "1e-5"]);
+    fails(&["critical", "--v", "0.02", "--h", "nan"]);
+    fails(&["critical", "--v", "0.02", "--h", "-2e-5"]);
+    // Negative positions are valid input.
+    let out = cli(&[
+        "simulate", "--v", "0.02", "--h", "2e-5", "--x0", "-1e-4", "--xk0", "-1.1e-4", "--t-end",
+        "1e-4",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    fails(&[
+        "simulate", "--v", "0.02", "--h", "1e-5", "--x0", "1e-4", "--t-end", "-1",
+    ]);
+    fails(&[
+        "simulate", "--order", "4", "--v", "0.02", "--h", "1e-5", "--x0", "1e-4", "--t-end", "1",
+    ]);
+    for sub in [
+        "params",
+        "table1",
+        "hurwitz",
+        "simulate",
+        "limit-cycle",
+        "critical",
+        "reproduce",
+    ] {
+        let out = cli(&[sub, "--help"]);
+        assert!(out.status.success(), "{sub} --help");
+    }
+}

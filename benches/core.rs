@@ -1,1 +1,84 @@
-fn main() {}
+//! Speed of the simulation core: `cargo bench --bench core`.
+//!
+//! - RK4 and exact steps per second on the third-order model (v = 2 %);
+//! - one `critical` computation at v = 2 % to 1e-9 relative;
+//! - one second-order limit-cycle computation.
+
+#![allow(clippy::unwrap_used)] // Benchmark inputs are fixed and valid.
+#![allow(missing_docs)] // criterion_group! generates undocumented functions.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use hydroservo::sim::{
+    InitialBacklash, Method, Plant, Rk4Backlash, Scenario, SimOptions, analysis, simulate,
+};
+
+fn plant() -> Plant {
+    Plant::third(997.55, 5.467e-4, 0.5 * 0.485438).unwrap()
+}
+
+fn steps(c: &mut Criterion) {
+    let p = plant();
+    // A run below critical that keeps oscillating for a while, then settles.
+    let scenario = Scenario::new(p, 20e-6, 100e-6);
+    let n_steps: u64 = 200_000;
+    let dt = p.time_constant / 20.0;
+    let mut g = c.benchmark_group("integrate");
+    g.throughput(Throughput::Elements(n_steps));
+    g.bench_function("rk4 steps (T/20)", |b| {
+        let opts = SimOptions {
+            duration: dt * n_steps as f64,
+            sample_interval: dt * 1000.0,
+            method: Method::Rk4 {
+                dt,
+                backlash: Rk4Backlash::Clamp,
+            },
+            ..SimOptions::default()
+        };
+        b.iter(|| simulate(black_box(&scenario), &opts).unwrap());
+    });
+    // The exact method's step is 0.25/|λ|max ≈ T/4 here: count simulated time in the same
+    // units (T/20) so the two figures compare work per simulated time.
+    g.bench_function("exact, per T/20 of simulated time", |b| {
+        let opts = SimOptions {
+            duration: dt * n_steps as f64,
+            sample_interval: dt * 1000.0,
+            method: Method::Exact,
+            ..SimOptions::default()
+        };
+        b.iter(|| simulate(black_box(&scenario), &opts).unwrap());
+    });
+    g.finish();
+}
+
+fn analyses(c: &mut Criterion) {
+    let p = plant();
+    c.bench_function("critical v=2% tol 1e-9", |b| {
+        b.iter(|| {
+            analysis::critical(
+                black_box(&p),
+                20e-6,
+                InitialBacklash::FromBelow,
+                Method::Exact,
+                1e-9,
+            )
+            .unwrap()
+        });
+    });
+    let p2 = Plant::second(20.14 / 1e-3, 1e-3).unwrap();
+    c.bench_function("limit cycle K·T=20.14", |b| {
+        b.iter(|| analysis::limit_cycle(black_box(&p2), 10e-6, Method::Exact).unwrap());
+    });
+    let p3 = Plant::second(1492.0 / 1e-3, 1e-3).unwrap();
+    c.bench_function("limit cycle K·T=1492", |b| {
+        b.iter(|| analysis::limit_cycle(black_box(&p3), 10e-6, Method::Exact).unwrap());
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
+    targets = steps, analyses
+}
+criterion_main!(benches);

@@ -1,5 +1,6 @@
 //! Shared helpers of the integration tests: the reference data in `tests/data`.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
 #![allow(dead_code)]
 
 use serde_json::Value;

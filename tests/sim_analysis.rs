@@ -3,6 +3,8 @@
 //! limit cycles), say why when there is nothing to find, and decide runs exactly as the
 //! plain definition (|x| > 1e3·h diverged, |x_k| < 1e-4·h at a reversal converged) does.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
+
 mod common;
 
 use common::{num, reference, rel};

@@ -4,6 +4,8 @@
 //! homogeneous (scaling x0 and h by λ scales every amplitude by λ); no valid input gives
 //! a NaN, an infinity or a panic, and invalid input gives a clear error.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
+
 mod common;
 
 use common::{num, reference};

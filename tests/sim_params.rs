@@ -2,6 +2,8 @@
 //! relative except three documented misprints, which match their corrected values; the
 //! Hurwitz boundary is v* = 1.533 %; bad physical input is refused with a clear error.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
+
 mod common;
 
 use common::{num, reference, rel};

@@ -422,10 +422,11 @@ impl Flow {
             if let Some((next, _)) = self.next_amplitude(a) {
                 any_reversal = true;
                 let g = next - a;
-                if let Some((pa, pg)) = prev {
-                    if pg > 0.0 && g <= 0.0 {
-                        best = Some((pa, a));
-                    }
+                if let Some((pa, pg)) = prev
+                    && pg > 0.0
+                    && g <= 0.0
+                {
+                    best = Some((pa, a));
                 }
                 prev = Some((a, g));
                 // Far above the last crossing A'/A has settled below 1: stop the scan.

@@ -99,20 +99,20 @@ pub fn predict(plant: &Plant) -> Result<Vec<Prediction>, SimError> {
     let mut prev: Option<(f64, f64)> = None;
     while a < 1e7 {
         let r = residual(&plant, a).map(|(r, _)| r);
-        if let (Some(r), Some((pa, pr))) = (r, prev) {
-            if r.signum() != pr.signum() {
-                let f = |x: f64| residual(&plant, x).map_or(f64::NAN, |(r, _)| r);
-                if let Ok(root) = roots::brent(f, pa, a, 1e-13 * a, 200) {
-                    if let Some((_, omega)) = residual(&plant, root) {
-                        out.push(Prediction {
-                            amplitude_ratio: root,
-                            omega_tau: omega,
-                            period: 2.0 * std::f64::consts::PI / omega * plant.time_constant,
-                            // Loeb: stable if the residual (gain excess) falls with a.
-                            stable: r < pr,
-                        });
-                    }
-                }
+        if let (Some(r), Some((pa, pr))) = (r, prev)
+            && r.signum() != pr.signum()
+        {
+            let f = |x: f64| residual(&plant, x).map_or(f64::NAN, |(r, _)| r);
+            if let Ok(root) = roots::brent(f, pa, a, 1e-13 * a, 200)
+                && let Some((_, omega)) = residual(&plant, root)
+            {
+                out.push(Prediction {
+                    amplitude_ratio: root,
+                    omega_tau: omega,
+                    period: 2.0 * std::f64::consts::PI / omega * plant.time_constant,
+                    // Loeb: stable if the residual (gain excess) falls with a.
+                    stable: r < pr,
+                });
             }
         }
         prev = r.map(|r| (a, r));

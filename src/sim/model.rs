@@ -44,21 +44,16 @@ impl Mode {
 }
 
 /// The initial state of the backlash.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub enum InitialBacklash {
     /// `x_k(0) = x0 − h`: x0 was reached from below (the paper's choice, confirmed by its
     /// Table 4).
+    #[default]
     FromBelow,
     /// `x_k(0) = x0 + h`: x0 was reached from above.
     FromAbove,
     /// `x_k(0)` given (m), within `[x0 − h, x0 + h]`.
     Output(f64),
-}
-
-impl Default for InitialBacklash {
-    fn default() -> Self {
-        Self::FromBelow
-    }
 }
 
 /// Everything that defines one run: the plant, the backlash and the initial state.

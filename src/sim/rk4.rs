@@ -14,6 +14,12 @@
 //!   paper-like step of 0.03 ms it moves the Hurwitz boundary from v* = 1.533 % to about
 //!   the paper's 1.48 %.
 //!
+//! A step in which every stage stays in the same backlash mode is linear in the state, so
+//! it is computed as the equivalent map `s ← P·s + q·f` (the same RK4, composed once per
+//! parameter set from the stages applied to basis vectors), with the stage positions
+//! checked against the mode; a step in which a stage would change mode is computed stage
+//! by stage with the play operator.
+//!
 //! Events (reversals, closures) are detected from the mode at successive step ends and
 //! placed inside the step by cubic Hermite interpolation, so that the analyses can read
 //! reversal amplitudes between grid points.
@@ -36,10 +42,97 @@ pub enum Rk4Backlash {
     Hold,
 }
 
+/// One RK4 step of a mode that holds through all four stages: the new state `P·s + q·f`
+/// and the positions of stages 2–4 as `rows·s + cols·f`.
+#[derive(Debug, Clone, Copy)]
+struct LinearStep {
+    p: [[f64; 3]; 3],
+    q: [f64; 3],
+    x_rows: [[f64; 3]; 3],
+    x_cols: [f64; 3],
+}
+
+impl LinearStep {
+    /// Composes the RK4 stages of `ṡ = A·s + e·f` (A with feedback `fb` on x).
+    fn new(lp: &Loop, fb: f64, dt: f64) -> Self {
+        let third = lp.order == Order::Third;
+        let deriv = |s: &[f64; 3], f: f64| {
+            if third {
+                [s[1], s[2], -lp.two_zeta * s[2] - s[1] - fb * s[0] + f]
+            } else {
+                [s[1], -s[1] - fb * s[0] + f, 0.0]
+            }
+        };
+        let add = |a: &[f64; 3], b: &[f64; 3], w: f64| {
+            [a[0] + w * b[0], a[1] + w * b[1], a[2] + w * b[2]]
+        };
+        // (new state, stage positions x2, x3, x4) for the input (s, f).
+        let apply = |s: [f64; 3], f: f64| {
+            let k1 = deriv(&s, f);
+            let s2 = add(&s, &k1, 0.5 * dt);
+            let k2 = deriv(&s2, f);
+            let s3 = add(&s, &k2, 0.5 * dt);
+            let k3 = deriv(&s3, f);
+            let s4 = add(&s, &k3, dt);
+            let k4 = deriv(&s4, f);
+            let w = dt / 6.0;
+            let new = [
+                s[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                s[1] + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+                s[2] + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            ];
+            (new, [s2[0], s3[0], s4[0]])
+        };
+        let mut out = Self {
+            p: [[0.0; 3]; 3],
+            q: [0.0; 3],
+            x_rows: [[0.0; 3]; 3],
+            x_cols: [0.0; 3],
+        };
+        for j in 0..3 {
+            let mut e = [0.0; 3];
+            e[j] = 1.0;
+            let (new, xs) = apply(e, 0.0);
+            for i in 0..3 {
+                out.p[i][j] = new[i];
+                out.x_rows[i][j] = xs[i];
+            }
+        }
+        let (new, xs) = apply([0.0; 3], 1.0);
+        out.q = new;
+        out.x_cols = xs;
+        out
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &[f64; 3], f: f64) -> [f64; 3] {
+        let row = |r: &[f64; 3], c: f64| r[0] * s[0] + r[1] * s[1] + r[2] * s[2] + c * f;
+        [
+            row(&self.p[0], self.q[0]),
+            row(&self.p[1], self.q[1]),
+            row(&self.p[2], self.q[2]),
+        ]
+    }
+
+    /// The lowest and highest stage position of the step.
+    #[inline(always)]
+    fn stage_range(&self, s: &[f64; 3], f: f64) -> (f64, f64) {
+        let x = |i: usize| {
+            let r = &self.x_rows[i];
+            r[0] * s[0] + r[1] * s[1] + r[2] * s[2] + self.x_cols[i] * f
+        };
+        let (a, b, c) = (x(0), x(1), x(2));
+        (a.min(b).min(c), a.max(b).max(c))
+    }
+}
+
 /// A run of the RK4 method.
 #[derive(Debug, Clone)]
 pub(crate) struct Rk4Engine {
     lp: Loop,
+    /// The step of an engaged mode (feedback on x) and of the play open (or held).
+    engaged: LinearStep,
+    open: LinearStep,
     variant: Rk4Backlash,
     /// Step in τ units.
     dt: f64,
@@ -55,6 +148,8 @@ impl Rk4Engine {
     pub fn new(lp: Loop, variant: Rk4Backlash, dt: f64, tau0: f64, state: HybridState) -> Self {
         Self {
             lp,
+            engaged: LinearStep::new(&lp, lp.k, dt),
+            open: LinearStep::new(&lp, 0.0, dt),
             variant,
             dt,
             tau0,
@@ -68,37 +163,28 @@ impl Rk4Engine {
         self.tau0 + self.dt * self.steps as f64
     }
 
-    #[inline]
-    fn deriv(&self, s: &[f64; 3], xk: f64) -> [f64; 3] {
-        let lp = &self.lp;
-        match lp.order {
-            Order::Third => [s[1], s[2], -lp.two_zeta * s[2] - s[1] - lp.k * xk],
-            Order::Second => [s[1], -s[1] - lp.k * xk, 0.0],
-        }
-    }
-
-    #[inline]
-    fn stage_xk(&self, x: f64, c: f64) -> f64 {
-        match self.variant {
-            Rk4Backlash::Hold => c,
-            Rk4Backlash::Clamp => c.clamp(x - self.lp.h, x + self.lp.h),
-        }
-    }
-
-    /// One RK4 step of the continuous state with the backlash memory `c` = x_k(n).
-    #[inline]
-    fn step(&self, s: &[f64; 3], c: f64) -> [f64; 3] {
+    /// One RK4 step of the continuous state with the backlash memory `c` = x_k(n);
+    /// `THIRD` and `HOLD` select the model and the backlash variant at compile time.
+    #[inline(always)]
+    fn step<const THIRD: bool, const HOLD: bool>(&self, s: &[f64; 3], c: f64) -> [f64; 3] {
+        let (k, tz, hw) = (self.lp.k, self.lp.two_zeta, self.lp.h);
+        let xk = |x: f64| if HOLD { c } else { c.clamp(x - hw, x + hw) };
+        let deriv = |s: &[f64; 3]| {
+            let f = xk(s[0]);
+            if THIRD {
+                [s[1], s[2], -tz * s[2] - s[1] - k * f]
+            } else {
+                [s[1], -s[1] - k * f, 0.0]
+            }
+        };
         let h = self.dt;
         let add = |a: &[f64; 3], b: &[f64; 3], w: f64| {
             [a[0] + w * b[0], a[1] + w * b[1], a[2] + w * b[2]]
         };
-        let k1 = self.deriv(s, self.stage_xk(s[0], c));
-        let s2 = add(s, &k1, 0.5 * h);
-        let k2 = self.deriv(&s2, self.stage_xk(s2[0], c));
-        let s3 = add(s, &k2, 0.5 * h);
-        let k3 = self.deriv(&s3, self.stage_xk(s3[0], c));
-        let s4 = add(s, &k3, h);
-        let k4 = self.deriv(&s4, self.stage_xk(s4[0], c));
+        let k1 = deriv(s);
+        let k2 = deriv(&add(s, &k1, 0.5 * h));
+        let k3 = deriv(&add(s, &k2, 0.5 * h));
+        let k4 = deriv(&add(s, &k3, h));
         let w = h / 6.0;
         [
             s[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -198,10 +284,10 @@ impl Rk4Engine {
                 }
                 out.push(closure(c, Mode::Down));
             }
-            (Memory::Gap(_), Memory::Gap(_)) => {
-                if a.v() * b.v() < 0.0 || (a.v() != 0.0 && b.v() == 0.0) {
-                    out.push(self.gap_reversal(a, b));
-                }
+            (Memory::Gap(_), Memory::Gap(_))
+                if a.v() * b.v() < 0.0 || (a.v() != 0.0 && b.v() == 0.0) =>
+            {
+                out.push(self.gap_reversal(a, b));
             }
             _ => {}
         }
@@ -296,35 +382,105 @@ impl Engine for Rk4Engine {
         x_limit: f64,
         on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
     ) -> Halt {
+        match (self.lp.order, self.variant) {
+            (Order::Third, Rk4Backlash::Clamp) => {
+                self.advance_impl::<true, false>(tau_target, x_limit, on_event)
+            }
+            (Order::Third, Rk4Backlash::Hold) => {
+                self.advance_impl::<true, true>(tau_target, x_limit, on_event)
+            }
+            (Order::Second, Rk4Backlash::Clamp) => {
+                self.advance_impl::<false, false>(tau_target, x_limit, on_event)
+            }
+            (Order::Second, Rk4Backlash::Hold) => {
+                self.advance_impl::<false, true>(tau_target, x_limit, on_event)
+            }
+        }
+    }
+}
+
+impl Rk4Engine {
+    /// The step as one linear map, if every stage stays in the mode of the step start.
+    #[inline(always)]
+    fn fast_step<const HOLD: bool>(&self, st: &HybridState, c: f64) -> Option<[f64; 3]> {
+        let (k, h) = (self.lp.k, self.lp.h);
+        if HOLD {
+            // The feedback is c at every stage: the open-play map with f = −k·c.
+            return Some(self.open.step(&st.s, -k * c));
+        }
+        let x = st.s[0];
+        let (map, f) = match st.memory {
+            Memory::Up => (&self.engaged, k * h),
+            Memory::Down => (&self.engaged, -k * h),
+            Memory::Gap(c) => (&self.open, -k * c),
+        };
+        let (lo, hi) = map.stage_range(&st.s, f);
+        let holds = match st.memory {
+            // Engaged from below while no stage is below the start, and vice versa.
+            Memory::Up => lo >= x,
+            Memory::Down => hi <= x,
+            Memory::Gap(c) => lo >= c - h && hi <= c + h,
+        };
+        holds.then(|| map.step(&st.s, f))
+    }
+
+    fn advance_impl<const THIRD: bool, const HOLD: bool>(
+        &mut self,
+        tau_target: f64,
+        x_limit: f64,
+        on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
+    ) -> Halt {
         let mut events = Vec::new();
         // Steps end on the grid τ0 + n·dt; stop at the first grid point ≥ target (up to
         // rounding of the target itself).
         let slack = 1e-9 * self.dt;
-        while self.tau() < tau_target - slack {
-            if !within(&self.state, x_limit) {
-                return Halt::Diverged;
-            }
-            let before = self.state;
+        let last_step = ((tau_target - slack - self.tau0) / self.dt).ceil().max(0.0) as u64;
+        if !within(&self.state, x_limit) {
+            return Halt::Diverged;
+        }
+        // The state lives in locals inside the loop and goes back to `self` when an event
+        // needs it and at the end, so that the hot loop keeps it in registers.
+        let mut state = self.state;
+        let mut steps = self.steps;
+        let mut prev = self.prev;
+        while steps < last_step {
+            let before = state;
             let c = before.xk(&self.lp);
-            let s = self.step(&before.s, c);
+            let s = self
+                .fast_step::<HOLD>(&before, c)
+                .unwrap_or_else(|| self.step::<THIRD, HOLD>(&before.s, c));
             let memory = self.update_memory(before.memory, c, s[0], s[1]);
-            let after = HybridState { s, memory };
-            self.state = after;
-            if before.memory != after.memory || before.v() * after.v() <= 0.0 {
+            state = HybridState { s, memory };
+            if before.memory != memory || before.v() * s[1] <= 0.0 {
+                self.steps = steps;
+                self.state = state;
+                self.prev = prev;
                 events.clear();
-                self.events_in_step(&before, &after, &mut events);
-                self.prev = Some(before);
-                self.steps += 1;
+                self.events_in_step(&before, &state, &mut events);
+                prev = Some(before);
+                self.prev = prev;
+                steps += 1;
+                self.steps = steps;
                 for e in &events {
                     if on_event(e).is_break() {
                         return Halt::Stopped;
                     }
                 }
             } else {
-                self.prev = Some(before);
-                self.steps += 1;
+                prev = Some(before);
+                steps += 1;
+            }
+            // |x| within the limit (false for NaN too); v and a follow x in a linear loop.
+            if !matches!(
+                s[0].abs().partial_cmp(&x_limit),
+                Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+            ) {
+                break;
             }
         }
+        self.state = state;
+        self.steps = steps;
+        self.prev = prev;
         if within(&self.state, x_limit) {
             Halt::Reached
         } else {

@@ -222,7 +222,7 @@ enum Runner {
         tau: f64,
         state: HybridState,
     },
-    Rk4(Rk4Engine),
+    Rk4(Box<Rk4Engine>),
 }
 
 /// A run in progress. Advance it with [`Simulation::advance_to`].
@@ -266,7 +266,7 @@ impl Simulation {
                 let dtau = dt / t_scale;
                 let stride = (options.sample_interval / dt).round().max(1.0);
                 (
-                    Runner::Rk4(Rk4Engine::new(lp, backlash, dtau, 0.0, state)),
+                    Runner::Rk4(Box::new(Rk4Engine::new(lp, backlash, dtau, 0.0, state))),
                     stride * dtau,
                 )
             }
@@ -450,7 +450,7 @@ pub fn simulate(scenario: &Scenario, options: &SimOptions) -> Result<Trajectory,
     let stop = sim.advance_to(
         options.duration,
         &mut |s| {
-            if seen % stride == 0 {
+            if seen.is_multiple_of(stride) {
                 samples.push(s);
                 if samples.len() > max_samples {
                     // Thin to every other sample and double the interval.

@@ -145,10 +145,7 @@ pub fn over_kt(kts: &[f64]) -> Result<Vec<KtRow>, SimError> {
 pub fn kt_row(kt: f64) -> Result<KtRow, SimError> {
     let plant = Plant::second(kt, 1.0)?;
     let r = analysis::limit_cycle(&plant, 1.0, Method::Exact)?;
-    let df = describing::predict(&plant)?
-        .into_iter()
-        .filter(|p| p.stable)
-        .last();
+    let df = describing::predict(&plant)?.into_iter().rfind(|p| p.stable);
     Ok(KtRow {
         kt,
         amplitude_ratio: r.cycle.map(|c| c.amplitude),

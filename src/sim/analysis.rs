@@ -720,27 +720,10 @@ impl Orbit {
         if !(lu > 1.0 && ls.abs() < 1.0) {
             return None;
         }
-        // Left eigenvector of lu: (Jᵀ − lu I) ℓ = 0.
-        let jt = j.transpose();
-        let m = jt - Matrix2::identity() * lu;
-        let left = if m[(0, 1)].abs() > m[(0, 0)].abs() {
-            Vector2::new(1.0, -m[(0, 0)] / m[(0, 1)])
-        } else if m[(0, 0)] != 0.0 {
-            Vector2::new(-m[(0, 1)] / m[(0, 0)], 1.0)
-        } else {
-            Vector2::new(1.0, 0.0)
-        }
-        .normalize();
-        // Right eigenvector of lu, to learn which side grows.
-        let mr = j - Matrix2::identity() * lu;
-        let right = if mr[(0, 1)].abs() > mr[(0, 0)].abs() {
-            Vector2::new(1.0, -mr[(0, 0)] / mr[(0, 1)])
-        } else if mr[(0, 0)] != 0.0 {
-            Vector2::new(-mr[(0, 1)] / mr[(0, 0)], 1.0)
-        } else {
-            Vector2::new(1.0, 0.0)
-        }
-        .normalize();
+        // Left and right eigenvectors of lu: (Jᵀ − lu I) ℓ = 0 and (J − lu I) r = 0.
+        let left = null_vector(&(j.transpose() - Matrix2::identity() * lu));
+        // The right one tells, by one probe, which side grows.
+        let right = null_vector(&(j - Matrix2::identity() * lu));
         let right = if left.dot(&right) < 0.0 {
             -right
         } else {
@@ -759,6 +742,18 @@ impl Orbit {
             plus_fate,
         })
     }
+}
+
+/// A unit vector n with m·n ≈ 0, for a singular 2×2 matrix m (from its first row).
+fn null_vector(m: &Matrix2<f64>) -> Vector2<f64> {
+    if m[(0, 1)].abs() > m[(0, 0)].abs() {
+        Vector2::new(1.0, -m[(0, 0)] / m[(0, 1)])
+    } else if m[(0, 0)] != 0.0 {
+        Vector2::new(-m[(0, 1)] / m[(0, 0)], 1.0)
+    } else {
+        Vector2::new(1.0, 0.0)
+    }
+    .normalize()
 }
 
 impl Flow {

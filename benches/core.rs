@@ -38,6 +38,27 @@ fn steps(c: &mut Criterion) {
         };
         b.iter(|| simulate(black_box(&scenario), &opts).unwrap());
     });
+    // A run that keeps oscillating: the linear loop (h = 0) just inside the Hurwitz
+    // boundary, reversing every ~70 steps, so events are as frequent as in a live run.
+    let sustained = Scenario::new(
+        hydroservo::sim::PhysicalParams::default()
+            .third_order(0.0152)
+            .unwrap(),
+        0.0,
+        100e-6,
+    );
+    g.bench_function("rk4 steps (T/20), sustained oscillation", |b| {
+        let opts = SimOptions {
+            duration: dt * n_steps as f64,
+            sample_interval: dt * 1000.0,
+            method: Method::Rk4 {
+                dt,
+                backlash: Rk4Backlash::Clamp,
+            },
+            ..SimOptions::default()
+        };
+        b.iter(|| simulate(black_box(&sustained), &opts).unwrap());
+    });
     // The exact method's step is 0.25/|λ|max ≈ T/4 here: count simulated time in the same
     // units (T/20) so the two figures compare work per simulated time.
     g.bench_function("exact, per T/20 of simulated time", |b| {

@@ -50,6 +50,16 @@ pub(crate) enum Memory {
 }
 
 impl Memory {
+    /// The backlash output x_k at position x, for a play of half-width h.
+    #[inline(always)]
+    pub fn output(self, x: f64, h: f64) -> f64 {
+        match self {
+            Self::Up => x - h,
+            Self::Down => x + h,
+            Self::Gap(c) => c,
+        }
+    }
+
     pub fn mode(self) -> Mode {
         match self {
             Self::Up => Mode::Up,
@@ -78,11 +88,7 @@ impl HybridState {
 
     /// Backlash output x_k.
     pub fn xk(&self, lp: &Loop) -> f64 {
-        match self.memory {
-            Memory::Up => self.s[0] - lp.h,
-            Memory::Down => self.s[0] + lp.h,
-            Memory::Gap(c) => c,
-        }
+        self.memory.output(self.s[0], lp.h)
     }
 
     /// x_ττ: a state for the third order, derived from the ODE for the second.

@@ -106,24 +106,30 @@ impl LinearStep {
 
     #[inline(always)]
     fn step(&self, s: &[f64; 3], f: f64) -> [f64; 3] {
-        let row = |r: &[f64; 3], c: f64| r[0] * s[0] + r[1] * s[1] + r[2] * s[2] + c * f;
         [
-            row(&self.p[0], self.q[0]),
-            row(&self.p[1], self.q[1]),
-            row(&self.p[2], self.q[2]),
+            dot(&self.p[0], s, self.q[0], f),
+            dot(&self.p[1], s, self.q[1], f),
+            dot(&self.p[2], s, self.q[2], f),
         ]
     }
 
     /// The lowest and highest stage position of the step.
     #[inline(always)]
     fn stage_range(&self, s: &[f64; 3], f: f64) -> (f64, f64) {
-        let x = |i: usize| {
-            let r = &self.x_rows[i];
-            r[0] * s[0] + r[1] * s[1] + r[2] * s[2] + self.x_cols[i] * f
-        };
+        let x = |i: usize| dot(&self.x_rows[i], s, self.x_cols[i], f);
         let (a, b, c) = (x(0), x(1), x(2));
-        (a.min(b).min(c), a.max(b).max(c))
+        // Plain comparisons: the values are finite (the run stops before they are not).
+        let lo = if a < b { a } else { b };
+        let hi = if a < b { b } else { a };
+        (if c < lo { c } else { lo }, if c > hi { c } else { hi })
     }
+}
+
+/// `r·s + c·f`, summed as a tree to keep the chain of dependent additions short (this is
+/// on the critical path of every RK4 step).
+#[inline(always)]
+fn dot(r: &[f64; 3], s: &[f64; 3], c: f64, f: f64) -> f64 {
+    (r[0] * s[0] + r[1] * s[1]) + (r[2] * s[2] + c * f)
 }
 
 /// A run of the RK4 method.
@@ -402,26 +408,31 @@ impl Engine for Rk4Engine {
 impl Rk4Engine {
     /// The step as one linear map, if every stage stays in the mode of the step start.
     #[inline(always)]
-    fn fast_step<const HOLD: bool>(&self, st: &HybridState, c: f64) -> Option<[f64; 3]> {
+    fn fast_step<const HOLD: bool>(
+        &self,
+        s: &[f64; 3],
+        memory: Memory,
+        c: f64,
+    ) -> Option<[f64; 3]> {
         let (k, h) = (self.lp.k, self.lp.h);
         if HOLD {
             // The feedback is c at every stage: the open-play map with f = −k·c.
-            return Some(self.open.step(&st.s, -k * c));
+            return Some(self.open.step(s, -k * c));
         }
-        let x = st.s[0];
-        let (map, f) = match st.memory {
+        let x = s[0];
+        let (map, f) = match memory {
             Memory::Up => (&self.engaged, k * h),
             Memory::Down => (&self.engaged, -k * h),
             Memory::Gap(c) => (&self.open, -k * c),
         };
-        let (lo, hi) = map.stage_range(&st.s, f);
-        let holds = match st.memory {
+        let (lo, hi) = map.stage_range(s, f);
+        let holds = match memory {
             // Engaged from below while no stage is below the start, and vice versa.
             Memory::Up => lo >= x,
             Memory::Down => hi <= x,
             Memory::Gap(c) => lo >= c - h && hi <= c + h,
         };
-        holds.then(|| map.step(&st.s, f))
+        holds.then(|| map.step(s, f))
     }
 
     fn advance_impl<const THIRD: bool, const HOLD: bool>(
@@ -438,27 +449,37 @@ impl Rk4Engine {
         if !within(&self.state, x_limit) {
             return Halt::Diverged;
         }
-        // The state lives in locals inside the loop and goes back to `self` when an event
-        // needs it and at the end, so that the hot loop keeps it in registers.
-        let mut state = self.state;
+        // The state lives in plain locals inside the loop (the continuous state and the
+        // backlash memory apart, and the state one step back likewise) and goes back to
+        // `self` when an event needs it and at the end: copying whole `HybridState`s
+        // through the stack every step stalled the loop on store forwarding.
+        let mut s = self.state.s;
+        let mut memory = self.state.memory;
         let mut steps = self.steps;
-        let mut prev = self.prev;
+        let (mut prev_s, mut prev_memory, mut has_prev) = match self.prev {
+            Some(p) => (p.s, p.memory, true),
+            None => (s, memory, false),
+        };
         while steps < last_step {
-            let before = state;
-            let c = before.xk(&self.lp);
-            let s = self
-                .fast_step::<HOLD>(&before, c)
-                .unwrap_or_else(|| self.step::<THIRD, HOLD>(&before.s, c));
-            let memory = self.update_memory(before.memory, c, s[0], s[1]);
-            state = HybridState { s, memory };
-            if before.memory != memory || before.v() * s[1] <= 0.0 {
+            let (s0, m0) = (s, memory);
+            let c = m0.output(s0[0], self.lp.h);
+            s = self
+                .fast_step::<HOLD>(&s0, m0, c)
+                .unwrap_or_else(|| self.step::<THIRD, HOLD>(&s0, c));
+            memory = self.update_memory(m0, c, s[0], s[1]);
+            if m0 != memory || s0[1] * s[1] <= 0.0 {
+                let before = HybridState { s: s0, memory: m0 };
+                let after = HybridState { s, memory };
                 self.steps = steps;
-                self.state = state;
-                self.prev = prev;
+                self.state = after;
+                self.prev = has_prev.then_some(HybridState {
+                    s: prev_s,
+                    memory: prev_memory,
+                });
                 events.clear();
-                self.events_in_step(&before, &state, &mut events);
-                prev = Some(before);
-                self.prev = prev;
+                self.events_in_step(&before, &after, &mut events);
+                (prev_s, prev_memory, has_prev) = (s0, m0, true);
+                self.prev = Some(before);
                 steps += 1;
                 self.steps = steps;
                 for e in &events {
@@ -467,7 +488,7 @@ impl Rk4Engine {
                     }
                 }
             } else {
-                prev = Some(before);
+                (prev_s, prev_memory, has_prev) = (s0, m0, true);
                 steps += 1;
             }
             // |x| within the limit (false for NaN too); v and a follow x in a linear loop.
@@ -478,9 +499,12 @@ impl Rk4Engine {
                 break;
             }
         }
-        self.state = state;
+        self.state = HybridState { s, memory };
         self.steps = steps;
-        self.prev = prev;
+        self.prev = has_prev.then_some(HybridState {
+            s: prev_s,
+            memory: prev_memory,
+        });
         if within(&self.state, x_limit) {
             Halt::Reached
         } else {

@@ -3,7 +3,15 @@
 //! positional servomechanism considering the hysteresis backlash and the hydraulic fluid
 //! compressibility".
 //!
-//! [`sim`] is the simulation core. It knows nothing of any user interface: it takes
-//! parameters in SI units and returns plain data.
+//! Three layers:
+//! - [`sim`], the simulation core. It knows nothing of any user interface: it takes
+//!   parameters in SI units and returns plain data.
+//! - [`session`], the state of one session of the app (settings, shareable links,
+//!   presets, the live run, the readouts), still without any UI dependency.
+//! - [`ui`], the egui/eframe app drawn over the session, for the web and the desktop.
 
+pub mod session;
 pub mod sim;
+pub mod ui;
+
+pub use ui::App;

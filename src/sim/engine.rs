@@ -154,6 +154,33 @@ impl HybridState {
             memory,
         }
     }
+
+    /// A state carried over from another run: position `x`, derivatives in τ of this
+    /// loop, and the backlash output `xk`. An output outside the play `[x − h, x + h]`
+    /// (the play was narrowed) is clamped onto its nearest edge, which is then engaged;
+    /// an output on an edge is engaged when x moves away from the play's centre.
+    pub fn resumed(lp: &Loop, x: f64, x_tau: f64, x_tautau: f64, xk: f64) -> Self {
+        let h = lp.h;
+        let s = match lp.order {
+            Order::Third => [x, x_tau, x_tautau],
+            Order::Second => [x, x_tau, 0.0],
+        };
+        let tol = 1e-12 * (h + x.abs()).max(f64::MIN_POSITIVE);
+        let memory = if h == 0.0 {
+            if x_tau < 0.0 {
+                Memory::Down
+            } else {
+                Memory::Up
+            }
+        } else if xk <= x - h + tol && x_tau >= 0.0 {
+            Memory::Up
+        } else if xk >= x + h - tol && x_tau <= 0.0 {
+            Memory::Down
+        } else {
+            Memory::Gap(xk.clamp(x - h, x + h))
+        };
+        Self { s, memory }
+    }
 }
 
 /// What an event is.

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::engine::{Engine, Halt, HybridState, Loop, RawEvent, RawKind};
 use super::exact::{ExactEngine, ExactPropagator};
+use super::model::MAX_LENGTH;
 use super::model::Mode;
 use super::rk4::Rk4Engine;
 use super::{Scenario, SimError};
@@ -243,11 +244,22 @@ impl Simulation {
     /// Validates the scenario and options and prepares the run at t = 0. The sample at
     /// t = 0 is emitted by the first [`Self::advance_to`].
     pub fn new(scenario: Scenario, options: &SimOptions) -> Result<Self, SimError> {
+        Self::start(scenario, options, None)
+    }
+
+    fn start(
+        scenario: Scenario,
+        options: &SimOptions,
+        from: Option<&Sample>,
+    ) -> Result<Self, SimError> {
         let scenario = scenario.validated()?;
         let t_scale = scenario.plant.time_constant;
         let options = options.validated(t_scale)?;
         let lp = Loop::of(&scenario);
-        let state = HybridState::initial(&scenario);
+        let state = match from {
+            None => HybridState::initial(&scenario),
+            Some(s) => HybridState::resumed(&lp, s.x, s.v * t_scale, s.a * t_scale * t_scale, s.xk),
+        };
         let x_limit = options.divergence_factor * scenario.length_scale();
         let (runner, dtau_out) = match options.method {
             Method::Exact => {
@@ -281,6 +293,32 @@ impl Simulation {
             runner,
             stop: None,
         })
+    }
+
+    /// Continues a motion under a new scenario: the run starts at t = 0 from `state`
+    /// (x, ẋ, ẍ and x_k of a sample of another run, SI units) instead of the scenario's
+    /// rest state at x0. `scenario.x0` only sets the divergence scale. This is how a
+    /// parameter change is applied to a motion in progress; an x_k outside the new play is
+    /// clamped onto its edge.
+    pub fn resume(
+        scenario: Scenario,
+        options: &SimOptions,
+        state: &Sample,
+    ) -> Result<Self, SimError> {
+        for (name, value) in [
+            ("x", state.x),
+            ("ẋ", state.v),
+            ("ẍ", state.a),
+            ("x_k", state.xk),
+        ] {
+            SimError::check(
+                name,
+                value,
+                |v| v.abs() <= MAX_LENGTH * 1e6,
+                "|value| ≤ 1e7 (SI)",
+            )?;
+        }
+        Self::start(scenario, options, Some(state))
     }
 
     /// The scenario being run.

@@ -1,0 +1,156 @@
+//! The analysis shown beside the run: the linear element, the Hurwitz margin, the fate of
+//! the run, and the limit cycle (second order) or the critical values (third order).
+//!
+//! Always computed with the exact method (to 1e-6 relative), whatever integrator the run
+//! uses: they are properties of the model, and the exact method is fast enough to redo at
+//! every slider move (about 1.5 ms for the third-order critical values).
+
+use super::settings::{Settings, StartBacklash};
+use crate::sim::analysis::{self, Fate};
+use crate::sim::{InitialBacklash, Method, Order, Plant};
+
+/// Relative tolerance of the critical x0 shown.
+pub const CRITICAL_TOL: f64 = 1e-6;
+
+/// What the readouts say for one set of settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Readouts {
+    /// The linear element run.
+    pub plant: Plant,
+    /// 2ζ − K·T (third order): the loop without backlash is stable when positive.
+    pub hurwitz_margin: Option<f64>,
+    /// The air volume ratio v* (fraction) where the margin vanishes for the physical data.
+    pub hurwitz_boundary: Option<f64>,
+    /// The fate of the run from x0 (exact method), or why it cannot be classified.
+    pub fate: Result<Fate, String>,
+    /// The lines to show, each a value and a one-line explanation.
+    pub lines: Vec<Line>,
+}
+
+/// One readout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    /// What it is, with its unit.
+    pub label: String,
+    /// The value, formatted.
+    pub value: String,
+    /// One line of explanation.
+    pub explain: String,
+}
+
+fn line(label: &str, value: String, explain: impl Into<String>) -> Line {
+    Line {
+        label: label.into(),
+        value,
+        explain: explain.into(),
+    }
+}
+
+impl Readouts {
+    /// Computes the readouts; an invalid setting gives the error message.
+    pub fn compute(settings: &Settings) -> Result<Self, String> {
+        let scenario = settings
+            .validated()
+            .and_then(|s| s.scenario())
+            .map_err(|e| e.to_string())?;
+        let plant = scenario.plant;
+        let h = settings.h;
+        let mut lines = Vec::new();
+        let hurwitz_boundary = if settings.manual_plant {
+            None
+        } else {
+            settings.physical.hurwitz_boundary().ok().flatten()
+        };
+        let hurwitz_margin = (plant.order == Order::Third).then(|| plant.hurwitz_margin());
+        if let Some(m) = hurwitz_margin {
+            let verdict = if m > 0.0 { "stable" } else { "unstable" };
+            let mut explain = format!("2ζ − K·T: without backlash the loop is {verdict} (Hurwitz)");
+            if let Some(vs) = hurwitz_boundary {
+                explain.push_str(&format!("; the boundary is v* = {:.4} %", vs * 100.0));
+            }
+            lines.push(line("Hurwitz margin", format!("{m:+.5}"), explain));
+        }
+        let fate = if h > 0.0 {
+            analysis::classify(&scenario, Method::Exact).map_err(|e| e.to_string())
+        } else {
+            Err("no backlash: the loop is linear".into())
+        };
+        let (value, explain) = match &fate {
+            Ok(Fate::Converged) => ("decays", "the motion dies out inside the play ±h"),
+            Ok(Fate::Diverged) => (
+                "grows",
+                "|x| runs past 1000·max(h, |x0|): unstable from this x0",
+            ),
+            Ok(Fate::Undecided) => (
+                "sustained",
+                "neither decays nor runs away: an oscillation persists",
+            ),
+            Err(e) => ("–", e.as_str()),
+        };
+        lines.push(line("Run from x0", value.into(), explain));
+        if h > 0.0 {
+            match plant.order {
+                Order::Second => {
+                    let r = analysis::limit_cycle(&plant, h, Method::Exact)
+                        .map_err(|e| e.to_string())?;
+                    match r.cycle {
+                        Some(c) => {
+                            lines.push(line(
+                                "Limit-cycle amplitude (µm)",
+                                format!("{:.3}", c.amplitude * 1e6),
+                                format!(
+                                    "|x| at the reversals, A/h = {:.4}; every motion tends to it",
+                                    c.amplitude / h
+                                ),
+                            ));
+                            lines.push(line(
+                                "Limit-cycle period (ms)",
+                                format!("{:.4}", c.period * 1e3),
+                                format!("P/T = {:.4}", c.period / plant.time_constant),
+                            ));
+                        }
+                        None => lines.push(line("Limit cycle", "none".into(), r.reason)),
+                    }
+                }
+                Order::Third => {
+                    // The critical x0 is a property of a family of starts: x_k(0) = x0 ∓ h.
+                    let (init, family) = match settings.start {
+                        StartBacklash::FromAbove => (InitialBacklash::FromAbove, "x_k(0) = x0 + h"),
+                        _ => (InitialBacklash::FromBelow, "x_k(0) = x0 − h"),
+                    };
+                    let r = analysis::critical(&plant, h, init, Method::Exact, CRITICAL_TOL)
+                        .map_err(|e| e.to_string())?;
+                    match r.x0_critical {
+                        Some(x0c) => lines.push(line(
+                            "Critical x0 (µm)",
+                            format!("{:.3}", x0c * 1e6),
+                            format!(
+                                "x0_c/h = {:.4} (starts with {family}): runs from x0 above it grow, below it decay",
+                                x0c / h
+                            ),
+                        )),
+                        None => lines.push(line("Critical x0", "none".into(), r.reason.clone())),
+                    }
+                    if let Some(o) = r.orbit {
+                        lines.push(line(
+                            "Critical amplitude A* (µm)",
+                            format!("{:.3}", o.amplitude * 1e6),
+                            format!(
+                                "A*/h = {:.4}, period {:.3} ms: the unstable cycle between decay and growth",
+                                o.amplitude / h,
+                                o.period * 1e3
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            plant,
+            hurwitz_margin,
+            hurwitz_boundary,
+            fate,
+            lines,
+        })
+    }
+}

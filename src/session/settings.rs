@@ -1,0 +1,398 @@
+//! What the user has set: the scenario, the integrator and the run length, in SI units,
+//! with validation, the shareable URL form and the conversion into the core's types.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::{
+    InitialBacklash, Method, Order, PhysicalParams, Plant, Rk4Backlash, Scenario, SimError,
+    SimOptions,
+};
+
+/// How the backlash output x_k(0) is set at the start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum StartBacklash {
+    /// x_k(0) = x0 − h: x0 was reached from below (the paper's choice).
+    #[default]
+    FromBelow,
+    /// x_k(0) = x0 + h: x0 was reached from above.
+    FromAbove,
+    /// x_k(0) = x0: the play is centred on x0 (the gap is open).
+    Centred,
+}
+
+impl StartBacklash {
+    /// Every choice, in menu order.
+    pub const ALL: [Self; 3] = [Self::FromBelow, Self::FromAbove, Self::Centred];
+
+    /// Label for menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::FromBelow => "from below: x_k(0) = x0 − h",
+            Self::FromAbove => "from above: x_k(0) = x0 + h",
+            Self::Centred => "centred: x_k(0) = x0",
+        }
+    }
+
+    fn key(self) -> &'static str {
+        match self {
+            Self::FromBelow => "below",
+            Self::FromAbove => "above",
+            Self::Centred => "centred",
+        }
+    }
+}
+
+/// The integrator the run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Integrator {
+    /// Exact piecewise-linear propagation with located switchings.
+    #[default]
+    Exact,
+    /// The paper's fixed-step RK4.
+    Rk4,
+}
+
+impl Integrator {
+    /// Label for menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Exact => "exact (matrix exponential)",
+            Self::Rk4 => "RK4, fixed step (as in the paper)",
+        }
+    }
+}
+
+/// Valid ranges of the settings (SI). The sliders cover the useful part; the number boxes
+/// accept the whole range.
+pub mod limits {
+    /// Backlash half-width h (m).
+    pub const H: (f64, f64) = (0.0, 0.01);
+    /// Air volume ratio v (fraction).
+    pub const V: (f64, f64) = (0.0, 0.999);
+    /// |x0| (m).
+    pub const X0: f64 = 0.1;
+    /// Simulated duration (s).
+    pub const DURATION: (f64, f64) = (1e-4, 10.0);
+    /// RK4 step (s).
+    pub const DT: (f64, f64) = (1e-8, 1e-3);
+    /// Manual gain K (1/s).
+    pub const GAIN: (f64, f64) = (1e-3, 1e7);
+    /// Manual time constant T (s).
+    pub const TIME_CONSTANT: (f64, f64) = (1e-7, 10.0);
+    /// Manual damping ratio ζ.
+    pub const ZETA: (f64, f64) = (1e-3, 100.0);
+}
+
+/// Everything the user sets. SI units: m, s, fractions (v = 0.02 is 2 %).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// Second order (incompressible oil) or third order (compressible).
+    pub order: Order,
+    /// Backlash half-width h (m).
+    pub h: f64,
+    /// Air volume ratio v (fraction).
+    pub v: f64,
+    /// Initial displacement x0 (m).
+    pub x0: f64,
+    /// Initial backlash state.
+    pub start: StartBacklash,
+    /// Use `gain`, `time_constant`, `zeta` instead of the values Table 1 gives for v.
+    pub manual_plant: bool,
+    /// Manual open-loop gain K (1/s).
+    pub gain: f64,
+    /// Manual time constant T (T2 for the third order) (s).
+    pub time_constant: f64,
+    /// Manual damping ratio ζ (third order).
+    pub zeta: f64,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// RK4 step (s).
+    pub dt: f64,
+    /// How RK4 applies the backlash inside a step.
+    pub rk4_backlash: Rk4Backlash,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// The physical data that Table 1's formulas turn into K, T, ζ.
+    pub physical: PhysicalParams,
+}
+
+impl Default for Settings {
+    /// The paper's third-order case at v = 2 %: h = 20 µm, x0 = 50 µm (inside the
+    /// stability region, Fig. 13a).
+    fn default() -> Self {
+        let runs = crate::sim::paper::PaperValues::Runs.plant();
+        Self {
+            order: Order::Third,
+            h: 20e-6,
+            v: 0.02,
+            x0: 50e-6,
+            start: StartBacklash::FromBelow,
+            manual_plant: false,
+            gain: runs.gain,
+            time_constant: runs.time_constant,
+            zeta: runs.zeta,
+            integrator: Integrator::Exact,
+            dt: 3e-5,
+            rk4_backlash: Rk4Backlash::Clamp,
+            duration: 0.03,
+            physical: PhysicalParams::default(),
+        }
+    }
+}
+
+/// The time scale of the loop's fastest motion (s): T/√(K·T) for the second order (the
+/// engaged loop's natural period over 2π), T/∛(K·T) for the third, and never more than T.
+pub fn motion_time_scale(plant: &Plant) -> f64 {
+    let kt = plant.kt().max(1.0);
+    match plant.order {
+        Order::Second => plant.time_constant / kt.sqrt(),
+        Order::Third => plant.time_constant / kt.cbrt(),
+    }
+}
+
+/// Most samples a run keeps for display.
+pub const MAX_DISPLAY_SAMPLES: f64 = 200_000.0;
+
+impl Settings {
+    /// The linear element: Table 1's at v, or the manual one.
+    pub fn plant(&self) -> Result<Plant, SimError> {
+        if self.manual_plant {
+            match self.order {
+                Order::Second => Plant::second(self.gain, self.time_constant),
+                Order::Third => Plant::third(self.gain, self.time_constant, self.zeta),
+            }
+        } else {
+            self.physical.validated()?.plant(self.order, self.v)
+        }
+    }
+
+    /// Checks every field against [`limits`], naming the first bad one.
+    pub fn validated(self) -> Result<Self, SimError> {
+        use limits::*;
+        let range = |name: &'static str, x: f64, (lo, hi): (f64, f64), what: &'static str| {
+            SimError::check(name, x, |x| (lo..=hi).contains(&x), what)
+        };
+        range("backlash h", self.h, H, "0 ≤ h ≤ 10 mm")?;
+        range("air volume ratio v", self.v, V, "0 ≤ v ≤ 99.9 %")?;
+        range("x0", self.x0, (-X0, X0), "|x0| ≤ 100 mm")?;
+        range(
+            "duration",
+            self.duration,
+            DURATION,
+            "0.1 ms ≤ duration ≤ 10 s",
+        )?;
+        range("RK4 step", self.dt, DT, "10 ns ≤ dt ≤ 1 ms")?;
+        range("gain K", self.gain, GAIN, "1e-3 ≤ K ≤ 1e7 1/s")?;
+        range(
+            "time constant T",
+            self.time_constant,
+            TIME_CONSTANT,
+            "0.1 µs ≤ T ≤ 10 s",
+        )?;
+        range("damping ratio ζ", self.zeta, ZETA, "0.001 ≤ ζ ≤ 100")?;
+        let plant = self.plant()?;
+        self.options_for(&plant)?;
+        Ok(self)
+    }
+
+    /// The initial backlash state for the core.
+    pub fn initial_backlash(&self) -> InitialBacklash {
+        match self.start {
+            StartBacklash::FromBelow => InitialBacklash::FromBelow,
+            StartBacklash::FromAbove => InitialBacklash::FromAbove,
+            StartBacklash::Centred => InitialBacklash::Output(self.x0),
+        }
+    }
+
+    /// The scenario to run.
+    pub fn scenario(&self) -> Result<Scenario, SimError> {
+        let plant = self.plant()?;
+        Scenario {
+            plant,
+            backlash: self.h,
+            x0: self.x0,
+            initial_backlash: self.initial_backlash(),
+        }
+        .validated()
+    }
+
+    /// The integrator for the core.
+    pub fn method(&self) -> Method {
+        match self.integrator {
+            Integrator::Exact => Method::Exact,
+            Integrator::Rk4 => Method::Rk4 {
+                dt: self.dt,
+                backlash: self.rk4_backlash,
+            },
+        }
+    }
+
+    /// Options of a displayed run: the output interval is a twentieth of the loop's
+    /// fastest time scale ([`motion_time_scale`]), coarsened so that a run never exceeds
+    /// [`MAX_DISPLAY_SAMPLES`] samples.
+    pub fn options_for(&self, plant: &Plant) -> Result<SimOptions, SimError> {
+        let interval = (motion_time_scale(plant) / 20.0).max(self.duration / MAX_DISPLAY_SAMPLES);
+        SimOptions {
+            duration: self.duration,
+            sample_interval: interval,
+            method: self.method(),
+            ..SimOptions::default()
+        }
+        .validated(plant.time_constant)
+    }
+
+    /// The scenario and options together, validated.
+    pub fn run_setup(&self) -> Result<(Scenario, SimOptions), SimError> {
+        let s = self.validated()?;
+        let scenario = s.scenario()?;
+        let options = s.options_for(&scenario.plant)?;
+        Ok((scenario, options))
+    }
+}
+
+/// A shared link that could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinkError {
+    /// A key the app does not know.
+    #[error("unknown setting “{0}” in the link")]
+    UnknownKey(String),
+    /// A key given twice.
+    #[error("setting “{0}” appears twice in the link")]
+    Duplicate(String),
+    /// A value that is not a number or not one of the choices.
+    #[error("setting “{key}” has the value “{value}”, expected {expected}")]
+    BadValue {
+        /// The key.
+        key: String,
+        /// The value as written.
+        value: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The values are numbers but the scenario is invalid.
+    #[error("the link's scenario is invalid: {0}")]
+    Invalid(#[from] SimError),
+}
+
+/// The link keys: SI units, as the command-line tool takes them.
+const KEYS: [&str; 13] = [
+    "order", "h", "v", "x0", "start", "manual", "k", "t", "zeta", "method", "dt", "rk4", "duration",
+];
+
+impl Settings {
+    /// The settings as a URL query (`order=3&h=2e-5&v=0.02&x0=5e-5…`), SI units. Every
+    /// number is written in Rust's shortest round-trip form, so
+    /// [`Self::from_query`] gives back exactly the same settings (the physical data are
+    /// not part of a link: a link states a scenario of the paper's servomechanism).
+    pub fn to_query(&self) -> String {
+        let mut q = form_urlencoded::Serializer::new(String::new());
+        q.append_pair("order", &self.order.number().to_string());
+        q.append_pair("h", &self.h.to_string());
+        q.append_pair("v", &self.v.to_string());
+        q.append_pair("x0", &self.x0.to_string());
+        q.append_pair("start", self.start.key());
+        if self.manual_plant {
+            q.append_pair("manual", "1");
+            q.append_pair("k", &self.gain.to_string());
+            q.append_pair("t", &self.time_constant.to_string());
+            q.append_pair("zeta", &self.zeta.to_string());
+        }
+        match self.integrator {
+            Integrator::Exact => {
+                q.append_pair("method", "exact");
+            }
+            Integrator::Rk4 => {
+                q.append_pair("method", "rk4");
+                q.append_pair("dt", &self.dt.to_string());
+                q.append_pair(
+                    "rk4",
+                    match self.rk4_backlash {
+                        Rk4Backlash::Clamp => "clamp",
+                        Rk4Backlash::Hold => "hold",
+                    },
+                );
+            }
+        }
+        q.append_pair("duration", &self.duration.to_string());
+        q.finish()
+    }
+
+    /// Reads a URL query or fragment (with or without its leading `?` or `#`). Keys not
+    /// given keep the values of `base`. Any unknown key, duplicate, unreadable value or
+    /// invalid scenario is an error that names it.
+    pub fn from_query(query: &str, base: &Settings) -> Result<Settings, LinkError> {
+        let query = query.trim_start_matches(['?', '#']);
+        let mut s = *base;
+        let mut seen: Vec<String> = Vec::new();
+        for (key, value) in form_urlencoded::parse(query.as_bytes()) {
+            let key = key.into_owned();
+            let value = value.trim().to_owned();
+            if !KEYS.contains(&key.as_str()) {
+                return Err(LinkError::UnknownKey(key));
+            }
+            if seen.contains(&key) {
+                return Err(LinkError::Duplicate(key));
+            }
+            let bad = |expected: &'static str| LinkError::BadValue {
+                key: key.clone(),
+                value: value.clone(),
+                expected,
+            };
+            let num = || {
+                value
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| bad("a finite number (SI units)"))
+            };
+            match key.as_str() {
+                "order" => {
+                    s.order = match value.as_str() {
+                        "2" => Order::Second,
+                        "3" => Order::Third,
+                        _ => return Err(bad("2 or 3")),
+                    }
+                }
+                "h" => s.h = num()?,
+                "v" => s.v = num()?,
+                "x0" => s.x0 = num()?,
+                "start" => {
+                    s.start = StartBacklash::ALL
+                        .into_iter()
+                        .find(|c| c.key() == value)
+                        .ok_or_else(|| bad("below, above or centred"))?
+                }
+                "manual" => {
+                    s.manual_plant = match value.as_str() {
+                        "1" | "true" => true,
+                        "0" | "false" => false,
+                        _ => return Err(bad("1 or 0")),
+                    }
+                }
+                "k" => s.gain = num()?,
+                "t" => s.time_constant = num()?,
+                "zeta" => s.zeta = num()?,
+                "method" => {
+                    s.integrator = match value.as_str() {
+                        "exact" => Integrator::Exact,
+                        "rk4" => Integrator::Rk4,
+                        _ => return Err(bad("exact or rk4")),
+                    }
+                }
+                "dt" => s.dt = num()?,
+                "rk4" => {
+                    s.rk4_backlash = match value.as_str() {
+                        "clamp" => Rk4Backlash::Clamp,
+                        "hold" => Rk4Backlash::Hold,
+                        _ => return Err(bad("clamp or hold")),
+                    }
+                }
+                "duration" => s.duration = num()?,
+                _ => return Err(LinkError::UnknownKey(key)),
+            }
+            seen.push(key);
+        }
+        Ok(s.validated()?)
+    }
+}

@@ -1,0 +1,499 @@
+//! The eframe application: owns the session state and lays out the panels.
+
+use serde::{Deserialize, Serialize};
+
+use super::{controls, plots};
+use crate::session::settings::motion_time_scale;
+use crate::session::{Readouts, Run, Settings, Status};
+
+/// How the run is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ViewMode {
+    /// Simulated time advances with the frames, slowed down by the speed factor.
+    #[default]
+    Live,
+    /// The whole run is computed at once whenever a setting changes.
+    Instant,
+}
+
+/// View preferences, persisted with the settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Prefs {
+    /// Simulated seconds per real second in the live view.
+    pub speed: f64,
+    /// Live or instant.
+    pub mode: ViewMode,
+    /// A parameter change continues the motion in progress instead of restarting it.
+    pub keep_running: bool,
+    /// Draw x_k(t) over x(t).
+    pub show_xk: bool,
+    /// While playing, the plots follow the last `window` seconds.
+    pub rolling: bool,
+    /// Rolling window length (s); `None` picks 60 time scales of the loop's motion.
+    pub window: Option<f64>,
+}
+
+impl Default for Prefs {
+    fn default() -> Self {
+        Self {
+            speed: 0.01,
+            mode: ViewMode::Live,
+            keep_running: false,
+            show_xk: true,
+            rolling: true,
+            window: None,
+        }
+    }
+}
+
+/// Slowest and fastest speed factors offered.
+pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
+
+/// What is saved between visits.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(default)]
+struct Persisted {
+    settings: Settings,
+    prefs: Prefs,
+}
+
+const STORAGE_KEY: &str = "hydroservo";
+
+/// The hydroservo app: the controls, the live run and its plots.
+pub struct App {
+    settings: Settings,
+    prefs: Prefs,
+    run: Run,
+    readouts: Option<(Settings, Result<Readouts, String>)>,
+    notice: Option<String>,
+    show_controls: bool,
+    /// The first frame has not been laid out yet (it decides whether the window is narrow).
+    first_frame: bool,
+    plot_cache: plots::Cache,
+    /// The link last written to the address bar (web).
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    last_link: String,
+}
+
+impl App {
+    /// Starts the app: settings from the page's link (web) if it has one, else from the
+    /// last visit, else the defaults. A link that cannot be read falls back to the
+    /// defaults with a notice.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let persisted: Persisted = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, STORAGE_KEY))
+            .unwrap_or_default();
+        let mut app = Self::with_settings(persisted.settings.validated().unwrap_or_default());
+        app.prefs = sanitize_prefs(persisted.prefs);
+        if let Some(link) = page_link() {
+            app.open_link(&link);
+        }
+        app.apply_settings(true);
+        app
+    }
+
+    /// An app with these settings and the default view preferences, not tied to any
+    /// window (for tests and benchmarks).
+    pub fn with_settings(settings: Settings) -> Self {
+        let mut run = Run::new(settings);
+        run.set_playing(true);
+        Self {
+            settings,
+            prefs: Prefs::default(),
+            run,
+            readouts: None,
+            notice: None,
+            show_controls: true,
+            first_frame: true,
+            plot_cache: plots::Cache::default(),
+            last_link: String::new(),
+        }
+    }
+
+    /// Loads the settings a link (URL query or fragment) describes. A malformed link
+    /// leaves the defaults and sets a notice saying what was wrong.
+    pub fn open_link(&mut self, link: &str) {
+        match Settings::from_query(link, &Settings::default()) {
+            Ok(s) => {
+                self.settings = s;
+                self.notice = None;
+            }
+            Err(e) => {
+                self.settings = Settings::default();
+                self.notice = Some(format!(
+                    "The link could not be used ({e}); the defaults are loaded."
+                ));
+            }
+        }
+        self.apply_settings(true);
+    }
+
+    /// The settings being edited.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Replaces the settings, as the controls do.
+    pub fn set_settings(&mut self, settings: Settings) {
+        if settings != self.settings {
+            self.settings = settings;
+            self.apply_settings(false);
+        }
+    }
+
+    /// The view preferences.
+    pub fn prefs(&self) -> &Prefs {
+        &self.prefs
+    }
+
+    /// Changes the view preferences.
+    pub fn set_prefs(&mut self, prefs: Prefs) {
+        let mode_changed = prefs.mode != self.prefs.mode;
+        self.prefs = sanitize_prefs(prefs);
+        if mode_changed {
+            self.apply_settings(true);
+        }
+    }
+
+    /// The run shown.
+    pub fn run(&self) -> &Run {
+        &self.run
+    }
+
+    /// The run shown, to drive it (tests, benchmarks).
+    pub fn run_mut(&mut self) -> &mut Run {
+        &mut self.run
+    }
+
+    /// The notice shown above the plots (a link that could not be read), if any.
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_deref()
+    }
+
+    /// The readouts for the current settings, computed on first use after a change.
+    pub fn readouts(&mut self) -> &Result<Readouts, String> {
+        let settings = self.settings;
+        let entry = self
+            .readouts
+            .get_or_insert_with(|| (settings, Readouts::compute(&settings)));
+        if entry.0 != settings {
+            *entry = (settings, Readouts::compute(&settings));
+        }
+        &entry.1
+    }
+
+    /// The shareable link of the current settings (a URL fragment without the `#`).
+    pub fn link(&self) -> String {
+        self.settings.to_query()
+    }
+
+    /// Makes the run follow the settings: a restart (or, with "keep running", the motion
+    /// goes on under the new parameters); in the instant view the whole run is computed.
+    fn apply_settings(&mut self, force_restart: bool) {
+        let playing = self.run.playing();
+        match self.prefs.mode {
+            ViewMode::Instant => {
+                self.run.restart(self.settings);
+                self.run.run_to_end();
+            }
+            ViewMode::Live => {
+                if self.prefs.keep_running && !force_restart && !self.run.finished() {
+                    self.run.retarget(self.settings);
+                } else {
+                    self.run.restart(self.settings);
+                }
+                self.run.set_playing(playing);
+            }
+        }
+    }
+
+    /// Restarts the run from x0.
+    pub fn restart(&mut self) {
+        self.apply_settings(true);
+        self.run.set_playing(true);
+    }
+
+    /// The rolling window length (s).
+    pub fn window(&self) -> f64 {
+        self.prefs
+            .window
+            .unwrap_or_else(|| match self.run.settings().plant() {
+                Ok(p) => (60.0 * motion_time_scale(&p)).min(self.run.settings().duration),
+                Err(_) => self.run.settings().duration,
+            })
+    }
+
+    /// One frame of the live loop, `dt` seconds of real time after the last.
+    pub fn advance_frame(&mut self, dt: f64) {
+        if self.prefs.mode == ViewMode::Live {
+            self.run.tick(dt.clamp(0.0, 0.1), self.prefs.speed);
+        }
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.heading("hydroservo");
+            if ui.available_width() < 900.0 || !self.show_controls {
+                ui.toggle_value(&mut self.show_controls, "Controls")
+                    .on_hover_text("Show or hide the control panel");
+            }
+            ui.separator();
+            let live = self.prefs.mode == ViewMode::Live;
+            let mut mode = self.prefs.mode;
+            ui.selectable_value(&mut mode, ViewMode::Live, "Live")
+                .on_hover_text(
+                    "Simulated time advances as the page runs, slowed down by the speed factor",
+                );
+            ui.selectable_value(&mut mode, ViewMode::Instant, "Instant")
+                .on_hover_text("The whole run is computed at once whenever a setting changes");
+            if mode != self.prefs.mode {
+                self.set_prefs(Prefs { mode, ..self.prefs });
+            }
+            ui.separator();
+            ui.add_enabled_ui(live, |ui| {
+                let playing = self.run.playing();
+                let label = if playing { "Pause" } else { "Play" };
+                if ui
+                    .button(label)
+                    .on_hover_text("Start or stop the live simulation (space)")
+                    .clicked()
+                {
+                    self.run.set_playing(!playing);
+                }
+                if ui
+                    .button("Step")
+                    .on_hover_text("Advance by one output interval and pause")
+                    .clicked()
+                {
+                    self.run.set_playing(false);
+                    self.run.step();
+                }
+            });
+            if ui
+                .button("Restart")
+                .on_hover_text("Start again from x0 at rest")
+                .clicked()
+            {
+                self.restart();
+            }
+            ui.add_enabled_ui(live, |ui| {
+                let mut speed = self.prefs.speed;
+                let r = ui
+                    .add(
+                        egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+                            .logarithmic(true)
+                            .text("Speed (sim s per s)"),
+                    )
+                    .on_hover_text(
+                        "Slow-motion factor: simulated seconds per real second. The motion is \
+                         millisecond-scale; 0.01 shows 10 ms of simulated time per second.",
+                    );
+                if r.changed() {
+                    self.prefs.speed = speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+                }
+                ui.checkbox(&mut self.prefs.keep_running, "Keep running")
+                    .on_hover_text(
+                        "A parameter change continues the motion from its current state \
+                         instead of restarting from x0",
+                    );
+            });
+            ui.separator();
+            theme_menu(ui);
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        let status = self.run.status();
+        let color = match status {
+            Status::Diverged(_) | Status::Invalid(_) => ui.visuals().error_fg_color,
+            Status::Completed => ui.visuals().text_color(),
+            Status::Running | Status::Paused => ui.visuals().weak_text_color(),
+        };
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!("t = {:.3} ms", self.run.time() * 1e3));
+            ui.separator();
+            ui.colored_label(color, status.describe());
+            if self.run.lagging() {
+                ui.separator();
+                ui.colored_label(
+                    ui.visuals().warn_fg_color,
+                    "slower than the speed asks: the per-frame work limit is reached",
+                );
+            }
+        });
+        if let Some(notice) = self.notice.clone() {
+            ui.horizontal_wrapped(|ui| {
+                ui.colored_label(ui.visuals().warn_fg_color, notice);
+                if ui.small_button("Dismiss").clicked() {
+                    self.notice = None;
+                }
+            });
+        }
+    }
+
+    fn sync_link(&mut self) {
+        #[cfg(target_arch = "wasm32")]
+        {
+            let link = self.link();
+            if link != self.last_link {
+                set_page_link(&link);
+                self.last_link = link;
+            }
+        }
+    }
+}
+
+/// Light, dark or follow the system, as words (the symbol font is not bundled).
+fn theme_menu(ui: &mut egui::Ui) {
+    let mut pref = ui.ctx().options(|o| o.theme_preference);
+    let before = pref;
+    egui::ComboBox::from_label("Theme")
+        .selected_text(match pref {
+            egui::ThemePreference::Light => "Light",
+            egui::ThemePreference::Dark => "Dark",
+            egui::ThemePreference::System => "System",
+        })
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut pref, egui::ThemePreference::Light, "Light");
+            ui.selectable_value(&mut pref, egui::ThemePreference::Dark, "Dark");
+            ui.selectable_value(&mut pref, egui::ThemePreference::System, "System");
+        })
+        .response
+        .on_hover_text("Light or dark colours, or those of the system");
+    if pref != before {
+        ui.ctx().set_theme(pref);
+    }
+}
+
+fn sanitize_prefs(p: Prefs) -> Prefs {
+    let d = Prefs::default();
+    Prefs {
+        speed: if p.speed.is_finite() {
+            p.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1)
+        } else {
+            d.speed
+        },
+        window: p.window.filter(|w| w.is_finite() && *w > 0.0),
+        ..p
+    }
+}
+
+impl eframe::App for App {
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        let (dt, space) = ctx.input(|i| (f64::from(i.stable_dt), i.key_pressed(egui::Key::Space)));
+        let space = space && !ctx.egui_wants_keyboard_input();
+        if space && self.prefs.mode == ViewMode::Live {
+            let playing = self.run.playing();
+            self.run.set_playing(!playing);
+        }
+        self.advance_frame(dt);
+        if self.prefs.mode == ViewMode::Live && self.run.playing() && !self.run.finished() {
+            ctx.request_repaint();
+        }
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+        egui::Panel::bottom("status_bar").show(ui, |ui| self.status_bar(ui));
+        let narrow = ui.available_width() < 700.0;
+        if std::mem::take(&mut self.first_frame) && narrow {
+            // A phone or a narrow window opens on the plots; the controls are one tap away.
+            self.show_controls = false;
+        }
+        if self.show_controls {
+            let width = if narrow {
+                ui.available_width() * 0.85
+            } else {
+                330.0
+            };
+            egui::Panel::left("controls")
+                .resizable(true)
+                .default_size(width)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        let mut settings = self.settings;
+                        controls::show(ui, &mut settings);
+                        self.set_settings(settings);
+                        ui.separator();
+                        let readouts = self.readouts().clone();
+                        controls::readouts(ui, &readouts);
+                    });
+                });
+        }
+        egui::CentralPanel::default().show(ui, |ui| {
+            let follow =
+                self.prefs.mode == ViewMode::Live && self.run.playing() && self.prefs.rolling;
+            let window = self.window();
+            let mut show_xk = self.prefs.show_xk;
+            let mut rolling = self.prefs.rolling;
+            plots::show(
+                ui,
+                &self.run,
+                &mut self.plot_cache,
+                plots::View {
+                    show_xk: &mut show_xk,
+                    rolling: &mut rolling,
+                    follow,
+                    window,
+                },
+            );
+            self.prefs.show_xk = show_xk;
+            self.prefs.rolling = rolling;
+        });
+        self.sync_link();
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(
+            storage,
+            STORAGE_KEY,
+            &Persisted {
+                settings: self.settings,
+                prefs: self.prefs,
+            },
+        );
+    }
+}
+
+/// The page's link: the URL fragment, or else the query (web); `None` natively or when
+/// the page has neither.
+fn page_link() -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let location = web_sys::window()?.location();
+        let hash = location.hash().ok().unwrap_or_default();
+        let hash = hash.trim_start_matches('#');
+        if !hash.is_empty() {
+            return Some(hash.to_owned());
+        }
+        let search = location.search().ok().unwrap_or_default();
+        let search = search.trim_start_matches('?');
+        if !search.is_empty() {
+            return Some(search.to_owned());
+        }
+        None
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    None
+}
+
+/// Writes the link into the address bar without adding a history entry (web).
+#[cfg(target_arch = "wasm32")]
+fn set_page_link(link: &str) {
+    let Some(window) = web_sys::window() else {
+        return;
+    };
+    let Ok(history) = window.history() else {
+        return;
+    };
+    let path = window.location().pathname().unwrap_or_default();
+    let url = format!("{path}#{link}");
+    if history
+        .replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(&url))
+        .is_err()
+    {
+        log::warn!("could not update the address bar with the scenario link");
+    }
+}

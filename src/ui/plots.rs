@@ -1,0 +1,182 @@
+//! The stacked time plots x(t), y(t) = ẋ, z(t) = ẍ (the paper's notation) with linked time
+//! axes.
+
+use egui::{Color32, Id, Ui};
+use egui_plot::{HLine, Legend, Line, Plot, PlotPoints, Points, Span};
+
+use crate::session::Run;
+use crate::session::decimate::{min_max, visible_range};
+use crate::sim::Sample;
+
+/// Display units: ms, µm, mm/s, m/s².
+const T_SCALE: f64 = 1e3;
+const X_SCALE: f64 = 1e6;
+const V_SCALE: f64 = 1e3;
+
+/// How the plots are shown this frame.
+pub struct View<'a> {
+    /// Overlay x_k(t) on x(t).
+    pub show_xk: &'a mut bool,
+    /// Follow the newest samples while playing.
+    pub rolling: &'a mut bool,
+    /// The run is playing live and the window should follow it.
+    pub follow: bool,
+    /// Rolling window length (s).
+    pub window: f64,
+}
+
+/// The decimated series of the last frame, reused while nothing changed.
+#[derive(Default)]
+pub struct Cache {
+    key: Option<(u64, usize, u64, u64, usize)>,
+    series: [Vec<[f64; 2]>; 4],
+}
+
+impl Cache {
+    /// The four series (x, x_k, ẋ, ẍ) in display units over run time `[lo, hi]` (s), each
+    /// thinned to about 4 × `buckets` points.
+    pub fn series(&mut self, run: &Run, lo: f64, hi: f64, buckets: usize) -> &[Vec<[f64; 2]>; 4] {
+        let samples = run.samples();
+        let key = (
+            run.generation(),
+            samples.len(),
+            lo.to_bits(),
+            hi.to_bits(),
+            buckets,
+        );
+        if self.key != Some(key) {
+            let range = visible_range(samples, |s| s.t, lo, hi);
+            let part = &samples[range];
+            let pick = |f: fn(&Sample) -> f64| -> Vec<[f64; 2]> {
+                let pts: Vec<[f64; 2]> = part.iter().map(|s| [s.t * T_SCALE, f(s)]).collect();
+                min_max(&pts, buckets)
+            };
+            self.series = [
+                pick(|s| s.x * X_SCALE),
+                pick(|s| s.xk * X_SCALE),
+                pick(|s| s.v * V_SCALE),
+                pick(|s| s.a),
+            ];
+            self.key = Some(key);
+        }
+        &self.series
+    }
+}
+
+/// Draws the three plots, filling the available space.
+pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
+    ui.horizontal_wrapped(|ui| {
+        ui.checkbox(view.show_xk, "Show x_k")
+            .on_hover_text("Overlay the backlash output x_k(t), the position the feedback sees");
+        ui.checkbox(view.rolling, "Rolling window")
+            .on_hover_text("While the live run plays, the plots follow its last stretch of time");
+        ui.label(
+            egui::RichText::new("Drag to pan, scroll to zoom, double-click to fit")
+                .small()
+                .weak(),
+        );
+    });
+    let now = run.time();
+    let (lo, hi) = if view.follow {
+        ((now - view.window).max(0.0), now.max(view.window))
+    } else {
+        (0.0, run.settings().duration.max(now))
+    };
+    let width_px = ui.available_width().max(100.0);
+    let buckets = (width_px as usize).clamp(100, 4000);
+    let h = run.settings().h * X_SCALE;
+    let show_xk = *view.show_xk;
+    let [x, xk, v, a] = cache.series(run, lo, hi, buckets).clone();
+    let current = run.current();
+    let link = Id::unique("hydroservo_time_axis");
+    let height = ((ui.available_height() - 12.0) / 3.0).max(80.0);
+    let accent = ui.visuals().hyperlink_color;
+    let xk_color = Color32::from_rgb(230, 140, 40);
+    let band = ui.visuals().selection.bg_fill.gamma_multiply(0.35);
+
+    let plot = |name: &str, y_label: &str| {
+        Plot::new(name.to_owned())
+            .height(height)
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .x_axis_label("t (ms)")
+            .y_axis_label(y_label.to_owned())
+            .legend(Legend::default())
+            .y_axis_min_width(48.0)
+    };
+    let follow = view.follow;
+    let set_window = move |pu: &mut egui_plot::PlotUi<'_>| {
+        if follow {
+            pu.set_plot_bounds_x(lo * T_SCALE..=hi * T_SCALE);
+            pu.set_auto_bounds([false, true]);
+        }
+    };
+    let formatter = |unit: &'static str| {
+        move |hover: &egui_plot::HoverPosition<'_>| -> Option<String> {
+            let (name, p) = match hover {
+                egui_plot::HoverPosition::NearDataPoint {
+                    plot_name,
+                    position,
+                    ..
+                } => (*plot_name, *position),
+                egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
+            };
+            let head = if name.is_empty() {
+                String::new()
+            } else {
+                format!("{name}\n")
+            };
+            Some(format!("{head}t = {:.4} ms\n{:.4} {unit}", p.x, p.y))
+        }
+    };
+
+    plot("x(t)", "x (µm)")
+        .label_formatter(formatter("µm"))
+        .show(ui, |pu| {
+            set_window(pu);
+            if h > 0.0 {
+                pu.add(
+                    Span::new("dead zone ±h", -h..=h)
+                        .axis(egui_plot::Axis::Y)
+                        .fill(band),
+                );
+                pu.add(HLine::new("", h).color(band).width(1.0));
+                pu.add(HLine::new("", -h).color(band).width(1.0));
+            }
+            if show_xk {
+                pu.add(
+                    Line::new("x_k", PlotPoints::from(xk))
+                        .color(xk_color)
+                        .width(1.2),
+                );
+            }
+            pu.add(Line::new("x", PlotPoints::from(x)).color(accent).width(1.8));
+            if let Some(c) = current {
+                pu.add(
+                    Points::new("", vec![[c.t * T_SCALE, c.x * X_SCALE]])
+                        .radius(3.5)
+                        .color(accent),
+                );
+            }
+        });
+    plot("y(t)", "y = dx/dt (mm/s)")
+        .label_formatter(formatter("mm/s"))
+        .show(ui, |pu| {
+            set_window(pu);
+            pu.add(
+                Line::new("y = dx/dt", PlotPoints::from(v))
+                    .color(Color32::from_rgb(60, 170, 90))
+                    .width(1.6),
+            );
+        });
+    plot("z(t)", "z = d²x/dt² (m/s²)")
+        .label_formatter(formatter("m/s²"))
+        .show(ui, |pu| {
+            set_window(pu);
+            pu.add(
+                Line::new("z = d²x/dt²", PlotPoints::from(a))
+                    .color(Color32::from_rgb(200, 70, 90))
+                    .width(1.6),
+            );
+        });
+}

@@ -1,0 +1,310 @@
+//! The session layer without any UI: settings and their links, presets, the live run.
+
+use hydroservo::session::live::Run;
+use hydroservo::session::settings::{Settings, StartBacklash};
+use hydroservo::session::{Integrator, LinkError, Readouts, Status, presets};
+use hydroservo::sim::{Order, Rk4Backlash, simulate};
+use proptest::prelude::*;
+
+fn arb_settings() -> impl Strategy<Value = Settings> {
+    (
+        prop_oneof![Just(Order::Second), Just(Order::Third)],
+        0.0f64..1e-3,
+        0.0f64..0.2,
+        -5e-3f64..5e-3,
+        prop_oneof![
+            Just(StartBacklash::FromBelow),
+            Just(StartBacklash::FromAbove),
+            Just(StartBacklash::Centred)
+        ],
+        any::<bool>(),
+        (1.0f64..1e5, 1e-5f64..1e-2, 0.01f64..2.0),
+        (any::<bool>(), 1e-7f64..1e-5, any::<bool>()),
+        1e-3f64..1.0,
+    )
+        .prop_map(
+            |(order, h, v, x0, start, manual, (k, t, z), (rk4, dt, hold), duration)| Settings {
+                order,
+                h,
+                v,
+                x0,
+                start,
+                manual_plant: manual,
+                gain: k,
+                time_constant: t,
+                zeta: z,
+                integrator: if rk4 {
+                    Integrator::Rk4
+                } else {
+                    Integrator::Exact
+                },
+                dt,
+                rk4_backlash: if hold {
+                    Rk4Backlash::Hold
+                } else {
+                    Rk4Backlash::Clamp
+                },
+                duration,
+                ..Settings::default()
+            },
+        )
+}
+
+proptest! {
+    /// Contract: a link gives back exactly the settings it was made from (every field a
+    /// link carries, bit for bit).
+    #[test]
+    fn link_round_trip(s in arb_settings()) {
+        let q = s.to_query();
+        match Settings::from_query(&q, &Settings::default()) {
+            Ok(back) => {
+                prop_assert_eq!(back.order, s.order);
+                prop_assert_eq!(back.h.to_bits(), s.h.to_bits());
+                prop_assert_eq!(back.v.to_bits(), s.v.to_bits());
+                prop_assert_eq!(back.x0.to_bits(), s.x0.to_bits());
+                prop_assert_eq!(back.start, s.start);
+                prop_assert_eq!(back.manual_plant, s.manual_plant);
+                if s.manual_plant {
+                    prop_assert_eq!(back.gain.to_bits(), s.gain.to_bits());
+                    prop_assert_eq!(back.time_constant.to_bits(), s.time_constant.to_bits());
+                    prop_assert_eq!(back.zeta.to_bits(), s.zeta.to_bits());
+                }
+                prop_assert_eq!(back.integrator, s.integrator);
+                if s.integrator == Integrator::Rk4 {
+                    prop_assert_eq!(back.dt.to_bits(), s.dt.to_bits());
+                    prop_assert_eq!(back.rk4_backlash, s.rk4_backlash);
+                }
+                prop_assert_eq!(back.duration.to_bits(), s.duration.to_bits());
+            }
+            // Random settings can be invalid as a whole (an RK4 step above T/2): then the
+            // link says so, and the settings themselves are refused the same way.
+            Err(LinkError::Invalid(e)) => prop_assert_eq!(s.validated().err(), Some(e)),
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+        }
+    }
+
+    /// Contract: any text is a scenario or a clear error, never a panic.
+    #[test]
+    fn any_link_text_is_handled(text in ".{0,200}") {
+        if let Ok(s) = Settings::from_query(&text, &Settings::default()) {
+            prop_assert!(s.validated().is_ok());
+        }
+    }
+
+    /// Contract: links built from valid keys with arbitrary values are read or refused
+    /// with the offending key named.
+    #[test]
+    fn bad_values_name_their_key(key in prop::sample::select(vec!["order", "h", "v", "x0", "start", "manual", "k", "t", "zeta", "method", "dt", "rk4", "duration"]), value in "[a-z0-9.eE+-]{0,12}") {
+        match Settings::from_query(&format!("{key}={value}"), &Settings::default()) {
+            Ok(_) => {}
+            Err(LinkError::BadValue { key: k, .. }) => prop_assert_eq!(k, key),
+            Err(LinkError::Invalid(_)) => {}
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+        }
+    }
+}
+
+#[test]
+fn link_errors_are_specific() {
+    let d = Settings::default();
+    assert!(
+        matches!(Settings::from_query("colour=red", &d), Err(LinkError::UnknownKey(k)) if k == "colour")
+    );
+    assert!(
+        matches!(Settings::from_query("h=1e-5&h=2e-5", &d), Err(LinkError::Duplicate(k)) if k == "h")
+    );
+    assert!(matches!(
+        Settings::from_query("h=NaN", &d),
+        Err(LinkError::BadValue { .. })
+    ));
+    assert!(matches!(
+        Settings::from_query("order=4", &d),
+        Err(LinkError::BadValue { .. })
+    ));
+    let e = Settings::from_query("h=-1e-5", &d).expect_err("negative h");
+    assert!(e.to_string().contains("backlash h"), "{e}");
+    let e = Settings::from_query("v=1.5", &d).expect_err("v > 1");
+    assert!(e.to_string().contains("air volume ratio"), "{e}");
+    // Percent-encoding and a leading '#' or '?' are understood.
+    let s = Settings::from_query("#h=2%2E5e-5&x0=%2B1e-4", &d).expect("valid");
+    assert_eq!((s.h, s.x0), (2.5e-5, 1e-4));
+    assert_eq!(Settings::from_query("?", &d), Ok(d));
+}
+
+/// Contract: the instant run equals the core's `simulate` for the same scenario.
+#[test]
+fn run_to_end_equals_simulate() {
+    let s = Settings::default();
+    let mut run = Run::new(s);
+    run.run_to_end();
+    let (scenario, options) = s.run_setup().expect("valid");
+    let whole = simulate(&scenario, &options).expect("runs");
+    assert_eq!(run.status(), Status::Completed);
+    assert_eq!(run.samples().len(), whole.samples.len());
+    for (a, b) in run.samples().iter().zip(&whole.samples) {
+        assert_eq!(a, b);
+    }
+}
+
+/// Contract: advancing in many small frames gives the same samples as one go.
+#[test]
+fn frames_do_not_change_the_motion() {
+    let s = Settings::default();
+    let mut whole = Run::new(s);
+    whole.run_to_end();
+    let mut live = Run::new(s);
+    let mut frames = 0;
+    while !live.finished() {
+        live.tick(1.0 / 60.0, 0.05);
+        frames += 1;
+        assert!(frames < 10_000);
+    }
+    assert_eq!(live.samples().len(), whole.samples().len());
+    for (a, b) in live.samples().iter().zip(whole.samples()) {
+        assert!((a.x - b.x).abs() <= 1e-12 * s.h, "{a:?} vs {b:?}");
+    }
+}
+
+/// Contract: with "keep running", a parameter change continues from the current state:
+/// time, position and velocity are continuous across the change.
+#[test]
+fn retarget_continues_the_motion() {
+    let s = Settings::default();
+    let mut run = Run::new(s);
+    run.advance_by(0.004);
+    let before = run.current().expect("a sample");
+    let n = run.samples().len();
+    let s2 = Settings {
+        h: 10e-6,
+        v: 0.015,
+        ..s
+    };
+    run.retarget(s2);
+    assert_eq!(run.settings().h, 10e-6);
+    assert_eq!(run.samples().len(), n, "no duplicate sample at the change");
+    assert!((run.time() - before.t).abs() < 1e-15);
+    run.advance_by(1e-4);
+    let next = run.samples()[n];
+    assert!(next.t > before.t);
+    // Continuity: the next sample is where the old state's Taylor step puts it.
+    let dt = next.t - before.t;
+    let predicted = before.x + before.v * dt + 0.5 * before.a * dt * dt;
+    assert!(
+        (next.x - predicted).abs() < 0.05 * s.h,
+        "x jumped: {} vs {}",
+        next.x,
+        predicted
+    );
+    // A restart goes back to x0.
+    run.restart(s2);
+    assert_eq!(run.current().map(|c| c.x), Some(s2.x0));
+    assert_eq!(run.time(), 0.0);
+}
+
+/// Contract: invalid settings give a status that names the bad value, never a panic.
+#[test]
+fn invalid_settings_are_reported() {
+    let bad = Settings {
+        integrator: Integrator::Rk4,
+        dt: 1e-3, // above T/2
+        ..Settings::default()
+    };
+    let mut run = Run::new(bad);
+    run.run_to_end();
+    match run.status() {
+        Status::Invalid(msg) => assert!(msg.contains("RK4"), "{msg}"),
+        other => panic!("expected invalid, got {other:?}"),
+    }
+    assert!(Readouts::compute(&bad).is_err());
+    let nan = Settings {
+        h: f64::NAN,
+        ..Settings::default()
+    };
+    assert!(matches!(Run::new(nan).status(), Status::Invalid(_)));
+}
+
+/// Contract: the live loop's work per call is bounded: a huge frame time with a tiny RK4
+/// step advances only as far as the work limit, and says it is lagging.
+#[test]
+fn work_per_frame_is_bounded() {
+    let s = Settings {
+        integrator: Integrator::Rk4,
+        dt: 1e-8,
+        duration: 1.0,
+        ..Settings::default()
+    };
+    let mut run = Run::new(s);
+    let advanced = run.tick(0.1, 1.0);
+    assert!(run.lagging());
+    assert!((advanced - hydroservo::session::live::MAX_RK4_STEPS_PER_CALL * 1e-8).abs() < 1e-9);
+}
+
+/// Contract: the readouts come from the model: the second-order limit cycle at
+/// K·T = 20.14 has A/h = 4.8173 (tests/data/reference.json), and the third-order critical
+/// x0 of the paper's runs at v = 2 % is 5.5163·h.
+#[test]
+fn readouts_report_the_analyses() {
+    let second = Settings {
+        order: Order::Second,
+        manual_plant: true,
+        gain: 20140.0,
+        time_constant: 1e-3,
+        h: 1e-5,
+        ..Settings::default()
+    };
+    let r = Readouts::compute(&second).expect("valid");
+    let amp = r
+        .lines
+        .iter()
+        .find(|l| l.label.starts_with("Limit-cycle amplitude"))
+        .expect("a cycle");
+    let a: f64 = amp.value.parse().expect("a number");
+    assert!((a / 10.0 - 4.81729).abs() < 1e-3, "A = {a} µm");
+
+    let fig13 = presets::all()
+        .into_iter()
+        .find(|p| p.name.starts_with("Fig. 13a"))
+        .expect("preset");
+    let r = Readouts::compute(&fig13.settings).expect("valid");
+    let x0c = r
+        .lines
+        .iter()
+        .find(|l| l.label.starts_with("Critical x0"))
+        .expect("x0c");
+    let x0c: f64 = x0c.value.parse().expect("a number");
+    assert!((x0c / 20.0 - 5.516267).abs() < 1e-3, "x0c = {x0c} µm");
+    assert!(r.hurwitz_margin.expect("third order") < 0.0);
+}
+
+/// Contract: presets are valid, and the three second-order ones straddle the limit cycle
+/// as their names say (inside grows, outside decays, the amplitude lies between).
+#[test]
+fn presets_are_valid_and_named_right() {
+    for p in presets::all() {
+        p.settings
+            .validated()
+            .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+    }
+    let get = |n: &str| {
+        presets::all()
+            .into_iter()
+            .find(|p| p.name.starts_with(n))
+            .expect(n)
+            .settings
+    };
+    let (a, b, c) = (get("Fig. 7a"), get("Fig. 7b"), get("Fig. 7c"));
+    let r = Readouts::compute(&b).expect("valid");
+    let amp: f64 = r
+        .lines
+        .iter()
+        .find(|l| l.label.starts_with("Limit-cycle amplitude"))
+        .expect("cycle")
+        .value
+        .parse()
+        .expect("num");
+    assert!(a.x0 * 1e6 < amp && amp < c.x0 * 1e6);
+    assert!(
+        (amp - b.x0 * 1e6).abs() < 0.01 * amp,
+        "Fig. 7b starts on the cycle: {amp} µm"
+    );
+}

@@ -1,0 +1,302 @@
+//! Headless tests of the app through egui_kittest: the controls are found by their
+//! accessible labels and driven through AccessKit, as a screen reader would.
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use hydroservo::App;
+use hydroservo::session::{Settings, Status, presets};
+use hydroservo::ui::{Prefs, ViewMode};
+
+const FRAME_DT: f32 = 1.0 / 60.0;
+
+fn harness_with(settings: Option<Settings>) -> Harness<'static, App> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_step_dt(FRAME_DT)
+        .build_eframe(move |cc| {
+            let mut app = App::new(cc);
+            if let Some(s) = settings {
+                app.set_settings(s);
+            }
+            app
+        })
+}
+
+fn harness() -> Harness<'static, App> {
+    harness_with(None)
+}
+
+/// Contract: every control of the panel and the top bar is reachable by its label.
+#[test]
+fn every_control_has_an_accessible_label() {
+    let mut h = harness();
+    h.step();
+    for label in [
+        "Backlash h (µm)",
+        "Air volume ratio v (%)",
+        "Initial displacement x0 (µm)",
+        "Speed (sim s per s)",
+    ] {
+        h.get_by_role_and_label(Role::Slider, label);
+    }
+    for label in ["Preset", "Initial backlash", "Integrator", "Theme"] {
+        h.get_by_label(label);
+    }
+    for label in [
+        "2nd (incompressible)",
+        "3rd (compressible)",
+        "Set K, T, ζ by hand",
+        "Duration (ms)",
+        "Pause",
+        "Step",
+        "Restart",
+        "Reset to defaults",
+        "Live",
+        "Instant",
+        "Keep running",
+        "Show x_k",
+        "Rolling window",
+        "Physical data (Table 1 formulas)",
+    ] {
+        h.get_by_label(label);
+    }
+    // The manual plant fields appear when asked for.
+    h.get_by_label("Set K, T, ζ by hand").click();
+    h.step();
+    h.step();
+    for label in ["Gain K (1/s)", "Time constant T (ms)", "Damping ratio ζ"] {
+        h.get_by_label(label);
+    }
+    assert!(h.state().settings().manual_plant);
+    // RK4 shows its step.
+    let mut s = *h.state().settings();
+    s.integrator = hydroservo::session::Integrator::Rk4;
+    h.state_mut().set_settings(s);
+    h.step();
+    h.get_by_label("RK4 step dt (µs)");
+    h.get_by_label("RK4 backlash");
+}
+
+/// Contract: setting h, v and x0 through AccessKit changes the settings (in SI units) and
+/// the computed trajectory.
+#[test]
+fn sliders_change_parameters_and_trajectory() {
+    let mut h = harness();
+    // Compute the whole run at once, so that trajectories can be compared.
+    let prefs = Prefs {
+        mode: ViewMode::Instant,
+        ..*h.state().prefs()
+    };
+    h.state_mut().set_prefs(prefs);
+    h.step();
+    let before: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+    assert!(before.len() > 100);
+
+    type Field = fn(&Settings) -> f64;
+    let fields: [(&str, f64, Field, f64); 3] = [
+        ("Backlash h (µm)", 30.0, |s| s.h, 30e-6),
+        ("Air volume ratio v (%)", 1.2, |s| s.v, 0.012),
+        ("Initial displacement x0 (µm)", 80.0, |s| s.x0, 80e-6),
+    ];
+    for (label, shown, field, si) in fields {
+        let prev: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+        h.get_by_role_and_label(Role::Slider, label)
+            .set_value_accesskit(shown);
+        h.step();
+        h.step();
+        let got = field(h.state().settings());
+        assert!(
+            (got - si).abs() <= 1e-12 * si,
+            "{label}: {got}, expected {si}"
+        );
+        assert_eq!(
+            field(h.state().run().settings()),
+            got,
+            "{label}: the run uses the new value"
+        );
+        let after: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+        assert_ne!(prev, after, "{label}: the trajectory changed");
+    }
+    let after: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+    assert_ne!(before, after);
+}
+
+/// Contract: each preset of the menu loads its documented settings.
+#[test]
+fn presets_set_documented_values() {
+    let all = presets::all();
+    assert_eq!(all.len(), 7, "Figs. 7a–c, Table 4, Figs. 13a–c");
+    for p in &all {
+        let mut h = harness();
+        h.step();
+        h.get_by_role_and_label(Role::ComboBox, "Preset").click();
+        h.step();
+        h.step(); // the popup opens on the frame after the click
+        h.get_by_label(p.name).click();
+        h.step();
+        h.step();
+        assert_eq!(*h.state().settings(), p.settings, "{}", p.name);
+        assert!(
+            !matches!(h.state().run().status(), Status::Invalid(_)),
+            "{}",
+            p.name
+        );
+    }
+    let by_name = |n: &str| {
+        all.iter()
+            .find(|p| p.name.starts_with(n))
+            .map(|p| p.settings)
+    };
+    let t4 = by_name("Table 4").expect("Table 4 preset");
+    assert_eq!((t4.h, t4.x0, t4.v), (20e-6, 110.11e-6, 0.02));
+    let f13c = by_name("Fig. 13c").expect("Fig. 13c preset");
+    assert_eq!((f13c.h, f13c.x0), (20e-6, 140e-6));
+    let f7b = by_name("Fig. 7b").expect("Fig. 7b preset");
+    assert_eq!(
+        (f7b.h, f7b.x0, f7b.order),
+        (100e-6, 4813.39e-6, hydroservo::sim::Order::Second)
+    );
+    assert!((f7b.gain * f7b.time_constant - 1488.0).abs() < 1.0);
+}
+
+/// Contract: while playing, each frame advances simulated time by frame time × speed;
+/// pause stops it and step advances by one output interval.
+#[test]
+fn live_loop_advances_by_frame_time_times_speed() {
+    let mut h = harness();
+    h.step();
+    let speed = h.state().prefs().speed;
+    assert!(h.state().run().playing());
+    let t0 = h.state().run().time();
+    let n = 30;
+    for _ in 0..n {
+        h.step();
+    }
+    let dt = h.state().run().time() - t0;
+    let expected = n as f64 * f64::from(FRAME_DT) * speed;
+    assert!(
+        (dt - expected).abs() < 1e-9 * expected,
+        "advanced {dt} s, expected {expected} s"
+    );
+
+    h.get_by_label("Pause").click();
+    h.step();
+    let paused_at = h.state().run().time();
+    for _ in 0..10 {
+        h.step();
+    }
+    assert_eq!(h.state().run().time(), paused_at, "pause stops time");
+    assert_eq!(h.state().run().status(), Status::Paused);
+
+    h.get_by_label("Step").click();
+    h.step();
+    let interval = h.state().run().sample_interval().expect("a valid run");
+    let stepped = h.state().run().time() - paused_at;
+    assert!(
+        (stepped - interval).abs() < 1e-9 * interval,
+        "step advanced {stepped} s"
+    );
+
+    h.get_by_label("Play").click();
+    h.step();
+    h.step();
+    assert!(h.state().run().time() > paused_at + interval);
+}
+
+/// Contract: the space key toggles play and pause.
+#[test]
+fn space_toggles_play() {
+    let mut h = harness();
+    h.step();
+    assert!(h.state().run().playing());
+    h.key_press(egui::Key::Space);
+    h.step();
+    assert!(!h.state().run().playing());
+}
+
+/// Contract: an unstable case stops cleanly with its reason shown, and finite values.
+#[test]
+fn unstable_case_stops_with_reason() {
+    let unstable = presets::all()
+        .into_iter()
+        .find(|p| p.name.starts_with("Fig. 13c"))
+        .expect("preset");
+    let mut h = harness_with(Some(unstable.settings));
+    let prefs = Prefs {
+        mode: ViewMode::Instant,
+        ..*h.state().prefs()
+    };
+    h.state_mut().set_prefs(prefs);
+    h.step();
+    h.step();
+    let status = h.state().run().status();
+    assert!(matches!(status, Status::Diverged(_)), "{status:?}");
+    h.get_by_label_contains("stopped, unstable");
+    for s in h.state().run().samples() {
+        assert!(s.x.is_finite() && s.v.is_finite() && s.a.is_finite());
+    }
+    // The readout agrees: this x0 is above the critical one.
+    h.get_by_label("grows");
+    // Restart returns to x0; the app recovers without a reload.
+    h.get_by_label("Reset to defaults").click();
+    h.step();
+    h.step();
+    assert_eq!(*h.state().settings(), Settings::default());
+    assert_eq!(h.state().run().status(), Status::Completed);
+}
+
+/// Contract: a malformed link loads the defaults and shows a notice; a good one loads its
+/// scenario.
+#[test]
+fn links_open_scenarios_or_explain() {
+    let mut h = harness();
+    h.state_mut().open_link("order=3&h=abc&v=0.02");
+    h.step();
+    h.step(); // the panels settle on the second frame
+    assert_eq!(*h.state().settings(), Settings::default());
+    let notice = h.state().notice().expect("a notice").to_owned();
+    assert!(notice.contains("“h”"), "{notice}");
+    h.get_by_label_contains("The link could not be used");
+    h.get_by_label("Dismiss").click();
+    h.step();
+    assert!(h.state().notice().is_none());
+
+    h.state_mut()
+        .open_link("#order=2&h=1e-5&v=0&x0=2e-4&manual=1&k=20140&t=1e-3&zeta=0.25");
+    h.step();
+    let s = h.state().settings();
+    assert_eq!(
+        (s.order, s.h, s.x0, s.gain),
+        (hydroservo::sim::Order::Second, 1e-5, 2e-4, 20140.0)
+    );
+    // Second order, K·T = 20.14: the limit cycle of A/h = 4.817 is read out.
+    h.get_by_label("Limit-cycle amplitude (µm)");
+    h.get_by_label_contains("A/h = 4.817");
+}
+
+/// Contract: a narrow window opens on the plots, with the controls behind a toggle.
+#[test]
+fn narrow_window_folds_the_controls() {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(420.0, 800.0))
+        .with_step_dt(FRAME_DT)
+        .build_eframe(|cc| App::new(cc));
+    h.step();
+    h.step();
+    assert!(
+        h.query_by_label("Reset to defaults").is_none(),
+        "opens on the plots"
+    );
+    h.get_by_label("Controls").click();
+    h.step();
+    h.step();
+    h.get_by_label("Reset to defaults");
+    h.get_by_label("Controls").click();
+    h.step();
+    h.step();
+    assert!(
+        h.query_by_label("Reset to defaults").is_none(),
+        "controls hidden again"
+    );
+}

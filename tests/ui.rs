@@ -300,3 +300,70 @@ fn narrow_window_folds_the_controls() {
         "controls hidden again"
     );
 }
+
+/// An in-memory eframe storage, as the browser's local storage or the desktop's file.
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_owned(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+/// Contract: the settings and view preferences persist between visits; stored values
+/// that are no longer valid fall back to the defaults.
+#[test]
+fn settings_persist_between_visits() {
+    let fig13c = presets::all()
+        .into_iter()
+        .find(|p| p.name.starts_with("Fig. 13c"))
+        .expect("preset")
+        .settings;
+    let mut first = harness_with(Some(fig13c));
+    let prefs = Prefs {
+        speed: 0.003,
+        keep_running: true,
+        ..*first.state().prefs()
+    };
+    first.state_mut().set_prefs(prefs);
+    first.step();
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(first.state_mut(), &mut storage);
+
+    let stored: &'static MemoryStorage = Box::leak(Box::new(storage));
+    let second = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(move |cc| {
+            cc.storage = Some(stored);
+            App::new(cc)
+        });
+    assert_eq!(*second.state().settings(), fig13c);
+    assert_eq!(second.state().prefs().speed, 0.003);
+    assert!(second.state().prefs().keep_running);
+
+    // A stored state from a damaged file: invalid values are not loaded.
+    let mut bad = MemoryStorage::default();
+    // eframe stores values as RON.
+    eframe::Storage::set_string(
+        &mut bad,
+        "hydroservo",
+        "(settings:(h:-1.0),prefs:(speed:1e300))".into(),
+    );
+    let bad: &'static MemoryStorage = Box::leak(Box::new(bad));
+    let third = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(move |cc| {
+            cc.storage = Some(bad);
+            App::new(cc)
+        });
+    assert_eq!(*third.state().settings(), Settings::default());
+    assert!(third.state().prefs().speed <= hydroservo::ui::app::SPEED_RANGE.1);
+}

@@ -2,7 +2,7 @@
 //! axes.
 
 use egui::{Color32, Id, Ui};
-use egui_plot::{HLine, Legend, Line, Plot, PlotPoints, Points, Span};
+use egui_plot::{Legend, Line, Plot, PlotPoints, Points, Polygon};
 
 use crate::session::Run;
 use crate::session::decimate::{min_max, visible_range};
@@ -93,6 +93,8 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
     let accent = ui.visuals().hyperlink_color;
     let xk_color = Color32::from_rgb(230, 140, 40);
     let band = ui.visuals().selection.bg_fill.gamma_multiply(0.35);
+    let band_edge = ui.visuals().selection.bg_fill.gamma_multiply(0.8);
+    let t_end = run.settings().duration.max(now);
 
     let plot = |name: &str, y_label: &str| {
         Plot::new(name.to_owned())
@@ -135,13 +137,13 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
         .show(ui, |pu| {
             set_window(pu);
             if h > 0.0 {
+                // The rest positions: with x_k = 0 the loop is at rest anywhere in ±h.
+                let (t0, t1) = (0.0, t_end * T_SCALE);
                 pu.add(
-                    Span::new("dead zone ±h", -h..=h)
-                        .axis(egui_plot::Axis::Y)
-                        .fill(band),
+                    Polygon::new("dead zone ±h", vec![[t0, -h], [t1, -h], [t1, h], [t0, h]])
+                        .fill_color(band)
+                        .stroke(egui::Stroke::new(1.0, band_edge)),
                 );
-                pu.add(HLine::new("", h).color(band).width(1.0));
-                pu.add(HLine::new("", -h).color(band).width(1.0));
             }
             if show_xk {
                 pu.add(

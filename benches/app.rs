@@ -1,0 +1,85 @@
+//! Frame cost of the app: `cargo bench --bench app`.
+//!
+//! The app is driven headless through egui_kittest at 1280×800, at the default scenario
+//! (live view, playing). Each measured frame is one egui pass of the whole app plus the
+//! tessellation of its shapes into meshes (what a renderer uploads); the GPU work itself is
+//! not included.
+//!
+//! - `slider every frame`: the h slider is moved through AccessKit before every frame, so
+//!   each frame restarts the run and recomputes the readouts (critical x0 and A*);
+//! - `slider every frame, instant`: the same in the instant view, which also computes
+//!   the whole 30 ms run every frame;
+//! - `playing`: the live run advancing with no input.
+
+#![allow(clippy::unwrap_used)] // Benchmark inputs are fixed and valid.
+#![allow(missing_docs)] // criterion_group! generates undocumented functions.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use hydroservo::App;
+use hydroservo::session::Settings;
+use hydroservo::ui::{Prefs, ViewMode};
+
+fn harness(mode: ViewMode) -> Harness<'static, App> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_step_dt(1.0 / 60.0)
+        .build_eframe(|_cc| App::with_settings(Settings::default()));
+    let prefs = Prefs {
+        mode,
+        // A long run, so that the live view never completes while it is measured.
+        ..*h.state().prefs()
+    };
+    h.state_mut().set_prefs(prefs);
+    let s = Settings {
+        duration: 10.0,
+        ..Settings::default()
+    };
+    h.state_mut().set_settings(s);
+    h.step();
+    h.step();
+    h
+}
+
+fn frame(h: &mut Harness<'static, App>) {
+    h.step();
+    let out = h.output();
+    let shapes = out.shapes.clone();
+    let ppp = out.pixels_per_point;
+    let meshes = h.ctx.tessellate(shapes, ppp);
+    std::hint::black_box(meshes);
+}
+
+fn frames(c: &mut Criterion) {
+    let mut g = c.benchmark_group("app frame");
+    for (name, mode) in [
+        ("slider every frame", ViewMode::Live),
+        ("slider every frame, instant", ViewMode::Instant),
+    ] {
+        let mut h = harness(mode);
+        if mode == ViewMode::Instant {
+            let s = Settings::default();
+            h.state_mut().set_settings(s);
+        }
+        let mut i = 0u32;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = i.wrapping_add(1);
+                let value = 15.0 + f64::from(i % 20);
+                h.get_by_role_and_label(Role::Slider, "Backlash h (µm)")
+                    .set_value_accesskit(value);
+                frame(&mut h);
+            });
+        });
+        assert!(h.state().settings().h > 0.0);
+    }
+    let mut h = harness(ViewMode::Live);
+    g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
+    assert!(h.state().run().time() > 0.0);
+    g.finish();
+}
+
+criterion_group!(benches, frames);
+criterion_main!(benches);

@@ -61,6 +61,23 @@ fn every_control_has_an_accessible_label() {
     ] {
         h.get_by_label(label);
     }
+    // The physical data, inside their collapsing section.
+    h.get_by_label("Physical data (Table 1 formulas)").click();
+    h.step();
+    h.step();
+    for label in [
+        "Supply pressure p0 (bar)",
+        "Piston area A10 (cm²)",
+        "Mass m (kg)",
+        "Cylinder volume V (cm³)",
+        "Oil compressibility β0 (1/GPa)",
+        "Viscous friction B (N·s/m)",
+        "Atmospheric pressure pa (bar)",
+        "Valve overlap ε0 (µm)",
+        "Valve speed gain D0 (1/s)",
+    ] {
+        h.get_by_role_and_label(Role::SpinButton, label);
+    }
     // The manual plant fields appear when asked for.
     h.get_by_label("Set K, T, ζ by hand").click();
     h.step();

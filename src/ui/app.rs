@@ -252,25 +252,23 @@ impl App {
                 self.set_prefs(Prefs { mode, ..self.prefs });
             }
             ui.separator();
-            ui.add_enabled_ui(live, |ui| {
-                let playing = self.run.playing();
-                let label = if playing { "Pause" } else { "Play" };
-                if ui
-                    .button(label)
-                    .on_hover_text("Start or stop the live simulation (space)")
-                    .clicked()
-                {
-                    self.run.set_playing(!playing);
-                }
-                if ui
-                    .button("Step")
-                    .on_hover_text("Advance by one output interval and pause")
-                    .clicked()
-                {
-                    self.run.set_playing(false);
-                    self.run.step();
-                }
-            });
+            let playing = self.run.playing();
+            let label = if playing { "Pause" } else { "Play" };
+            if ui
+                .add_enabled(live, egui::Button::new(label))
+                .on_hover_text("Start or stop the live simulation (space)")
+                .clicked()
+            {
+                self.run.set_playing(!playing);
+            }
+            if ui
+                .add_enabled(live, egui::Button::new("Step"))
+                .on_hover_text("Advance by one output interval and pause")
+                .clicked()
+            {
+                self.run.set_playing(false);
+                self.run.step();
+            }
             if ui
                 .button("Restart")
                 .on_hover_text("Start again from x0 at rest")
@@ -278,27 +276,29 @@ impl App {
             {
                 self.restart();
             }
-            ui.add_enabled_ui(live, |ui| {
-                let mut speed = self.prefs.speed;
-                let r = ui
-                    .add(
-                        egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1)
-                            .logarithmic(true)
-                            .text("Speed (sim s per s)"),
-                    )
-                    .on_hover_text(
-                        "Slow-motion factor: simulated seconds per real second. The motion is \
-                         millisecond-scale; 0.01 shows 10 ms of simulated time per second.",
-                    );
-                if r.changed() {
-                    self.prefs.speed = speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
-                }
-                ui.checkbox(&mut self.prefs.keep_running, "Keep running")
-                    .on_hover_text(
-                        "A parameter change continues the motion from its current state \
-                         instead of restarting from x0",
-                    );
-            });
+            let mut speed = self.prefs.speed;
+            let r = ui
+                .add_enabled(
+                    live,
+                    egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+                        .logarithmic(true)
+                        .text("Speed (sim s per s)"),
+                )
+                .on_hover_text(
+                    "Slow-motion factor: simulated seconds per real second. The motion is \
+                     millisecond-scale; 0.01 shows 10 ms of simulated time per second.",
+                );
+            if r.changed() {
+                self.prefs.speed = speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+            }
+            ui.add_enabled(
+                live,
+                egui::Checkbox::new(&mut self.prefs.keep_running, "Keep running"),
+            )
+            .on_hover_text(
+                "A parameter change continues the motion from its current state instead of \
+                 restarting from x0",
+            );
             ui.separator();
             theme_menu(ui);
         });

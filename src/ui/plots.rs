@@ -104,7 +104,7 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
             .x_axis_label("t (ms)")
             .y_axis_label(y_label.to_owned())
             .legend(Legend::default())
-            .y_axis_min_width(48.0)
+            .y_axis_min_width(64.0)
     };
     let follow = view.follow;
     let set_window = move |pu: &mut egui_plot::PlotUi<'_>| {

@@ -81,5 +81,58 @@ fn frames(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frames);
+/// 100 000 samples of a spiral in phase space, 200 turns: ẍ changes sign 400 times.
+fn spiral(n: usize) -> Vec<hydroservo::sim::Sample> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64 * 1e-6;
+            let w = 2.0 * std::f64::consts::PI * 200.0 / (n as f64 * 1e-6);
+            let r = 1e-4 * (1.0 + 0.5 * (i as f64 / n as f64));
+            hydroservo::sim::Sample {
+                t,
+                x: r * (w * t).cos(),
+                v: -r * w * (w * t).sin(),
+                a: -r * w * w * (w * t).cos(),
+                xk: 0.0,
+                mode: hydroservo::sim::Mode::Gap,
+            }
+        })
+        .collect()
+}
+
+/// Drawing the 3D view of 100 000 points with dash splitting, depth cue and the three
+/// shadows, tessellation included.
+fn phase_view(c: &mut Criterion) {
+    use hydroservo::ui::phase_view::{Options, Trace, view_3d};
+    let samples = spiral(100_000);
+    let mut g = c.benchmark_group("phase view");
+    for (name, shadows) in [("100k points", false), ("100k points + shadows", true)] {
+        let mut opts = Options {
+            shadows,
+            ..Options::default()
+        };
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(800.0, 700.0))
+            .build_ui(|ui| {
+                let traces = [Trace {
+                    name: "spiral",
+                    color: egui::Color32::LIGHT_BLUE,
+                    samples: &samples,
+                }];
+                opts.camera = opts.camera.dragged(1.0, 0.0);
+                view_3d(ui, &mut opts, &traces, samples.last().copied());
+            });
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                h.step();
+                let out = h.output();
+                let meshes = h.ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
+                std::hint::black_box(meshes);
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, frames, phase_view);
 criterion_main!(benches);

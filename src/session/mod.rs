@@ -1,12 +1,14 @@
 //! The state of one session of the app, with no UI: what the user set ([`settings`]), the
 //! paper's cases ([`presets`]), the run being shown ([`live`]), the analysis readouts
-//! ([`readouts`]) and the thinning of long series for drawing ([`decimate`]).
+//! ([`readouts`]), the thinning of long series for drawing ([`decimate`]) and the geometry
+//! of the phase-space view ([`phase`]).
 //!
 //! The egui layer ([`crate::ui`]) only draws these and forwards the user's input, so all
 //! of the behaviour here is tested natively without a window.
 
 pub mod decimate;
 pub mod live;
+pub mod phase;
 pub mod presets;
 pub mod readouts;
 pub mod settings;

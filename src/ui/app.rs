@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::phase_view::{self, Trace};
 use super::{controls, plots};
 use crate::session::settings::motion_time_scale;
 use crate::session::{Readouts, Run, Settings, Status};
@@ -32,6 +33,10 @@ pub struct Prefs {
     pub rolling: bool,
     /// Rolling window length (s); `None` picks 60 time scales of the loop's motion.
     pub window: Option<f64>,
+    /// What the central area shows.
+    pub tab: Tab,
+    /// The phase-space view's camera and options.
+    pub phase: phase_view::Options,
 }
 
 impl Default for Prefs {
@@ -43,9 +48,44 @@ impl Default for Prefs {
             show_xk: true,
             rolling: true,
             window: None,
+            tab: Tab::Both,
+            phase: phase_view::Options::default(),
         }
     }
 }
+
+/// What the central area shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Tab {
+    /// The time plots beside the 3D phase-space view.
+    #[default]
+    Both,
+    /// The time plots x(t), ẋ(t), ẍ(t).
+    Time,
+    /// The 3D phase-space view.
+    Phase,
+    /// The 2D projections y(x) and z(y).
+    Projections,
+}
+
+/// A finished run kept for comparison in the phase views.
+#[derive(Debug, Clone)]
+pub struct Pinned {
+    /// Legend name.
+    pub name: String,
+    /// Its samples.
+    pub samples: Vec<crate::sim::Sample>,
+}
+
+/// Colours of the traces: the live run, then the pinned ones.
+pub const PALETTE: [egui::Color32; 6] = [
+    egui::Color32::from_rgb(70, 150, 240),
+    egui::Color32::from_rgb(235, 130, 40),
+    egui::Color32::from_rgb(60, 175, 95),
+    egui::Color32::from_rgb(210, 70, 110),
+    egui::Color32::from_rgb(150, 110, 220),
+    egui::Color32::from_rgb(40, 180, 190),
+];
 
 /// Slowest and fastest speed factors offered.
 pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
@@ -71,6 +111,7 @@ pub struct App {
     /// The first frame has not been laid out yet (it decides whether the window is narrow).
     first_frame: bool,
     plot_cache: plots::Cache,
+    pinned: Vec<Pinned>,
     /// The link last written to the address bar (web).
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
     last_link: String,
@@ -108,6 +149,7 @@ impl App {
             show_controls: true,
             first_frame: true,
             plot_cache: plots::Cache::default(),
+            pinned: Vec::new(),
             last_link: String::new(),
         }
     }
@@ -182,6 +224,45 @@ impl App {
             *entry = (settings, Readouts::compute(&settings));
         }
         &entry.1
+    }
+
+    /// The runs pinned for comparison.
+    pub fn pinned(&self) -> &[Pinned] {
+        &self.pinned
+    }
+
+    /// Pins the whole run of `settings` (computed at once) under `name`. Invalid settings
+    /// pin nothing.
+    pub fn pin(&mut self, name: impl Into<String>, settings: Settings) {
+        let mut run = Run::new(settings);
+        run.run_to_end();
+        if !run.samples().is_empty() && !matches!(run.status(), Status::Invalid(_)) {
+            self.pinned.push(Pinned {
+                name: name.into(),
+                samples: run.samples().to_vec(),
+            });
+            let excess = self.pinned.len().saturating_sub(PALETTE.len() - 1);
+            self.pinned.drain(..excess);
+        }
+    }
+
+    /// Replaces the pinned runs by the three cases of a figure (presets whose names
+    /// start with `prefixes`), and loads the middle one as the live run.
+    pub fn pin_figure(&mut self, prefixes: [&str; 3], labels: [&str; 3]) {
+        let all = crate::session::presets::all();
+        self.pinned.clear();
+        let mut middle = None;
+        for (i, (prefix, label)) in prefixes.iter().zip(labels).enumerate() {
+            if let Some(p) = all.iter().find(|p| p.name.starts_with(prefix)) {
+                self.pin(label, p.settings);
+                if i == 1 {
+                    middle = Some(p.settings);
+                }
+            }
+        }
+        if let Some(s) = middle {
+            self.set_settings(s);
+        }
     }
 
     /// The shareable link of the current settings (a URL fragment without the `#`).
@@ -333,6 +414,102 @@ impl App {
         }
     }
 
+    fn time_plots(&mut self, ui: &mut egui::Ui) {
+        ui.vertical(|ui| {
+            let follow =
+                self.prefs.mode == ViewMode::Live && self.run.playing() && self.prefs.rolling;
+            let window = self.window();
+            let mut show_xk = self.prefs.show_xk;
+            let mut rolling = self.prefs.rolling;
+            plots::show(
+                ui,
+                &self.run,
+                &mut self.plot_cache,
+                plots::View {
+                    show_xk: &mut show_xk,
+                    rolling: &mut rolling,
+                    follow,
+                    window,
+                },
+            );
+            self.prefs.show_xk = show_xk;
+            self.prefs.rolling = rolling;
+        });
+    }
+
+    /// The traces of the phase views: the run shown, then the pinned runs.
+    fn traces(&self) -> Vec<Trace<'_>> {
+        let mut out = vec![Trace {
+            name: "this run",
+            color: PALETTE[0],
+            samples: self.run.samples(),
+        }];
+        for (i, p) in self.pinned.iter().enumerate() {
+            out.push(Trace {
+                name: &p.name,
+                color: PALETTE[(i + 1) % PALETTE.len()],
+                samples: &p.samples,
+            });
+        }
+        out
+    }
+
+    fn pin_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .button("Pin this run")
+                .on_hover_text("Keep the whole run of the current settings for comparison")
+                .clicked()
+            {
+                let n = self.pinned.len() + 1;
+                self.pin(format!("pinned {n}"), self.settings);
+            }
+            if ui
+                .button("Fig. 9 set")
+                .on_hover_text(
+                    "Second order: from inside, on and outside the limit cycle (Figs. 7a–c, 9)",
+                )
+                .clicked()
+            {
+                self.pin_figure(
+                    ["Fig. 7a", "Fig. 7b", "Fig. 7c"],
+                    ["a: inside", "b: on the cycle", "c: outside"],
+                );
+            }
+            if ui
+                .button("Fig. 15 set")
+                .on_hover_text(
+                    "Third order at v = 2 %: stable, stability limit, unstable (Figs. 13a–c, 15)",
+                )
+                .clicked()
+            {
+                self.pin_figure(
+                    ["Fig. 13a", "Fig. 13b", "Fig. 13c"],
+                    ["a: stable", "b: limit", "c: unstable"],
+                );
+            }
+            if ui
+                .add_enabled(!self.pinned.is_empty(), egui::Button::new("Clear pinned"))
+                .on_hover_text("Remove the pinned runs")
+                .clicked()
+            {
+                self.pinned.clear();
+            }
+        });
+    }
+
+    fn phase_space(&mut self, ui: &mut egui::Ui) {
+        ui.vertical(|ui| {
+            let mut opts = self.prefs.phase;
+            phase_view::toolbar(ui, &mut opts);
+            self.pin_bar(ui);
+            let current = self.run.current();
+            let traces = self.traces();
+            phase_view::view_3d(ui, &mut opts, &traces, current);
+            self.prefs.phase = opts;
+        });
+    }
+
     fn sync_link(&mut self) {
         #[cfg(target_arch = "wasm32")]
         {
@@ -423,24 +600,54 @@ impl eframe::App for App {
                 });
         }
         egui::CentralPanel::default().show(ui, |ui| {
-            let follow =
-                self.prefs.mode == ViewMode::Live && self.run.playing() && self.prefs.rolling;
-            let window = self.window();
-            let mut show_xk = self.prefs.show_xk;
-            let mut rolling = self.prefs.rolling;
-            plots::show(
-                ui,
-                &self.run,
-                &mut self.plot_cache,
-                plots::View {
-                    show_xk: &mut show_xk,
-                    rolling: &mut rolling,
-                    follow,
-                    window,
-                },
-            );
-            self.prefs.show_xk = show_xk;
-            self.prefs.rolling = rolling;
+            ui.horizontal_wrapped(|ui| {
+                let mut tab = self.prefs.tab;
+                for (t, label, tip) in [
+                    (
+                        Tab::Both,
+                        "Time + phase",
+                        "The time plots beside the 3D phase-space view",
+                    ),
+                    (Tab::Time, "Time plots", "x(t), ẋ(t) and ẍ(t), stacked"),
+                    (
+                        Tab::Phase,
+                        "Phase space",
+                        "The trajectory in (x, ẋ, ẍ), isometric, dashed where ẍ < 0",
+                    ),
+                    (
+                        Tab::Projections,
+                        "Projections",
+                        "The diagrams ẋ(x) and ẍ(ẋ), dashed where ẍ < 0 (Figs. 8, 14)",
+                    ),
+                ] {
+                    ui.selectable_value(&mut tab, t, label).on_hover_text(tip);
+                }
+                self.prefs.tab = tab;
+            });
+            ui.separator();
+            match self.prefs.tab {
+                Tab::Time => self.time_plots(ui),
+                Tab::Phase => self.phase_space(ui),
+                Tab::Projections => {
+                    self.pin_bar(ui);
+                    let traces = self.traces();
+                    phase_view::projections(ui, &traces);
+                }
+                Tab::Both => {
+                    let w = ui.available_width();
+                    let h = ui.available_height();
+                    if w < 800.0 {
+                        // Narrow: one above the other.
+                        ui.allocate_ui(egui::vec2(w, h * 0.5), |ui| self.time_plots(ui));
+                        ui.allocate_ui(egui::vec2(w, h * 0.5), |ui| self.phase_space(ui));
+                    } else {
+                        ui.horizontal_top(|ui| {
+                            ui.allocate_ui(egui::vec2(w * 0.5, h), |ui| self.time_plots(ui));
+                            ui.allocate_ui(egui::vec2(w * 0.5 - 8.0, h), |ui| self.phase_space(ui));
+                        });
+                    }
+                }
+            }
         });
         self.sync_link();
     }

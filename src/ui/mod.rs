@@ -4,9 +4,11 @@
 //! - [`app`]: the eframe [`App`], panels, live loop, persistence and the shareable link.
 //! - [`controls`]: the control panel and the readouts.
 //! - [`plots`]: the stacked time plots.
+//! - [`phase_view`]: the 3D phase-space view and its 2D projections.
 
 pub mod app;
 pub mod controls;
+pub mod phase_view;
 pub mod plots;
 
 pub use app::{App, Prefs, ViewMode};

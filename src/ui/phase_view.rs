@@ -1,0 +1,498 @@
+//! The phase-space view: trajectories in (x, y = ẋ, z = ẍ) drawn in an orthographic
+//! axonometric projection (isometric by default), dashed where ẍ < 0, with shadows on
+//! the base planes; and the 2D projections y(x) and z(y) with egui_plot.
+//!
+//! The geometry (camera, scaling, dash splitting) is in [`crate::session::phase`]; this
+//! module only paints it and turns the pointer into camera moves.
+
+use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2, pos2, vec2};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+
+use crate::session::phase::{Bounds, Camera, Piece, Plane, split_dashed};
+use crate::sim::Sample;
+
+/// Display units of the three axes (per SI unit) and their labels.
+const SCALE: [f64; 3] = [1e6, 1e3, 1.0];
+const LABELS: [&str; 3] = ["x (µm)", "y = dx/dt (mm/s)", "z = d²x/dt² (m/s²)"];
+
+/// Dash and gap lengths on screen (points), whatever the zoom.
+pub const DASH: f32 = 6.0;
+/// Gap between dashes (points).
+pub const GAP: f32 = 4.0;
+
+/// One trajectory to draw.
+pub struct Trace<'a> {
+    /// Legend name.
+    pub name: &'a str,
+    /// Line colour.
+    pub color: Color32,
+    /// The samples, in time order.
+    pub samples: &'a [Sample],
+}
+
+/// The view's options, kept by the app.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Options {
+    /// The camera.
+    pub camera: Camera,
+    /// Draw the trajectories' shadows on the three base planes.
+    pub shadows: bool,
+    /// Draw the bounding box.
+    pub bounding_box: bool,
+    /// Fade the far pieces.
+    pub depth_cue: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            camera: Camera::isometric(),
+            shadows: true,
+            bounding_box: true,
+            depth_cue: true,
+        }
+    }
+}
+
+/// The buttons above the view: camera snaps and drawing options.
+pub fn toolbar(ui: &mut Ui, o: &mut Options) {
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Isometric")
+            .on_hover_text("The paper's isometric view (also: double-click the view)")
+            .clicked()
+        {
+            o.camera = Camera::isometric();
+        }
+        for (label, plane, tip) in [
+            ("x–y plane", Plane::XY, "Look square on at the (x, ẋ) plane"),
+            ("y–z plane", Plane::YZ, "Look square on at the (ẋ, ẍ) plane"),
+            ("x–z plane", Plane::XZ, "Look square on at the (x, ẍ) plane"),
+        ] {
+            if ui.button(label).on_hover_text(tip).clicked() {
+                o.camera = o.camera.snapped(plane);
+            }
+        }
+        ui.checkbox(&mut o.shadows, "Shadows").on_hover_text(
+            "Projections of the trajectories onto the three base planes (Fig. 9 a', b', c')",
+        );
+        ui.checkbox(&mut o.bounding_box, "Box")
+            .on_hover_text("The box of the data ranges");
+        ui.checkbox(&mut o.depth_cue, "Depth cue")
+            .on_hover_text("Far parts of the trajectories are drawn fainter");
+    });
+}
+
+/// A projected, screen-decimated piece ready to paint.
+struct ScreenPiece {
+    dashed: bool,
+    points: Vec<Pos2>,
+    /// Sample position of each point (for hover).
+    at: Vec<f64>,
+    depth: f64,
+}
+
+/// The projection from normalised phase space to the screen.
+struct Projector {
+    camera: Camera,
+    centre: Pos2,
+    scale: f32,
+}
+
+impl Projector {
+    fn screen(&self, p: [f64; 3]) -> Pos2 {
+        let q = self.camera.project(p);
+        pos2(
+            self.centre.x + self.scale * q[0] as f32,
+            self.centre.y - self.scale * q[1] as f32,
+        )
+    }
+}
+
+/// Projects a piece and drops points closer than `min_px` to the last kept one (the ends
+/// of a piece are always kept, so the dash boundaries stay exact).
+fn project_piece(piece: &Piece, pr: &Projector, min_px: f32) -> ScreenPiece {
+    let n = piece.points.len();
+    let mut points = Vec::with_capacity(n);
+    let mut at = Vec::with_capacity(n);
+    let mut depth = 0.0;
+    for (i, (&p, &a)) in piece.points.iter().zip(&piece.at).enumerate() {
+        let s = pr.screen(p);
+        let keep = match points.last() {
+            None => true,
+            Some(last) => i + 1 == n || s.distance(*last) >= min_px,
+        };
+        if keep {
+            points.push(s);
+            at.push(a);
+            depth += pr.camera.depth(p);
+        }
+    }
+    let count = points.len().max(1) as f64;
+    ScreenPiece {
+        dashed: piece.dashed,
+        points,
+        at,
+        depth: depth / count,
+    }
+}
+
+fn paint_piece(shapes: &mut Vec<Shape>, p: &ScreenPiece, stroke: Stroke) {
+    if p.points.len() < 2 {
+        return;
+    }
+    if p.dashed {
+        Shape::dashed_line_many(&p.points, stroke, DASH, GAP, shapes);
+    } else {
+        shapes.push(Shape::line(p.points.clone(), stroke));
+    }
+}
+
+/// A "nice" tick step (1, 2 or 5 × 10ⁿ) for about `n` ticks over `span`.
+fn nice_step(span: f64, n: f64) -> f64 {
+    let raw = span / n;
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let nice = if f < 1.5 {
+        1.0
+    } else if f < 3.5 {
+        2.0
+    } else if f < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * mag
+}
+
+/// The normalised (x, ẋ, ẍ) of samples, SI in, with the data bounds.
+fn normalised(samples: &[Sample], b: &Bounds) -> Vec<[f64; 3]> {
+    samples
+        .iter()
+        .map(|s| b.normalise([s.x, s.v, s.a]))
+        .collect()
+}
+
+/// What hovering found: the trace and the sample nearest the pointer.
+pub struct Hovered {
+    /// Index of the trace.
+    pub trace: usize,
+    /// The sample.
+    pub sample: Sample,
+}
+
+/// Draws the 3D view in the space left in `ui`, handling drag (rotate), scroll or pinch
+/// (zoom) and double-click (back to isometric). `current` marks the live run's point.
+pub fn view_3d(
+    ui: &mut Ui,
+    o: &mut Options,
+    traces: &[Trace<'_>],
+    current: Option<Sample>,
+) -> egui::Response {
+    let size = ui.available_size().max(vec2(120.0, 120.0));
+    let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
+    response
+        .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Phase space view"));
+    if response.dragged() {
+        let d = response.drag_delta();
+        o.camera = o.camera.dragged(f64::from(d.x), f64::from(d.y));
+    }
+    if response.double_clicked() {
+        o.camera = Camera::isometric();
+    }
+    if response.hovered() {
+        let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        let factor = f64::from(pinch) * (f64::from(scroll) * 0.002).exp();
+        if factor != 1.0 {
+            o.camera = o.camera.zoomed(factor);
+        }
+    }
+    let painter = ui.painter_at(rect);
+    let visuals = ui.visuals();
+    painter.rect_filled(rect, 4.0, visuals.extreme_bg_color);
+    let Some(bounds) = traces
+        .iter()
+        .filter_map(|t| Bounds::of(t.samples.iter().map(|s| [s.x, s.v, s.a])))
+        .reduce(Bounds::union)
+    else {
+        painter.text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "no trajectory yet",
+            egui::FontId::proportional(14.0),
+            visuals.weak_text_color(),
+        );
+        return response;
+    };
+    let pr = Projector {
+        camera: o.camera,
+        centre: rect.center(),
+        scale: 0.27 * rect.width().min(rect.height()),
+    };
+    let mut shapes = Vec::new();
+    let axis_color = visuals.text_color().gamma_multiply(0.8);
+    let faint = visuals.weak_text_color().gamma_multiply(0.5);
+    paint_frame(
+        &mut shapes,
+        ui,
+        &pr,
+        &bounds,
+        o.bounding_box,
+        axis_color,
+        faint,
+    );
+
+    let mut hover_best: Option<(f32, usize, f64)> = None;
+    let pointer = response.hover_pos();
+    for (ti, t) in traces.iter().enumerate() {
+        let pts = normalised(t.samples, &bounds);
+        let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
+        let pieces = split_dashed(&pts, &accel);
+        if o.shadows {
+            let shadow = t.color.gamma_multiply(0.25);
+            for k in 0..3 {
+                for piece in &pieces {
+                    let flat = Piece {
+                        dashed: piece.dashed,
+                        points: piece
+                            .points
+                            .iter()
+                            .map(|p| {
+                                let mut q = *p;
+                                q[k] = -1.0;
+                                q
+                            })
+                            .collect(),
+                        at: piece.at.clone(),
+                    };
+                    let sp = project_piece(&flat, &pr, 1.0);
+                    paint_piece(&mut shapes, &sp, Stroke::new(1.0, shadow));
+                }
+            }
+        }
+        for piece in &pieces {
+            let sp = project_piece(piece, &pr, 0.7);
+            let alpha = if o.depth_cue {
+                // Depth in [−√3, √3]: far pieces down to 45 % opacity.
+                (0.725 + 0.275 * (sp.depth / 3f64.sqrt())) as f32
+            } else {
+                1.0
+            };
+            paint_piece(
+                &mut shapes,
+                &sp,
+                Stroke::new(1.8, t.color.gamma_multiply(alpha)),
+            );
+            if let Some(p) = pointer {
+                for (q, a) in sp.points.iter().zip(&sp.at) {
+                    let d = q.distance(p);
+                    if d < 12.0 && hover_best.is_none_or(|(bd, _, _)| d < bd) {
+                        hover_best = Some((d, ti, *a));
+                    }
+                }
+            }
+        }
+        legend_entry(&mut shapes, ui, rect, ti, t);
+    }
+    if let Some(c) = current {
+        let p = pr.screen(bounds.normalise([c.x, c.v, c.a]));
+        shapes.push(Shape::circle_filled(p, 4.5, visuals.hyperlink_color));
+        shapes.push(Shape::circle_stroke(
+            p,
+            6.5,
+            Stroke::new(1.0, visuals.text_color()),
+        ));
+    }
+    painter.extend(shapes);
+    let hovered = hover_best.and_then(|(_, ti, at)| {
+        let samples = traces[ti].samples;
+        let i = (at.round() as usize).min(samples.len().saturating_sub(1));
+        samples.get(i).map(|s| Hovered {
+            trace: ti,
+            sample: *s,
+        })
+    });
+    if let Some(h) = hovered {
+        let p = pr.screen(bounds.normalise([h.sample.x, h.sample.v, h.sample.a]));
+        painter.circle_stroke(p, 5.0, Stroke::new(1.5, traces[h.trace].color));
+        let name = traces[h.trace].name.to_owned();
+        return response.on_hover_ui_at_pointer(move |ui| {
+            ui.label(name);
+            ui.label(format!(
+                "t = {:.4} ms\nx = {:.3} µm\nẋ = {:.3} mm/s\nẍ = {:.3} m/s²",
+                h.sample.t * 1e3,
+                h.sample.x * 1e6,
+                h.sample.v * 1e3,
+                h.sample.a
+            ));
+        });
+    }
+    response
+}
+
+fn legend_entry(shapes: &mut Vec<Shape>, ui: &Ui, rect: Rect, i: usize, t: &Trace<'_>) {
+    let y = rect.top() + 14.0 + 18.0 * i as f32;
+    let x = rect.left() + 12.0;
+    shapes.push(Shape::line_segment(
+        [pos2(x, y), pos2(x + 22.0, y)],
+        Stroke::new(2.0, t.color),
+    ));
+    let galley = ui.painter().layout_no_wrap(
+        t.name.to_owned(),
+        egui::FontId::proportional(13.0),
+        ui.visuals().text_color(),
+    );
+    shapes.push(Shape::galley(
+        pos2(x + 28.0, y - galley.size().y / 2.0),
+        galley,
+        Color32::PLACEHOLDER,
+    ));
+}
+
+/// The box, the axis triad from the box's minimum corner with arrowheads, ticks with
+/// values and axis labels.
+fn paint_frame(
+    shapes: &mut Vec<Shape>,
+    ui: &Ui,
+    pr: &Projector,
+    b: &Bounds,
+    bbox: bool,
+    axis_color: Color32,
+    faint: Color32,
+) {
+    if bbox {
+        let c = |i: u32| [0, 1, 2].map(|k| if i >> k & 1 == 1 { 1.0 } else { -1.0 });
+        for i in 0..8u32 {
+            for k in 0..3 {
+                let j = i | (1 << k);
+                if j != i {
+                    shapes.push(Shape::line_segment(
+                        [pr.screen(c(i)), pr.screen(c(j))],
+                        Stroke::new(1.0, faint),
+                    ));
+                }
+            }
+        }
+    }
+    let origin = [-1.0, -1.0, -1.0];
+    let font = egui::FontId::proportional(11.0);
+    for k in 0..3 {
+        let mut tip = origin;
+        tip[k] = 1.25;
+        let a = pr.screen(origin);
+        let t = pr.screen(tip);
+        shapes.push(Shape::line_segment([a, t], Stroke::new(1.4, axis_color)));
+        // Arrowhead.
+        let dir = (t - a).normalized();
+        if dir.length() > 0.5 {
+            let side = vec2(-dir.y, dir.x);
+            let head = [t, t - dir * 9.0 + side * 4.0, t - dir * 9.0 - side * 4.0];
+            shapes.push(Shape::convex_polygon(
+                head.to_vec(),
+                axis_color,
+                Stroke::NONE,
+            ));
+        }
+        let label = ui
+            .painter()
+            .layout_no_wrap(LABELS[k].to_owned(), font.clone(), axis_color);
+        let off = if dir.length() > 0.5 {
+            dir * 10.0
+        } else {
+            Vec2::ZERO
+        };
+        shapes.push(Shape::galley(
+            t + off - label.size() / 2.0,
+            label,
+            Color32::PLACEHOLDER,
+        ));
+        // Ticks at nice values of the axis, in display units.
+        let (lo, hi) = (b.value(k, -1.0) * SCALE[k], b.value(k, 1.0) * SCALE[k]);
+        let step = nice_step(hi - lo, 4.0);
+        let mut v = (lo / step).ceil() * step;
+        let mut n = 0;
+        while v <= hi + 1e-9 * step && n < 12 {
+            let u = (v / SCALE[k] - b.centre(k)) / b.half_extent(k);
+            let mut p = origin;
+            p[k] = u;
+            let s = pr.screen(p);
+            let normal = if dir.length() > 0.5 {
+                vec2(-dir.y, dir.x)
+            } else {
+                vec2(0.0, 1.0)
+            };
+            shapes.push(Shape::line_segment(
+                [s - normal * 3.0, s + normal * 3.0],
+                Stroke::new(1.0, axis_color),
+            ));
+            let text = ui.painter().layout_no_wrap(
+                format_tick(v, step),
+                font.clone(),
+                axis_color.gamma_multiply(0.85),
+            );
+            let place = s + normal * (6.0 + text.size().y * 0.6) - text.size() / 2.0;
+            shapes.push(Shape::galley(place, text, Color32::PLACEHOLDER));
+            v += step;
+            n += 1;
+        }
+    }
+}
+
+fn format_tick(v: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let v = if v.abs() < 1e-9 * step { 0.0 } else { v };
+    if v.abs() >= 1e5 || (v != 0.0 && v.abs() < 1e-3) {
+        format!("{v:.1e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
+/// The 2D projections y(x) and z(y) side by side, dashed where ẍ < 0.
+pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
+    let w = (ui.available_width() - 8.0) / 2.0;
+    let h = ui.available_height().max(120.0);
+    ui.horizontal(|ui| {
+        for (name, (kx, ky)) in [("y(x)", (0usize, 1usize)), ("z(y)", (1, 2))] {
+            ui.vertical(|ui| {
+                ui.set_width(w);
+                Plot::new(format!("projection {name}"))
+                    .width(w)
+                    .height(h)
+                    .x_axis_label(LABELS[kx])
+                    .y_axis_label(LABELS[ky])
+                    .legend(Legend::default())
+                    .y_axis_min_width(56.0)
+                    .show(ui, |pu| {
+                        for t in traces {
+                            let pts: Vec<[f64; 3]> = t
+                                .samples
+                                .iter()
+                                .map(|s| [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]])
+                                .collect();
+                            let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
+                            for piece in split_dashed(&pts, &accel) {
+                                let line: Vec<[f64; 2]> =
+                                    piece.points.iter().map(|p| [p[kx], p[ky]]).collect();
+                                let style = if piece.dashed {
+                                    LineStyle::Dashed { length: DASH }
+                                } else {
+                                    LineStyle::Solid
+                                };
+                                pu.add(
+                                    Line::new(t.name.to_owned(), PlotPoints::from(line))
+                                        .color(t.color)
+                                        .style(style)
+                                        .width(1.5),
+                                );
+                            }
+                        }
+                    });
+            });
+        }
+    });
+}

@@ -118,6 +118,7 @@ fn phase_view(c: &mut Criterion) {
                     name: "spiral",
                     color: egui::Color32::LIGHT_BLUE,
                     samples: &samples,
+                    visible: true,
                 }];
                 opts.camera = opts.camera.dragged(1.0, 0.0);
                 view_3d(ui, &mut opts, &traces, samples.last().copied());

@@ -157,3 +157,74 @@ fn every_tab_opens() {
     assert_eq!(h.state().prefs().tab, Tab::Both);
     h.get_by_label("Phase space view");
 }
+
+/// Contract: clicking a legend entry of the 3D view hides that trace in the phase views
+/// (the 2D projections follow the same selection); clicking again shows it.
+#[test]
+fn legend_selects_traces() {
+    let mut h = harness();
+    h.get_by_label("Fig. 9 set").click();
+    h.step();
+    h.step();
+    let rect = h.get_by_label("Phase space view").rect();
+    // The second legend row is the first pinned run.
+    let row = egui::pos2(rect.left() + 30.0, rect.top() + 14.0 + 18.0);
+    h.event(Event::PointerMoved(row));
+    button(&h, row, true);
+    button(&h, row, false);
+    h.step();
+    h.step();
+    assert!(!h.state().trace_visible("a: inside"));
+    assert!(h.state().trace_visible("this run"));
+    h.event(Event::PointerMoved(row));
+    button(&h, row, true);
+    button(&h, row, false);
+    h.step();
+    h.step();
+    assert!(h.state().trace_visible("a: inside"));
+}
+
+/// Contract: the 3D view of the Fig. 15 set (Figs. 13a–c at v = 2 %, 25 ms each,
+/// isometric) looks as committed in tests/snapshots/phase_fig15.png, rendered with wgpu on
+/// the software renderer. `UPDATE_SNAPSHOTS=1 cargo test --test phase_ui` rewrites it
+/// after a deliberate change; look at the new image before committing it.
+#[test]
+fn snapshot_fig15() {
+    use hydroservo::session::{Run, presets};
+    use hydroservo::ui::app::{FIG15_DURATION, PALETTE};
+    use hydroservo::ui::phase_view::{Options, Trace, view_3d};
+    let runs: Vec<(String, Vec<hydroservo::sim::Sample>)> = ["Fig. 13a", "Fig. 13b", "Fig. 13c"]
+        .iter()
+        .map(|prefix| {
+            let p = presets::all()
+                .into_iter()
+                .find(|p| p.name.starts_with(prefix))
+                .expect("preset");
+            let mut run = Run::new(hydroservo::session::Settings {
+                duration: FIG15_DURATION,
+                ..p.settings
+            });
+            run.run_to_end();
+            (p.name.to_owned(), run.samples().to_vec())
+        })
+        .collect();
+    let mut opts = Options::default();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(700.0, 560.0))
+        .wgpu()
+        .build_ui(|ui| {
+            let traces: Vec<Trace<'_>> = runs
+                .iter()
+                .enumerate()
+                .map(|(i, (name, samples))| Trace {
+                    name,
+                    color: PALETTE[i + 1],
+                    samples,
+                    visible: true,
+                })
+                .collect();
+            view_3d(ui, &mut opts, &traces, None);
+        });
+    h.step();
+    h.snapshot("phase_fig15");
+}

@@ -87,6 +87,14 @@ pub const PALETTE: [egui::Color32; 6] = [
     egui::Color32::from_rgb(40, 180, 190),
 ];
 
+/// How long the Fig. 15 set runs (s): about seven periods, over which the unstable run
+/// grows to a few times the others, as in the paper's figure (run on, it would reach
+/// 1000·x0 at 0.17 s and dwarf them).
+pub const FIG15_DURATION: f64 = 0.025;
+
+/// Legend name of the run being shown.
+pub const THIS_RUN: &str = "this run";
+
 /// Slowest and fastest speed factors offered.
 pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
 
@@ -112,6 +120,8 @@ pub struct App {
     first_frame: bool,
     plot_cache: plots::Cache,
     pinned: Vec<Pinned>,
+    /// Names of the traces hidden in the phase views (toggled from the 3D legend).
+    hidden: std::collections::BTreeSet<String>,
     /// The link last written to the address bar (web).
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
     last_link: String,
@@ -150,6 +160,7 @@ impl App {
             first_frame: true,
             plot_cache: plots::Cache::default(),
             pinned: Vec::new(),
+            hidden: std::collections::BTreeSet::new(),
             last_link: String::new(),
         }
     }
@@ -247,14 +258,19 @@ impl App {
     }
 
     /// Replaces the pinned runs by the three cases of a figure (presets whose names
-    /// start with `prefixes`), and loads the middle one as the live run.
-    pub fn pin_figure(&mut self, prefixes: [&str; 3], labels: [&str; 3]) {
+    /// start with `prefixes`), each run for `duration` seconds if given, and loads the
+    /// middle one as the live run.
+    pub fn pin_figure(&mut self, prefixes: [&str; 3], labels: [&str; 3], duration: Option<f64>) {
         let all = crate::session::presets::all();
         self.pinned.clear();
         let mut middle = None;
         for (i, (prefix, label)) in prefixes.iter().zip(labels).enumerate() {
             if let Some(p) = all.iter().find(|p| p.name.starts_with(prefix)) {
-                self.pin(label, p.settings);
+                let settings = Settings {
+                    duration: duration.unwrap_or(p.settings.duration),
+                    ..p.settings
+                };
+                self.pin(label, settings);
                 if i == 1 {
                     middle = Some(p.settings);
                 }
@@ -440,15 +456,17 @@ impl App {
     /// The traces of the phase views: the run shown, then the pinned runs.
     fn traces(&self) -> Vec<Trace<'_>> {
         let mut out = vec![Trace {
-            name: "this run",
+            name: THIS_RUN,
             color: PALETTE[0],
             samples: self.run.samples(),
+            visible: !self.hidden.contains(THIS_RUN),
         }];
         for (i, p) in self.pinned.iter().enumerate() {
             out.push(Trace {
                 name: &p.name,
                 color: PALETTE[(i + 1) % PALETTE.len()],
                 samples: &p.samples,
+                visible: !self.hidden.contains(&p.name),
             });
         }
         out
@@ -474,6 +492,7 @@ impl App {
                 self.pin_figure(
                     ["Fig. 7a", "Fig. 7b", "Fig. 7c"],
                     ["a: inside", "b: on the cycle", "c: outside"],
+                    None,
                 );
             }
             if ui
@@ -486,6 +505,7 @@ impl App {
                 self.pin_figure(
                     ["Fig. 13a", "Fig. 13b", "Fig. 13c"],
                     ["a: stable", "b: limit", "c: unstable"],
+                    Some(FIG15_DURATION),
                 );
             }
             if ui
@@ -505,9 +525,25 @@ impl App {
             self.pin_bar(ui);
             let current = self.run.current();
             let traces = self.traces();
-            phase_view::view_3d(ui, &mut opts, &traces, current);
+            let r = phase_view::view_3d(ui, &mut opts, &traces, current);
+            let toggled = r.legend_clicked.map(|i| traces[i].name.to_owned());
             self.prefs.phase = opts;
+            if let Some(name) = toggled {
+                self.toggle_trace(&name);
+            }
         });
+    }
+
+    /// Hides or shows a trace in the phase views, by its legend name.
+    pub fn toggle_trace(&mut self, name: &str) {
+        if !self.hidden.remove(name) {
+            self.hidden.insert(name.to_owned());
+        }
+    }
+
+    /// Whether a trace is shown in the phase views.
+    pub fn trace_visible(&self, name: &str) -> bool {
+        !self.hidden.contains(name)
     }
 
     fn sync_link(&mut self) {

@@ -28,6 +28,8 @@ pub struct Trace<'a> {
     pub color: Color32,
     /// The samples, in time order.
     pub samples: &'a [Sample],
+    /// Drawn (hidden traces keep their legend entry, faint, to be shown again).
+    pub visible: bool,
 }
 
 /// The view's options, kept by the app.
@@ -185,16 +187,42 @@ pub struct Hovered {
     pub sample: Sample,
 }
 
+/// The legend row of trace `i` in a view whose rect is `rect`.
+fn legend_row(rect: Rect, i: usize) -> Rect {
+    let y = rect.top() + 14.0 + 18.0 * i as f32;
+    Rect::from_min_max(
+        pos2(rect.left() + 6.0, y - 9.0),
+        pos2(rect.left() + 200.0, y + 9.0),
+    )
+}
+
+/// What the 3D view reports back.
+pub struct ViewResponse {
+    /// The response of the view's area.
+    pub response: egui::Response,
+    /// The legend entry clicked this frame (toggle that trace's visibility).
+    pub legend_clicked: Option<usize>,
+}
+
 /// Draws the 3D view in the space left in `ui`, handling drag (rotate), scroll or pinch
 /// (zoom) and double-click (back to isometric). `current` marks the live run's point.
+/// Clicking a legend entry reports it, so that the caller can hide or show that trace in
+/// every phase view.
 pub fn view_3d(
     ui: &mut Ui,
     o: &mut Options,
     traces: &[Trace<'_>],
     current: Option<Sample>,
-) -> egui::Response {
+) -> ViewResponse {
     let size = ui.available_size().max(vec2(120.0, 120.0));
     let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
+    let legend_clicked = if response.clicked() {
+        response
+            .interact_pointer_pos()
+            .and_then(|p| (0..traces.len()).find(|&i| legend_row(rect, i).contains(p)))
+    } else {
+        None
+    };
     response
         .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Phase space view"));
     if response.dragged() {
@@ -216,6 +244,7 @@ pub fn view_3d(
     painter.rect_filled(rect, 4.0, visuals.extreme_bg_color);
     let Some(bounds) = traces
         .iter()
+        .filter(|t| t.visible)
         .filter_map(|t| Bounds::of(t.samples.iter().map(|s| [s.x, s.v, s.a])))
         .reduce(Bounds::union)
     else {
@@ -226,12 +255,20 @@ pub fn view_3d(
             egui::FontId::proportional(14.0),
             visuals.weak_text_color(),
         );
-        return response;
+        for (i, t) in traces.iter().enumerate() {
+            let mut shapes = Vec::new();
+            legend_entry(&mut shapes, ui, rect, i, t);
+            painter.extend(shapes);
+        }
+        return ViewResponse {
+            response,
+            legend_clicked,
+        };
     };
     let pr = Projector {
         camera: o.camera,
         centre: rect.center(),
-        scale: 0.27 * rect.width().min(rect.height()),
+        scale: 0.235 * rect.width().min(rect.height()),
     };
     let mut shapes = Vec::new();
     let axis_color = visuals.text_color().gamma_multiply(0.8);
@@ -249,6 +286,10 @@ pub fn view_3d(
     let mut hover_best: Option<(f32, usize, f64)> = None;
     let pointer = response.hover_pos();
     for (ti, t) in traces.iter().enumerate() {
+        legend_entry(&mut shapes, ui, rect, ti, t);
+        if !t.visible {
+            continue;
+        }
         let pts = normalised(t.samples, &bounds);
         let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
         let pieces = split_dashed(&pts, &accel);
@@ -296,9 +337,8 @@ pub fn view_3d(
                 }
             }
         }
-        legend_entry(&mut shapes, ui, rect, ti, t);
     }
-    if let Some(c) = current {
+    if let Some(c) = current.filter(|_| traces.first().is_some_and(|t| t.visible)) {
         let p = pr.screen(bounds.normalise([c.x, c.v, c.a]));
         shapes.push(Shape::circle_filled(p, 4.5, visuals.hyperlink_color));
         shapes.push(Shape::circle_stroke(
@@ -320,7 +360,7 @@ pub fn view_3d(
         let p = pr.screen(bounds.normalise([h.sample.x, h.sample.v, h.sample.a]));
         painter.circle_stroke(p, 5.0, Stroke::new(1.5, traces[h.trace].color));
         let name = traces[h.trace].name.to_owned();
-        return response.on_hover_ui_at_pointer(move |ui| {
+        let response = response.on_hover_ui_at_pointer(move |ui| {
             ui.label(name);
             ui.label(format!(
                 "t = {:.4} ms\nx = {:.3} µm\nẋ = {:.3} mm/s\nẍ = {:.3} m/s²",
@@ -330,22 +370,32 @@ pub fn view_3d(
                 h.sample.a
             ));
         });
+        return ViewResponse {
+            response,
+            legend_clicked,
+        };
     }
-    response
+    ViewResponse {
+        response,
+        legend_clicked,
+    }
 }
 
 fn legend_entry(shapes: &mut Vec<Shape>, ui: &Ui, rect: Rect, i: usize, t: &Trace<'_>) {
-    let y = rect.top() + 14.0 + 18.0 * i as f32;
-    let x = rect.left() + 12.0;
+    let row = legend_row(rect, i);
+    let (y, x) = (row.center().y, rect.left() + 12.0);
+    let (color, text) = if t.visible {
+        (t.color, ui.visuals().text_color())
+    } else {
+        (t.color.gamma_multiply(0.3), ui.visuals().weak_text_color())
+    };
     shapes.push(Shape::line_segment(
         [pos2(x, y), pos2(x + 22.0, y)],
-        Stroke::new(2.0, t.color),
+        Stroke::new(2.0, color),
     ));
-    let galley = ui.painter().layout_no_wrap(
-        t.name.to_owned(),
-        egui::FontId::proportional(13.0),
-        ui.visuals().text_color(),
-    );
+    let galley =
+        ui.painter()
+            .layout_no_wrap(t.name.to_owned(), egui::FontId::proportional(13.0), text);
     shapes.push(Shape::galley(
         pos2(x + 28.0, y - galley.size().y / 2.0),
         galley,
@@ -452,7 +502,8 @@ fn format_tick(v: f64, step: f64) -> String {
     }
 }
 
-/// The 2D projections y(x) and z(y) side by side, dashed where ẍ < 0.
+/// The 2D projections y(x) and z(y) side by side, dashed where ẍ < 0, of the visible
+/// traces (the 3D view's legend selects them).
 pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
     let w = (ui.available_width() - 8.0) / 2.0;
     let h = ui.available_height().max(120.0);
@@ -468,7 +519,7 @@ pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
                     .legend(Legend::default())
                     .y_axis_min_width(56.0)
                     .show(ui, |pu| {
-                        for t in traces {
+                        for t in traces.iter().filter(|t| t.visible) {
                             let pts: Vec<[f64; 3]> = t
                                 .samples
                                 .iter()

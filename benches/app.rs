@@ -100,37 +100,70 @@ fn spiral(n: usize) -> Vec<hydroservo::sim::Sample> {
         .collect()
 }
 
-/// Drawing the 3D view of 100 000 points with dash splitting, depth cue and the three
-/// shadows, tessellation included.
+/// 100 000 samples of a preset's run (its duration stretched to that many samples).
+fn preset_run(prefix: &str) -> Vec<hydroservo::sim::Sample> {
+    use hydroservo::session::{Run, presets, settings::motion_time_scale};
+    let p = presets::all()
+        .into_iter()
+        .find(|p| p.name.starts_with(prefix))
+        .unwrap();
+    let plant = p.settings.plant().unwrap();
+    let duration = 100_000.0 * motion_time_scale(&plant) / 20.0;
+    let mut run = Run::new(hydroservo::session::Settings {
+        duration,
+        ..p.settings
+    });
+    run.run_to_end();
+    let s = run.samples().to_vec();
+    assert!(s.len() >= 99_000, "{} samples", s.len());
+    s
+}
+
+/// Drawing the 3D view of 100 000 points with dash splitting, depth cue and (in the
+/// "+ shadows" cases) the three shadows, tessellation included:
+/// - `limit cycle`: Fig. 7b's second-order run, about 2000 periods on one closed path;
+/// - `slow decay`: Fig. 13b's third-order run, a slowly shrinking oscillation;
+/// - `spiral`: a synthetic worst case, 200 turns that never retrace each other.
 fn phase_view(c: &mut Criterion) {
     use hydroservo::ui::phase_view::{Options, Trace, view_3d};
-    let samples = spiral(100_000);
-    let mut g = c.benchmark_group("phase view");
-    for (name, shadows) in [("100k points", false), ("100k points + shadows", true)] {
-        let mut opts = Options {
-            shadows,
-            ..Options::default()
-        };
-        let mut h = Harness::builder()
-            .with_size(egui::vec2(800.0, 700.0))
-            .build_ui(|ui| {
-                let traces = [Trace {
-                    name: "spiral",
-                    color: egui::Color32::LIGHT_BLUE,
-                    samples: &samples,
-                    visible: true,
-                }];
-                opts.camera = opts.camera.dragged(1.0, 0.0);
-                view_3d(ui, &mut opts, &traces, samples.last().copied());
+    let cases = [
+        ("limit cycle", preset_run("Fig. 7b")),
+        ("slow decay", preset_run("Fig. 13b")),
+        ("spiral", spiral(100_000)),
+    ];
+    let mut g = c.benchmark_group("phase view 100k points");
+    for (name, samples) in &cases {
+        for shadows in [false, true] {
+            let mut opts = Options {
+                shadows,
+                ..Options::default()
+            };
+            let mut h = Harness::builder()
+                .with_size(egui::vec2(800.0, 700.0))
+                .build_ui(|ui| {
+                    let traces = [Trace {
+                        name: "run",
+                        color: egui::Color32::LIGHT_BLUE,
+                        samples,
+                        visible: true,
+                    }];
+                    opts.camera = opts.camera.dragged(1.0, 0.0);
+                    view_3d(ui, &mut opts, &traces, samples.last().copied());
+                });
+            let label = if shadows {
+                format!("{name} + shadows")
+            } else {
+                (*name).to_owned()
+            };
+            g.bench_function(label, |b| {
+                b.iter(|| {
+                    h.step();
+                    let out = h.output();
+                    let meshes = h.ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
+                    std::hint::black_box(meshes);
+                });
             });
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                h.step();
-                let out = h.output();
-                let meshes = h.ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
-                std::hint::black_box(meshes);
-            });
-        });
+        }
     }
     g.finish();
 }

@@ -156,6 +156,20 @@ fn every_tab_opens() {
     }
     assert_eq!(h.state().prefs().tab, Tab::Both);
     h.get_by_label("Phase space view");
+    // Their tooltips draw too (kittest fails on a glyph the fonts lack).
+    for tab in [
+        "Time plots",
+        "Phase space",
+        "Projections",
+        "x–y plane",
+        "y–z plane",
+        "Shadows",
+    ] {
+        h.get_by_label(tab).hover();
+        for _ in 0..40 {
+            h.step();
+        }
+    }
 }
 
 /// Contract: clicking a legend entry of the 3D view hides that trace in the phase views

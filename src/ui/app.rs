@@ -644,16 +644,16 @@ impl eframe::App for App {
                         "Time + phase",
                         "The time plots beside the 3D phase-space view",
                     ),
-                    (Tab::Time, "Time plots", "x(t), ẋ(t) and ẍ(t), stacked"),
+                    (Tab::Time, "Time plots", "x(t), y(t) = dx/dt and z(t) = d²x/dt², stacked"),
                     (
                         Tab::Phase,
                         "Phase space",
-                        "The trajectory in (x, ẋ, ẍ), isometric, dashed where ẍ < 0",
+                        "The trajectory in (x, y, z) = (x, dx/dt, d²x/dt²), isometric, dashed where z < 0",
                     ),
                     (
                         Tab::Projections,
                         "Projections",
-                        "The diagrams ẋ(x) and ẍ(ẋ), dashed where ẍ < 0 (Figs. 8, 14)",
+                        "The diagrams y(x) and z(y), dashed where z = d²x/dt² < 0 (Figs. 8, 14)",
                     ),
                 ] {
                     ui.selectable_value(&mut tab, t, label).on_hover_text(tip);

@@ -68,9 +68,21 @@ pub fn toolbar(ui: &mut Ui, o: &mut Options) {
             o.camera = Camera::isometric();
         }
         for (label, plane, tip) in [
-            ("x–y plane", Plane::XY, "Look square on at the (x, ẋ) plane"),
-            ("y–z plane", Plane::YZ, "Look square on at the (ẋ, ẍ) plane"),
-            ("x–z plane", Plane::XZ, "Look square on at the (x, ẍ) plane"),
+            (
+                "x–y plane",
+                Plane::XY,
+                "Look square on at the (x, y = dx/dt) plane",
+            ),
+            (
+                "y–z plane",
+                Plane::YZ,
+                "Look square on at the (y = dx/dt, z = d²x/dt²) plane",
+            ),
+            (
+                "x–z plane",
+                Plane::XZ,
+                "Look square on at the (x, z = d²x/dt²) plane",
+            ),
         ] {
             if ui.button(label).on_hover_text(tip).clicked() {
                 o.camera = o.camera.snapped(plane);
@@ -86,70 +98,259 @@ pub fn toolbar(ui: &mut Ui, o: &mut Options) {
     });
 }
 
-/// A projected, screen-decimated piece ready to paint.
-struct ScreenPiece {
-    dashed: bool,
-    points: Vec<Pos2>,
-    /// Sample position of each point (for hover).
-    at: Vec<f64>,
-    depth: f64,
-}
-
-/// The projection from normalised phase space to the screen.
+/// The projection from normalised phase space to the screen, with the camera's rotation
+/// computed once per frame (with nalgebra) and applied as plain scalars per point.
 struct Projector {
-    camera: Camera,
-    centre: Pos2,
-    scale: f32,
+    /// Rows of the rotation: screen right, screen up, towards the viewer; the first two
+    /// scaled to pixels (up negated, since screen y grows downwards).
+    right: [f64; 3],
+    down: [f64; 3],
+    towards: [f64; 3],
+    centre: [f64; 2],
 }
 
 impl Projector {
+    fn new(camera: Camera, centre: Pos2, scale: f32) -> Self {
+        let m = camera.rotation();
+        let m = m.matrix();
+        let k = f64::from(scale) * camera.zoom;
+        Self {
+            right: [m[(0, 0)] * k, m[(0, 1)] * k, m[(0, 2)] * k],
+            down: [-m[(1, 0)] * k, -m[(1, 1)] * k, -m[(1, 2)] * k],
+            towards: [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+            centre: [f64::from(centre.x), f64::from(centre.y)],
+        }
+    }
+
+    #[inline]
     fn screen(&self, p: [f64; 3]) -> Pos2 {
-        let q = self.camera.project(p);
+        let dot = |r: &[f64; 3]| r[0] * p[0] + r[1] * p[1] + r[2] * p[2];
         pos2(
-            self.centre.x + self.scale * q[0] as f32,
-            self.centre.y - self.scale * q[1] as f32,
+            (self.centre[0] + dot(&self.right)) as f32,
+            (self.centre[1] + dot(&self.down)) as f32,
         )
+    }
+
+    #[inline]
+    fn depth(&self, p: [f64; 3]) -> f64 {
+        let r = &self.towards;
+        r[0] * p[0] + r[1] * p[1] + r[2] * p[2]
     }
 }
 
-/// Projects a piece and drops points closer than `min_px` to the last kept one (the ends
-/// of a piece are always kept, so the dash boundaries stay exact).
-fn project_piece(piece: &Piece, pr: &Projector, min_px: f32) -> ScreenPiece {
-    let n = piece.points.len();
-    let mut points = Vec::with_capacity(n);
-    let mut at = Vec::with_capacity(n);
-    let mut depth = 0.0;
-    for (i, (&p, &a)) in piece.points.iter().zip(&piece.at).enumerate() {
-        let s = pr.screen(p);
-        let keep = match points.last() {
-            None => true,
-            Some(last) => i + 1 == n || s.distance(*last) >= min_px,
-        };
-        if keep {
-            points.push(s);
-            at.push(a);
-            depth += pr.camera.depth(p);
+/// A projected, screen-decimated piece ready to paint: the polylines that cover new
+/// pixels, and the kept points with their sample positions (for hover).
+struct ScreenPiece {
+    dashed: bool,
+    runs: Vec<Vec<Pos2>>,
+    kept: Vec<(Pos2, f64)>,
+    depth: f64,
+}
+
+/// Which screen cells a trace has already drawn over, so that a path retraced (a limit
+/// cycle run for many periods, a slow spiral) is drawn once: a segment between two cells
+/// that were both covered before is dropped.
+pub struct Coverage {
+    origin: Pos2,
+    cell: f32,
+    width: usize,
+    height: usize,
+    bits: Vec<u64>,
+}
+
+impl Coverage {
+    /// An empty grid over `rect` with square cells of `cell` points.
+    pub fn new(rect: Rect, cell: f32) -> Self {
+        let width = (rect.width() / cell).ceil().max(1.0) as usize;
+        let height = (rect.height() / cell).ceil().max(1.0) as usize;
+        Self {
+            origin: rect.min,
+            cell,
+            width,
+            height,
+            bits: vec![0; (width * height).div_ceil(64)],
         }
     }
-    let count = points.len().max(1) as f64;
+
+    /// The cell of `p`, if on the grid.
+    fn cell_of(&self, p: Pos2) -> Option<usize> {
+        let x = (p.x - self.origin.x) / self.cell;
+        let y = (p.y - self.origin.y) / self.cell;
+        if x >= 0.0 && y >= 0.0 && (x as usize) < self.width && (y as usize) < self.height {
+            Some(y as usize * self.width + x as usize)
+        } else {
+            None
+        }
+    }
+
+    /// Marks a cell; true if it was not covered before (or is off the grid).
+    fn mark(&mut self, cell: Option<usize>) -> bool {
+        match cell {
+            None => true,
+            Some(i) => {
+                let (w, b) = (i / 64, 1u64 << (i % 64));
+                let fresh = self.bits[w] & b == 0;
+                self.bits[w] |= b;
+                fresh
+            }
+        }
+    }
+}
+
+/// Most points of one trace that each shadow projects (the rest are skipped, except the
+/// ends of every piece, so that the dashes still switch at ẍ = 0).
+const SHADOW_POINTS: usize = 8_000;
+
+/// Screen cell size (points) of the decimation.
+const CELL: f32 = 1.5;
+
+/// Projects a piece and decimates it in screen space: points in the cell of the last
+/// kept point are dropped, and so are segments between two cells the trace had already
+/// covered. The piece's end points are always kept, so that the dash boundaries (at
+/// ẍ = 0) stay exact.
+fn project_piece(
+    piece: &Piece,
+    pr: &Projector,
+    cov: &mut Coverage,
+    flat: Option<usize>,
+    stride: usize,
+) -> ScreenPiece {
+    // The piece's depth (for the depth cue) from its two ends and its middle.
+    let depth = match (
+        piece.points.first(),
+        piece.points.get(piece.points.len() / 2),
+        piece.points.last(),
+    ) {
+        (Some(a), Some(b), Some(c)) => (pr.depth(*a) + pr.depth(*b) + pr.depth(*c)) / 3.0,
+        _ => 0.0,
+    };
+    let want_kept = flat.is_none();
+    let n = piece.points.len();
+    let mut runs: Vec<Vec<Pos2>> = Vec::new();
+    let mut cur: Vec<Pos2> = Vec::new();
+    let mut kept = Vec::new();
+    let mut last: Option<(Pos2, Option<usize>, bool)> = None;
+    for (i, (&p, &a)) in piece.points.iter().zip(&piece.at).enumerate() {
+        let end = i + 1 == n;
+        if i % stride != 0 && !end && i != 0 {
+            continue;
+        }
+        let mut p = p;
+        if let Some(k) = flat {
+            p[k] = -1.0;
+        }
+        let s = pr.screen(p);
+        let cell = cov.cell_of(s);
+        if let Some((_, last_cell, _)) = last
+            && cell.is_some()
+            && cell == last_cell
+            && !end
+        {
+            continue;
+        }
+        let fresh = cov.mark(cell);
+        if want_kept {
+            kept.push((s, a));
+        }
+        match last {
+            None => cur.push(s),
+            Some((prev, _, prev_fresh)) => {
+                if fresh || prev_fresh {
+                    if cur.is_empty() {
+                        cur.push(prev);
+                    }
+                    cur.push(s);
+                } else if cur.len() >= 2 {
+                    runs.push(std::mem::take(&mut cur));
+                } else {
+                    cur.clear();
+                }
+            }
+        }
+        last = Some((s, cell, fresh));
+    }
+    if cur.len() >= 2 {
+        runs.push(cur);
+    }
     ScreenPiece {
         dashed: piece.dashed,
-        points,
-        at,
-        depth: depth / count,
+        runs,
+        kept,
+        depth,
     }
 }
 
 fn paint_piece(shapes: &mut Vec<Shape>, p: &ScreenPiece, stroke: Stroke) {
-    if p.points.len() < 2 {
-        return;
-    }
-    if p.dashed {
-        Shape::dashed_line_many(&p.points, stroke, DASH, GAP, shapes);
-    } else {
-        shapes.push(Shape::line(p.points.clone(), stroke));
+    for run in &p.runs {
+        if p.dashed {
+            Shape::dashed_line_many(run, stroke, DASH, GAP, shapes);
+        } else {
+            shapes.push(Shape::line(run.clone(), stroke));
+        }
     }
 }
+
+/// What the view keeps between frames for each trace: its bounds and its normalised,
+/// dash-split pieces. They depend on the samples and the common bounds, not on the
+/// camera, so that rotating or zooming only re-projects.
+#[derive(Default)]
+struct PhaseCache {
+    entries: Vec<CacheEntry>,
+}
+
+struct CacheEntry {
+    key: (usize, usize),
+    bounds: Option<Bounds>,
+    pieces_for: Option<[u64; 6]>,
+    pieces: std::sync::Arc<Vec<Piece>>,
+}
+
+fn trace_key(t: &Trace<'_>) -> (usize, usize) {
+    (t.samples.as_ptr() as usize, t.samples.len())
+}
+
+fn bounds_key(b: &Bounds) -> [u64; 6] {
+    [b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]].map(f64::to_bits)
+}
+
+impl PhaseCache {
+    fn entry(&mut self, t: &Trace<'_>) -> &mut CacheEntry {
+        let key = trace_key(t);
+        let i = match self.entries.iter().position(|e| e.key == key) {
+            Some(i) => i,
+            None => {
+                self.entries.push(CacheEntry {
+                    key,
+                    bounds: Bounds::of(t.samples.iter().map(|s| [s.x, s.v, s.a])),
+                    pieces_for: None,
+                    pieces: std::sync::Arc::new(Vec::new()),
+                });
+                self.entries.len() - 1
+            }
+        };
+        &mut self.entries[i]
+    }
+
+    fn pieces(&mut self, t: &Trace<'_>, b: &Bounds) -> std::sync::Arc<Vec<Piece>> {
+        let e = self.entry(t);
+        let bk = bounds_key(b);
+        if e.pieces_for != Some(bk) {
+            let pts = normalised(t.samples, b);
+            let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
+            e.pieces = std::sync::Arc::new(split_dashed(&pts, &accel));
+            e.pieces_for = Some(bk);
+        }
+        e.pieces.clone()
+    }
+
+    /// Keeps only the entries of these traces.
+    fn retain(&mut self, traces: &[Trace<'_>]) {
+        let keys: Vec<_> = traces.iter().map(trace_key).collect();
+        self.entries.retain(|e| keys.contains(&e.key));
+    }
+}
+
+type SharedCache = std::sync::Arc<egui::mutex::Mutex<PhaseCache>>;
 
 /// A "nice" tick step (1, 2 or 5 × 10ⁿ) for about `n` ticks over `span`.
 fn nice_step(span: f64, n: f64) -> f64 {
@@ -242,10 +443,16 @@ pub fn view_3d(
     let painter = ui.painter_at(rect);
     let visuals = ui.visuals();
     painter.rect_filled(rect, 4.0, visuals.extreme_bg_color);
+    let cache: SharedCache = ui.data_mut(|d| {
+        d.get_temp_mut_or_default::<SharedCache>(response.id)
+            .clone()
+    });
+    let mut cache = cache.lock();
+    cache.retain(traces);
     let Some(bounds) = traces
         .iter()
         .filter(|t| t.visible)
-        .filter_map(|t| Bounds::of(t.samples.iter().map(|s| [s.x, s.v, s.a])))
+        .filter_map(|t| cache.entry(t).bounds)
         .reduce(Bounds::union)
     else {
         painter.text(
@@ -265,11 +472,11 @@ pub fn view_3d(
             legend_clicked,
         };
     };
-    let pr = Projector {
-        camera: o.camera,
-        centre: rect.center(),
-        scale: 0.235 * rect.width().min(rect.height()),
-    };
+    let pr = Projector::new(
+        o.camera,
+        rect.center(),
+        0.235 * rect.width().min(rect.height()),
+    );
     let mut shapes = Vec::new();
     let axis_color = visuals.text_color().gamma_multiply(0.8);
     let faint = visuals.weak_text_color().gamma_multiply(0.5);
@@ -290,33 +497,22 @@ pub fn view_3d(
         if !t.visible {
             continue;
         }
-        let pts = normalised(t.samples, &bounds);
-        let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
-        let pieces = split_dashed(&pts, &accel);
+        let pieces = cache.pieces(t, &bounds);
         if o.shadows {
-            let shadow = t.color.gamma_multiply(0.25);
+            let shadow = t.color.gamma_multiply(0.45);
+            // The faint shadows use at most about SHADOW_POINTS points of each trace.
+            let shadow_stride = t.samples.len().div_ceil(SHADOW_POINTS).max(1);
             for k in 0..3 {
-                for piece in &pieces {
-                    let flat = Piece {
-                        dashed: piece.dashed,
-                        points: piece
-                            .points
-                            .iter()
-                            .map(|p| {
-                                let mut q = *p;
-                                q[k] = -1.0;
-                                q
-                            })
-                            .collect(),
-                        at: piece.at.clone(),
-                    };
-                    let sp = project_piece(&flat, &pr, 1.0);
+                let mut cov = Coverage::new(rect, 2.0 * CELL);
+                for piece in pieces.iter() {
+                    let sp = project_piece(piece, &pr, &mut cov, Some(k), shadow_stride);
                     paint_piece(&mut shapes, &sp, Stroke::new(1.0, shadow));
                 }
             }
         }
-        for piece in &pieces {
-            let sp = project_piece(piece, &pr, 0.7);
+        let mut cov = Coverage::new(rect, CELL);
+        for piece in pieces.iter() {
+            let sp = project_piece(piece, &pr, &mut cov, None, 1);
             let alpha = if o.depth_cue {
                 // Depth in [−√3, √3]: far pieces down to 45 % opacity.
                 (0.725 + 0.275 * (sp.depth / 3f64.sqrt())) as f32
@@ -329,7 +525,7 @@ pub fn view_3d(
                 Stroke::new(1.8, t.color.gamma_multiply(alpha)),
             );
             if let Some(p) = pointer {
-                for (q, a) in sp.points.iter().zip(&sp.at) {
+                for (q, a) in &sp.kept {
                     let d = q.distance(p);
                     if d < 12.0 && hover_best.is_none_or(|(bd, _, _)| d < bd) {
                         hover_best = Some((d, ti, *a));
@@ -363,7 +559,7 @@ pub fn view_3d(
         let response = response.on_hover_ui_at_pointer(move |ui| {
             ui.label(name);
             ui.label(format!(
-                "t = {:.4} ms\nx = {:.3} µm\nẋ = {:.3} mm/s\nẍ = {:.3} m/s²",
+                "t = {:.4} ms\nx = {:.3} µm\ny = dx/dt = {:.3} mm/s\nz = d²x/dt² = {:.3} m/s²",
                 h.sample.t * 1e3,
                 h.sample.x * 1e6,
                 h.sample.v * 1e3,

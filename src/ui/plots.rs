@@ -102,9 +102,15 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
             .link_axis(link, [true, false])
             .link_cursor(link, [true, false])
             .x_axis_label("t (ms)")
-            .y_axis_label(y_label.to_owned())
+            // Y tick labels down to 12 px apart: egui_plot's grid steps jump by 10×, and its
+            // default 20 px hides every label but 0 on some ranges (|x| ≈ 5 mm).
+            .custom_y_axes(vec![
+                egui_plot::AxisHints::new_y()
+                    .label(y_label.to_owned())
+                    .min_thickness(64.0)
+                    .label_spacing(12.0..=24.0),
+            ])
             .legend(Legend::default())
-            .y_axis_min_width(64.0)
     };
     let follow = view.follow;
     let set_window = move |pu: &mut egui_plot::PlotUi<'_>| {

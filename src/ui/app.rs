@@ -138,10 +138,11 @@ impl App {
             .unwrap_or_default();
         let mut app = Self::with_settings(persisted.settings.validated().unwrap_or_default());
         app.prefs = sanitize_prefs(persisted.prefs);
-        if let Some(link) = page_link() {
-            app.open_link(&link);
+        // Opening a link applies its settings; otherwise the stored ones are applied here.
+        match page_link() {
+            Some(link) => app.open_link(&link),
+            None => app.apply_settings(true),
         }
-        app.apply_settings(true);
         app
     }
 

@@ -102,6 +102,11 @@ fn spiral(n: usize) -> Vec<hydroservo::sim::Sample> {
 
 /// 100 000 samples of a preset's run (its duration stretched to that many samples).
 fn preset_run(prefix: &str) -> Vec<hydroservo::sim::Sample> {
+    preset_run_from(prefix, 1.0)
+}
+
+/// The same with the initial displacement scaled by `x0_factor`.
+fn preset_run_from(prefix: &str, x0_factor: f64) -> Vec<hydroservo::sim::Sample> {
     use hydroservo::session::{Run, presets, settings::motion_time_scale};
     let p = presets::all()
         .into_iter()
@@ -111,6 +116,7 @@ fn preset_run(prefix: &str) -> Vec<hydroservo::sim::Sample> {
     let duration = 100_000.0 * motion_time_scale(&plant) / 20.0;
     let mut run = Run::new(hydroservo::session::Settings {
         duration,
+        x0: p.settings.x0 * x0_factor,
         ..p.settings
     });
     run.run_to_end();
@@ -123,12 +129,14 @@ fn preset_run(prefix: &str) -> Vec<hydroservo::sim::Sample> {
 /// "+ shadows" cases) the three shadows, tessellation included:
 /// - `limit cycle`: Fig. 7b's second-order run, about 2000 periods on one closed path;
 /// - `slow decay`: Fig. 13b's third-order run, a slowly shrinking oscillation;
+/// - `growing`: Fig. 13b's run started 0.05 % farther out, a slowly growing oscillation;
 /// - `spiral`: a synthetic worst case, 200 turns that never retrace each other.
 fn phase_view(c: &mut Criterion) {
     use hydroservo::ui::phase_view::{Options, Trace, view_3d};
     let cases = [
         ("limit cycle", preset_run("Fig. 7b")),
         ("slow decay", preset_run("Fig. 13b")),
+        ("growing", preset_run_from("Fig. 13b", 1.0005)),
         ("spiral", spiral(100_000)),
     ];
     let mut g = c.benchmark_group("phase view 100k points");
@@ -165,6 +173,32 @@ fn phase_view(c: &mut Criterion) {
             });
         }
     }
+    // Zooming 2.5× in and out every frame: each frame thins the 100 000 points anew (the
+    // cost of the first frame after new data or a large zoom step).
+    let samples = &cases[0].1;
+    let mut opts = Options::default();
+    let mut flip = false;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(800.0, 700.0))
+        .build_ui(|ui| {
+            let traces = [Trace {
+                name: "run",
+                color: egui::Color32::LIGHT_BLUE,
+                samples,
+                visible: true,
+            }];
+            flip = !flip;
+            opts.camera.zoom = if flip { 1.0 } else { 2.5 };
+            view_3d(ui, &mut opts, &traces, samples.last().copied());
+        });
+    g.bench_function("limit cycle + shadows, thinned anew", |b| {
+        b.iter(|| {
+            h.step();
+            let out = h.output();
+            let meshes = h.ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
+            std::hint::black_box(meshes);
+        });
+    });
     g.finish();
 }
 

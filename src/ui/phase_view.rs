@@ -8,7 +8,7 @@
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2, pos2, vec2};
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
 
-use crate::session::phase::{Bounds, Camera, Piece, Plane, split_dashed};
+use crate::session::phase::{Bounds, Camera, Piece, Plane, Thinned};
 use crate::sim::Sample;
 
 /// Display units of the three axes (per SI unit) and their labels.
@@ -98,43 +98,54 @@ pub fn toolbar(ui: &mut Ui, o: &mut Options) {
     });
 }
 
-/// The projection from normalised phase space to the screen, with the camera's rotation
-/// computed once per frame (with nalgebra) and applied as plain scalars per point.
+/// The projection from phase space (SI) to the screen: the normalisation to the data
+/// bounds and the camera's rotation (computed once per frame with nalgebra) folded into
+/// one affine map applied as plain scalars per point.
 struct Projector {
-    /// Rows of the rotation: screen right, screen up, towards the viewer; the first two
-    /// scaled to pixels (up negated, since screen y grows downwards).
-    right: [f64; 3],
-    down: [f64; 3],
-    towards: [f64; 3],
-    centre: [f64; 2],
+    /// Rows of the map: screen right and screen down in pixels (up negated, since screen
+    /// y grows downwards), towards the viewer in normalised units; each with its offset.
+    right: ([f64; 3], f64),
+    down: ([f64; 3], f64),
+    towards: ([f64; 3], f64),
 }
 
 impl Projector {
-    fn new(camera: Camera, centre: Pos2, scale: f32) -> Self {
+    fn new(camera: Camera, bounds: &Bounds, centre: Pos2, scale: f32) -> Self {
         let m = camera.rotation();
         let m = m.matrix();
         let k = f64::from(scale) * camera.zoom;
+        let row = |r: usize, f: f64, c: f64| {
+            let w = [0, 1, 2].map(|j| m[(r, j)] * f / bounds.half_extent(j));
+            let off = c - (0..3).map(|j| w[j] * bounds.centre(j)).sum::<f64>();
+            (w, off)
+        };
         Self {
-            right: [m[(0, 0)] * k, m[(0, 1)] * k, m[(0, 2)] * k],
-            down: [-m[(1, 0)] * k, -m[(1, 1)] * k, -m[(1, 2)] * k],
-            towards: [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-            centre: [f64::from(centre.x), f64::from(centre.y)],
+            right: row(0, k, f64::from(centre.x)),
+            down: row(1, -k, f64::from(centre.y)),
+            towards: row(2, 1.0, 0.0),
         }
     }
 
     #[inline]
+    fn apply(row: &([f64; 3], f64), p: [f64; 3]) -> f64 {
+        let r = &row.0;
+        row.1 + r[0] * p[0] + r[1] * p[1] + r[2] * p[2]
+    }
+
+    /// Screen position of a point of phase space (SI).
+    #[inline]
     fn screen(&self, p: [f64; 3]) -> Pos2 {
-        let dot = |r: &[f64; 3]| r[0] * p[0] + r[1] * p[1] + r[2] * p[2];
         pos2(
-            (self.centre[0] + dot(&self.right)) as f32,
-            (self.centre[1] + dot(&self.down)) as f32,
+            Self::apply(&self.right, p) as f32,
+            Self::apply(&self.down, p) as f32,
         )
     }
 
+    /// Depth towards the viewer of a point (SI), in normalised units (within ±√3 in the
+    /// data box).
     #[inline]
     fn depth(&self, p: [f64; 3]) -> f64 {
-        let r = &self.towards;
-        r[0] * p[0] + r[1] * p[1] + r[2] * p[2]
+        Self::apply(&self.towards, p)
     }
 }
 
@@ -172,22 +183,31 @@ impl Coverage {
         }
     }
 
-    /// The cell of `p`, if on the grid.
-    fn cell_of(&self, p: Pos2) -> Option<usize> {
+    /// The cell (column, row) of `p`, if on the grid.
+    fn cell_of(&self, p: Pos2) -> Cell {
         let x = (p.x - self.origin.x) / self.cell;
         let y = (p.y - self.origin.y) / self.cell;
         if x >= 0.0 && y >= 0.0 && (x as usize) < self.width && (y as usize) < self.height {
-            Some(y as usize * self.width + x as usize)
+            Some((x as usize, y as usize))
         } else {
             None
         }
     }
 
+    /// Whether a cell is covered (off the grid: no).
+    fn covered(&self, cell: Cell) -> bool {
+        cell.is_some_and(|(x, y)| {
+            let i = y * self.width + x;
+            self.bits[i / 64] & (1u64 << (i % 64)) != 0
+        })
+    }
+
     /// Marks a cell; true if it was not covered before (or is off the grid).
-    fn mark(&mut self, cell: Option<usize>) -> bool {
+    fn mark(&mut self, cell: Cell) -> bool {
         match cell {
             None => true,
-            Some(i) => {
+            Some((x, y)) => {
+                let i = y * self.width + x;
                 let (w, b) = (i / 64, 1u64 << (i % 64));
                 let fresh = self.bits[w] & b == 0;
                 self.bits[w] |= b;
@@ -197,24 +217,30 @@ impl Coverage {
     }
 }
 
-/// Most points of one trace that each shadow projects (the rest are skipped, except the
-/// ends of every piece, so that the dashes still switch at ẍ = 0).
-const SHADOW_POINTS: usize = 8_000;
+/// A cell (column, row) of a [`Coverage`] grid; `None` off the grid.
+type Cell = Option<(usize, usize)>;
 
 /// Screen cell size (points) of the decimation.
 const CELL: f32 = 1.5;
 
-/// Projects a piece and decimates it in screen space: points in the cell of the last
-/// kept point are dropped, and so are segments between two cells the trace had already
-/// covered. The piece's end points are always kept, so that the dash boundaries (at
-/// ẍ = 0) stay exact.
+/// Projects a thinned piece and decimates it again in screen space: points in the cell of
+/// the last kept point are dropped, and so are segments whose ends and inner points (at
+/// most two cells apart) the trace had already covered (what the projection made
+/// overlap). The piece's end points
+/// are always kept, so that the dash boundaries (at ẍ = 0) stay exact. `flat` puts the
+/// points on a base plane (axis, SI value) for the shadows.
 fn project_piece(
     piece: &Piece,
     pr: &Projector,
     cov: &mut Coverage,
-    flat: Option<usize>,
-    stride: usize,
+    flat: Option<(usize, f64)>,
 ) -> ScreenPiece {
+    let flatten = |mut p: [f64; 3]| {
+        if let Some((k, v)) = flat {
+            p[k] = v;
+        }
+        p
+    };
     // The piece's depth (for the depth cue) from its two ends and its middle.
     let depth = match (
         piece.points.first(),
@@ -229,17 +255,10 @@ fn project_piece(
     let mut runs: Vec<Vec<Pos2>> = Vec::new();
     let mut cur: Vec<Pos2> = Vec::new();
     let mut kept = Vec::new();
-    let mut last: Option<(Pos2, Option<usize>, bool)> = None;
+    let mut last: Option<(Pos2, Cell, bool)> = None;
     for (i, (&p, &a)) in piece.points.iter().zip(&piece.at).enumerate() {
         let end = i + 1 == n;
-        if i % stride != 0 && !end && i != 0 {
-            continue;
-        }
-        let mut p = p;
-        if let Some(k) = flat {
-            p[k] = -1.0;
-        }
-        let s = pr.screen(p);
+        let s = pr.screen(flatten(p));
         let cell = cov.cell_of(s);
         if let Some((_, last_cell, _)) = last
             && cell.is_some()
@@ -254,8 +273,24 @@ fn project_piece(
         }
         match last {
             None => cur.push(s),
-            Some((prev, _, prev_fresh)) => {
-                if fresh || prev_fresh {
+            Some((prev, prev_cell, prev_fresh)) => {
+                // Points inside the segment at most 2 cells apart: it is dropped only
+                // if they are covered too, and they are covered once it is drawn.
+                let span = match (cell, prev_cell) {
+                    (Some((x, y)), Some((px, py))) => x.abs_diff(px).max(y.abs_diff(py)),
+                    _ => 0,
+                };
+                let m = span.div_ceil(2).max(1);
+                let inner = |j: usize| prev + (s - prev) * (j as f32 / m as f32);
+                let draw = fresh
+                    || prev_fresh
+                    || cell.is_none()
+                    || (1..m).any(|j| !cov.covered(cov.cell_of(inner(j))));
+                if draw {
+                    for j in 1..m {
+                        let c = cov.cell_of(inner(j));
+                        cov.mark(c);
+                    }
                     if cur.is_empty() {
                         cur.push(prev);
                     }
@@ -290,63 +325,103 @@ fn paint_piece(shapes: &mut Vec<Shape>, p: &ScreenPiece, stroke: Stroke) {
     }
 }
 
-/// What the view keeps between frames for each trace: its bounds and its normalised,
-/// dash-split pieces. They depend on the samples and the common bounds, not on the
-/// camera, so that rotating or zooming only re-projects.
+/// What the view keeps between frames for each trace: its bounds and its thinned,
+/// dash-split trajectory ([`Thinned`]). Neither depends on the rotation, so rotating only
+/// re-projects the thinned points; a growing run only adds its new samples; the thinning
+/// is redone when the zoom or the data range has changed it by more than 2×.
 #[derive(Default)]
 struct PhaseCache {
-    entries: Vec<CacheEntry>,
+    entries: Vec<Option<CacheEntry>>,
 }
 
 struct CacheEntry {
-    key: (usize, usize),
+    /// The first sample and the last one counted (to tell a grown trace from another).
+    first: Sample,
+    last: Sample,
+    /// How many samples the bounds hold.
+    counted: usize,
     bounds: Option<Bounds>,
-    pieces_for: Option<[u64; 6]>,
-    pieces: std::sync::Arc<Vec<Piece>>,
+    thinned: Option<Thinned>,
 }
 
-fn trace_key(t: &Trace<'_>) -> (usize, usize) {
-    (t.samples.as_ptr() as usize, t.samples.len())
+fn same(a: &Sample, b: &Sample) -> bool {
+    [a.t, a.x, a.v, a.a].map(f64::to_bits) == [b.t, b.x, b.v, b.a].map(f64::to_bits)
 }
 
-fn bounds_key(b: &Bounds) -> [u64; 6] {
-    [b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]].map(f64::to_bits)
+fn point(s: &Sample) -> [f64; 3] {
+    [s.x, s.v, s.a]
+}
+
+impl CacheEntry {
+    fn new(samples: &[Sample]) -> Option<Self> {
+        Some(Self {
+            first: *samples.first()?,
+            last: *samples.last()?,
+            counted: samples.len(),
+            bounds: Bounds::of(samples.iter().map(point)),
+            thinned: None,
+        })
+    }
+
+    /// Whether `samples` are the ones counted, maybe grown.
+    fn holds_prefix_of(&self, samples: &[Sample]) -> bool {
+        samples.first().is_some_and(|s| same(s, &self.first))
+            && samples
+                .get(self.counted.wrapping_sub(1))
+                .is_some_and(|s| same(s, &self.last))
+    }
+
+    /// Counts the samples added since.
+    fn grow(&mut self, samples: &[Sample]) {
+        if samples.len() > self.counted {
+            if let Some(b) = Bounds::of(samples[self.counted..].iter().map(point)) {
+                self.bounds = Some(self.bounds.map_or(b, |a| a.union(b)));
+            }
+            self.counted = samples.len();
+            self.last = samples[samples.len() - 1];
+        }
+    }
+
+    /// The thinned trajectory for voxels of at most `want` (SI per axis): the one kept,
+    /// grown by the new samples, if its voxels are within [want/3, want]; else thinned
+    /// anew at 2/3 of `want` (so that zooming in 1.5× or out 2× keeps it).
+    fn thinned(
+        &mut self,
+        samples: &[Sample],
+        want: [f64; 3],
+        point: impl Fn(&Sample) -> [f64; 3],
+    ) -> &Thinned {
+        let fits = |t: &Thinned| {
+            let q = t.quantum();
+            (0..3).all(|k| q[k] <= want[k] && 3.0 * q[k] >= want[k])
+        };
+        if !self.thinned.as_ref().is_some_and(fits) {
+            self.thinned = None;
+        }
+        let t = self
+            .thinned
+            .get_or_insert_with(|| Thinned::new(want.map(|w| w * (2.0 / 3.0))));
+        let n = t.consumed();
+        if samples.len() > n {
+            t.extend(samples[n..].iter().map(|s| (point(s), s.a)));
+        }
+        t
+    }
 }
 
 impl PhaseCache {
-    fn entry(&mut self, t: &Trace<'_>) -> &mut CacheEntry {
-        let key = trace_key(t);
-        let i = match self.entries.iter().position(|e| e.key == key) {
-            Some(i) => i,
-            None => {
-                self.entries.push(CacheEntry {
-                    key,
-                    bounds: Bounds::of(t.samples.iter().map(|s| [s.x, s.v, s.a])),
-                    pieces_for: None,
-                    pieces: std::sync::Arc::new(Vec::new()),
-                });
-                self.entries.len() - 1
-            }
-        };
-        &mut self.entries[i]
-    }
-
-    fn pieces(&mut self, t: &Trace<'_>, b: &Bounds) -> std::sync::Arc<Vec<Piece>> {
-        let e = self.entry(t);
-        let bk = bounds_key(b);
-        if e.pieces_for != Some(bk) {
-            let pts = normalised(t.samples, b);
-            let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
-            e.pieces = std::sync::Arc::new(split_dashed(&pts, &accel));
-            e.pieces_for = Some(bk);
+    /// The entry of trace `i`, renewed unless it holds these samples or a prefix of them
+    /// (then grown by the new ones); `None` for no samples.
+    fn entry(&mut self, i: usize, samples: &[Sample]) -> Option<&mut CacheEntry> {
+        if self.entries.len() <= i {
+            self.entries.resize_with(i + 1, || None);
         }
-        e.pieces.clone()
-    }
-
-    /// Keeps only the entries of these traces.
-    fn retain(&mut self, traces: &[Trace<'_>]) {
-        let keys: Vec<_> = traces.iter().map(trace_key).collect();
-        self.entries.retain(|e| keys.contains(&e.key));
+        let slot = &mut self.entries[i];
+        match slot {
+            Some(e) if e.holds_prefix_of(samples) => e.grow(samples),
+            _ => *slot = CacheEntry::new(samples),
+        }
+        slot.as_mut()
     }
 }
 
@@ -370,14 +445,6 @@ fn nice_step(span: f64, n: f64) -> f64 {
         10.0
     };
     nice * mag
-}
-
-/// The normalised (x, ẋ, ẍ) of samples, SI in, with the data bounds.
-fn normalised(samples: &[Sample], b: &Bounds) -> Vec<[f64; 3]> {
-    samples
-        .iter()
-        .map(|s| b.normalise([s.x, s.v, s.a]))
-        .collect()
 }
 
 /// What hovering found: the trace and the sample nearest the pointer.
@@ -448,13 +515,17 @@ pub fn view_3d(
             .clone()
     });
     let mut cache = cache.lock();
-    cache.retain(traces);
-    let Some(bounds) = traces
-        .iter()
-        .filter(|t| t.visible)
-        .filter_map(|t| cache.entry(t).bounds)
-        .reduce(Bounds::union)
-    else {
+    cache.entries.truncate(traces.len());
+    let mut bounds = None;
+    for (i, t) in traces.iter().enumerate() {
+        let b = cache.entry(i, t.samples).and_then(|e| e.bounds);
+        if t.visible
+            && let Some(b) = b
+        {
+            bounds = Some(bounds.map_or(b, |a: Bounds| a.union(b)));
+        }
+    }
+    let Some(bounds) = bounds else {
         painter.text(
             rect.center(),
             egui::Align2::CENTER_CENTER,
@@ -472,11 +543,11 @@ pub fn view_3d(
             legend_clicked,
         };
     };
-    let pr = Projector::new(
-        o.camera,
-        rect.center(),
-        0.235 * rect.width().min(rect.height()),
-    );
+    let scale = 0.235 * rect.width().min(rect.height());
+    let pr = Projector::new(o.camera, &bounds, rect.center(), scale);
+    // Voxels of the thinning: one voxel diagonal is at most CELL on screen.
+    let q_norm = f64::from(CELL) / (3f64.sqrt() * f64::from(scale) * o.camera.zoom);
+    let want = [0, 1, 2].map(|k| q_norm * bounds.half_extent(k));
     let mut shapes = Vec::new();
     let axis_color = visuals.text_color().gamma_multiply(0.8);
     let faint = visuals.weak_text_color().gamma_multiply(0.5);
@@ -497,22 +568,27 @@ pub fn view_3d(
         if !t.visible {
             continue;
         }
-        let pieces = cache.pieces(t, &bounds);
+        let Some(entry) = cache.entries.get_mut(ti).and_then(Option::as_mut) else {
+            continue;
+        };
+        let thinned = entry.thinned(t.samples, want, point);
+        let pieces: Vec<&Piece> = thinned.runs().iter().collect();
+        let tail = thinned.tail();
+        let pieces = pieces.into_iter().chain(tail.as_ref());
         if o.shadows {
-            let shadow = t.color.gamma_multiply(0.45);
-            // The faint shadows use at most about SHADOW_POINTS points of each trace.
-            let shadow_stride = t.samples.len().div_ceil(SHADOW_POINTS).max(1);
+            let shadow = Stroke::new(1.0, t.color.gamma_multiply(0.45));
             for k in 0..3 {
                 let mut cov = Coverage::new(rect, 2.0 * CELL);
-                for piece in pieces.iter() {
-                    let sp = project_piece(piece, &pr, &mut cov, Some(k), shadow_stride);
-                    paint_piece(&mut shapes, &sp, Stroke::new(1.0, shadow));
+                let flat = Some((k, bounds.value(k, -1.0)));
+                for piece in pieces.clone() {
+                    let sp = project_piece(piece, &pr, &mut cov, flat);
+                    paint_piece(&mut shapes, &sp, shadow);
                 }
             }
         }
         let mut cov = Coverage::new(rect, CELL);
-        for piece in pieces.iter() {
-            let sp = project_piece(piece, &pr, &mut cov, None, 1);
+        for piece in pieces {
+            let sp = project_piece(piece, &pr, &mut cov, None);
             let alpha = if o.depth_cue {
                 // Depth in [−√3, √3]: far pieces down to 45 % opacity.
                 (0.725 + 0.275 * (sp.depth / 3f64.sqrt())) as f32
@@ -535,7 +611,7 @@ pub fn view_3d(
         }
     }
     if let Some(c) = current.filter(|_| traces.first().is_some_and(|t| t.visible)) {
-        let p = pr.screen(bounds.normalise([c.x, c.v, c.a]));
+        let p = pr.screen(point(&c));
         shapes.push(Shape::circle_filled(p, 4.5, visuals.hyperlink_color));
         shapes.push(Shape::circle_stroke(
             p,
@@ -553,7 +629,7 @@ pub fn view_3d(
         })
     });
     if let Some(h) = hovered {
-        let p = pr.screen(bounds.normalise([h.sample.x, h.sample.v, h.sample.a]));
+        let p = pr.screen(point(&h.sample));
         painter.circle_stroke(p, 5.0, Stroke::new(1.5, traces[h.trace].color));
         let name = traces[h.trace].name.to_owned();
         let response = response.on_hover_ui_at_pointer(move |ui| {
@@ -610,6 +686,8 @@ fn paint_frame(
     axis_color: Color32,
     faint: Color32,
 ) {
+    // A point of the normalised cube [−1, 1]³ on screen.
+    let at = |u: [f64; 3]| pr.screen([0, 1, 2].map(|k| b.value(k, u[k])));
     if bbox {
         let c = |i: u32| [0, 1, 2].map(|k| if i >> k & 1 == 1 { 1.0 } else { -1.0 });
         for i in 0..8u32 {
@@ -617,7 +695,7 @@ fn paint_frame(
                 let j = i | (1 << k);
                 if j != i {
                     shapes.push(Shape::line_segment(
-                        [pr.screen(c(i)), pr.screen(c(j))],
+                        [at(c(i)), at(c(j))],
                         Stroke::new(1.0, faint),
                     ));
                 }
@@ -629,8 +707,8 @@ fn paint_frame(
     for k in 0..3 {
         let mut tip = origin;
         tip[k] = 1.25;
-        let a = pr.screen(origin);
-        let t = pr.screen(tip);
+        let a = at(origin);
+        let t = at(tip);
         shapes.push(Shape::line_segment([a, t], Stroke::new(1.4, axis_color)));
         // Arrowhead.
         let dir = (t - a).normalized();
@@ -665,7 +743,7 @@ fn paint_frame(
             let u = (v / SCALE[k] - b.centre(k)) / b.half_extent(k);
             let mut p = origin;
             p[k] = u;
-            let s = pr.screen(p);
+            let s = at(p);
             let normal = if dir.length() > 0.5 {
                 vec2(-dir.y, dir.x)
             } else {
@@ -699,7 +777,8 @@ fn format_tick(v: f64, step: f64) -> String {
 }
 
 /// The 2D projections y(x) and z(y) side by side, dashed where ẍ < 0, of the visible
-/// traces (the 3D view's legend selects them).
+/// traces (the 3D view's legend selects them). Each is thinned like the 3D view
+/// ([`Thinned`]), to about a pixel of the plot's visible range, and kept between frames.
 pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
     let w = (ui.available_width() - 8.0) / 2.0;
     let h = ui.available_height().max(120.0);
@@ -707,6 +786,11 @@ pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
         for (name, (kx, ky)) in [("y(x)", (0usize, 1usize)), ("z(y)", (1, 2))] {
             ui.vertical(|ui| {
                 ui.set_width(w);
+                let id = ui.scope_id().with(("projection cache", name));
+                let cache: SharedCache =
+                    ui.data_mut(|d| d.get_temp_mut_or_default::<SharedCache>(id).clone());
+                let mut cache = cache.lock();
+                cache.entries.truncate(traces.len());
                 Plot::new(format!("projection {name}"))
                     .width(w)
                     .height(h)
@@ -715,16 +799,38 @@ pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
                     .legend(Legend::default())
                     .y_axis_min_width(56.0)
                     .show(ui, |pu| {
-                        for t in traces.iter().filter(|t| t.visible) {
-                            let pts: Vec<[f64; 3]> = t
-                                .samples
-                                .iter()
-                                .map(|s| [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]])
-                                .collect();
-                            let accel: Vec<f64> = t.samples.iter().map(|s| s.a).collect();
-                            for piece in split_dashed(&pts, &accel) {
+                        let view = pu.plot_bounds();
+                        let px = pu.transform().frame().size();
+                        for (i, t) in traces.iter().enumerate() {
+                            let Some(e) = cache.entry(i, t.samples) else {
+                                continue;
+                            };
+                            if !t.visible {
+                                continue;
+                            }
+                            let Some(b) = e.bounds else {
+                                continue;
+                            };
+                            // About 0.7 pixel of the visible range (or of the data's, when
+                            // zoomed out past it), in display units.
+                            let q = |k: usize, range: f64, pixels: f32| {
+                                let data = 2.0 * b.half_extent(k) * SCALE[k];
+                                let range = if range.is_finite() && range > 0.0 {
+                                    range.min(data)
+                                } else {
+                                    data
+                                };
+                                0.7 * range / f64::from(pixels.max(100.0))
+                            };
+                            let want = [q(kx, view.width(), px.x), q(ky, view.height(), px.y), 1.0];
+                            let thinned = e.thinned(t.samples, want, |s| {
+                                let p = [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]];
+                                [p[kx], p[ky], 0.0]
+                            });
+                            let tail = thinned.tail();
+                            for piece in thinned.runs().iter().chain(tail.as_ref()) {
                                 let line: Vec<[f64; 2]> =
-                                    piece.points.iter().map(|p| [p[kx], p[ky]]).collect();
+                                    piece.points.iter().map(|p| [p[0], p[1]]).collect();
                                 let style = if piece.dashed {
                                     LineStyle::Dashed { length: DASH }
                                 } else {

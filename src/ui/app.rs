@@ -66,6 +66,8 @@ pub enum Tab {
     Phase,
     /// The 2D projections y(x) and z(y).
     Projections,
+    /// The analysis views: the paper's tables and figures, stability map, sweeps.
+    Analysis,
 }
 
 /// A finished run kept for comparison in the phase views.
@@ -120,6 +122,8 @@ pub struct App {
     first_frame: bool,
     plot_cache: plots::Cache,
     pinned: Vec<Pinned>,
+    /// The analysis views' jobs and choices.
+    analysis: super::analysis_view::Analysis,
     /// Names of the traces hidden in the phase views (toggled from the 3D legend).
     hidden: std::collections::BTreeSet<String>,
     /// The link last written to the address bar (web).
@@ -161,6 +165,7 @@ impl App {
             first_frame: true,
             plot_cache: plots::Cache::default(),
             pinned: Vec::new(),
+            analysis: super::analysis_view::Analysis::default(),
             hidden: std::collections::BTreeSet::new(),
             last_link: String::new(),
         }
@@ -606,6 +611,10 @@ impl eframe::App for App {
         if self.prefs.mode == ViewMode::Live && self.run.playing() && !self.run.finished() {
             ctx.request_repaint();
         }
+        if self.prefs.tab == Tab::Analysis && self.analysis.advance(&self.settings) {
+            // The analysis computations go on in the next frame.
+            ctx.request_repaint();
+        }
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
@@ -656,6 +665,11 @@ impl eframe::App for App {
                         "Projections",
                         "The diagrams y(x) and z(y), dashed where z = d²x/dt² < 0 (Figs. 8, 14)",
                     ),
+                    (
+                        Tab::Analysis,
+                        "Analysis",
+                        "The paper's tables and figures from the model, the stability map, sweeps and the describing function",
+                    ),
                 ] {
                     ui.selectable_value(&mut tab, t, label).on_hover_text(tip);
                 }
@@ -669,6 +683,15 @@ impl eframe::App for App {
                     self.pin_bar(ui);
                     let traces = self.traces();
                     phase_view::projections(ui, &traces);
+                }
+                Tab::Analysis => {
+                    let settings = self.settings;
+                    if let Some(super::analysis_view::Action::Load(next)) =
+                        super::analysis_view::show(ui, &mut self.analysis, &settings)
+                    {
+                        self.set_settings(next);
+                        self.prefs.tab = Tab::Both;
+                    }
                 }
                 Tab::Both => {
                     let w = ui.available_width();

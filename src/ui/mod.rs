@@ -5,9 +5,13 @@
 //! - [`controls`]: the control panel and the readouts.
 //! - [`plots`]: the stacked time plots.
 //! - [`phase_view`]: the 3D phase-space view and its 2D projections.
+//! - [`analysis_view`]: the Paper tab, stability map, sweeps and describing function.
+//! - [`export`]: saving exported files (a file natively, a download in the browser).
 
+pub mod analysis_view;
 pub mod app;
 pub mod controls;
+pub mod export;
 pub mod phase_view;
 pub mod plots;
 

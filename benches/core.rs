@@ -2,7 +2,8 @@
 //!
 //! - RK4 and exact steps per second on the third-order model (v = 2 %);
 //! - one `critical` computation at v = 2 % to 1e-9 relative;
-//! - one second-order limit-cycle computation.
+//! - one second-order limit-cycle computation;
+//! - the analysis views: the whole Paper tab, the K·T fit, a 50-value stability map.
 
 #![allow(clippy::unwrap_used)] // Benchmark inputs are fixed and valid.
 #![allow(missing_docs)] // criterion_group! generates undocumented functions.
@@ -97,9 +98,42 @@ fn analyses(c: &mut Criterion) {
     });
 }
 
+/// The analysis views' work: the whole Paper tab (every table and figure; the K·T fit of
+/// the second-order element to Fig. 8 is cached after its first use, so it is measured on
+/// its own), and the stability map's 50 v values (one `critical` each).
+fn studies(c: &mut Criterion) {
+    use hydroservo::session::studies;
+    use hydroservo::sim::{PhysicalParams, paper};
+    let mut g = c.benchmark_group("analysis views");
+    g.bench_function("Paper tab, all parts", |b| {
+        b.iter(|| {
+            let mut job = studies::paper_tab(PhysicalParams::default(), paper::PaperValues::Runs);
+            job.run_to_end();
+            assert!(job.results().iter().all(Result::is_ok));
+        });
+    });
+    g.bench_function("K·T fit to Fig. 8 (first Paper tab only)", |b| {
+        b.iter(|| paper::kt_for_ratio(black_box(paper::FIG8_RATIO)).unwrap());
+    });
+    g.bench_function("stability map, 50 v", |b| {
+        let phys = PhysicalParams::default();
+        let lo = phys.hurwitz_boundary().unwrap().unwrap() * 1.02;
+        b.iter(|| {
+            let mut job = studies::v_sweep(
+                phys,
+                studies::spaced(lo, 0.05, 50, true),
+                InitialBacklash::FromBelow,
+            );
+            job.run_to_end();
+            assert!(job.results().iter().all(|(_, r)| r.is_ok()));
+        });
+    });
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
-    targets = steps, analyses
+    targets = steps, analyses, studies
 }
 criterion_main!(benches);

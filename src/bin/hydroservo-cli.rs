@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde_json::{Value, json};
 
+use hydroservo::session::studies::{self, Table};
 use hydroservo::sim::{
     self, InitialBacklash, Method, Order, PhysicalParams, Plant, Rk4Backlash, Scenario, SimError,
     SimOptions,
@@ -134,6 +135,83 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// A sweep as CSV, the same table the app's Sweeps view exports: the second-order
+    /// limit cycle over K·T, or the third-order critical values over v, each with the
+    /// describing-function prediction.
+    #[command(allow_negative_numbers = true)]
+    Sweep {
+        /// What to sweep.
+        #[arg(long, value_enum)]
+        over: SweepArg,
+        /// First value (K·T, or v as a fraction).
+        #[arg(long, allow_hyphen_values = true)]
+        from: f64,
+        /// Last value.
+        #[arg(long, allow_hyphen_values = true)]
+        to: f64,
+        /// Number of values (2 to 10000).
+        #[arg(long, default_value_t = 50)]
+        n: usize,
+        /// Space the values geometrically.
+        #[arg(long)]
+        log: bool,
+        /// Initial backlash state (v sweep).
+        #[arg(long, value_enum, default_value_t = InitialArg::Below)]
+        initial: InitialArg,
+        #[command(flatten)]
+        phys: PhysArgs,
+    },
+    /// The stability map as CSV, the table the app's Stability map view exports: for each
+    /// v, x0_c/h and the critical x0 (µm) at each h.
+    #[command(allow_negative_numbers = true)]
+    Map {
+        /// Smallest v (fraction); default just above the Hurwitz boundary v*.
+        #[arg(long, allow_hyphen_values = true)]
+        v_from: Option<f64>,
+        /// Largest v (fraction).
+        #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+        v_to: f64,
+        /// Number of v values (2 to 10000), geometrically spaced.
+        #[arg(long, default_value_t = 50)]
+        n: usize,
+        /// Backlash half-widths h (m), comma-separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "1e-5,2e-5,3e-5,4e-5",
+            allow_hyphen_values = true
+        )]
+        h: Vec<f64>,
+        #[arg(long, value_enum, default_value_t = InitialArg::Below)]
+        initial: InitialArg,
+        #[command(flatten)]
+        phys: PhysArgs,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SweepArg {
+    /// Second order: limit-cycle A/h and P/T over K·T.
+    Kt,
+    /// Third order: x0_c/h, A*/h over the air ratio v.
+    V,
+}
+
+fn check_count(n: usize) -> Result<(), SimError> {
+    if (2..=10_000).contains(&n) {
+        Ok(())
+    } else {
+        Err(SimError::Invalid(format!(
+            "--n = {n}: expected 2 to 10000 values"
+        )))
+    }
+}
+
+fn initial(i: InitialArg) -> InitialBacklash {
+    match i {
+        InitialArg::Below => InitialBacklash::FromBelow,
+        InitialArg::Above => InitialBacklash::FromAbove,
+    }
 }
 
 /// Physical data; each flag overrides one default (the values that reproduce Table 1).
@@ -493,8 +571,80 @@ fn run(command: Command, out: &mut String) -> Result<(), SimError> {
             let all = paper::reproduce_all(&PhysicalParams::default(), values)?;
             write_reproductions(out, &all, json);
         }
+        Command::Sweep {
+            over,
+            from,
+            to,
+            n,
+            log,
+            initial: init,
+            phys,
+        } => {
+            check_count(n)?;
+            let ok = |x: f64| x.is_finite() && (!log || x > 0.0);
+            if !(ok(from) && ok(to)) {
+                return Err(SimError::Invalid(format!(
+                    "--from {from} --to {to}: expected finite values{}",
+                    if log { ", positive with --log" } else { "" }
+                )));
+            }
+            let values = studies::spaced(from, to, n, log);
+            let table = match over {
+                SweepArg::Kt => {
+                    let mut job = studies::kt_sweep(values);
+                    job.run_to_end();
+                    first_error(job.results())?;
+                    Table::of_kt_sweep(job.results())
+                }
+                SweepArg::V => {
+                    let mut job = studies::v_sweep(phys.params()?, values, initial(init));
+                    job.run_to_end();
+                    first_error(job.results())?;
+                    Table::of_v_sweep(job.results())
+                }
+            };
+            out.push_str(&table.to_csv());
+        }
+        Command::Map {
+            v_from,
+            v_to,
+            n,
+            h,
+            initial: init,
+            phys,
+        } => {
+            check_count(n)?;
+            let phys = phys.params()?;
+            let lo = match v_from {
+                Some(v) => v,
+                None => phys.hurwitz_boundary()?.map_or(0.001, |v| v * 1.02),
+            };
+            if !(lo > 0.0 && v_to > lo && v_to < 1.0) {
+                return Err(SimError::Invalid(format!(
+                    "v from {lo} to {v_to}: expected 0 < from < to < 1"
+                )));
+            }
+            if let Some(bad) = h.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
+                return Err(SimError::Invalid(format!("--h {bad}: expected h > 0 (m)")));
+            }
+            let mut job = studies::v_sweep(phys, studies::spaced(lo, v_to, n, true), initial(init));
+            job.run_to_end();
+            first_error(job.results())?;
+            out.push_str(&Table::of_map(job.results(), &h).to_csv());
+        }
     }
     Ok(())
+}
+
+/// The first failed row of a sweep, as the command's error.
+fn first_error<R>(rows: &[(f64, Result<R, String>)]) -> Result<(), SimError> {
+    match rows
+        .iter()
+        .find_map(|(x, r)| r.as_ref().err().map(|e| (x, e)))
+    {
+        Some((x, e)) => Err(SimError::Invalid(format!("at {x}: {e}"))),
+        None => Ok(()),
+    }
 }
 
 fn write_critical(out: &mut String, r: &CriticalReport, h: f64, json: bool) {

@@ -170,7 +170,7 @@ pub fn kt_sweep(kts: Vec<f64>) -> Progressive<(f64, Result<KtRow, String>)> {
 /// One part of the Paper tab.
 #[derive(Debug, Clone)]
 pub enum PaperPart {
-    /// Tables 1, 3, 4, 5 and 6 reproduced (printed beside computed).
+    /// Reproduced tables (printed beside computed): Table 1, 3, 4, or 5 with 6.
     Tables(Vec<Reproduction>),
     /// Figs. 4–6: T2, 2ζ and K over v from the formulas (v as a fraction).
     Curves(Vec<(f64, Plant)>),
@@ -189,26 +189,34 @@ pub const FIG13_X0: [f64; 3] = [50e-6, 110.2e-6, 140e-6];
 /// Duration of the Fig. 13 responses (s).
 pub const FIG13_DURATION: f64 = 0.02;
 
-/// Every part of the Paper tab, from the physical data and the choice of v = 2 % values.
+/// Every part of the Paper tab, from the physical data and the choice of v = 2 % values:
+/// Tables 1, 3, 4, 5 with 6, then Figs. 4–6, 10, 12 and 13 (one item each, so that a
+/// frame's budget is never far exceeded).
 pub fn paper_tab(
     phys: PhysicalParams,
     values: PaperValues,
 ) -> Progressive<Result<PaperPart, String>> {
-    Progressive::new(5, move |i| {
+    Progressive::new(8, move |i| {
         paper_part(&phys, values, i).map_err(|e| e.to_string())
     })
 }
 
 fn paper_part(phys: &PhysicalParams, values: PaperValues, i: usize) -> Result<PaperPart, SimError> {
     Ok(match i {
-        0 => PaperPart::Tables(paper::reproduce_all(phys, values)?),
-        1 => PaperPart::Curves(
+        0 => PaperPart::Tables(vec![paper::table1(phys)?]),
+        1 => PaperPart::Tables(vec![paper::table3()?]),
+        2 => PaperPart::Tables(vec![paper::table4(values)?]),
+        3 => {
+            let (t5, t6) = paper::tables5_6(values)?;
+            PaperPart::Tables(vec![t5, t6])
+        }
+        4 => PaperPart::Curves(
             spaced(0.0, 0.03, 61, false)
                 .into_iter()
                 .map(|v| phys.third_order(v).map(|p| (v, p)))
                 .collect::<Result<_, _>>()?,
         ),
-        2 => {
+        5 => {
             let plant = paper::second_order_runs()?;
             let hs = spaced(0.0, 100e-6, 11, false);
             PaperPart::Fig10(sweep::over_h(
@@ -218,7 +226,7 @@ fn paper_part(phys: &PhysicalParams, values: PaperValues, i: usize) -> Result<Pa
                 Method::Exact,
             )?)
         }
-        3 => {
+        6 => {
             let hs = spaced(0.0, 40e-6, 9, false);
             PaperPart::Fig12(sweep::over_h(
                 &values.plant(),

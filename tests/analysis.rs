@@ -264,3 +264,27 @@ fn clicking_the_map_loads_that_scenario() {
         before.v
     );
 }
+
+/// Contract: the PNG export writes a valid PNG of the image's size whose pixels decode
+/// back to the image.
+#[test]
+fn png_export_writes_a_valid_image() {
+    let (w, h) = (5usize, 3usize);
+    let pixels: Vec<egui::Color32> = (0..w * h)
+        .map(|i| egui::Color32::from_rgba_unmultiplied((i * 17) as u8, 200, (i * 3) as u8, 255))
+        .collect();
+    let img = egui::ColorImage::new([w, h], pixels.clone());
+    let bytes = hydroservo::ui::export::png_bytes(&img).expect("encodes");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("sized")];
+    let info = reader.next_frame(&mut buf).expect("decodes");
+    assert_eq!((info.width as usize, info.height as usize), (w, h));
+    let back: Vec<egui::Color32> = buf[..info.buffer_size()]
+        .chunks(4)
+        .map(|c| egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3]))
+        .collect();
+    assert_eq!(back, pixels);
+}

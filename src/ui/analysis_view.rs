@@ -72,6 +72,8 @@ impl Default for Analysis {
 pub enum Action {
     /// Load these settings into the simulation view.
     Load(Settings),
+    /// Save the analysis area as a PNG of this name.
+    Png(String),
 }
 
 fn init_of(s: &Settings) -> InitialBacklash {
@@ -148,6 +150,7 @@ impl Analysis {
 
 /// Draws the analysis views; returns what the app should do.
 pub fn show(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
+    let mut png = None;
     ui.horizontal_wrapped(|ui| {
         for (v, label, tip) in [
             (
@@ -173,6 +176,14 @@ pub fn show(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
         ] {
             ui.selectable_value(&mut a.view, v, label).on_hover_text(tip);
         }
+        ui.separator();
+        if ui
+            .button("PNG")
+            .on_hover_text("Save what this view shows as a PNG image")
+            .clicked()
+        {
+            png = Some(Action::Png(format!("{}.png", file_stem(a.view))));
+        }
     });
     ui.separator();
     if let Some(n) = &a.export_note {
@@ -187,7 +198,16 @@ pub fn show(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
             View::Sweeps => sweeps_view(ui, a, s),
             View::Describing => df_view(ui, s),
         });
-    action
+    action.or(png)
+}
+
+fn file_stem(v: View) -> &'static str {
+    match v {
+        View::Paper => "paper",
+        View::Map => "stability-map",
+        View::Sweeps => "sweeps",
+        View::Describing => "describing-function",
+    }
 }
 
 /// A progress bar and a cancel button while a job runs; true if it was cancelled now.

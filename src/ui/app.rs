@@ -124,6 +124,8 @@ pub struct App {
     pinned: Vec<Pinned>,
     /// The analysis views' jobs and choices.
     analysis: super::analysis_view::Analysis,
+    /// The outcome of the last PNG export (filled when the frame has been read back).
+    png_note: super::export::Note,
     /// Names of the traces hidden in the phase views (toggled from the 3D legend).
     hidden: std::collections::BTreeSet<String>,
     /// The link last written to the address bar (web).
@@ -166,6 +168,7 @@ impl App {
             plot_cache: plots::Cache::default(),
             pinned: Vec::new(),
             analysis: super::analysis_view::Analysis::default(),
+            png_note: super::export::Note::default(),
             hidden: std::collections::BTreeSet::new(),
             last_link: String::new(),
         }
@@ -426,6 +429,15 @@ impl App {
                 );
             }
         });
+        let png = self.png_note.lock().clone();
+        if let Some(png) = png {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(png);
+                if ui.small_button("Dismiss").clicked() {
+                    *self.png_note.lock() = None;
+                }
+            });
+        }
         if let Some(notice) = self.notice.clone() {
             ui.horizontal_wrapped(|ui| {
                 ui.colored_label(ui.visuals().warn_fg_color, notice);
@@ -527,11 +539,19 @@ impl App {
     fn phase_space(&mut self, ui: &mut egui::Ui) {
         ui.vertical(|ui| {
             let mut opts = self.prefs.phase;
-            phase_view::toolbar(ui, &mut opts);
+            let png = phase_view::toolbar(ui, &mut opts);
             self.pin_bar(ui);
             let current = self.run.current();
             let traces = self.traces();
             let r = phase_view::view_3d(ui, &mut opts, &traces, current);
+            if png {
+                super::export::request_png(
+                    ui.ctx(),
+                    r.response.rect,
+                    "phase-space.png".to_owned(),
+                    self.png_note.clone(),
+                );
+            }
             let toggled = r.legend_clicked.map(|i| traces[i].name.to_owned());
             self.prefs.phase = opts;
             if let Some(name) = toggled {
@@ -686,11 +706,16 @@ impl eframe::App for App {
                 }
                 Tab::Analysis => {
                     let settings = self.settings;
-                    if let Some(super::analysis_view::Action::Load(next)) =
-                        super::analysis_view::show(ui, &mut self.analysis, &settings)
-                    {
-                        self.set_settings(next);
-                        self.prefs.tab = Tab::Both;
+                    let area = ui.available_rect_before_wrap();
+                    match super::analysis_view::show(ui, &mut self.analysis, &settings) {
+                        Some(super::analysis_view::Action::Load(next)) => {
+                            self.set_settings(next);
+                            self.prefs.tab = Tab::Both;
+                        }
+                        Some(super::analysis_view::Action::Png(file)) => {
+                            super::export::request_png(ui.ctx(), area, file, self.png_note.clone());
+                        }
+                        None => {}
                     }
                 }
                 Tab::Both => {

@@ -57,8 +57,10 @@ impl Default for Options {
     }
 }
 
-/// The buttons above the view: camera snaps and drawing options.
-pub fn toolbar(ui: &mut Ui, o: &mut Options) {
+/// The buttons above the view: camera snaps, drawing options and PNG export; true when
+/// a PNG of the view is asked for.
+pub fn toolbar(ui: &mut Ui, o: &mut Options) -> bool {
+    let mut png = false;
     ui.horizontal_wrapped(|ui| {
         if ui
             .button("Isometric")
@@ -95,7 +97,12 @@ pub fn toolbar(ui: &mut Ui, o: &mut Options) {
             .on_hover_text("The box of the data ranges");
         ui.checkbox(&mut o.depth_cue, "Depth cue")
             .on_hover_text("Far parts of the trajectories are drawn fainter");
+        png = ui
+            .button("PNG")
+            .on_hover_text("Save the view as a PNG image (phase-space.png)")
+            .clicked();
     });
+    png
 }
 
 /// The projection from phase space (SI) to the screen: the normalisation to the data

@@ -288,3 +288,30 @@ fn png_export_writes_a_valid_image() {
         .collect();
     assert_eq!(back, pixels);
 }
+
+/// Contract: a link can open an analysis view (`tab=analysis&view=map`), the app's link
+/// says which view is shown, and a bad view value is a notice, not a panic.
+#[test]
+fn links_open_an_analysis_view() {
+    use hydroservo::ui::analysis_view::View;
+    let mut app = App::with_settings(Settings::default());
+    app.open_link("#order=3&h=2e-5&tab=analysis&view=map");
+    assert_eq!(app.prefs().tab, Tab::Analysis);
+    assert_eq!(app.analysis_view(), View::Map);
+    assert_eq!(app.settings().h, 2e-5);
+    assert!(app.notice().is_none());
+    let link = app.link();
+    assert!(link.ends_with("&tab=analysis&view=map"), "{link}");
+    let mut again = App::with_settings(Settings::default());
+    again.open_link(&link);
+    assert_eq!(*again.settings(), *app.settings());
+    assert_eq!(again.analysis_view(), View::Map);
+    let mut bad = App::with_settings(Settings::default());
+    bad.open_link("#h=2e-5&view=nowhere");
+    let notice = bad.notice().expect("a notice");
+    assert!(
+        notice.contains("view") && notice.contains("nowhere"),
+        "{notice}"
+    );
+    assert_eq!(*bad.settings(), Settings::default());
+}

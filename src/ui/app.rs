@@ -177,7 +177,39 @@ impl App {
     /// Loads the settings a link (URL query or fragment) describes. A malformed link
     /// leaves the defaults and sets a notice saying what was wrong.
     pub fn open_link(&mut self, link: &str) {
-        match Settings::from_query(link, &Settings::default()) {
+        // The view keys (`tab`, `view`) are the app's; the rest are the settings'.
+        let query = link.trim_start_matches(['?', '#']);
+        let mut rest = form_urlencoded::Serializer::new(String::new());
+        let mut view_error = None;
+        for (key, value) in form_urlencoded::parse(query.as_bytes()) {
+            match key.as_ref() {
+                "tab" => match TAB_KEYS.iter().find(|(k, _)| *k == value) {
+                    Some((_, t)) => self.prefs.tab = *t,
+                    None => {
+                        view_error = Some(format!(
+                            "tab = {value:?}: expected one of {}",
+                            keys(&TAB_KEYS)
+                        ))
+                    }
+                },
+                "view" => match VIEW_KEYS.iter().find(|(k, _)| *k == value) {
+                    Some((_, v)) => self.analysis.view = *v,
+                    None => {
+                        view_error = Some(format!(
+                            "view = {value:?}: expected one of {}",
+                            keys(&VIEW_KEYS)
+                        ))
+                    }
+                },
+                _ => {
+                    rest.append_pair(&key, &value);
+                }
+            }
+        }
+        let result = Settings::from_query(&rest.finish(), &Settings::default())
+            .map_err(|e| e.to_string())
+            .and_then(|s| view_error.map_or(Ok(s), Err));
+        match result {
             Ok(s) => {
                 self.settings = s;
                 self.notice = None;
@@ -190,6 +222,11 @@ impl App {
             }
         }
         self.apply_settings(true);
+    }
+
+    /// The analysis view chosen (shown when the tab is [`Tab::Analysis`]).
+    pub fn analysis_view(&self) -> super::analysis_view::View {
+        self.analysis.view
     }
 
     /// The settings being edited.
@@ -292,7 +329,17 @@ impl App {
 
     /// The shareable link of the current settings (a URL fragment without the `#`).
     pub fn link(&self) -> String {
-        self.settings.to_query()
+        let mut link = self.settings.to_query();
+        let tab = TAB_KEYS.iter().find(|(_, t)| *t == self.prefs.tab);
+        if let Some((key, _)) = tab.filter(|(_, t)| *t != Tab::Both) {
+            link.push_str(&format!("&tab={key}"));
+            if self.prefs.tab == Tab::Analysis
+                && let Some((v, _)) = VIEW_KEYS.iter().find(|(_, v)| *v == self.analysis.view)
+            {
+                link.push_str(&format!("&view={v}"));
+            }
+        }
+        link
     }
 
     /// Makes the run follow the settings: a restart (or, with "keep running", the motion
@@ -582,6 +629,27 @@ impl App {
             }
         }
     }
+}
+
+/// The link values of the tabs (`tab=`).
+const TAB_KEYS: [(&str, Tab); 5] = [
+    ("both", Tab::Both),
+    ("time", Tab::Time),
+    ("phase", Tab::Phase),
+    ("projections", Tab::Projections),
+    ("analysis", Tab::Analysis),
+];
+
+/// The link values of the analysis views (`view=`).
+const VIEW_KEYS: [(&str, super::analysis_view::View); 4] = [
+    ("paper", super::analysis_view::View::Paper),
+    ("map", super::analysis_view::View::Map),
+    ("sweeps", super::analysis_view::View::Sweeps),
+    ("describing", super::analysis_view::View::Describing),
+];
+
+fn keys<T>(table: &[(&str, T)]) -> String {
+    table.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
 }
 
 /// Light, dark or follow the system, as words (the symbol font is not bundled).

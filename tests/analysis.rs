@@ -222,7 +222,7 @@ fn every_analysis_view_opens() {
     );
 }
 
-/// Contract: clicking the stability map loads a third-order scenario at the map's v,
+/// Contract: clicking the stability map loads a third-order scenario at the settings' v,
 /// with the h and x0 under the pointer, and shows it in the simulation view.
 #[test]
 fn clicking_the_map_loads_that_scenario() {

@@ -51,6 +51,8 @@ pub struct Analysis {
     paper: Option<((PhysicalParams, PaperValues), PaperJob)>,
     v_sweep: Option<((PhysicalParams, InitialBacklash), VJob)>,
     kt_sweep: Option<KtJob>,
+    /// The v sweep's row at the settings' own v (the map's bold line).
+    at_v: Option<((PhysicalParams, u64, InitialBacklash), Result<VRow, String>)>,
     /// The last export's outcome, shown under the view.
     pub export_note: Option<String>,
 }
@@ -63,6 +65,7 @@ impl Default for Analysis {
             paper: None,
             v_sweep: None,
             kt_sweep: None,
+            at_v: None,
             export_note: None,
         }
     }
@@ -106,6 +109,21 @@ impl Analysis {
             self.v_sweep = Some((key, studies::v_sweep(phys, vs, init)));
         }
         &mut self.v_sweep.as_mut().expect("just set").1
+    }
+
+    /// The critical values at exactly this v (cached per data, v and start).
+    pub fn row_at(
+        &mut self,
+        phys: PhysicalParams,
+        v: f64,
+        init: InitialBacklash,
+    ) -> &Result<VRow, String> {
+        let key = (phys, v.to_bits(), init);
+        if self.at_v.as_ref().is_none_or(|(k, _)| *k != key) {
+            let row = crate::sim::sweep::v_row(&phys, v, init).map_err(|e| e.to_string());
+            self.at_v = Some((key, row));
+        }
+        &self.at_v.as_ref().expect("just set").1
     }
 
     /// The K·T sweep's job.
@@ -541,12 +559,21 @@ fn map_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
          oscillation grows (unstable). The critical x0 is proportional to h (Fig. 13, Table 5). \
          Below v* every run decays. Click a point to run that scenario.",
     );
-    // The line of the v nearest the settings' v is drawn bold with its unstable region.
-    let chosen = rows
-        .iter()
-        .filter(|(_, r)| r.as_ref().is_ok_and(|r| r.x0_critical_ratio.is_some()))
-        .min_by(|x, y| (x.0 - s.v).abs().total_cmp(&(y.0 - s.v).abs()))
-        .map(|(v, r)| (*v, r.as_ref().ok().and_then(|r| r.x0_critical_ratio)));
+    // The line of the settings' v is drawn bold with its unstable region.
+    let here = a.row_at(s.physical, s.v, init).clone();
+    let chosen = match &here {
+        Ok(r) => Some((s.v, r.x0_critical_ratio)),
+        Err(e) => {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+            None
+        }
+    };
+    if let Some((v, None)) = chosen {
+        ui.label(format!(
+            "At v = {:.3} % (below v*) every run decays: the whole plane is stable.",
+            v * 100.0
+        ));
+    }
     let h_max = 50.0;
     let shown: Vec<&(f64, Result<VRow, String>)> = rows.iter().step_by(7).collect();
     let resp = Plot::new("stability map")

@@ -41,6 +41,8 @@ pub enum View {
 type VJob = Progressive<(f64, Result<VRow, String>)>;
 type KtJob = Progressive<(f64, Result<KtRow, String>)>;
 type PaperJob = Progressive<Result<PaperPart, String>>;
+/// Physical data, v (bits) and initial backlash of a cached critical row.
+type AtVKey = (PhysicalParams, u64, InitialBacklash);
 
 /// The analysis views' state: the jobs (kept per parameter set) and the choices.
 pub struct Analysis {
@@ -52,7 +54,7 @@ pub struct Analysis {
     v_sweep: Option<((PhysicalParams, InitialBacklash), VJob)>,
     kt_sweep: Option<KtJob>,
     /// The v sweep's row at the settings' own v (the map's bold line).
-    at_v: Option<((PhysicalParams, u64, InitialBacklash), Result<VRow, String>)>,
+    at_v: Option<(AtVKey, Result<VRow, String>)>,
     /// The last export's outcome, shown under the view.
     pub export_note: Option<String>,
 }

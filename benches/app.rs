@@ -43,7 +43,8 @@ fn harness(mode: ViewMode) -> Harness<'static, App> {
     h
 }
 
-fn frame(h: &mut Harness<'static, App>) {
+/// One measured frame: an egui pass and the tessellation of its shapes.
+fn frame<S>(h: &mut Harness<'_, S>) {
     h.step();
     let out = h.output();
     let shapes = out.shapes.clone();
@@ -125,6 +126,28 @@ fn preset_run_from(prefix: &str, x0_factor: f64) -> Vec<hydroservo::sim::Sample>
     s
 }
 
+/// A harness drawing the 3D view of `samples` at 800×700, `each_frame` changing the
+/// options before every frame.
+fn view_harness<'a>(
+    samples: &'a [hydroservo::sim::Sample],
+    mut opts: hydroservo::ui::phase_view::Options,
+    mut each_frame: impl FnMut(&mut hydroservo::ui::phase_view::Options) + 'a,
+) -> Harness<'a, ()> {
+    use hydroservo::ui::phase_view::{Trace, view_3d};
+    Harness::builder()
+        .with_size(egui::vec2(800.0, 700.0))
+        .build_ui(move |ui| {
+            let traces = [Trace {
+                name: "run",
+                color: egui::Color32::LIGHT_BLUE,
+                samples,
+                visible: true,
+            }];
+            each_frame(&mut opts);
+            view_3d(ui, &mut opts, &traces, samples.last().copied());
+        })
+}
+
 /// Drawing the 3D view of 100 000 points with dash splitting, depth cue and (in the
 /// "+ shadows" cases) the three shadows, tessellation included:
 /// - `limit cycle`: Fig. 7b's second-order run, about 2000 periods on one closed path;
@@ -132,7 +155,7 @@ fn preset_run_from(prefix: &str, x0_factor: f64) -> Vec<hydroservo::sim::Sample>
 /// - `growing`: Fig. 13b's run started 0.05 % farther out, a slowly growing oscillation;
 /// - `spiral`: a synthetic worst case, 200 turns that never retrace each other.
 fn phase_view(c: &mut Criterion) {
-    use hydroservo::ui::phase_view::{Options, Trace, view_3d};
+    use hydroservo::ui::phase_view::Options;
     let cases = [
         ("limit cycle", preset_run("Fig. 7b")),
         ("slow decay", preset_run("Fig. 13b")),
@@ -142,62 +165,28 @@ fn phase_view(c: &mut Criterion) {
     let mut g = c.benchmark_group("phase view 100k points");
     for (name, samples) in &cases {
         for shadows in [false, true] {
-            let mut opts = Options {
+            let opts = Options {
                 shadows,
                 ..Options::default()
             };
-            let mut h = Harness::builder()
-                .with_size(egui::vec2(800.0, 700.0))
-                .build_ui(|ui| {
-                    let traces = [Trace {
-                        name: "run",
-                        color: egui::Color32::LIGHT_BLUE,
-                        samples,
-                        visible: true,
-                    }];
-                    opts.camera = opts.camera.dragged(1.0, 0.0);
-                    view_3d(ui, &mut opts, &traces, samples.last().copied());
-                });
+            let mut h = view_harness(samples, opts, |o| o.camera = o.camera.dragged(1.0, 0.0));
             let label = if shadows {
                 format!("{name} + shadows")
             } else {
                 (*name).to_owned()
             };
-            g.bench_function(label, |b| {
-                b.iter(|| {
-                    h.step();
-                    let out = h.output();
-                    let meshes = h.ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
-                    std::hint::black_box(meshes);
-                });
-            });
+            g.bench_function(label, |b| b.iter(|| frame(&mut h)));
         }
     }
     // Zooming 2.5× in and out every frame: each frame thins the 100 000 points anew (the
     // cost of the first frame after new data or a large zoom step).
-    let samples = &cases[0].1;
-    let mut opts = Options::default();
     let mut flip = false;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(800.0, 700.0))
-        .build_ui(|ui| {
-            let traces = [Trace {
-                name: "run",
-                color: egui::Color32::LIGHT_BLUE,
-                samples,
-                visible: true,
-            }];
-            flip = !flip;
-            opts.camera.zoom = if flip { 1.0 } else { 2.5 };
-            view_3d(ui, &mut opts, &traces, samples.last().copied());
-        });
+    let mut h = view_harness(&cases[0].1, Options::default(), |o| {
+        flip = !flip;
+        o.camera.zoom = if flip { 1.0 } else { 2.5 };
+    });
     g.bench_function("limit cycle + shadows, thinned anew", |b| {
-        b.iter(|| {
-            h.step();
-            let out = h.output();
-            let meshes = h.ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
-            std::hint::black_box(meshes);
-        });
+        b.iter(|| frame(&mut h));
     });
     g.finish();
 }

@@ -373,27 +373,41 @@ impl Thinned {
     }
 
     /// One vertex: `before` is the style of the segment reaching it, `after` of the next.
+    /// Unless `keep`, a vertex in the voxel of the last kept one is dropped (it becomes
+    /// the tail).
     fn vertex(&mut self, p: [f64; 3], at: f64, before: bool, after: bool, keep: bool) {
         let voxel = self.voxel(p);
-        let Some(k) = self.kept else {
-            let fresh = self.covered.insert(voxel);
-            self.kept = Some(Kept {
-                point: p,
-                at,
-                voxel,
-                fresh,
-                dashed: after,
-            });
-            self.tail = None;
-            self.open = false;
-            return;
-        };
-        if !keep && voxel == k.voxel {
+        if !keep && self.kept.is_some_and(|k| k.voxel == voxel) {
             self.tail = Some((p, at));
             return;
         }
         self.tail = None;
         let fresh = self.covered.insert(voxel);
+        match self.kept {
+            None => self.open = false,
+            Some(k) => self.segment(k, p, at, voxel, fresh, before),
+        }
+        self.kept = Some(Kept {
+            point: p,
+            at,
+            voxel,
+            fresh,
+            dashed: after,
+        });
+    }
+
+    /// The segment from the last kept vertex `k` to `p` (in `voxel`, `fresh` if that was
+    /// not covered), of style `dashed`: drawn, continuing the last run if it can, or
+    /// dropped when the drawing already covers it.
+    fn segment(
+        &mut self,
+        k: Kept,
+        p: [f64; 3],
+        at: f64,
+        voxel: [i64; 3],
+        fresh: bool,
+        dashed: bool,
+    ) {
         // Points inside the segment, at most STRIDE voxels apart: a segment with both
         // ends in covered voxels is dropped only if these are all covered too; a drawn
         // segment covers them.
@@ -412,33 +426,25 @@ impl Thinned {
             voxel_of(q, [0, 1, 2].map(|i| k.point[i] + s * (p[i] - k.point[i])))
         };
         let draw = long || fresh || k.fresh || (1..m).any(|j| !self.covered.contains(&inner(j)));
-        if draw {
-            for j in 1..m {
-                let v = inner(j);
-                self.covered.insert(v);
-            }
-            match self.runs.last_mut() {
-                Some(run) if self.open && run.dashed == before => {
-                    run.points.push(p);
-                    run.at.push(at);
-                }
-                _ => self.runs.push(Piece {
-                    dashed: before,
-                    points: vec![k.point, p],
-                    at: vec![k.at, at],
-                }),
-            }
-            self.open = true;
-        } else {
+        if !draw {
             self.open = false;
+            return;
         }
-        self.kept = Some(Kept {
-            point: p,
-            at,
-            voxel,
-            fresh,
-            dashed: after,
-        });
+        for j in 1..m {
+            self.covered.insert(inner(j));
+        }
+        match self.runs.last_mut() {
+            Some(run) if self.open && run.dashed == dashed => {
+                run.points.push(p);
+                run.at.push(at);
+            }
+            _ => self.runs.push(Piece {
+                dashed,
+                points: vec![k.point, p],
+                at: vec![k.at, at],
+            }),
+        }
+        self.open = true;
     }
 }
 

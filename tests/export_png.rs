@@ -1,5 +1,6 @@
-//! Contract: the "PNG" buttons of the Analysis tab and of the 3D view save a valid PNG of
-//! what they show (natively: a file in the working folder), and say so in the status bar.
+//! Contract: the "PNG" buttons of the Analysis tab, the 3D view and the time plots save a
+//! valid PNG of what they show (natively: a file in the working folder), and say so in the
+//! status bar; "CSV of this run" saves the run shown, which reads back.
 //! (Its own test binary, since it changes the working folder.)
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
@@ -61,5 +62,22 @@ fn png_buttons_save_the_view() {
     }
     let (w, hh) = png_size(&dir.join("phase-space.png"));
     assert!(w > 300 && hh > 300, "{w}×{hh}");
+
+    // The time plots: the run as CSV, the plots as PNG.
+    h.get_by_label("Time plots").click();
+    h.step();
+    h.step();
+    h.get_by_label("CSV of this run").click();
+    h.step();
+    let text = std::fs::read_to_string(dir.join("run.csv")).expect("run.csv written");
+    let table = hydroservo::session::studies::Table::from_csv(&text).expect("reads back");
+    assert_eq!(table.rows.len(), h.state().run().samples().len());
+    assert_eq!(table.headers[1], "x (um)");
+    h.get_by_label("PNG of the plots").click();
+    for _ in 0..4 {
+        h.step();
+    }
+    let (w, hh) = png_size(&dir.join("time-plots.png"));
+    assert!(w > 600 && hh > 400, "{w}×{hh}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -124,8 +124,9 @@ pub struct App {
     pinned: Vec<Pinned>,
     /// The analysis views' jobs and choices.
     analysis: super::analysis_view::Analysis,
-    /// The outcome of the last PNG export (filled when the frame has been read back).
-    png_note: super::export::Note,
+    /// The outcome of the last export of a run or a PNG (a PNG's is filled when the frame
+    /// has been read back).
+    export_note: super::export::Note,
     /// Names of the traces hidden in the phase views (toggled from the 3D legend).
     hidden: std::collections::BTreeSet<String>,
     /// The link last written to the address bar (web).
@@ -168,7 +169,7 @@ impl App {
             plot_cache: plots::Cache::default(),
             pinned: Vec::new(),
             analysis: super::analysis_view::Analysis::default(),
-            png_note: super::export::Note::default(),
+            export_note: super::export::Note::default(),
             hidden: std::collections::BTreeSet::new(),
             last_link: String::new(),
         }
@@ -476,12 +477,12 @@ impl App {
                 );
             }
         });
-        let png = self.png_note.lock().clone();
+        let png = self.export_note.lock().clone();
         if let Some(png) = png {
             ui.horizontal_wrapped(|ui| {
                 ui.label(png);
                 if ui.small_button("Dismiss").clicked() {
-                    *self.png_note.lock() = None;
+                    *self.export_note.lock() = None;
                 }
             });
         }
@@ -497,6 +498,33 @@ impl App {
 
     fn time_plots(&mut self, ui: &mut egui::Ui) {
         ui.vertical(|ui| {
+            let area = ui.available_rect_before_wrap();
+            ui.horizontal(|ui| {
+                if ui
+                    .small_button("CSV of this run")
+                    .on_hover_text("Save t, x, y, z, x_k of the run shown (run.csv)")
+                    .clicked()
+                {
+                    let csv = crate::session::studies::Table::of_samples(self.run.samples());
+                    *self.export_note.lock() =
+                        Some(match super::export::save_text("run.csv", &csv.to_csv()) {
+                            Ok(w) => format!("Saved run.csv: {w}"),
+                            Err(e) => format!("run.csv failed: {e}"),
+                        });
+                }
+                if ui
+                    .small_button("PNG of the plots")
+                    .on_hover_text("Save the time plots as a PNG image (time-plots.png)")
+                    .clicked()
+                {
+                    super::export::request_png(
+                        ui.ctx(),
+                        area,
+                        "time-plots.png".to_owned(),
+                        self.export_note.clone(),
+                    );
+                }
+            });
             let follow =
                 self.prefs.mode == ViewMode::Live && self.run.playing() && self.prefs.rolling;
             let window = self.window();
@@ -596,7 +624,7 @@ impl App {
                     ui.ctx(),
                     r.response.rect,
                     "phase-space.png".to_owned(),
-                    self.png_note.clone(),
+                    self.export_note.clone(),
                 );
             }
             let toggled = r.legend_clicked.map(|i| traces[i].name.to_owned());
@@ -781,7 +809,7 @@ impl eframe::App for App {
                             self.prefs.tab = Tab::Both;
                         }
                         Some(super::analysis_view::Action::Png(file)) => {
-                            super::export::request_png(ui.ctx(), area, file, self.png_note.clone());
+                            super::export::request_png(ui.ctx(), area, file, self.export_note.clone());
                         }
                         None => {}
                     }

@@ -301,8 +301,7 @@ fn paper_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
     let mut note = a.export_note.take();
     let job = a.paper_job(s.physical);
     progress(ui, "Paper tab", job);
-    let parts: Vec<Result<PaperPart, String>> = job.results().to_vec();
-    for part in &parts {
+    for part in job.results() {
         match part {
             Err(e) => {
                 ui.colored_label(ui.visuals().error_fg_color, e);
@@ -391,10 +390,9 @@ fn paper_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
                             .color(LINES[4]),
                     );
                 });
-                if let Some((_, s)) = runs.get(1) {
-                    let samples = s.clone();
+                if let Some((_, samples)) = runs.get(1) {
                     export(ui, &mut note, "CSV: Fig. 13b run", "fig13b.csv", || {
-                        Table::of_samples(&samples)
+                        Table::of_samples(samples)
                     });
                 }
             }
@@ -503,7 +501,6 @@ fn figs_4_6(ui: &mut Ui, c: &[(f64, crate::sim::Plant)], note: &mut Option<Strin
             });
         }
     });
-    let rows = c.to_vec();
     export(ui, note, "CSV: Figs. 4–6", "figs4-6.csv", || Table {
         headers: vec![
             "v (%)".into(),
@@ -511,7 +508,7 @@ fn figs_4_6(ui: &mut Ui, c: &[(f64, crate::sim::Plant)], note: &mut Option<Strin
             "2zeta".into(),
             "K (1/s)".into(),
         ],
-        rows: rows
+        rows: c
             .iter()
             .map(|(v, p)| {
                 vec![
@@ -552,17 +549,17 @@ const LINES: [Color32; 5] = [
 fn map_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
     let init = init_of(s);
     let mut note = a.export_note.take();
+    // The line of the settings' v is drawn bold with its unstable region.
+    let here = a.row_at(s.physical, s.v, init).clone();
     let job = a.v_job(s.physical, init);
     progress(ui, "v sweep", job);
-    let rows: Vec<(f64, Result<VRow, String>)> = job.results().to_vec();
+    let rows = job.results();
     let v_star = s.physical.hurwitz_boundary().ok().flatten();
     ui.label(
         "Third order: below its line a run from x0 dies inside the play (stable); above it the \
          oscillation grows (unstable). The critical x0 is proportional to h (Fig. 13, Table 5). \
          Below v* every run decays. Click a point to run that scenario.",
     );
-    // The line of the settings' v is drawn bold with its unstable region.
-    let here = a.row_at(s.physical, s.v, init).clone();
     let chosen = match &here {
         Ok(r) => Some((s.v, r.x0_critical_ratio)),
         Err(e) => {
@@ -679,7 +676,7 @@ fn map_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
         &mut note,
         "CSV: stability map",
         "stability-map.csv",
-        || Table::of_map(&rows, &hs),
+        || Table::of_map(rows, &hs),
     );
     a.export_note = note;
     action
@@ -688,11 +685,9 @@ fn map_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) -> Option<Action> {
 fn sweeps_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
     let mut note = a.export_note.take();
     let init = init_of(s);
-    let kt_rows: Vec<(f64, Result<KtRow, String>)> = {
-        let j = a.kt_job();
-        progress(ui, "K·T sweep", j);
-        j.results().to_vec()
-    };
+    let kt_job = a.kt_job();
+    progress(ui, "K·T sweep", kt_job);
+    let kt_rows = kt_job.results();
     ui.heading("Second order: limit cycle versus K·T (exact and describing function)");
     let threshold = analysis::limit_cycle_threshold();
     let pick = |f: fn(&KtRow) -> Option<f64>| -> Vec<[f64; 2]> {
@@ -757,16 +752,14 @@ fn sweeps_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
             pu.add(Line::new("DF error (%)", PlotPoints::from(err)).color(LINES[2]))
         });
     export(ui, &mut note, "CSV: K·T sweep", "kt-sweep.csv", || {
-        Table::of_kt_sweep(&kt_rows)
+        Table::of_kt_sweep(kt_rows)
     });
 
     ui.separator();
     ui.heading("Third order: critical x0/h and A*/h versus v (diverging as v approaches v*)");
-    let v_rows: Vec<(f64, Result<VRow, String>)> = {
-        let j = a.v_job(s.physical, init);
-        progress(ui, "v sweep", j);
-        j.results().to_vec()
-    };
+    let v_job = a.v_job(s.physical, init);
+    progress(ui, "v sweep", v_job);
+    let v_rows = v_job.results();
     let vpick = |f: fn(&VRow) -> Option<f64>| -> Vec<[f64; 2]> {
         v_rows
             .iter()
@@ -823,7 +816,7 @@ fn sweeps_view(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
             pu.add(Line::new("DF error (%)", PlotPoints::from(verr)).color(LINES[2]))
         });
     export(ui, &mut note, "CSV: v sweep", "v-sweep.csv", || {
-        Table::of_v_sweep(&v_rows)
+        Table::of_v_sweep(v_rows)
     });
     a.export_note = note;
 }

@@ -143,17 +143,16 @@ impl Analysis {
     /// Advances the job of the view shown by one frame's budget; true while work is left.
     pub fn advance(&mut self, s: &Settings) -> bool {
         let budget = Budget::time(FRAME_BUDGET);
-        let job_left = |done: bool| !done;
         match self.view {
             View::Paper => {
                 let j = self.paper_job(s.physical);
                 j.step(budget);
-                job_left(j.finished())
+                !j.finished()
             }
             View::Map => {
                 let j = self.v_job(s.physical, init_of(s));
                 j.step(budget);
-                job_left(j.finished())
+                !j.finished()
             }
             View::Sweeps => {
                 let v = self.v_job(s.physical, init_of(s));
@@ -230,7 +229,7 @@ fn file_stem(v: View) -> &'static str {
     }
 }
 
-/// A progress bar and a cancel button while a job runs; true if it was cancelled now.
+/// A progress bar and a cancel button while a job runs, or what a cancel left.
 fn progress<T>(ui: &mut Ui, what: &str, job: &mut Progressive<T>) {
     if job.finished() {
         if job.cancelled() {

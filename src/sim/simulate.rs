@@ -436,13 +436,17 @@ impl Simulation {
                 self.stop = Some(stop);
                 return Some(stop);
             }
-            if self.tau() >= tau_sample * (1.0 - 1e-12) {
+            // Reached: the engine is at `target` as it defines it. RK4 stops on its grid, at
+            // the first point ≥ target up to a rounding slack, so τ may end a hair below
+            // the target; comparing τ with the target again would then loop forever
+            // (a 10 s run at dt = 10 ns did, at t_end = 0.02 + 2e-18 s).
+            if target == tau_sample {
                 let mut s = self.current();
                 s.t = tau_sample * self.t_scale;
                 on_sample(s);
                 self.next_sample += 1;
             }
-            if self.tau() >= tau_end {
+            if target == tau_end {
                 return None;
             }
         }

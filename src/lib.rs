@@ -9,9 +9,16 @@
 //! - [`session`], the state of one session of the app (settings, shareable links,
 //!   presets, the live run, the readouts), still without any UI dependency.
 //! - [`ui`], the egui/eframe app drawn over the session, for the web and the desktop.
+//!
+//! [`cli`] is the command-line program `hydroservo-cli` over the first two.
 
+pub mod cli;
 pub mod session;
 pub mod sim;
 pub mod ui;
 
 pub use ui::App;
+
+// The unit tests also run on wasm32, in headless Chromium (scripts/test-wasm.sh).
+#[cfg(all(test, target_arch = "wasm32"))]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);

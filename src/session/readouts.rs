@@ -23,6 +23,10 @@ pub struct Readouts {
     pub hurwitz_boundary: Option<f64>,
     /// The fate of the run from x0 (exact method), or why it cannot be classified.
     pub fate: Result<Fate, String>,
+    /// The second-order limit cycle (exact method), when h > 0 and it exists.
+    pub cycle: Option<analysis::LimitCycle>,
+    /// The third-order critical values (exact method, to [`CRITICAL_TOL`]), when h > 0.
+    pub critical: Option<analysis::CriticalReport>,
     /// The lines to show, each a value and a one-line explanation.
     pub lines: Vec<Line>,
 }
@@ -56,6 +60,8 @@ impl Readouts {
         let plant = scenario.plant;
         let h = settings.h;
         let mut lines = Vec::new();
+        let mut cycle = None;
+        let mut critical = None;
         let hurwitz_boundary = if settings.manual_plant {
             None
         } else {
@@ -111,6 +117,7 @@ impl Readouts {
                         }
                         None => lines.push(line("Limit cycle", "none".into(), r.reason)),
                     }
+                    cycle = r.cycle;
                 }
                 Order::Third => {
                     // The critical x0 is a property of a family of starts: x_k(0) = x0 ∓ h.
@@ -142,6 +149,7 @@ impl Readouts {
                             ),
                         ));
                     }
+                    critical = Some(r);
                 }
             }
         }
@@ -150,6 +158,8 @@ impl Readouts {
             hurwitz_margin,
             hurwitz_boundary,
             fate,
+            cycle,
+            critical,
             lines,
         })
     }

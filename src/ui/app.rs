@@ -100,6 +100,11 @@ pub const THIS_RUN: &str = "this run";
 /// Slowest and fastest speed factors offered.
 pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
 
+/// Calls of the run's bounded step ([`crate::session::live::MAX_SAMPLES_PER_CALL`]
+/// samples or [`crate::session::live::MAX_RK4_STEPS_PER_CALL`] RK4 steps each) that the
+/// instant view makes in one frame.
+pub const INSTANT_CALLS_PER_FRAME: usize = 4;
+
 /// What is saved between visits.
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 #[serde(default)]
@@ -129,6 +134,11 @@ pub struct App {
     export_note: super::export::Note,
     /// Names of the traces hidden in the phase views (toggled from the 3D legend).
     hidden: std::collections::BTreeSet<String>,
+    /// Frames drawn so far, and when the first was laid out and painted (ms after the
+    /// page's navigation; web): for the test hook ([`super::hook`]).
+    frames: u64,
+    first_frame_ms: Option<f64>,
+    first_paint_ms: Option<f64>,
     /// The link last written to the address bar (web).
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
     last_link: String,
@@ -139,9 +149,11 @@ impl App {
     /// last visit, else the defaults. A link that cannot be read falls back to the
     /// defaults with a notice.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        cc.egui_ctx.set_fonts(fonts());
         let persisted: Persisted = cc
             .storage
-            .and_then(|s| eframe::get_value(s, STORAGE_KEY))
+            .and_then(|s| s.get_string(STORAGE_KEY))
+            .and_then(|text| serde_json::from_str(&text).ok())
             .unwrap_or_default();
         let mut app = Self::with_settings(persisted.settings.validated().unwrap_or_default());
         app.prefs = sanitize_prefs(persisted.prefs);
@@ -171,6 +183,9 @@ impl App {
             analysis: super::analysis_view::Analysis::default(),
             export_note: super::export::Note::default(),
             hidden: std::collections::BTreeSet::new(),
+            frames: 0,
+            first_frame_ms: None,
+            first_paint_ms: None,
             last_link: String::new(),
         }
     }
@@ -328,6 +343,41 @@ impl App {
         }
     }
 
+    /// What the app shows now, for the test hook ([`super::hook`]).
+    pub fn report(&mut self, ctx: &egui::Context) -> super::hook::Report {
+        use super::hook::{Report, RunState, Scenario, Values};
+        let readouts = self
+            .readouts()
+            .as_ref()
+            .map(Values::of)
+            .map_err(Clone::clone);
+        let cam = self.prefs.phase.camera;
+        Report {
+            frames: self.frames,
+            first_frame_ms: self.first_frame_ms,
+            first_paint_ms: self.first_paint_ms,
+            link: self.link(),
+            scenario: Scenario::of(&self.settings),
+            readouts,
+            run: RunState {
+                status: self.run.status().describe(),
+                time: self.run.time(),
+                finished: self.run.finished(),
+                samples: self.run.samples().len(),
+                last: self.run.current().map(|s| [s.t, s.x, s.v, s.a]),
+            },
+            camera: [cam.yaw, cam.pitch, cam.zoom],
+            tab: TAB_KEYS
+                .iter()
+                .find(|(_, t)| *t == self.prefs.tab)
+                .map(|(k, _)| (*k).to_owned())
+                .unwrap_or_default(),
+            notice: self.notice.clone(),
+            widgets: super::hook::widgets(ctx),
+            pixels_per_point: ctx.pixels_per_point(),
+        }
+    }
+
     /// The shareable link of the current settings (a URL fragment without the `#`).
     pub fn link(&self) -> String {
         let mut link = self.settings.to_query();
@@ -350,7 +400,7 @@ impl App {
         match self.prefs.mode {
             ViewMode::Instant => {
                 self.run.restart(self.settings);
-                self.run.run_to_end();
+                self.advance_instant();
             }
             ViewMode::Live => {
                 if self.prefs.keep_running && !force_restart && !self.run.finished() {
@@ -381,8 +431,23 @@ impl App {
 
     /// One frame of the live loop, `dt` seconds of real time after the last.
     pub fn advance_frame(&mut self, dt: f64) {
-        if self.prefs.mode == ViewMode::Live {
-            self.run.tick(dt.clamp(0.0, 0.1), self.prefs.speed);
+        match self.prefs.mode {
+            ViewMode::Live => {
+                self.run.tick(dt.clamp(0.0, 0.1), self.prefs.speed);
+            }
+            ViewMode::Instant => self.advance_instant(),
+        }
+    }
+
+    /// The instant view's work for one frame: the rest of the run, but at most
+    /// [`INSTANT_CALLS_PER_FRAME`] calls of the run's bounded step, so that a very long
+    /// run (10 s at a 10 ns RK4 step is 10⁹ steps) is computed over several frames and
+    /// the page stays responsive. Ordinary runs finish in the first frame.
+    fn advance_instant(&mut self) {
+        for _ in 0..INSTANT_CALLS_PER_FRAME {
+            if self.run.finished() || self.run.advance_by(self.settings.duration) <= 0.0 {
+                break;
+            }
         }
     }
 
@@ -702,6 +767,34 @@ fn theme_menu(ui: &mut egui::Ui) {
     }
 }
 
+/// The app's fonts: egui's Ubuntu Light for all text, monospace included, and egui's
+/// icons. egui's monospace font (Hack, 309 KB) is left out to keep the page's wasm under
+/// its 4 MB budget; the app shows no code, and Ubuntu Light has every glyph the UI uses
+/// (the UI tests fail on a missing glyph).
+pub fn fonts() -> egui::FontDefinitions {
+    use egui::epaint::text::{FontData, FontTweak};
+    let mut fonts = egui::FontDefinitions::empty();
+    fonts.font_data.insert(
+        "Ubuntu-Light".into(),
+        std::sync::Arc::new(FontData::from_static(epaint_default_fonts::UBUNTU_LIGHT)),
+    );
+    fonts.font_data.insert(
+        "egui-icons".into(),
+        std::sync::Arc::new(
+            FontData::from_static(epaint_default_fonts::EGUI_ICONS).tweak(FontTweak {
+                scale: 0.90,
+                ..Default::default()
+            }),
+        ),
+    );
+    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        fonts
+            .families
+            .insert(family, vec!["Ubuntu-Light".into(), "egui-icons".into()]);
+    }
+    fonts
+}
+
 fn sanitize_prefs(p: Prefs) -> Prefs {
     let d = Prefs::default();
     Prefs {
@@ -717,6 +810,12 @@ fn sanitize_prefs(p: Prefs) -> Prefs {
 
 impl eframe::App for App {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        if self.frames == 1 && self.first_paint_ms.is_none() {
+            self.first_paint_ms = super::hook::now_ms();
+            if let Some(ms) = self.first_paint_ms {
+                log::info!("hydroservo: first frame painted {ms:.0} ms after navigation");
+            }
+        }
         let (dt, space) = ctx.input(|i| (f64::from(i.stable_dt), i.key_pressed(egui::Key::Space)));
         let space = space && !ctx.egui_wants_keyboard_input();
         if space && self.prefs.mode == ViewMode::Live {
@@ -724,7 +823,8 @@ impl eframe::App for App {
             self.run.set_playing(!playing);
         }
         self.advance_frame(dt);
-        if self.prefs.mode == ViewMode::Live && self.run.playing() && !self.run.finished() {
+        let instant = self.prefs.mode == ViewMode::Instant;
+        if !self.run.finished() && (self.run.playing() || instant) {
             ctx.request_repaint();
         }
         if self.prefs.tab == Tab::Analysis && self.analysis.advance(&self.settings) {
@@ -831,17 +931,26 @@ impl eframe::App for App {
             }
         });
         self.sync_link();
+        self.frames += 1;
+        if self.frames == 1 {
+            self.first_frame_ms = super::hook::now_ms();
+        }
+        if cfg!(target_arch = "wasm32") {
+            let report = self.report(ui.ctx());
+            super::hook::publish(report);
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(
-            storage,
-            STORAGE_KEY,
-            &Persisted {
-                settings: self.settings,
-                prefs: self.prefs,
-            },
-        );
+        let persisted = Persisted {
+            settings: self.settings,
+            prefs: self.prefs,
+        };
+        // JSON (serde_json is here anyway), not eframe's RON, which the page leaves out.
+        match serde_json::to_string(&persisted) {
+            Ok(text) => storage.set_string(STORAGE_KEY, text),
+            Err(e) => log::warn!("could not save the settings: {e}"),
+        }
     }
 }
 

@@ -31,6 +31,7 @@ fn scaled_slider(
                 .text(label),
         )
         .on_hover_text(tooltip);
+    super::hook::note_rect(ui.ctx(), label, r.rect);
     if r.changed() && shown.is_finite() {
         let new = (shown / scale).clamp(limit.0, limit.1);
         if new != *value {

@@ -7,11 +7,13 @@
 //! - [`phase_view`]: the 3D phase-space view and its 2D projections.
 //! - [`analysis_view`]: the Paper tab, stability map, sweeps and describing function.
 //! - [`export`]: saving exported files (a file natively, a download in the browser).
+//! - [`hook`]: the page's test hook, a report of what the app shows.
 
 pub mod analysis_view;
 pub mod app;
 pub mod controls;
 pub mod export;
+pub mod hook;
 pub mod phase_view;
 pub mod plots;
 

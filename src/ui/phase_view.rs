@@ -500,6 +500,7 @@ pub fn view_3d(
     };
     response
         .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Phase space view"));
+    super::hook::note_rect(ui.ctx(), "Phase space view", rect);
     if response.dragged() {
         let d = response.drag_delta();
         o.camera = o.camera.dragged(f64::from(d.x), f64::from(d.y));

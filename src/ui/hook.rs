@@ -1,0 +1,196 @@
+//! The page's test hook: a report of what the app shows, for the browser tests.
+//!
+//! eframe does not expose the AccessKit tree to the DOM, so a browser test cannot find a
+//! slider by its label as the native kittest tests do. Instead, after every frame the app
+//! keeps a [`Report`]: the scenario it runs, the readouts (critical x0, limit-cycle
+//! amplitude…), the state of the run, the 3D view's camera, and where a few widgets are
+//! on the page. On the web, `window.hydroservo.report()` returns it as JSON (the wasm
+//! module's bindings, which index.html names `hydroservo`).
+//!
+//! It is read-only: nothing in it changes the app, and keeping it costs a few
+//! microseconds a frame. It is documented in the README ("Test hook").
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::session::{Readouts, Settings};
+use crate::sim::Order;
+
+/// Where a widget is, in egui points (CSS pixels at the page's zoom 1):
+/// `[left, top, right, bottom]`.
+pub type Rect = [f32; 4];
+
+/// What the app shows after one frame.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Frames drawn since the app started.
+    pub frames: u64,
+    /// When the first frame had been laid out, in ms since the page's navigation started
+    /// (web; `performance.now()`).
+    pub first_frame_ms: Option<f64>,
+    /// When the second frame started, in ms since navigation: the first one has been
+    /// painted by then (web).
+    pub first_paint_ms: Option<f64>,
+    /// The shareable link of the scenario and view (the page's URL fragment).
+    pub link: String,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The readouts (`{"Ok": …}`), or why there are none (`{"Err": "…"}`).
+    pub readouts: Result<Values, String>,
+    /// The live run.
+    pub run: RunState,
+    /// The 3D view's camera: yaw and pitch (rad) and zoom.
+    pub camera: [f64; 3],
+    /// The tab shown (its link value).
+    pub tab: String,
+    /// The notice in the status bar, if any (a link that could not be read…).
+    pub notice: Option<String>,
+    /// Where some widgets are, by name: the sliders by their label, and "Phase space view".
+    pub widgets: BTreeMap<String, Rect>,
+    /// egui points per device pixel.
+    pub pixels_per_point: f32,
+}
+
+/// The scenario of the settings, in SI units.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Scenario {
+    /// 2 or 3.
+    pub order: u8,
+    /// Backlash half-width h (m).
+    pub h: f64,
+    /// Air volume ratio v (fraction).
+    pub v: f64,
+    /// Initial displacement x0 (m).
+    pub x0: f64,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// The run's output interval (s), when the settings are valid.
+    pub sample_interval: Option<f64>,
+    /// Gain K (1/s), time constant T (s) and damping ratio ζ (0 for second order).
+    pub plant: Option<[f64; 3]>,
+}
+
+/// The readouts' numbers (exact method), in SI units.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Values {
+    /// How the run from x0 ends: "converged", "diverged", "undecided", or the reason.
+    pub fate: String,
+    /// Second order: the limit cycle's amplitude (m) and period (s).
+    pub cycle: Option<[f64; 2]>,
+    /// Third order: the critical initial displacement (m).
+    pub x0_critical: Option<f64>,
+    /// Third order: the critical oscillation's amplitude (m) and period (s).
+    pub critical_orbit: Option<[f64; 2]>,
+}
+
+/// The live run's state.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct RunState {
+    /// The status line (playing, finished, stopped and why…).
+    pub status: String,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// The run reached its duration or stopped.
+    pub finished: bool,
+    /// Samples kept.
+    pub samples: usize,
+    /// The last sample: t (s), x (m), dx/dt (m/s), d²x/dt² (m/s²).
+    pub last: Option<[f64; 4]>,
+}
+
+impl Scenario {
+    /// The scenario of `s`.
+    pub fn of(s: &Settings) -> Self {
+        let plant = s.plant().ok();
+        Self {
+            order: match s.order {
+                Order::Second => 2,
+                Order::Third => 3,
+            },
+            h: s.h,
+            v: s.v,
+            x0: s.x0,
+            duration: s.duration,
+            sample_interval: plant
+                .as_ref()
+                .and_then(|p| s.options_for(p).ok())
+                .map(|o| o.sample_interval),
+            plant: plant.map(|p| [p.gain, p.time_constant, p.zeta]),
+        }
+    }
+}
+
+impl Values {
+    /// The numbers of the readouts.
+    pub fn of(r: &Readouts) -> Self {
+        Self {
+            fate: match &r.fate {
+                Ok(f) => format!("{f:?}").to_lowercase(),
+                Err(e) => e.clone(),
+            },
+            cycle: r.cycle.map(|c| [c.amplitude, c.period]),
+            x0_critical: r.critical.as_ref().and_then(|c| c.x0_critical),
+            critical_orbit: r
+                .critical
+                .as_ref()
+                .and_then(|c| c.orbit)
+                .map(|o| [o.amplitude, o.period]),
+        }
+    }
+}
+
+fn rects_id() -> egui::Id {
+    egui::Id::unique("hydroservo::hook::widgets")
+}
+
+/// Notes where the widget `name` is this frame (see [`Report::widgets`]).
+pub fn note_rect(ctx: &egui::Context, name: &str, rect: egui::Rect) {
+    ctx.data_mut(|d| {
+        let map = d.get_temp_mut_or_default::<BTreeMap<String, Rect>>(rects_id());
+        map.insert(
+            name.to_owned(),
+            [rect.min.x, rect.min.y, rect.max.x, rect.max.y],
+        );
+    });
+}
+
+/// The widgets noted so far.
+pub fn widgets(ctx: &egui::Context) -> BTreeMap<String, Rect> {
+    ctx.data(|d| d.get_temp(rects_id()).unwrap_or_default())
+}
+
+/// Milliseconds since the page's navigation started (web), `None` natively.
+pub fn now_ms() -> Option<f64> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()?.performance().map(|p| p.now())
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    None
+}
+
+#[cfg(target_arch = "wasm32")]
+thread_local! {
+    static LAST: std::cell::RefCell<Option<Report>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Keeps `report` as the last frame's (web; natively it is dropped).
+pub fn publish(report: Report) {
+    #[cfg(target_arch = "wasm32")]
+    LAST.with(|last| *last.borrow_mut() = Some(report));
+    #[cfg(not(target_arch = "wasm32"))]
+    drop(report);
+}
+
+/// `window.hydroservo.report()`: the last frame's [`Report`] as JSON, or `{"frames":0}`
+/// until the app has drawn its first frame.
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen::prelude::wasm_bindgen(js_name = report)]
+pub fn report_json() -> String {
+    LAST.with(|last| match &*last.borrow() {
+        Some(report) => serde_json::to_string(report)
+            .unwrap_or_else(|e| format!("{{\"frames\":0,\"error\":{:?}}}", e.to_string())),
+        None => "{\"frames\":0}".to_owned(),
+    })
+}

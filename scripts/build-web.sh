@@ -4,6 +4,9 @@ set -euo pipefail
 source "$(dirname "$0")/web-tools.sh"
 cd "$ROOT"
 index=$(web_index)
+# One codegen unit: about 6 % less wasm (3.86 MB against 4.09 MB raw), for about a
+# minute more on a fresh build. Only the page's build sees it.
+export CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1
 trunk build --release=true --dist dist "$index"
 rm -f index.noopt.html
 wasm=$(ls dist/*_bg.wasm)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Every test of the project: the Rust tests (unit, integration, headless UI, doctests),
-# then the release web build (installing trunk and wasm-bindgen-cli when missing) and its
-# checks. Ends with the line "N passed, N failed".
+# Every test of the project: the Rust tests (unit, integration, headless UI, fuzzing,
+# doctests); the core's tests again on wasm32 in headless Chromium; the release web build
+# (installing trunk and wasm-bindgen-cli when missing) and its checks; and the browser
+# end-to-end tests of that page. Installs Chromium, chromedriver and playwright when they
+# are missing. Ends with the line "N passed, N failed".
 set -uo pipefail
 cd "$(dirname "$0")/.."
 log=$(mktemp)
@@ -10,8 +12,16 @@ status=0
 cargo test 2>&1 | tee "$log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 
+./scripts/test-wasm.sh 2>&1 | tee -a "$log"
+if [ "${PIPESTATUS[0]}" -ne 0 ]; then
+    status=1
+    grep -q '^test result: FAILED' "$log" || echo "test result: FAILED. 0 passed; 1 failed" | tee -a "$log"
+fi
+
 if ./scripts/build-web.sh 2>&1 | tee -a "$log"; then
     python3 scripts/check_dist.py dist 2>&1 | tee -a "$log"
+    [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+    ./scripts/test-e2e.sh 2>&1 | tee -a "$log"
     [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 else
     echo "test web::release_build ... FAILED" | tee -a "$log"

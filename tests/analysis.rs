@@ -4,6 +4,8 @@
 //! one-shot computation; CSV exports read back; the CLI's `sweep` and `map` give the same
 //! tables; each analysis view opens, and clicking the stability map loads that scenario.
 
+// Native only: it drives the UI (kittest) or runs the CLI as a process.
+#![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
 
 use egui_kittest::Harness;

@@ -2,6 +2,8 @@
 //! documented JSON keys, and refuses bad input (out-of-range or non-finite numbers,
 //! missing K/T, unknown flags) with a message on stderr and a non-zero exit code.
 
+// Native only: it drives the UI (kittest) or runs the CLI as a process.
+#![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
 
 use std::process::{Command, Output};

@@ -3,6 +3,8 @@
 //! status bar; "CSV of this run" saves the run shown, which reads back.
 //! (Its own test binary, since it changes the working folder.)
 
+// Native only: it drives the UI (kittest) or runs the CLI as a process.
+#![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
 
 use egui_kittest::Harness;

@@ -1,6 +1,9 @@
 //! Headless tests of the phase-space view: the camera follows drags, double-click and
 //! the snap buttons; the figure sets pin their three runs.
 
+// Native only: it drives the UI (kittest) or runs the CLI as a process.
+#![cfg(not(target_arch = "wasm32"))]
+
 use egui::{Event, Modifiers, PointerButton, Pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;

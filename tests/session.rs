@@ -1,5 +1,12 @@
 //! The session layer without any UI: settings and their links, presets, the live run.
 
+// On wasm32 these tests run in headless Chromium through wasm-bindgen-test (see
+// scripts/test-wasm.sh), so WebAssembly's floating point is checked, not assumed.
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+#[cfg(target_arch = "wasm32")]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
+
 use hydroservo::session::live::Run;
 use hydroservo::session::settings::{Settings, StartBacklash};
 use hydroservo::session::{Integrator, LinkError, Readouts, Status, presets};

@@ -6,6 +6,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
 
+// On wasm32 these tests run in headless Chromium through wasm-bindgen-test (see
+// scripts/test-wasm.sh), so WebAssembly's floating point is checked, not assumed.
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+#[cfg(target_arch = "wasm32")]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
+
 mod common;
 
 use common::{num, reference};
@@ -404,5 +411,47 @@ proptest! {
         if plant.order == Order::Second || plant.is_hurwitz_stable() {
             prop_assert_eq!(run.stop, StopReason::Completed);
         }
+    }
+}
+
+/// Contract: advancing a run to any time ends, even a hair past an RK4 grid point. (RK4
+/// stops at the first grid point ≥ the target up to a rounding slack; at dt = 10 ns the
+/// live run's t_end = 0.02 + 2e-18 s once made `advance_to` loop forever.)
+#[test]
+fn advance_to_ends_just_past_a_grid_point() {
+    use hydroservo::sim::simulate::Simulation;
+    let plant = PhysicalParams::default().plant(Order::Third, 0.02).unwrap();
+    let options = SimOptions {
+        duration: 0.05,
+        sample_interval: 5e-5,
+        method: Method::Rk4 {
+            dt: 1e-8,
+            backlash: Rk4Backlash::Clamp,
+        },
+        ..SimOptions::default()
+    };
+    let mut sim = Simulation::new(Scenario::new(plant, 2e-5, 1e-4), &options).unwrap();
+    let mut samples = Vec::new();
+    let mut t = 0.0;
+    for _ in 0..25 {
+        // 0.002 s steps accumulated in floating point, as the live loop does.
+        t += 0.002;
+        for nudge in [0.0, 2e-18, -2e-18] {
+            sim.advance_to(t + nudge, &mut |s| samples.push(s), &mut |_| {});
+        }
+        let now = sim.current().t;
+        assert!(
+            (now - t).abs() <= 1e-8,
+            "at {now} s after advancing to {t} s"
+        );
+    }
+    // One sample every 5e-5 s, none lost or repeated.
+    assert_eq!(samples.len(), 1001, "{} samples", samples.len());
+    for (i, s) in samples.iter().enumerate() {
+        assert!(
+            (s.t - i as f64 * 5e-5).abs() < 1e-12,
+            "sample {i} at {} s",
+            s.t
+        );
     }
 }

@@ -4,6 +4,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
 
+// On wasm32 these tests run in headless Chromium through wasm-bindgen-test (see
+// scripts/test-wasm.sh), so WebAssembly's floating point is checked, not assumed.
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+#[cfg(target_arch = "wasm32")]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
+
 mod common;
 
 use common::{num, reference, rel};

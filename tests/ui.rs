@@ -1,6 +1,9 @@
 //! Headless tests of the app through egui_kittest: the controls are found by their
 //! accessible labels and driven through AccessKit, as a screen reader would.
 
+// Native only: it drives the UI (kittest) or runs the CLI as a process.
+#![cfg(not(target_arch = "wasm32"))]
+
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -368,11 +371,11 @@ fn settings_persist_between_visits() {
 
     // A stored state from a damaged file: invalid values are not loaded.
     let mut bad = MemoryStorage::default();
-    // eframe stores values as RON.
+    // The app stores its values as JSON.
     eframe::Storage::set_string(
         &mut bad,
         "hydroservo",
-        "(settings:(h:-1.0),prefs:(speed:1e300))".into(),
+        r#"{"settings":{"h":-1.0},"prefs":{"speed":1e300}}"#.into(),
     );
     let bad: &'static MemoryStorage = Box::leak(Box::new(bad));
     let third = Harness::builder()

@@ -74,6 +74,8 @@ pub fn visible_range<T>(
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     proptest! {
         /// Contract: the output is a subsequence of the input in order, keeps the first and

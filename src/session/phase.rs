@@ -452,6 +452,8 @@ impl Thinned {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12

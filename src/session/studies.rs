@@ -506,6 +506,8 @@ pub fn has_critical(plant: &Plant) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     /// Contract: stepping with a budget of k items does at most k per step, finishes in
     /// ⌈n/k⌉ steps, and gives the one-shot result; cancel stops it.
@@ -533,8 +535,10 @@ mod tests {
     /// Contract: a time budget stops starting items once spent (but always does one).
     #[test]
     fn time_budget_stops() {
+        // A busy wait: the browser has no `thread::sleep`.
         let mut p = Progressive::new(1000, |_| {
-            std::thread::sleep(std::time::Duration::from_millis(2))
+            let start = web_time::Instant::now();
+            while start.elapsed() < std::time::Duration::from_millis(2) {}
         });
         let did = p.step(Budget::time(0.01));
         assert!((1..50).contains(&did), "{did} items in a 10 ms budget");

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The browser end-to-end tests (tests/e2e/test_page.py) of the release page in dist/:
+# served on 127.0.0.1, driven in headless Chromium, its numbers compared with the native
+# CLI's. Build the page first (scripts/build-web.sh). Ends with a cargo-style
+# "test result:" line.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/browser-tools.sh
+cargo build --quiet --bin hydroservo-cli
+# Chromium writes its profile and caches under HOME: keep them out of the user's.
+home=$(mktemp -d)
+trap 'rm -rf "$home"' EXIT
+HOME="$home" "$E2E_PYTHON" tests/e2e/test_page.py dist target/debug/hydroservo-cli

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The core's tests on wasm32 in headless Chromium: the library's unit tests and the
+# simulation and session test files, built for wasm32-unknown-unknown and run by
+# wasm-bindgen-test-runner (.cargo/config.toml) through chromedriver. WebAssembly's
+# floating point is so checked against the same reference values as natively.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/web-tools.sh
+source scripts/browser-tools.sh
+export WASM_BINDGEN_TEST_TIMEOUT=900
+cargo test --target wasm32-unknown-unknown --lib \
+    --test sim_analysis --test sim_integrators --test sim_params --test session

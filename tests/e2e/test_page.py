@@ -1,0 +1,416 @@
+#!/usr/bin/env python3
+"""Browser end-to-end tests of the release page, as a browser runs it.
+
+Serves dist/ on 127.0.0.1, drives Debian's headless Chromium with playwright, and reads the
+app's test hook `window.hydroservo.report()` (src/ui/hook.rs), since eframe does not
+expose its widgets to the DOM. Numbers are compared with the native CLI's, run as a
+process. Run by scripts/test-e2e.sh:
+
+    python test_page.py DIST CLI
+
+Prints one line per test and a cargo-style summary ("test result: ok. N passed; M failed").
+"""
+import contextlib
+import gzip
+import http.server
+import io
+import json
+import math
+import socketserver
+import subprocess
+import sys
+import threading
+import time
+import traceback
+import urllib.parse
+from pathlib import Path
+
+from PIL import Image, ImageStat
+from playwright.sync_api import sync_playwright
+
+DIST = Path(sys.argv[1] if len(sys.argv) > 1 else "dist").resolve()
+CLI = sys.argv[2] if len(sys.argv) > 2 else "target/debug/hydroservo-cli"
+CHROMIUM = "/usr/bin/chromium"
+# Software rendering (no GPU on CI), as in TOOLCHAIN.md.
+ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-gpu",
+        "--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+VIEWPORT = {"width": 1280, "height": 800}
+# The issue's budgets (issue 6).
+FIRST_FRAME_BUDGET_MS = 1500.0
+WASM_BUDGET_BYTES = 4_000_000
+# Equality with the CLI: both run the same Rust code, natively and in wasm.
+REL_TOL = 1e-9
+
+
+class Server:
+    """dist/ over HTTP on 127.0.0.1 (python's server sends application/wasm)."""
+
+    def __init__(self):
+        handler = lambda *a, **k: Quiet(*a, directory=str(DIST), **k)  # noqa: E731
+        self.httpd = socketserver.ThreadingTCPServer(("127.0.0.1", 0), handler)
+        self.httpd.daemon_threads = True
+        self.port = self.httpd.server_address[1]
+        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
+        self.thread.start()
+
+    def url(self, fragment=""):
+        return f"http://127.0.0.1:{self.port}/" + (f"#{fragment}" if fragment else "")
+
+    def stop(self):
+        self.httpd.shutdown()
+        self.httpd.server_close()
+
+
+class Quiet(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+results = []
+figures = {}
+
+
+def check(cond, message):
+    if not cond:
+        raise AssertionError(message)
+
+
+def rel(a, b):
+    return abs(a - b) / abs(b) if b != 0 else abs(a)
+
+
+def cli(*args):
+    out = subprocess.run([CLI, *args], capture_output=True, text=True, timeout=120)
+    check(out.returncode == 0, f"hydroservo-cli {' '.join(args)}: {out.stderr}")
+    return out.stdout
+
+
+class Page:
+    """One fresh browser context (no cache, no stored settings) at one URL."""
+
+    def __init__(self, browser, url, offline_ok=False):
+        self.context = browser.new_context(viewport=VIEWPORT, service_workers="allow")
+        self.page = self.context.new_page()
+        self.errors = []
+        self.page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.goto(url)
+
+    def report(self):
+        text = self.page.evaluate(
+            "() => window.hydroservo && window.hydroservo.report ? window.hydroservo.report() : null")
+        return json.loads(text) if text else {"frames": 0}
+
+    def wait(self, predicate, what, timeout=30.0):
+        """Waits until predicate(report) holds; returns that report."""
+        end = time.monotonic() + timeout
+        last = None
+        while time.monotonic() < end:
+            last = self.report()
+            if last.get("frames", 0) > 0 and predicate(last):
+                return last
+            time.sleep(0.05)
+        raise AssertionError(f"timed out waiting for {what}; last report: {json.dumps(last)[:600]}")
+
+    def started(self):
+        return self.wait(lambda r: r["frames"] >= 3, "the app's first frames")
+
+    def drag(self, start, end, steps=12):
+        m = self.page.mouse
+        m.move(*start)
+        m.down()
+        m.move(*end, steps=steps)
+        m.up()
+
+    def close(self):
+        self.context.close()
+
+
+def centre(rect):
+    return ((rect[0] + rect[2]) / 2, (rect[1] + rect[3]) / 2)
+
+
+def test(name):
+    def wrap(f):
+        def run(*a):
+            try:
+                f(*a)
+                results.append(True)
+                print(f"test e2e::{name} ... ok", flush=True)
+            except Exception as e:  # noqa: BLE001 - a failed test, reported
+                results.append(False)
+                print(f"test e2e::{name} ... FAILED\n    {e}", flush=True)
+                traceback.print_exc(limit=3)
+        return run
+    return wrap
+
+
+@test("page_starts_without_console_errors")
+def page_starts(browser, server):
+    p = Page(browser, server.url())
+    try:
+        r = p.started()
+        loading = p.page.evaluate("() => document.getElementById('loading_text') !== null")
+        check(not loading, "the loading text is still there")
+        time.sleep(0.5)
+        check(not p.errors, f"console errors: {p.errors}")
+        check(r["readouts"].get("Ok") is not None, f"no readouts: {r['readouts']}")
+    finally:
+        p.close()
+
+
+@test("first_frame_within_budget")
+def first_frame(browser, server):
+    # Navigation to the first painted frame, from a cold context (nothing cached).
+    times = []
+    for _ in range(3):
+        p = Page(browser, server.url())
+        try:
+            r = p.wait(lambda r: r.get("first_paint_ms") is not None, "the first painted frame")
+            times.append(r["first_paint_ms"])
+            figures["first_frame_layout_ms"] = r["first_frame_ms"]
+        finally:
+            p.close()
+    best, worst = min(times), max(times)
+    figures["first_frame_ms"] = times
+    print(f"    first frame painted after {', '.join(f'{t:.0f}' for t in times)} ms "
+          f"(budget {FIRST_FRAME_BUDGET_MS:.0f} ms)")
+    check(best <= FIRST_FRAME_BUDGET_MS, f"first frame at {best:.0f} ms at best")
+    check(worst <= 3 * FIRST_FRAME_BUDGET_MS, f"first frame at {worst:.0f} ms at worst")
+
+
+@test("wasm_within_size_budget")
+def wasm_size(browser, server):
+    wasm = next(DIST.glob("*_bg.wasm"))
+    data = wasm.read_bytes()
+    gz = len(gzip.compress(data, 9))
+    figures["wasm_raw"] = len(data)
+    figures["wasm_gzip"] = gz
+    print(f"    {wasm.name}: {len(data)} bytes raw, {gz} gzipped (budget {WASM_BUDGET_BYTES} raw)")
+    check(len(data) <= WASM_BUDGET_BYTES, f"{len(data)} bytes")
+
+
+@test("canvas_is_drawn")
+def canvas_drawn(browser, server):
+    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1.4e-4&duration=0.05"))
+    try:
+        p.wait(lambda r: r["run"]["samples"] > 100, "a run with samples")
+        shot = Image.open(io.BytesIO(p.page.screenshot())).convert("RGB")
+        stat = ImageStat.Stat(shot)
+        colours = len(shot.getcolors(1 << 24) or [])
+        spread = sum(stat.stddev) / 3
+        print(f"    screenshot: {colours} colours, mean {[round(m) for m in stat.mean]}, "
+              f"std {spread:.1f}")
+        check(colours >= 200, f"only {colours} colours: the canvas looks blank")
+        check(spread >= 10, f"pixel spread {spread:.1f}: the canvas looks blank")
+        # The 3D view's area has the trail: more than its background colour.
+        rect = p.report()["widgets"]["Phase space view"]
+        box = tuple(int(v) for v in rect)
+        view = shot.crop(box)
+        check(len(view.getcolors(1 << 24) or []) >= 50, "the 3D view is empty")
+    finally:
+        p.close()
+
+
+@test("link_opens_its_scenario")
+def link_opens(browser, server):
+    p = Page(browser, server.url("order=2&h=3.5e-5&v=0.01&x0=-2e-4&duration=0.3&tab=time"))
+    try:
+        r = p.started()
+        s = r["scenario"]
+        check((s["order"], s["h"], s["v"], s["x0"], s["duration"]) == (2, 3.5e-5, 0.01, -2e-4, 0.3),
+              f"scenario {s}")
+        check(r["tab"] == "time", f"tab {r['tab']}")
+        check(r["notice"] is None, f"notice {r['notice']}")
+        link = {k: v[0] for k, v in urllib.parse.parse_qs(r["link"]).items()}
+        check(float(link["h"]) == 3.5e-5 and link["order"] == "2" and float(link["x0"]) == -2e-4,
+              r["link"])
+        # The address bar follows the app's link.
+        check(p.page.evaluate("() => location.hash").lstrip("#") == r["link"], "address bar")
+    finally:
+        p.close()
+
+
+@test("bad_link_is_a_notice")
+def bad_link(browser, server):
+    p = Page(browser, server.url("order=7&h=abc"))
+    try:
+        r = p.started()
+        check(r["notice"] and "order" in r["notice"], f"notice {r['notice']}")
+        check(r["scenario"]["order"] in (2, 3), "the app runs a valid scenario")
+        check(not p.errors, f"console errors: {p.errors}")
+    finally:
+        p.close()
+
+
+@test("slider_drag_changes_h")
+def slider_drag(browser, server):
+    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
+    try:
+        r = p.started()
+        rect = r["widgets"]["Backlash h (µm)"]
+        y = (rect[1] + rect[3]) / 2
+        # The rail is the slider's left part: from a quarter of it to three quarters.
+        p.drag((rect[0] + 25, y), (rect[0] + 75, y))
+        r2 = p.wait(lambda q: q["scenario"]["h"] != r["scenario"]["h"], "h to change")
+        check(r2["scenario"]["h"] > 0, f"h = {r2['scenario']['h']}")
+        check(r2["run"]["time"] >= 0, "the run restarted")
+        link = {k: v[0] for k, v in urllib.parse.parse_qs(r2["link"]).items()}
+        check(float(link["h"]) == r2["scenario"]["h"], f"the link says h = {link['h']}")
+    finally:
+        p.close()
+
+
+@test("view_drag_turns_the_camera")
+def view_drag(browser, server):
+    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
+    try:
+        r = p.started()
+        c = centre(r["widgets"]["Phase space view"])
+        p.drag(c, (c[0] + 80, c[1] + 30))
+        r2 = p.wait(lambda q: q["camera"][:2] != r["camera"][:2], "the camera to turn")
+        dyaw = r2["camera"][0] - r["camera"][0]
+        dpitch = r2["camera"][1] - r["camera"][1]
+        check(abs(dyaw) > 0.05, f"yaw moved {dyaw}")
+        check(abs(dpitch) > 0.01, f"pitch moved {dpitch}")
+    finally:
+        p.close()
+
+
+@test("critical_values_equal_the_cli")
+def critical_equal(browser, server):
+    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
+    try:
+        r = p.started()
+        v = r["readouts"]["Ok"]
+        native = json.loads(cli("critical", "--v", "0.02", "--h", "2e-5", "--tol", "1e-6", "--json"))
+        page = {"x0_critical": v["x0_critical"], "amplitude": v["critical_orbit"][0],
+                "period": v["critical_orbit"][1]}
+        cli_v = {"x0_critical": native["x0_critical"], "amplitude": native["orbit"]["amplitude"],
+                 "period": native["orbit"]["period"]}
+        for k in page:
+            check(rel(page[k], cli_v[k]) <= REL_TOL, f"{k}: page {page[k]!r}, CLI {cli_v[k]!r}")
+        figures["critical"] = page
+        print(f"    x0_c = {page['x0_critical']!r} m (page) vs {cli_v['x0_critical']!r} (CLI)")
+    finally:
+        p.close()
+
+
+@test("limit_cycle_equals_the_cli")
+def cycle_equal(browser, server):
+    p = Page(browser, server.url("order=2&h=2e-5&x0=1e-4&manual=1&k=2014&t=0.01"))
+    try:
+        r = p.started()
+        v = r["readouts"]["Ok"]
+        check(v["cycle"] is not None, f"no limit cycle: {v}")
+        native = json.loads(cli("limit-cycle", "--order", "2", "--k", "2014", "--t", "0.01",
+                                "--h", "2e-5", "--json"))
+        for i, k in enumerate(["amplitude", "period"]):
+            check(rel(v["cycle"][i], native[k]) <= REL_TOL,
+                  f"{k}: page {v['cycle'][i]!r}, CLI {native[k]!r}")
+        print(f"    A = {v['cycle'][0]!r} m (page) vs {native['amplitude']!r} (CLI)")
+    finally:
+        p.close()
+
+
+@test("final_state_equals_the_cli")
+def final_equal(browser, server):
+    # A short run, live at the default speed, to its end.
+    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4&duration=0.004"))
+    try:
+        r = p.wait(lambda q: q["run"]["finished"], "the run to finish", timeout=60)
+        s = r["scenario"]
+        out = cli("simulate", "--order", "3", "--v", repr(s["v"]), "--h", repr(s["h"]),
+                  "--x0", repr(s["x0"]), "--t-end", repr(s["duration"]),
+                  "--sample", repr(s["sample_interval"]), "--format", "csv")
+        last = [float(x) for x in out.strip().splitlines()[-1].split(",")[:4]]
+        page = r["run"]["last"]
+        check(len(out.strip().splitlines()) - 1 == r["run"]["samples"],
+              f"{r['run']['samples']} samples on the page, {len(out.strip().splitlines()) - 1} from the CLI")
+        for name, a, b in zip(["t", "x", "dx/dt", "d2x/dt2"], page, last):
+            check(rel(a, b) <= REL_TOL, f"{name}: page {a!r}, CLI {b!r}")
+        print(f"    last sample {page} (page) vs {last} (CLI)")
+    finally:
+        p.close()
+
+
+@test("unstable_run_stops_and_recovers")
+def recovers(browser, server):
+    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2"))
+    try:
+        r = p.wait(lambda q: q["run"]["finished"], "the unstable run to stop", timeout=60)
+        check("unstable" in r["run"]["status"] or "diverg" in r["run"]["status"],
+              f"status {r['run']['status']}")
+        check(all(math.isfinite(x) for x in r["run"]["last"]), "finite last state")
+        # Dragging x0 to the middle of its rail (about 0) starts a run that decays.
+        rect = r["widgets"]["Initial displacement x0 (µm)"]
+        y = (rect[1] + rect[3]) / 2
+        p.drag((rect[0] + 90, y), (rect[0] + 50, y))
+        r2 = p.wait(lambda q: abs(q["scenario"]["x0"]) < 4e-4 and not q["run"]["finished"]
+                    or "unstable" not in q["run"]["status"], "a new run")
+        check(r2["notice"] is None, f"notice {r2['notice']}")
+        check(not p.errors, f"console errors: {p.errors}")
+    finally:
+        p.close()
+
+
+@test("works_offline_after_the_first_visit")
+def offline(browser, server):
+    context = browser.new_context(viewport=VIEWPORT, service_workers="allow")
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        page.goto(server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
+        page.wait_for_function("() => navigator.serviceWorker.controller !== null", timeout=30000)
+        page.wait_for_function(
+            """async () => {
+                const keys = await caches.keys();
+                for (const k of keys) {
+                    const c = await caches.open(k);
+                    const reqs = await c.keys();
+                    if (reqs.some((r) => r.url.endsWith('_bg.wasm'))) return true;
+                }
+                return false;
+            }""", timeout=30000)
+        server.stop()
+        # The server is gone: a request for a file the cache does not have now fails.
+        gone = page.evaluate("() => fetch('/not-cached-probe').then(() => false, () => true)")
+        check(gone, "the server still answers")
+        page.reload()
+        page.wait_for_function(
+            "() => window.hydroservo && JSON.parse(window.hydroservo.report()).frames >= 3",
+            timeout=30000)
+        r = json.loads(page.evaluate("() => window.hydroservo.report()"))
+        check(page.evaluate("() => document.getElementById('loading_text') === null"),
+              "the loading text is still there")
+        check(r["scenario"]["x0"] == 1e-4, f"scenario {r['scenario']}")
+        check(not errors, f"page errors: {errors}")
+    finally:
+        context.close()
+
+
+def main():
+    check(DIST.joinpath("index.html").exists(), f"{DIST} has no index.html: build the page first")
+    server = Server()
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
+        try:
+            for t in [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
+                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal, recovers]:
+                t(browser, server)
+            offline(browser, server)  # last: it stops the server
+        finally:
+            browser.close()
+            with contextlib.suppress(Exception):
+                server.stop()
+    print(f"    figures: {json.dumps(figures)}")
+    passed = sum(results)
+    failed = len(results) - passed
+    print(f"test result: {'ok' if failed == 0 else 'FAILED'}. {passed} passed; {failed} failed")
+    return 0 if failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

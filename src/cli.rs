@@ -653,8 +653,12 @@ fn run(command: Command, out: &mut String) -> Result<(), SimError> {
                     "v from {lo} to {v_to}: expected 0 < from < to < 1"
                 )));
             }
-            if let Some(bad) = h.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
-                return Err(SimError::Invalid(format!("--h {bad}: expected h > 0 (m)")));
+            // The app's range of h: the table is in µm, and h = 1e308 m made it print inf.
+            let h_max = crate::session::settings::limits::H.1;
+            if let Some(bad) = h.iter().find(|h| !(**h > 0.0 && **h <= h_max)) {
+                return Err(SimError::Invalid(format!(
+                    "--h {bad}: expected 0 < h ≤ {h_max} m"
+                )));
             }
             let mut job = studies::v_sweep(phys, studies::spaced(lo, v_to, n, true), initial(init));
             job.run_to_end();

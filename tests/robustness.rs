@@ -51,7 +51,11 @@ fn value() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: LINK_CASES, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: LINK_CASES,
+        rng_seed: seed(),
+        ..ProptestConfig::default()
+    })]
 
     /// Contract: any text is a link's scenario (valid, every number finite) or an error
     /// with a message.
@@ -84,7 +88,11 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: APP_LINK_CASES, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: APP_LINK_CASES,
+        rng_seed: seed(),
+        ..ProptestConfig::default()
+    })]
 
     /// Contract: the app opens any link: its settings then are valid, and a link it could
     /// not read leaves a notice and the settings it had.
@@ -107,7 +115,7 @@ proptest! {
     }
 }
 
-/// Every subcommand and flag of the CLI.
+/// Every subcommand of the CLI, and one it does not have.
 const SUBCOMMANDS: [&str; 10] = [
     "params",
     "table1",
@@ -120,6 +128,7 @@ const SUBCOMMANDS: [&str; 10] = [
     "map",
     "nonsense",
 ];
+/// Every flag of the CLI.
 const FLAGS: [&str; 31] = [
     "--order",
     "--v",
@@ -164,6 +173,12 @@ fn cli_value(flag: &str) -> BoxedStrategy<String> {
         "--dt" | "--sample" => {
             pick(&["1e-5", "3e-5", "0", "-1", "nan", "1e308", "1e-308", "abc"]).boxed()
         }
+        "--v" => pick(&[
+            "0.02", "0.01", "0.05", "0.015", "0", "0.999", "1", "-1", "nan", "abc",
+        ])
+        .boxed(),
+        "--x0" => pick(&["1e-4", "1.4e-4", "5e-4", "0", "-1e-4", "1e308", "nan", "x"]).boxed(),
+        "--order" => pick(&["2", "3", "3", "4", "x"]).boxed(),
         "--tol" => pick(&["1e-6", "1e-3", "0", "-1", "nan", "2", "abc"]).boxed(),
         "--method" => pick(&["exact", "rk4", "euler", ""]).boxed(),
         "--rk4-backlash" => pick(&["clamp", "hold", "x"]).boxed(),
@@ -186,38 +201,139 @@ fn cli_value(flag: &str) -> BoxedStrategy<String> {
     }
 }
 
+/// The physical-data flags every subcommand with physical data takes.
+const PHYS: [&str; 9] = [
+    "--p0",
+    "--area",
+    "--mass",
+    "--volume",
+    "--beta0",
+    "--friction",
+    "--pa",
+    "--overlap",
+    "--speed-gain",
+];
+
+/// The flags of one subcommand (besides the physical data), so that many generated
+/// command lines are accepted and run.
+fn own_flags(sub: &str) -> Vec<&'static str> {
+    match sub {
+        "params" => vec!["--v"],
+        "simulate" => vec![
+            "--order",
+            "--v",
+            "--k",
+            "--t",
+            "--two-zeta",
+            "--h",
+            "--x0",
+            "--xk0",
+            "--t-end",
+            "--dt",
+            "--sample",
+            "--method",
+            "--rk4-backlash",
+            "--format",
+        ],
+        "limit-cycle" => vec!["--order", "--v", "--k", "--t", "--h", "--method", "--dt"],
+        "critical" => vec![
+            "--order",
+            "--v",
+            "--k",
+            "--t",
+            "--two-zeta",
+            "--h",
+            "--initial",
+            "--method",
+            "--dt",
+            "--tol",
+        ],
+        "reproduce" => vec!["--values"],
+        "sweep" => vec!["--over", "--from", "--to", "--n", "--initial"],
+        "map" => vec!["--v-from", "--v-to", "--n", "--h", "--initial"],
+        _ => vec![],
+    }
+}
+
+/// The flags a subcommand needs (each given 9 times in 10).
+fn required_flags(sub: &str) -> Vec<&'static str> {
+    match sub {
+        "params" => vec!["--v"],
+        "simulate" => vec!["--v", "--h", "--x0", "--t-end"],
+        "limit-cycle" => vec!["--order", "--v", "--h"],
+        "critical" => vec!["--v", "--h"],
+        "sweep" => vec!["--over"],
+        _ => vec![],
+    }
+}
+
+/// A command line: a subcommand, its needed flags, then flags drawn from its own (3 in 4) or from all of
+/// the CLI's, each with a value or (1 in 4) without, then maybe one switch. Sweeps and
+/// maps get a small `--n` first: their default of 50 rows is tested in tests/analysis.rs.
 fn command_line() -> impl Strategy<Value = Vec<String>> {
-    (
-        prop::sample::select(SUBCOMMANDS.to_vec()),
-        prop::collection::vec(
-            prop::sample::select(FLAGS.to_vec()).prop_flat_map(|f| {
-                (
-                    Just(f),
-                    cli_value(f),
-                    prop::sample::select(vec![true, true, true, false]),
-                )
-            }),
-            0..7,
-        ),
-        prop::sample::select(vec!["", "--json", "--log", "--help", "-V", "--bogus"]),
-    )
-        .prop_map(|(sub, flags, extra)| {
-            let mut args = vec![sub.to_owned()];
-            for (flag, value, with_value) in flags {
-                args.push(flag.to_owned());
-                if with_value {
-                    args.push(value);
+    prop::sample::select(SUBCOMMANDS.to_vec()).prop_flat_map(|sub| {
+        let own: Vec<&'static str> = own_flags(sub).into_iter().chain(PHYS).collect();
+        let flag = prop_oneof![
+            3 => prop::sample::select(own),
+            1 => prop::sample::select(FLAGS.to_vec()),
+        ];
+        let required = required_flags(sub)
+            .into_iter()
+            .map(|f| (Just(f), cli_value(f), prop::bool::weighted(0.9)))
+            .collect::<Vec<_>>();
+        (
+            Just(sub),
+            required,
+            prop::sample::select(vec!["2", "3", "1", "0", "x"]),
+            prop::collection::vec(
+                flag.prop_flat_map(|f| (Just(f), cli_value(f), prop::bool::weighted(0.75))),
+                0..4,
+            ),
+            prop::sample::select(vec![
+                "", "", "", "--json", "--log", "--help", "-V", "--bogus",
+            ]),
+        )
+            .prop_map(|(sub, required, n, flags, extra)| {
+                let mut args = vec![sub.to_owned()];
+                if matches!(sub, "sweep" | "map") {
+                    args.extend(["--n".to_owned(), n.to_owned()]);
                 }
-            }
-            if !extra.is_empty() {
-                args.push(extra.to_owned());
-            }
-            args
-        })
+                for (flag, value, given) in required {
+                    if given {
+                        args.extend([flag.to_owned(), value]);
+                    }
+                }
+                for (flag, value, with_value) in flags {
+                    args.push(flag.to_owned());
+                    if with_value {
+                        args.push(value);
+                    }
+                }
+                if !extra.is_empty() {
+                    args.push(extra.to_owned());
+                }
+                args
+            })
+    })
+}
+
+/// The fuzzing seed: fixed, so that CI explores the same cases every run and a failure
+/// can be replayed; `HYDROSERVO_FUZZ_SEED=<u64>` explores others.
+fn seed() -> proptest::test_runner::RngSeed {
+    let seed = std::env::var("HYDROSERVO_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x6879_6472_6f73_6572);
+    proptest::test_runner::RngSeed::Fixed(seed)
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: CLI_CASES, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: CLI_CASES,
+        rng_seed: seed(),
+        max_shrink_iters: 256,
+        ..ProptestConfig::default()
+    })]
 
     /// Contract: any command line gives output without NaN or infinity, or an error with
     /// a message; never a panic.
@@ -347,9 +463,9 @@ fn huge_loop_gain() {
 }
 
 /// Contract: the longest run at the smallest RK4 step (10 s at 10 ns: 10⁹ steps) keeps
-/// every frame bounded. Live, a frame does at most one call's work; the instant view
-/// computes it over many frames, each at most [`INSTANT_CALLS_PER_FRAME`] calls, and the
-/// app still answers the controls meanwhile.
+/// every frame bounded. Live, a frame does at most one call's work; pinning it computes a
+/// bounded part; the instant view computes it over many frames, each at most
+/// [`INSTANT_CALLS_PER_FRAME`] calls, and the app still answers the controls meanwhile.
 #[test]
 fn longest_run_at_the_smallest_step() {
     let link = "order=3&h=2e-5&v=0.02&x0=1e-4&method=rk4&dt=1e-8&duration=10";
@@ -367,6 +483,11 @@ fn longest_run_at_the_smallest_step() {
         last = t;
     }
     assert_sane(&mut live, link);
+    // Pinning it computes a bounded part, and says so.
+    let s = *live.state().settings();
+    live.state_mut().pin("long", s);
+    let pinned = live.state().pinned().last().expect("pinned");
+    assert!(pinned.name.starts_with("long (first "), "{}", pinned.name);
 
     // Switched to the instant view once built: the harness steps a new app until it stops
     // asking for frames, which this run does only after about 1250 of them.

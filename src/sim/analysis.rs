@@ -341,7 +341,13 @@ pub fn limit_cycle(plant: &Plant, h: f64, method: Method) -> Result<LimitCycleRe
             "limit_cycle is the second-order analysis; use critical for the third order".into(),
         ));
     }
-    SimError::check("backlash h", h, |h| h >= 0.0, "must be ≥ 0")?;
+    // Bounded as in a scenario: h = 1e308 m made the amplitude overflow to inf.
+    SimError::check(
+        "backlash h",
+        h,
+        |h| (0.0..=crate::sim::model::MAX_LENGTH).contains(&h),
+        "0 ≤ h ≤ 10 m",
+    )?;
     let flow = Flow::new(plant, method)?;
     let kt = plant.kt();
     if h == 0.0 {
@@ -571,7 +577,13 @@ pub fn critical(
             "critical is the third-order analysis; use limit_cycle for the second order".into(),
         ));
     }
-    SimError::positive("backlash h", h)?;
+    // Bounded as in a scenario: h = 1e308 m made x0_c overflow to inf.
+    SimError::check(
+        "backlash h",
+        h,
+        |h| h > 0.0 && h <= crate::sim::model::MAX_LENGTH,
+        "0 < h ≤ 10 m",
+    )?;
     SimError::check(
         "tolerance",
         rel_tol,

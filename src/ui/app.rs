@@ -105,6 +105,9 @@ pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
 /// instant view makes in one frame.
 pub const INSTANT_CALLS_PER_FRAME: usize = 4;
 
+/// Calls of the run's bounded step that pinning a run may make (about 100 ms of work).
+pub const PIN_CALLS: usize = 50;
+
 /// What is saved between visits.
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 #[serde(default)]
@@ -304,14 +307,23 @@ impl App {
         &self.pinned
     }
 
-    /// Pins the whole run of `settings` (computed at once) under `name`. Invalid settings
-    /// pin nothing.
+    /// Pins the run of `settings` (computed at once) under `name`. Invalid settings pin
+    /// nothing. A run longer than [`PIN_CALLS`] calls of the run's bounded step (10 s at a
+    /// 10 ns RK4 step would take seconds) is pinned as far as it got, and its name says so.
     pub fn pin(&mut self, name: impl Into<String>, settings: Settings) {
         let mut run = Run::new(settings);
-        run.run_to_end();
+        for _ in 0..PIN_CALLS {
+            if run.finished() || run.advance_by(settings.duration) <= 0.0 {
+                break;
+            }
+        }
+        let mut name = name.into();
+        if !run.finished() {
+            name.push_str(&format!(" (first {:.4} s)", run.time()));
+        }
         if !run.samples().is_empty() && !matches!(run.status(), Status::Invalid(_)) {
             self.pinned.push(Pinned {
-                name: name.into(),
+                name,
                 samples: run.samples().to_vec(),
             });
             let excess = self.pinned.len().saturating_sub(PALETTE.len() - 1);

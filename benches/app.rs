@@ -9,7 +9,9 @@
 //!   each frame restarts the run and recomputes the readouts (critical x0 and A*);
 //! - `slider every frame, instant`: the same in the instant view, which also computes
 //!   the whole 30 ms run every frame;
-//! - `playing`: the live run advancing with no input.
+//! - `playing`: the live run advancing with no input;
+//! - `instant view, 10 s at a 10 ns RK4 step`: a frame of the instant view while it
+//!   computes a 10⁹-step run over many frames.
 
 #![allow(clippy::unwrap_used)] // Benchmark inputs are fixed and valid.
 #![allow(missing_docs)] // criterion_group! generates undocumented functions.
@@ -79,6 +81,26 @@ fn frames(c: &mut Criterion) {
     let mut h = harness(ViewMode::Live);
     g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
     assert!(h.state().run().time() > 0.0);
+
+    // The instant view computing the longest run at the smallest RK4 step (10 s at
+    // 10 ns, 10⁹ steps) a bounded part per frame: the frame cost while it works. The run
+    // is restarted whenever it nears its end, so that every measured frame computes.
+    let long = Settings::from_query(
+        "order=3&h=2e-5&v=0.02&x0=1e-4&method=rk4&dt=1e-8&duration=10",
+        &Settings::default(),
+    )
+    .unwrap();
+    let mut h = harness(ViewMode::Instant);
+    h.state_mut().set_settings(long);
+    g.bench_function("instant view, 10 s at a 10 ns RK4 step", |b| {
+        b.iter(|| {
+            if h.state().run().time() > 9.0 {
+                h.state_mut().restart();
+            }
+            frame(&mut h);
+        });
+    });
+    assert!(!h.state().run().finished());
     g.finish();
 }
 

@@ -32,6 +32,22 @@ fn has_non_finite(text: &str) -> bool {
         .any(|w| matches!(w, "NaN" | "nan" | "inf" | "Infinity"))
 }
 
+/// `cases` cases from a fixed seed, so that CI explores the same cases every run and a
+/// failure can be replayed (`HYDROSERVO_FUZZ_SEED=<u64>` explores others); shrinking is
+/// bounded, since a failing sweep takes a while to rerun.
+fn config(cases: u32) -> ProptestConfig {
+    let seed = std::env::var("HYDROSERVO_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x6879_6472_6f73_6572);
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        max_shrink_iters: 256,
+        ..ProptestConfig::default()
+    }
+}
+
 /// A value for a link key or a CLI flag: mostly plausible, often extreme or malformed.
 fn value() -> impl Strategy<Value = String> {
     prop_oneof![
@@ -51,11 +67,7 @@ fn value() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: LINK_CASES,
-        rng_seed: seed(),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(config(LINK_CASES))]
 
     /// Contract: any text is a link's scenario (valid, every number finite) or an error
     /// with a message.
@@ -88,11 +100,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: APP_LINK_CASES,
-        rng_seed: seed(),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(config(APP_LINK_CASES))]
 
     /// Contract: the app opens any link: its settings then are valid, and a link it could
     /// not read leaves a notice and the settings it had.
@@ -317,23 +325,8 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
     })
 }
 
-/// The fuzzing seed: fixed, so that CI explores the same cases every run and a failure
-/// can be replayed; `HYDROSERVO_FUZZ_SEED=<u64>` explores others.
-fn seed() -> proptest::test_runner::RngSeed {
-    let seed = std::env::var("HYDROSERVO_FUZZ_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0x6879_6472_6f73_6572);
-    proptest::test_runner::RngSeed::Fixed(seed)
-}
-
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: CLI_CASES,
-        rng_seed: seed(),
-        max_shrink_iters: 256,
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(config(CLI_CASES))]
 
     /// Contract: any command line gives output without NaN or infinity, or an error with
     /// a message; never a panic.

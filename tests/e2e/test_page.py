@@ -126,6 +126,12 @@ class Page:
     def close(self):
         self.context.close()
 
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
 
 def centre(rect):
     return ((rect[0] + rect[2]) / 2, (rect[1] + rect[3]) / 2)
@@ -148,16 +154,13 @@ def test(name):
 
 @test("page_starts_without_console_errors")
 def page_starts(browser, server):
-    p = Page(browser, server.url())
-    try:
+    with Page(browser, server.url()) as p:
         r = p.started()
         loading = p.page.evaluate("() => document.getElementById('loading_text') !== null")
         check(not loading, "the loading text is still there")
         time.sleep(0.5)
         check(not p.errors, f"console errors: {p.errors}")
         check(r["readouts"].get("Ok") is not None, f"no readouts: {r['readouts']}")
-    finally:
-        p.close()
 
 
 @test("first_frame_within_budget")
@@ -165,13 +168,10 @@ def first_frame(browser, server):
     # Navigation to the first painted frame, from a cold context (nothing cached).
     times = []
     for _ in range(3):
-        p = Page(browser, server.url())
-        try:
+        with Page(browser, server.url()) as p:
             r = p.wait(lambda r: r.get("first_paint_ms") is not None, "the first painted frame")
             times.append(r["first_paint_ms"])
             figures["first_frame_layout_ms"] = r["first_frame_ms"]
-        finally:
-            p.close()
     best, worst = min(times), max(times)
     figures["first_frame_ms"] = times
     print(f"    first frame painted after {', '.join(f'{t:.0f}' for t in times)} ms "
@@ -193,8 +193,7 @@ def wasm_size(browser, server):
 
 @test("canvas_is_drawn")
 def canvas_drawn(browser, server):
-    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1.4e-4&duration=0.05"))
-    try:
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1.4e-4&duration=0.05")) as p:
         p.wait(lambda r: r["run"]["samples"] > 100, "a run with samples")
         shot = Image.open(io.BytesIO(p.page.screenshot())).convert("RGB")
         stat = ImageStat.Stat(shot)
@@ -209,14 +208,11 @@ def canvas_drawn(browser, server):
         box = tuple(int(v) for v in rect)
         view = shot.crop(box)
         check(len(view.getcolors(1 << 24) or []) >= 50, "the 3D view is empty")
-    finally:
-        p.close()
 
 
 @test("link_opens_its_scenario")
 def link_opens(browser, server):
-    p = Page(browser, server.url("order=2&h=3.5e-5&v=0.01&x0=-2e-4&duration=0.3&tab=time"))
-    try:
+    with Page(browser, server.url("order=2&h=3.5e-5&v=0.01&x0=-2e-4&duration=0.3&tab=time")) as p:
         r = p.started()
         s = r["scenario"]
         check((s["order"], s["h"], s["v"], s["x0"], s["duration"]) == (2, 3.5e-5, 0.01, -2e-4, 0.3),
@@ -228,26 +224,20 @@ def link_opens(browser, server):
               r["link"])
         # The address bar follows the app's link.
         check(p.page.evaluate("() => location.hash").lstrip("#") == r["link"], "address bar")
-    finally:
-        p.close()
 
 
 @test("bad_link_is_a_notice")
 def bad_link(browser, server):
-    p = Page(browser, server.url("order=7&h=abc"))
-    try:
+    with Page(browser, server.url("order=7&h=abc")) as p:
         r = p.started()
         check(r["notice"] and "order" in r["notice"], f"notice {r['notice']}")
         check(r["scenario"]["order"] in (2, 3), "the app runs a valid scenario")
         check(not p.errors, f"console errors: {p.errors}")
-    finally:
-        p.close()
 
 
 @test("slider_drag_changes_h")
 def slider_drag(browser, server):
-    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
-    try:
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
         r = p.started()
         rect = r["widgets"]["Backlash h (µm)"]
         y = (rect[1] + rect[3]) / 2
@@ -258,14 +248,11 @@ def slider_drag(browser, server):
         check(r2["run"]["time"] >= 0, "the run restarted")
         link = {k: v[0] for k, v in urllib.parse.parse_qs(r2["link"]).items()}
         check(float(link["h"]) == r2["scenario"]["h"], f"the link says h = {link['h']}")
-    finally:
-        p.close()
 
 
 @test("view_drag_turns_the_camera")
 def view_drag(browser, server):
-    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
-    try:
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
         r = p.started()
         c = centre(r["widgets"]["Phase space view"])
         p.drag(c, (c[0] + 80, c[1] + 30))
@@ -274,14 +261,11 @@ def view_drag(browser, server):
         dpitch = r2["camera"][1] - r["camera"][1]
         check(abs(dyaw) > 0.05, f"yaw moved {dyaw}")
         check(abs(dpitch) > 0.01, f"pitch moved {dpitch}")
-    finally:
-        p.close()
 
 
 @test("critical_values_equal_the_cli")
 def critical_equal(browser, server):
-    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
-    try:
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
         r = p.started()
         v = r["readouts"]["Ok"]
         native = json.loads(cli("critical", "--v", "0.02", "--h", "2e-5", "--tol", "1e-6", "--json"))
@@ -293,14 +277,11 @@ def critical_equal(browser, server):
             check(rel(page[k], cli_v[k]) <= REL_TOL, f"{k}: page {page[k]!r}, CLI {cli_v[k]!r}")
         figures["critical"] = page
         print(f"    x0_c = {page['x0_critical']!r} m (page) vs {cli_v['x0_critical']!r} (CLI)")
-    finally:
-        p.close()
 
 
 @test("limit_cycle_equals_the_cli")
 def cycle_equal(browser, server):
-    p = Page(browser, server.url("order=2&h=2e-5&x0=1e-4&manual=1&k=2014&t=0.01"))
-    try:
+    with Page(browser, server.url("order=2&h=2e-5&x0=1e-4&manual=1&k=2014&t=0.01")) as p:
         r = p.started()
         v = r["readouts"]["Ok"]
         check(v["cycle"] is not None, f"no limit cycle: {v}")
@@ -310,15 +291,12 @@ def cycle_equal(browser, server):
             check(rel(v["cycle"][i], native[k]) <= REL_TOL,
                   f"{k}: page {v['cycle'][i]!r}, CLI {native[k]!r}")
         print(f"    A = {v['cycle'][0]!r} m (page) vs {native['amplitude']!r} (CLI)")
-    finally:
-        p.close()
 
 
 @test("final_state_equals_the_cli")
 def final_equal(browser, server):
     # A short run, live at the default speed, to its end.
-    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4&duration=0.004"))
-    try:
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4&duration=0.004")) as p:
         r = p.wait(lambda q: q["run"]["finished"], "the run to finish", timeout=60)
         s = r["scenario"]
         out = cli("simulate", "--order", "3", "--v", repr(s["v"]), "--h", repr(s["h"]),
@@ -331,14 +309,11 @@ def final_equal(browser, server):
         for name, a, b in zip(["t", "x", "dx/dt", "d2x/dt2"], page, last):
             check(rel(a, b) <= REL_TOL, f"{name}: page {a!r}, CLI {b!r}")
         print(f"    last sample {page} (page) vs {last} (CLI)")
-    finally:
-        p.close()
 
 
 @test("unstable_run_stops_and_recovers")
 def recovers(browser, server):
-    p = Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2"))
-    try:
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2")) as p:
         r = p.wait(lambda q: q["run"]["finished"], "the unstable run to stop", timeout=60)
         check("unstable" in r["run"]["status"] or "diverg" in r["run"]["status"],
               f"status {r['run']['status']}")
@@ -351,18 +326,12 @@ def recovers(browser, server):
                     or "unstable" not in q["run"]["status"], "a new run")
         check(r2["notice"] is None, f"notice {r2['notice']}")
         check(not p.errors, f"console errors: {p.errors}")
-    finally:
-        p.close()
 
 
 @test("works_offline_after_the_first_visit")
 def offline(browser, server):
-    context = browser.new_context(viewport=VIEWPORT, service_workers="allow")
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    try:
-        page.goto(server.url("order=3&h=2e-5&v=0.02&x0=1e-4"))
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
+        page = p.page
         page.wait_for_function("() => navigator.serviceWorker.controller !== null", timeout=30000)
         page.wait_for_function(
             """async () => {
@@ -378,17 +347,16 @@ def offline(browser, server):
         # The server is gone: a request for a file the cache does not have now fails.
         gone = page.evaluate("() => fetch('/not-cached-probe').then(() => false, () => true)")
         check(gone, "the server still answers")
+        p.errors.clear()  # the probe's failed load is logged as an error
         page.reload()
         page.wait_for_function(
             "() => window.hydroservo && JSON.parse(window.hydroservo.report()).frames >= 3",
             timeout=30000)
-        r = json.loads(page.evaluate("() => window.hydroservo.report()"))
+        r = p.report()
         check(page.evaluate("() => document.getElementById('loading_text') === null"),
               "the loading text is still there")
         check(r["scenario"]["x0"] == 1e-4, f"scenario {r['scenario']}")
-        check(not errors, f"page errors: {errors}")
-    finally:
-        context.close()
+        check(not p.errors, f"console errors: {p.errors}")
 
 
 def main():

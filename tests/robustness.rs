@@ -136,40 +136,17 @@ const SUBCOMMANDS: [&str; 10] = [
     "map",
     "nonsense",
 ];
-/// Every flag of the CLI.
-const FLAGS: [&str; 31] = [
-    "--order",
-    "--v",
-    "--k",
-    "--t",
-    "--two-zeta",
-    "--p0",
-    "--area",
-    "--mass",
-    "--volume",
-    "--beta0",
-    "--friction",
-    "--pa",
-    "--overlap",
-    "--speed-gain",
-    "--h",
-    "--x0",
-    "--xk0",
-    "--t-end",
-    "--dt",
-    "--sample",
-    "--method",
-    "--rk4-backlash",
-    "--format",
-    "--initial",
-    "--tol",
-    "--over",
-    "--from",
-    "--to",
-    "--n",
-    "--v-to",
-    "--values",
-];
+/// Every flag of the CLI: those of each subcommand and the physical data.
+fn all_flags() -> Vec<&'static str> {
+    let mut all: Vec<&'static str> = SUBCOMMANDS
+        .iter()
+        .flat_map(|sub| own_flags(sub))
+        .chain(PHYS)
+        .collect();
+    all.sort_unstable();
+    all.dedup();
+    all
+}
 
 /// A value for a CLI flag. Counts and durations stay small enough that a valid command
 /// runs in milliseconds; everything else is as in [`value`].
@@ -283,7 +260,7 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
         let own: Vec<&'static str> = own_flags(sub).into_iter().chain(PHYS).collect();
         let flag = prop_oneof![
             3 => prop::sample::select(own),
-            1 => prop::sample::select(FLAGS.to_vec()),
+            1 => prop::sample::select(all_flags()),
         ];
         let required = required_flags(sub)
             .into_iter()

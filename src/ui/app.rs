@@ -202,23 +202,13 @@ impl App {
         let mut view_error = None;
         for (key, value) in form_urlencoded::parse(query.as_bytes()) {
             match key.as_ref() {
-                "tab" => match TAB_KEYS.iter().find(|(k, _)| *k == value) {
-                    Some((_, t)) => self.prefs.tab = *t,
-                    None => {
-                        view_error = Some(format!(
-                            "tab = {value:?}: expected one of {}",
-                            keys(&TAB_KEYS)
-                        ))
-                    }
+                "tab" => match from_key(&TAB_KEYS, "tab", &value) {
+                    Ok(t) => self.prefs.tab = t,
+                    Err(e) => view_error = Some(e),
                 },
-                "view" => match VIEW_KEYS.iter().find(|(k, _)| *k == value) {
-                    Some((_, v)) => self.analysis.view = *v,
-                    None => {
-                        view_error = Some(format!(
-                            "view = {value:?}: expected one of {}",
-                            keys(&VIEW_KEYS)
-                        ))
-                    }
+                "view" => match from_key(&VIEW_KEYS, "view", &value) {
+                    Ok(v) => self.analysis.view = v,
+                    Err(e) => view_error = Some(e),
                 },
                 _ => {
                     rest.append_pair(&key, &value);
@@ -379,11 +369,7 @@ impl App {
                 last: self.run.current().map(|s| [s.t, s.x, s.v, s.a]),
             },
             camera: [cam.yaw, cam.pitch, cam.zoom],
-            tab: TAB_KEYS
-                .iter()
-                .find(|(_, t)| *t == self.prefs.tab)
-                .map(|(k, _)| (*k).to_owned())
-                .unwrap_or_default(),
+            tab: key_of(&TAB_KEYS, self.prefs.tab).to_owned(),
             notice: self.notice.clone(),
             widgets: super::hook::widgets(ctx),
             pixels_per_point: ctx.pixels_per_point(),
@@ -393,13 +379,10 @@ impl App {
     /// The shareable link of the current settings (a URL fragment without the `#`).
     pub fn link(&self) -> String {
         let mut link = self.settings.to_query();
-        let tab = TAB_KEYS.iter().find(|(_, t)| *t == self.prefs.tab);
-        if let Some((key, _)) = tab.filter(|(_, t)| *t != Tab::Both) {
-            link.push_str(&format!("&tab={key}"));
-            if self.prefs.tab == Tab::Analysis
-                && let Some((v, _)) = VIEW_KEYS.iter().find(|(_, v)| *v == self.analysis.view)
-            {
-                link.push_str(&format!("&view={v}"));
+        if self.prefs.tab != Tab::Both {
+            link.push_str(&format!("&tab={}", key_of(&TAB_KEYS, self.prefs.tab)));
+            if self.prefs.tab == Tab::Analysis {
+                link.push_str(&format!("&view={}", key_of(&VIEW_KEYS, self.analysis.view)));
             }
         }
         link
@@ -753,8 +736,20 @@ const VIEW_KEYS: [(&str, super::analysis_view::View); 4] = [
     ("describing", super::analysis_view::View::Describing),
 ];
 
-fn keys<T>(table: &[(&str, T)]) -> String {
-    table.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+/// The value of `value` in a link table, or an error naming `name` and the choices.
+fn from_key<T: Copy>(table: &[(&str, T)], name: &str, value: &str) -> Result<T, String> {
+    match table.iter().find(|(k, _)| *k == value) {
+        Some((_, t)) => Ok(*t),
+        None => {
+            let keys = table.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ");
+            Err(format!("{name} = {value:?}: expected one of {keys}"))
+        }
+    }
+}
+
+/// The link value of `t` in a link table (every variant has one).
+fn key_of<T: PartialEq>(table: &[(&'static str, T)], t: T) -> &'static str {
+    table.iter().find(|(_, v)| *v == t).map_or("", |(k, _)| *k)
 }
 
 /// Light, dark or follow the system, as words (the symbol font is not bundled).

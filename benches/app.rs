@@ -22,7 +22,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
 use hydroservo::session::Settings;
-use hydroservo::ui::{Prefs, ViewMode};
+use hydroservo::session::{Prefs, ViewMode};
 
 fn harness(mode: ViewMode) -> Harness<'static, App> {
     let mut h = Harness::builder()
@@ -32,14 +32,14 @@ fn harness(mode: ViewMode) -> Harness<'static, App> {
     let prefs = Prefs {
         mode,
         // A long run, so that the live view never completes while it is measured.
-        ..*h.state().prefs()
+        ..*h.state().session().prefs()
     };
-    h.state_mut().set_prefs(prefs);
+    h.state_mut().session_mut().set_prefs(prefs);
     let s = Settings {
         duration: 10.0,
         ..Settings::default()
     };
-    h.state_mut().set_settings(s);
+    h.state_mut().session_mut().set_settings(s);
     h.step();
     h.step();
     h
@@ -64,7 +64,7 @@ fn frames(c: &mut Criterion) {
         let mut h = harness(mode);
         if mode == ViewMode::Instant {
             let s = Settings::default();
-            h.state_mut().set_settings(s);
+            h.state_mut().session_mut().set_settings(s);
         }
         let mut i = 0u32;
         g.bench_function(name, |b| {
@@ -76,11 +76,11 @@ fn frames(c: &mut Criterion) {
                 frame(&mut h);
             });
         });
-        assert!(h.state().settings().h > 0.0);
+        assert!(h.state().session().settings().h > 0.0);
     }
     let mut h = harness(ViewMode::Live);
     g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
-    assert!(h.state().run().time() > 0.0);
+    assert!(h.state().session().run().time() > 0.0);
 
     // The instant view computing the longest run at the smallest RK4 step (10 s at
     // 10 ns, 10⁹ steps) a bounded part per frame: the frame cost while it works. The run
@@ -91,16 +91,16 @@ fn frames(c: &mut Criterion) {
     )
     .unwrap();
     let mut h = harness(ViewMode::Instant);
-    h.state_mut().set_settings(long);
+    h.state_mut().session_mut().set_settings(long);
     g.bench_function("instant view, 10 s at a 10 ns RK4 step", |b| {
         b.iter(|| {
-            if h.state().run().time() > 9.0 {
-                h.state_mut().restart();
+            if h.state().session().run().time() > 9.0 {
+                h.state_mut().session_mut().restart();
             }
             frame(&mut h);
         });
     });
-    assert!(!h.state().run().finished());
+    assert!(!h.state().session().run().finished());
     g.finish();
 }
 
@@ -152,10 +152,10 @@ fn preset_run_from(prefix: &str, x0_factor: f64) -> Vec<hydroservo::sim::Sample>
 /// options before every frame.
 fn view_harness<'a>(
     samples: &'a [hydroservo::sim::Sample],
-    mut opts: hydroservo::ui::phase_view::Options,
-    mut each_frame: impl FnMut(&mut hydroservo::ui::phase_view::Options) + 'a,
+    mut opts: hydroservo::session::PhaseOptions,
+    mut each_frame: impl FnMut(&mut hydroservo::session::PhaseOptions) + 'a,
 ) -> Harness<'a, ()> {
-    use hydroservo::ui::phase_view::{Trace, view_3d};
+    use hydroservo::ui::phase::{Trace, view_3d};
     Harness::builder()
         .with_size(egui::vec2(800.0, 700.0))
         .build_ui(move |ui| {
@@ -177,7 +177,7 @@ fn view_harness<'a>(
 /// - `growing`: Fig. 13b's run started 0.05 % farther out, a slowly growing oscillation;
 /// - `spiral`: a synthetic worst case, 200 turns that never retrace each other.
 fn phase_view(c: &mut Criterion) {
-    use hydroservo::ui::phase_view::Options;
+    use hydroservo::session::PhaseOptions as Options;
     let cases = [
         ("limit cycle", preset_run("Fig. 7b")),
         ("slow decay", preset_run("Fig. 13b")),

@@ -11,11 +11,12 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
-use hydroservo::session::studies::{self, Budget, PaperPart, Table, spaced};
+use hydroservo::session::Tab;
+use hydroservo::session::studies::{self, Budget, PaperPart, spaced};
+use hydroservo::session::table::Table;
+use hydroservo::session::{Prefs, ViewMode};
 use hydroservo::session::{Settings, StartBacklash};
 use hydroservo::sim::{InitialBacklash, Order, PhysicalParams, paper::PaperValues, sweep};
-use hydroservo::ui::app::Tab;
-use hydroservo::ui::{Prefs, ViewMode};
 
 fn paper_parts(phys: PhysicalParams) -> Vec<PaperPart> {
     let mut job = studies::paper_tab(phys, PaperValues::Runs);
@@ -189,9 +190,9 @@ fn harness() -> Harness<'static, App> {
     let prefs = Prefs {
         mode: ViewMode::Instant,
         tab: Tab::Analysis,
-        ..*h.state().prefs()
+        ..*h.state().session().prefs()
     };
-    h.state_mut().set_prefs(prefs);
+    h.state_mut().session_mut().set_prefs(prefs);
     h.step();
     h.step();
     h
@@ -234,7 +235,7 @@ fn clicking_the_map_loads_that_scenario() {
         start: StartBacklash::FromBelow,
         ..Settings::default()
     };
-    h.state_mut().set_settings(before);
+    h.state_mut().session_mut().set_settings(before);
     h.get_by_label("Stability map").click();
     for _ in 0..60 {
         h.step();
@@ -254,9 +255,9 @@ fn clicking_the_map_loads_that_scenario() {
         h.step();
     }
     h.step();
-    let s = *h.state().settings();
+    let s = *h.state().session().settings();
     assert_eq!(s.order, Order::Third);
-    assert_eq!(h.state().prefs().tab, Tab::Both);
+    assert_eq!(h.state().session().prefs().tab, Tab::Both);
     assert!(s.h > 0.0 && s.h != before.h, "h = {}", s.h);
     assert!(s.x0 >= 0.0 && s.x0 != before.x0, "x0 = {}", s.x0);
     assert!(
@@ -295,25 +296,26 @@ fn png_export_writes_a_valid_image() {
 /// says which view is shown, and a bad view value is a notice, not a panic.
 #[test]
 fn links_open_an_analysis_view() {
-    use hydroservo::ui::analysis_view::View;
+    use hydroservo::session::AnalysisView as View;
     let mut app = App::with_settings(Settings::default());
-    app.open_link("#order=3&h=2e-5&tab=analysis&view=map");
-    assert_eq!(app.prefs().tab, Tab::Analysis);
-    assert_eq!(app.analysis_view(), View::Map);
-    assert_eq!(app.settings().h, 2e-5);
-    assert!(app.notice().is_none());
-    let link = app.link();
+    app.session_mut()
+        .open_link("#order=3&h=2e-5&tab=analysis&view=map");
+    assert_eq!(app.session().prefs().tab, Tab::Analysis);
+    assert_eq!(app.session().analysis_view(), View::Map);
+    assert_eq!(app.session().settings().h, 2e-5);
+    assert!(app.session().notice().is_none());
+    let link = app.session().link();
     assert!(link.ends_with("&tab=analysis&view=map"), "{link}");
     let mut again = App::with_settings(Settings::default());
-    again.open_link(&link);
-    assert_eq!(*again.settings(), *app.settings());
-    assert_eq!(again.analysis_view(), View::Map);
+    again.session_mut().open_link(&link);
+    assert_eq!(*again.session().settings(), *app.session().settings());
+    assert_eq!(again.session().analysis_view(), View::Map);
     let mut bad = App::with_settings(Settings::default());
-    bad.open_link("#h=2e-5&view=nowhere");
-    let notice = bad.notice().expect("a notice");
+    bad.session_mut().open_link("#h=2e-5&view=nowhere");
+    let notice = bad.session().notice().expect("a notice");
     assert!(
         notice.contains("view") && notice.contains("nowhere"),
         "{notice}"
     );
-    assert_eq!(*bad.settings(), Settings::default());
+    assert_eq!(*bad.session().settings(), Settings::default());
 }

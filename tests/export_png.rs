@@ -10,8 +10,8 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
-use hydroservo::ui::app::Tab;
-use hydroservo::ui::{Prefs, ViewMode};
+use hydroservo::session::Tab;
+use hydroservo::session::{Prefs, ViewMode};
 
 fn png_size(path: &std::path::Path) -> (u32, u32) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -35,9 +35,9 @@ fn png_buttons_save_the_view() {
     let prefs = Prefs {
         mode: ViewMode::Instant,
         tab: Tab::Analysis,
-        ..*h.state().prefs()
+        ..*h.state().session().prefs()
     };
-    h.state_mut().set_prefs(prefs);
+    h.state_mut().session_mut().set_prefs(prefs);
     h.step();
     h.step();
     h.get_by_label("Describing function").click();
@@ -72,8 +72,8 @@ fn png_buttons_save_the_view() {
     h.get_by_label("CSV of this run").click();
     h.step();
     let text = std::fs::read_to_string(dir.join("run.csv")).expect("run.csv written");
-    let table = hydroservo::session::studies::Table::from_csv(&text).expect("reads back");
-    assert_eq!(table.rows.len(), h.state().run().samples().len());
+    let table = hydroservo::session::table::Table::from_csv(&text).expect("reads back");
+    assert_eq!(table.rows.len(), h.state().session().run().samples().len());
     assert_eq!(table.headers[1], "x (um)");
     h.get_by_label("PNG of the plots").click();
     for _ in 0..4 {

@@ -8,9 +8,9 @@ use egui::{Event, Modifiers, PointerButton, Pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
+use hydroservo::session::Tab;
 use hydroservo::session::phase::{Camera, Plane, RADIANS_PER_PIXEL};
-use hydroservo::ui::app::Tab;
-use hydroservo::ui::{Prefs, ViewMode};
+use hydroservo::session::{Prefs, ViewMode};
 
 fn harness() -> Harness<'static, App> {
     let mut h = Harness::builder()
@@ -20,16 +20,16 @@ fn harness() -> Harness<'static, App> {
     let prefs = Prefs {
         mode: ViewMode::Instant,
         tab: Tab::Phase,
-        ..*h.state().prefs()
+        ..*h.state().session().prefs()
     };
-    h.state_mut().set_prefs(prefs);
+    h.state_mut().session_mut().set_prefs(prefs);
     h.step();
     h.step();
     h
 }
 
 fn camera(h: &Harness<'_, App>) -> Camera {
-    h.state().prefs().phase.camera
+    h.state().session().prefs().phase.camera
 }
 
 fn view_centre(h: &Harness<'_, App>) -> Pos2 {
@@ -138,14 +138,26 @@ fn figure_set_pins_three_runs() {
     h.get_by_label("Fig. 15 set").click();
     h.step();
     h.step();
-    let names: Vec<&str> = h.state().pinned().iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = h
+        .state()
+        .session()
+        .pinned()
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect();
     assert_eq!(names, ["a: stable", "b: limit", "c: unstable"]);
-    assert!((h.state().settings().x0 - 110.2e-6).abs() < 1e-15);
-    assert!(h.state().pinned().iter().all(|p| p.samples.len() > 100));
+    assert!((h.state().session().settings().x0 - 110.2e-6).abs() < 1e-15);
+    assert!(
+        h.state()
+            .session()
+            .pinned()
+            .iter()
+            .all(|p| p.samples.len() > 100)
+    );
     h.get_by_label("Clear pinned").click();
     h.step();
     h.step();
-    assert!(h.state().pinned().is_empty());
+    assert!(h.state().session().pinned().is_empty());
 }
 
 /// Contract: every tab opens and draws without a missing glyph (kittest fails on one).
@@ -157,7 +169,7 @@ fn every_tab_opens() {
         h.step();
         h.step();
     }
-    assert_eq!(h.state().prefs().tab, Tab::Both);
+    assert_eq!(h.state().session().prefs().tab, Tab::Both);
     h.get_by_label("Phase space view");
     // Their tooltips draw too (kittest fails on a glyph the fonts lack).
     for tab in [
@@ -191,14 +203,14 @@ fn legend_selects_traces() {
     button(&h, row, false);
     h.step();
     h.step();
-    assert!(!h.state().trace_visible("a: inside"));
-    assert!(h.state().trace_visible("this run"));
+    assert!(!h.state().session().trace_visible("a: inside"));
+    assert!(h.state().session().trace_visible("this run"));
     h.event(Event::PointerMoved(row));
     button(&h, row, true);
     button(&h, row, false);
     h.step();
     h.step();
-    assert!(h.state().trace_visible("a: inside"));
+    assert!(h.state().session().trace_visible("a: inside"));
 }
 
 /// Contract: the 3D view of the Fig. 15 set (Figs. 13a–c at v = 2 %, 25 ms each,
@@ -207,9 +219,11 @@ fn legend_selects_traces() {
 /// after a deliberate change; look at the new image before committing it.
 #[test]
 fn snapshot_fig15() {
+    use hydroservo::session::PhaseOptions as Options;
+    use hydroservo::session::pinned::FIG15_DURATION;
     use hydroservo::session::{Run, presets};
-    use hydroservo::ui::app::{FIG15_DURATION, PALETTE};
-    use hydroservo::ui::phase_view::{Options, Trace, view_3d};
+    use hydroservo::ui::phase::{Trace, view_3d};
+    use hydroservo::ui::theme::PALETTE;
     let runs: Vec<(String, Vec<hydroservo::sim::Sample>)> = ["Fig. 13a", "Fig. 13b", "Fig. 13c"]
         .iter()
         .map(|prefix| {

@@ -15,10 +15,10 @@
 use egui_kittest::Harness;
 use hydroservo::App;
 use hydroservo::cli::{CliError, run_args};
-use hydroservo::session::Settings;
+use hydroservo::session::INSTANT_CALLS_PER_FRAME;
 use hydroservo::session::live::MAX_RK4_STEPS_PER_CALL;
-use hydroservo::ui::app::INSTANT_CALLS_PER_FRAME;
-use hydroservo::ui::{Prefs, ViewMode};
+use hydroservo::session::{Link, Settings};
+use hydroservo::session::{Prefs, ViewMode};
 use proptest::prelude::*;
 
 /// Cases of each fuzz target (the closing note of issue 6 reports them).
@@ -102,8 +102,9 @@ proptest! {
 proptest! {
     #![proptest_config(config(APP_LINK_CASES))]
 
-    /// Contract: the app opens any link: its settings then are valid, and a link it could
-    /// not read leaves a notice and the settings it had.
+    /// Contract: the app opens any link: its settings then are valid; a link it could
+    /// read in full opens exactly its scenario without a notice, and one it could not
+    /// leaves a notice (issue 17: the keys it could read are kept, the others named).
     #[test]
     fn the_app_opens_any_link(pairs in prop::collection::vec(
         (prop::sample::select(vec![
@@ -113,13 +114,21 @@ proptest! {
     )) {
         let link = pairs.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join("&");
         let mut app = App::with_settings(Settings::default());
-        app.open_link(&link);
-        prop_assert!(app.settings().validated().is_ok());
-        if app.notice().is_some() {
-            prop_assert_eq!(*app.settings(), Settings::default(), "{}", link);
+        app.session_mut().open_link(&link);
+        prop_assert!(app.session().settings().validated().is_ok());
+        let base = Link { settings: Settings::default(), ..Link::default() };
+        match Link::parse(&link, &base) {
+            Ok(read) => {
+                prop_assert!(app.session().notice().is_none(), "{}", link);
+                prop_assert_eq!(*app.session().settings(), read.settings, "{}", link);
+            }
+            Err(e) => {
+                let notice = app.session().notice().unwrap_or_default().to_owned();
+                prop_assert!(notice.contains(&e.to_string()), "{}: {} not in {}", link, e, notice);
+            }
         }
-        app.advance_frame(1.0 / 60.0);
-        prop_assert!(app.run().samples().iter().all(|s| s.x.is_finite() && s.v.is_finite()));
+        app.session_mut().advance_frame(1.0 / 60.0);
+        prop_assert!(app.session().run().samples().iter().all(|s| s.x.is_finite() && s.v.is_finite()));
     }
 }
 
@@ -311,7 +320,8 @@ proptest! {
     fn any_command_line_is_output_or_an_error(args in command_line()) {
         match run_args(&args) {
             Ok(out) => prop_assert!(!has_non_finite(&out), "{args:?} printed a non-finite number:\n{out}"),
-            Err(CliError::Usage(m)) => prop_assert!(!m.trim().is_empty(), "{args:?}"),
+            Err(CliError::Usage(m) | CliError::Input(m)) => prop_assert!(!m.trim().is_empty(), "{args:?}"),
+            Err(e @ CliError::Row { .. }) => prop_assert!(!e.to_string().trim().is_empty(), "{args:?}"),
             Err(CliError::Sim(e)) => prop_assert!(!e.to_string().trim().is_empty(), "{args:?}"),
         }
     }
@@ -327,10 +337,10 @@ fn app_at(link: &str, mode: ViewMode, frames: usize) -> Harness<'static, App> {
             let mut app = App::new(cc);
             let prefs = Prefs {
                 mode,
-                ..*app.prefs()
+                ..*app.session().prefs()
             };
-            app.set_prefs(prefs);
-            app.open_link(&link);
+            app.session_mut().set_prefs(prefs);
+            app.session_mut().open_link(&link);
             app
         });
     for _ in 0..frames {
@@ -344,8 +354,8 @@ fn app_at(link: &str, mode: ViewMode, frames: usize) -> Harness<'static, App> {
 fn assert_sane(h: &mut Harness<'static, App>, case: &str) {
     let ctx = h.ctx.clone();
     let app = h.state_mut();
-    assert_eq!(app.notice(), None, "{case}: the link was refused");
-    for s in app.run().samples() {
+    assert_eq!(app.session().notice(), None, "{case}: the link was refused");
+    for s in app.session().run().samples() {
         assert!(
             [s.t, s.x, s.v, s.a, s.xk].iter().all(|x| x.is_finite()),
             "{case}: a non-finite sample {s:?}"
@@ -381,7 +391,10 @@ fn tiny_backlash() {
     ] {
         let mut h = app_at(link, ViewMode::Live, 20);
         assert_sane(&mut h, link);
-        assert!(h.state().run().time() > 0.0, "{link}: the run did not move");
+        assert!(
+            h.state().session().run().time() > 0.0,
+            "{link}: the run did not move"
+        );
     }
 }
 
@@ -393,7 +406,12 @@ fn air_ratio_at_its_limit() {
         let link = "order=3&h=2e-5&v=0.999&x0=1e-4";
         let mut h = app_at(link, mode, 10);
         assert_sane(&mut h, link);
-        let p = h.state().settings().plant().expect("a plant at v = 0.999");
+        let p = h
+            .state()
+            .session()
+            .settings()
+            .plant()
+            .expect("a plant at v = 0.999");
         assert!(p.hurwitz_margin() < 0.0, "v = 0.999 is past v*");
     }
 }
@@ -409,7 +427,7 @@ fn zero_initial_displacement() {
     ] {
         let mut h = app_at(link, ViewMode::Instant, 2);
         assert_sane(&mut h, link);
-        let run = h.state().run();
+        let run = h.state().session().run();
         assert!(run.finished(), "{link}: {:?}", run.status());
         assert!(
             run.samples().iter().all(|s| s.x.abs() <= 10.0 * 2e-5),
@@ -444,7 +462,7 @@ fn longest_run_at_the_smallest_step() {
     let mut last = 0.0;
     for _ in 0..5 {
         live.step();
-        let t = live.state().run().time();
+        let t = live.state().session().run().time();
         assert!(
             t - last <= per_call * (1.0 + 1e-9),
             "a live frame advanced {} s",
@@ -454,9 +472,9 @@ fn longest_run_at_the_smallest_step() {
     }
     assert_sane(&mut live, link);
     // Pinning it computes a bounded part, and says so.
-    let s = *live.state().settings();
-    live.state_mut().pin("long", s);
-    let pinned = live.state().pinned().last().expect("pinned");
+    let s = *live.state().session().settings();
+    live.state_mut().session_mut().pin("long", s);
+    let pinned = live.state().session().pinned().last().expect("pinned");
     assert!(pinned.name.starts_with("long (first "), "{}", pinned.name);
 
     // Switched to the instant view once built: the harness steps a new app until it stops
@@ -464,14 +482,14 @@ fn longest_run_at_the_smallest_step() {
     let mut instant = app_at(link, ViewMode::Live, 0);
     let prefs = Prefs {
         mode: ViewMode::Instant,
-        ..*instant.state().prefs()
+        ..*instant.state().session().prefs()
     };
-    instant.state_mut().set_prefs(prefs);
-    let mut last = instant.state().run().time();
+    instant.state_mut().session_mut().set_prefs(prefs);
+    let mut last = instant.state().session().run().time();
     assert!(last > 0.0, "the instant view starts computing at once");
     for _ in 0..5 {
         instant.step();
-        let t = instant.state().run().time();
+        let t = instant.state().session().run().time();
         let bound = INSTANT_CALLS_PER_FRAME as f64 * per_call;
         assert!(
             t > last && t - last <= bound * (1.0 + 1e-9),
@@ -481,20 +499,20 @@ fn longest_run_at_the_smallest_step() {
         last = t;
     }
     assert!(
-        !instant.state().run().finished(),
+        !instant.state().session().run().finished(),
         "10⁹ steps cannot be done in 6 frames"
     );
     assert_sane(&mut instant, link);
     // The controls still answer: a new setting replaces the long run at once.
-    let mut s = *instant.state().settings();
+    let mut s = *instant.state().session().settings();
     s.integrator = hydroservo::session::Integrator::Exact;
     s.duration = 0.02;
-    instant.state_mut().set_settings(s);
+    instant.state_mut().session_mut().set_settings(s);
     instant.step();
     assert!(
-        instant.state().run().finished(),
+        instant.state().session().run().finished(),
         "{:?}",
-        instant.state().run().status()
+        instant.state().session().run().status()
     );
 }
 
@@ -507,25 +525,32 @@ fn recovers_from_errors_without_a_reload() {
         ViewMode::Instant,
         2,
     );
-    let status = h.state().run().status();
+    let status = h.state().session().run().status();
     assert!(
         matches!(status, hydroservo::session::Status::Diverged(_)),
         "{status:?}"
     );
-    let mut s = *h.state().settings();
+    let mut s = *h.state().session().settings();
     s.x0 = 5e-5;
-    h.state_mut().set_settings(s);
+    h.state_mut().session_mut().set_settings(s);
     h.step();
-    let status = h.state().run().status();
+    let status = h.state().session().run().status();
     assert_eq!(status, hydroservo::session::Status::Completed, "{status:?}");
     assert_sane(&mut h, "after the diverged run");
 
-    h.state_mut().open_link("order=3&h=nan");
-    assert!(h.state().notice().is_some(), "a bad link leaves a notice");
+    h.state_mut().session_mut().open_link("order=3&h=nan");
+    assert!(
+        h.state().session().notice().is_some(),
+        "a bad link leaves a notice"
+    );
     h.step();
-    h.state_mut().open_link("order=2&h=3e-5");
+    h.state_mut().session_mut().open_link("order=2&h=3e-5");
     h.step();
-    assert_eq!(h.state().notice(), None, "a good link clears the notice");
-    assert_eq!(h.state().settings().h, 3e-5);
-    assert!(h.state().run().time() > 0.0);
+    assert_eq!(
+        h.state().session().notice(),
+        None,
+        "a good link clears the notice"
+    );
+    assert_eq!(h.state().session().settings().h, 3e-5);
+    assert!(h.state().session().run().time() > 0.0);
 }

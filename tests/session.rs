@@ -219,7 +219,7 @@ fn invalid_settings_are_reported() {
     let mut run = Run::new(bad);
     run.run_to_end();
     match run.status() {
-        Status::Invalid(msg) => assert!(msg.contains("RK4"), "{msg}"),
+        Status::Invalid(e) => assert!(e.to_string().contains("RK4"), "{e}"),
         other => panic!("expected invalid, got {other:?}"),
     }
     assert!(Readouts::compute(&bad).is_err());

@@ -8,8 +8,8 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
+use hydroservo::session::{Prefs, ViewMode};
 use hydroservo::session::{Settings, Status, presets};
-use hydroservo::ui::{Prefs, ViewMode};
 
 const FRAME_DT: f32 = 1.0 / 60.0;
 
@@ -20,7 +20,7 @@ fn harness_with(settings: Option<Settings>) -> Harness<'static, App> {
         .build_eframe(move |cc| {
             let mut app = App::new(cc);
             if let Some(s) = settings {
-                app.set_settings(s);
+                app.session_mut().set_settings(s);
             }
             app
         })
@@ -88,11 +88,11 @@ fn every_control_has_an_accessible_label() {
     for label in ["Gain K (1/s)", "Time constant T (ms)", "Damping ratio ζ"] {
         h.get_by_label(label);
     }
-    assert!(h.state().settings().manual_plant);
+    assert!(h.state().session().settings().manual_plant);
     // RK4 shows its step.
-    let mut s = *h.state().settings();
+    let mut s = *h.state().session().settings();
     s.integrator = hydroservo::session::Integrator::Rk4;
-    h.state_mut().set_settings(s);
+    h.state_mut().session_mut().set_settings(s);
     h.step();
     h.get_by_label("RK4 step dt (µs)");
     h.get_by_label("RK4 backlash");
@@ -106,11 +106,18 @@ fn sliders_change_parameters_and_trajectory() {
     // Compute the whole run at once, so that trajectories can be compared.
     let prefs = Prefs {
         mode: ViewMode::Instant,
-        ..*h.state().prefs()
+        ..*h.state().session().prefs()
     };
-    h.state_mut().set_prefs(prefs);
+    h.state_mut().session_mut().set_prefs(prefs);
     h.step();
-    let before: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+    let before: Vec<f64> = h
+        .state()
+        .session()
+        .run()
+        .samples()
+        .iter()
+        .map(|s| s.x)
+        .collect();
     assert!(before.len() > 100);
 
     type Field = fn(&Settings) -> f64;
@@ -120,25 +127,46 @@ fn sliders_change_parameters_and_trajectory() {
         ("Initial displacement x0 (µm)", 80.0, |s| s.x0, 80e-6),
     ];
     for (label, shown, field, si) in fields {
-        let prev: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+        let prev: Vec<f64> = h
+            .state()
+            .session()
+            .run()
+            .samples()
+            .iter()
+            .map(|s| s.x)
+            .collect();
         h.get_by_role_and_label(Role::Slider, label)
             .set_value_accesskit(shown);
         h.step();
         h.step();
-        let got = field(h.state().settings());
+        let got = field(h.state().session().settings());
         assert!(
             (got - si).abs() <= 1e-12 * si,
             "{label}: {got}, expected {si}"
         );
         assert_eq!(
-            field(h.state().run().settings()),
+            field(h.state().session().run().settings()),
             got,
             "{label}: the run uses the new value"
         );
-        let after: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+        let after: Vec<f64> = h
+            .state()
+            .session()
+            .run()
+            .samples()
+            .iter()
+            .map(|s| s.x)
+            .collect();
         assert_ne!(prev, after, "{label}: the trajectory changed");
     }
-    let after: Vec<f64> = h.state().run().samples().iter().map(|s| s.x).collect();
+    let after: Vec<f64> = h
+        .state()
+        .session()
+        .run()
+        .samples()
+        .iter()
+        .map(|s| s.x)
+        .collect();
     assert_ne!(before, after);
 }
 
@@ -156,9 +184,9 @@ fn presets_set_documented_values() {
         h.get_by_label(p.name).click();
         h.step();
         h.step();
-        assert_eq!(*h.state().settings(), p.settings, "{}", p.name);
+        assert_eq!(*h.state().session().settings(), p.settings, "{}", p.name);
         assert!(
-            !matches!(h.state().run().status(), Status::Invalid(_)),
+            !matches!(h.state().session().run().status(), Status::Invalid(_)),
             "{}",
             p.name
         );
@@ -186,14 +214,14 @@ fn presets_set_documented_values() {
 fn live_loop_advances_by_frame_time_times_speed() {
     let mut h = harness();
     h.step();
-    let speed = h.state().prefs().speed;
-    assert!(h.state().run().playing());
-    let t0 = h.state().run().time();
+    let speed = h.state().session().prefs().speed;
+    assert!(h.state().session().run().playing());
+    let t0 = h.state().session().run().time();
     let n = 30;
     for _ in 0..n {
         h.step();
     }
-    let dt = h.state().run().time() - t0;
+    let dt = h.state().session().run().time() - t0;
     let expected = n as f64 * f64::from(FRAME_DT) * speed;
     assert!(
         (dt - expected).abs() < 1e-9 * expected,
@@ -202,17 +230,26 @@ fn live_loop_advances_by_frame_time_times_speed() {
 
     h.get_by_label("Pause").click();
     h.step();
-    let paused_at = h.state().run().time();
+    let paused_at = h.state().session().run().time();
     for _ in 0..10 {
         h.step();
     }
-    assert_eq!(h.state().run().time(), paused_at, "pause stops time");
-    assert_eq!(h.state().run().status(), Status::Paused);
+    assert_eq!(
+        h.state().session().run().time(),
+        paused_at,
+        "pause stops time"
+    );
+    assert_eq!(h.state().session().run().status(), Status::Paused);
 
     h.get_by_label("Step").click();
     h.step();
-    let interval = h.state().run().sample_interval().expect("a valid run");
-    let stepped = h.state().run().time() - paused_at;
+    let interval = h
+        .state()
+        .session()
+        .run()
+        .sample_interval()
+        .expect("a valid run");
+    let stepped = h.state().session().run().time() - paused_at;
     assert!(
         (stepped - interval).abs() < 1e-9 * interval,
         "step advanced {stepped} s"
@@ -221,7 +258,7 @@ fn live_loop_advances_by_frame_time_times_speed() {
     h.get_by_label("Play").click();
     h.step();
     h.step();
-    assert!(h.state().run().time() > paused_at + interval);
+    assert!(h.state().session().run().time() > paused_at + interval);
 }
 
 /// Contract: the space key toggles play and pause.
@@ -229,10 +266,10 @@ fn live_loop_advances_by_frame_time_times_speed() {
 fn space_toggles_play() {
     let mut h = harness();
     h.step();
-    assert!(h.state().run().playing());
+    assert!(h.state().session().run().playing());
     h.key_press(egui::Key::Space);
     h.step();
-    assert!(!h.state().run().playing());
+    assert!(!h.state().session().run().playing());
 }
 
 /// Contract: an unstable case stops cleanly with its reason shown, and finite values.
@@ -245,15 +282,15 @@ fn unstable_case_stops_with_reason() {
     let mut h = harness_with(Some(unstable.settings));
     let prefs = Prefs {
         mode: ViewMode::Instant,
-        ..*h.state().prefs()
+        ..*h.state().session().prefs()
     };
-    h.state_mut().set_prefs(prefs);
+    h.state_mut().session_mut().set_prefs(prefs);
     h.step();
     h.step();
-    let status = h.state().run().status();
+    let status = h.state().session().run().status();
     assert!(matches!(status, Status::Diverged(_)), "{status:?}");
     h.get_by_label_contains("stopped, unstable");
-    for s in h.state().run().samples() {
+    for s in h.state().session().run().samples() {
         assert!(s.x.is_finite() && s.v.is_finite() && s.a.is_finite());
     }
     // The readout agrees: this x0 is above the critical one.
@@ -262,8 +299,8 @@ fn unstable_case_stops_with_reason() {
     h.get_by_label("Reset to defaults").click();
     h.step();
     h.step();
-    assert_eq!(*h.state().settings(), Settings::default());
-    assert_eq!(h.state().run().status(), Status::Completed);
+    assert_eq!(*h.state().session().settings(), Settings::default());
+    assert_eq!(h.state().session().run().status(), Status::Completed);
 }
 
 /// Contract: a malformed link loads the defaults and shows a notice; a good one loads its
@@ -271,21 +308,24 @@ fn unstable_case_stops_with_reason() {
 #[test]
 fn links_open_scenarios_or_explain() {
     let mut h = harness();
-    h.state_mut().open_link("order=3&h=abc&v=0.02");
+    h.state_mut()
+        .session_mut()
+        .open_link("order=3&h=abc&v=0.02");
     h.step();
     h.step(); // the panels settle on the second frame
-    assert_eq!(*h.state().settings(), Settings::default());
-    let notice = h.state().notice().expect("a notice").to_owned();
+    assert_eq!(*h.state().session().settings(), Settings::default());
+    let notice = h.state().session().notice().expect("a notice").to_owned();
     assert!(notice.contains("“h”"), "{notice}");
     h.get_by_label_contains("The link could not be used");
     h.get_by_label("Dismiss").click();
     h.step();
-    assert!(h.state().notice().is_none());
+    assert!(h.state().session().notice().is_none());
 
     h.state_mut()
+        .session_mut()
         .open_link("#order=2&h=1e-5&v=0&x0=2e-4&manual=1&k=20140&t=1e-3&zeta=0.25");
     h.step();
-    let s = h.state().settings();
+    let s = h.state().session().settings();
     assert_eq!(
         (s.order, s.h, s.x0, s.gain),
         (hydroservo::sim::Order::Second, 1e-5, 2e-4, 20140.0)
@@ -351,9 +391,9 @@ fn settings_persist_between_visits() {
     let prefs = Prefs {
         speed: 0.003,
         keep_running: true,
-        ..*first.state().prefs()
+        ..*first.state().session().prefs()
     };
-    first.state_mut().set_prefs(prefs);
+    first.state_mut().session_mut().set_prefs(prefs);
     first.step();
     let mut storage = MemoryStorage::default();
     eframe::App::save(first.state_mut(), &mut storage);
@@ -365,9 +405,9 @@ fn settings_persist_between_visits() {
             cc.storage = Some(stored);
             App::new(cc)
         });
-    assert_eq!(*second.state().settings(), fig13c);
-    assert_eq!(second.state().prefs().speed, 0.003);
-    assert!(second.state().prefs().keep_running);
+    assert_eq!(*second.state().session().settings(), fig13c);
+    assert_eq!(second.state().session().prefs().speed, 0.003);
+    assert!(second.state().session().prefs().keep_running);
 
     // A stored state from a damaged file: invalid values are not loaded.
     let mut bad = MemoryStorage::default();
@@ -384,6 +424,6 @@ fn settings_persist_between_visits() {
             cc.storage = Some(bad);
             App::new(cc)
         });
-    assert_eq!(*third.state().settings(), Settings::default());
-    assert!(third.state().prefs().speed <= hydroservo::ui::app::SPEED_RANGE.1);
+    assert_eq!(*third.state().session().settings(), Settings::default());
+    assert!(third.state().session().prefs().speed <= hydroservo::session::prefs::SPEED_RANGE.1);
 }

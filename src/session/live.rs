@@ -3,7 +3,7 @@
 
 use super::settings::Settings;
 use crate::sim::simulate::Simulation;
-use crate::sim::{Event, Sample, StopReason};
+use crate::sim::{Event, Sample, SimError, StopReason};
 
 /// Most events kept (the newest).
 pub const MAX_EVENTS: usize = 10_000;
@@ -27,8 +27,8 @@ pub enum Status {
     Completed,
     /// The motion ran away; the reason says where and when.
     Diverged(StopReason),
-    /// The settings cannot be run; the message names the bad value.
-    Invalid(String),
+    /// The settings cannot be run; the error names the bad value.
+    Invalid(SimError),
 }
 
 impl Status {
@@ -45,7 +45,7 @@ impl Status {
                 t * 1e3
             ),
             Self::Diverged(other) => other.describe(),
-            Self::Invalid(msg) => format!("cannot run: {msg}"),
+            Self::Invalid(e) => format!("cannot run: {e}"),
         }
     }
 }
@@ -53,7 +53,7 @@ impl Status {
 /// One displayed run.
 pub struct Run {
     settings: Settings,
-    sim: Result<Simulation, String>,
+    sim: Result<Simulation, SimError>,
     /// Start time of the current [`Simulation`] in the run's time (it restarts at 0 when
     /// the parameters change while the motion keeps running).
     t_offset: f64,
@@ -69,7 +69,7 @@ impl Run {
     pub fn new(settings: Settings) -> Self {
         let mut run = Self {
             settings,
-            sim: Err(String::new()),
+            sim: Err(SimError::Invalid("not started".into())),
             t_offset: 0.0,
             samples: Vec::new(),
             events: Vec::new(),
@@ -81,9 +81,9 @@ impl Run {
         run
     }
 
-    fn start(settings: &Settings) -> Result<Simulation, String> {
-        let (scenario, options) = settings.run_setup().map_err(|e| e.to_string())?;
-        Simulation::new(scenario, &options).map_err(|e| e.to_string())
+    fn start(settings: &Settings) -> Result<Simulation, SimError> {
+        let (scenario, options) = settings.run_setup()?;
+        Simulation::new(scenario, &options)
     }
 
     /// Starts again from the initial state of `settings` (x0 at rest).
@@ -112,8 +112,7 @@ impl Run {
         }
         let resumed = settings
             .run_setup()
-            .map_err(|e| e.to_string())
-            .and_then(|(sc, opt)| Simulation::resume(sc, &opt, &now).map_err(|e| e.to_string()));
+            .and_then(|(sc, opt)| Simulation::resume(sc, &opt, &now));
         self.settings = settings;
         self.generation += 1;
         match resumed {
@@ -219,16 +218,22 @@ impl Run {
         self.advance_by(dt)
     }
 
-    /// Computes the rest of the run at once (the "instant" view).
+    /// Computes the rest of the run at once.
     pub fn run_to_end(&mut self) {
-        while !self.finished() {
-            let before = self.time();
-            self.advance_by(self.settings.duration);
-            if self.time() <= before {
-                break;
-            }
-        }
+        while self.advance_calls(usize::MAX) > 0 {}
         self.lagging = false;
+    }
+
+    /// Goes on towards the end of the run with at most `calls` calls of the bounded step
+    /// ([`Self::advance_by`]: [`MAX_SAMPLES_PER_CALL`] samples or
+    /// [`MAX_RK4_STEPS_PER_CALL`] RK4 steps each), so that the caller bounds its work (the
+    /// instant view a frame, a pinned run in all). Returns the calls that advanced time.
+    pub fn advance_calls(&mut self, calls: usize) -> usize {
+        let mut made = 0;
+        while made < calls && !self.finished() && self.advance_by(self.settings.duration) > 0.0 {
+            made += 1;
+        }
+        made
     }
 
     /// Advances simulated time by `dt` (s), at most to the duration and within the work

@@ -1,20 +1,35 @@
-//! The state of one session of the app, with no UI: what the user set ([`settings`]), the
-//! paper's cases ([`presets`]), the run being shown ([`live`]), the analysis readouts
-//! ([`readouts`]), the thinning of long series for drawing ([`decimate`]) and the geometry
-//! of the phase-space view ([`phase`]), and the analysis views' progressive computations
-//! and CSV tables ([`studies`]).
+//! The state of one session of the app, with no UI. [`Session`] holds it and owns every
+//! computation the app makes; the egui layer ([`crate::ui`]) only draws it and forwards
+//! the user's input, so all of the behaviour here is tested natively without a window.
 //!
-//! The egui layer ([`crate::ui`]) only draws these and forwards the user's input, so all
-//! of the behaviour here is tested natively without a window.
+//! - What the user sets: [`settings`] (the scenario, validated), [`prefs`] (how it is
+//!   shown), [`link`] (both as a shareable URL fragment), [`presets`] (the paper's cases).
+//! - What is computed: [`live`] (the run shown, advanced frame by frame), [`readouts`]
+//!   (limit cycle, critical values), [`pinned`] (runs kept for comparison), [`analysis`]
+//!   (the analysis views' jobs) over [`studies`] (progressive computations and the
+//!   studies' ranges), exported as [`table`]s (CSV).
+//! - For drawing: [`decimate`] (thinning of time series) and [`phase`] (the axonometric
+//!   camera, axis scaling, dash splitting and thinning of the phase-space view).
+//! - [`keyed`]: the one caching rule (a value kept with the key it was computed for).
 
+pub mod analysis;
 pub mod decimate;
+pub mod keyed;
+pub mod link;
 pub mod live;
 pub mod phase;
+pub mod pinned;
+pub mod prefs;
 pub mod presets;
 pub mod readouts;
 pub mod settings;
+mod state;
 pub mod studies;
+pub mod table;
 
+pub use link::{AnalysisView, Link, LinkError, Tab};
 pub use live::{Run, Status};
+pub use prefs::{PhaseOptions, Prefs, ViewMode};
 pub use readouts::Readouts;
-pub use settings::{Integrator, LinkError, Settings, StartBacklash};
+pub use settings::{Integrator, Settings, StartBacklash};
+pub use state::{INSTANT_CALLS_PER_FRAME, MAX_FRAME_DT, Session, Stored, THIS_RUN};

@@ -5,9 +5,12 @@
 //! uses: they are properties of the model, and the exact method is fast enough to redo at
 //! every slider move (about 1.5 ms for the third-order critical values).
 
-use super::settings::{Settings, StartBacklash};
+use super::settings::Settings;
 use crate::sim::analysis::{self, Fate};
-use crate::sim::{InitialBacklash, Method, Order, Plant};
+use crate::sim::{Method, Order, Plant, SimError};
+
+/// What the fate readout says when there is no backlash.
+pub const NO_BACKLASH: &str = "no backlash: the loop is linear";
 
 /// Relative tolerance of the critical x0 shown.
 pub const CRITICAL_TOL: f64 = 1e-6;
@@ -21,8 +24,9 @@ pub struct Readouts {
     pub hurwitz_margin: Option<f64>,
     /// The air volume ratio v* (fraction) where the margin vanishes for the physical data.
     pub hurwitz_boundary: Option<f64>,
-    /// The fate of the run from x0 (exact method), or why it cannot be classified.
-    pub fate: Result<Fate, String>,
+    /// The fate of the run from x0 (exact method), or why it cannot be classified;
+    /// `None` without backlash (the loop is linear).
+    pub fate: Option<Result<Fate, SimError>>,
     /// The second-order limit cycle (exact method), when h > 0 and it exists.
     pub cycle: Option<analysis::LimitCycle>,
     /// The third-order critical values (exact method, to [`CRITICAL_TOL`]), when h > 0.
@@ -51,12 +55,9 @@ fn line(label: &str, value: String, explain: impl Into<String>) -> Line {
 }
 
 impl Readouts {
-    /// Computes the readouts; an invalid setting gives the error message.
-    pub fn compute(settings: &Settings) -> Result<Self, String> {
-        let scenario = settings
-            .validated()
-            .and_then(|s| s.scenario())
-            .map_err(|e| e.to_string())?;
+    /// Computes the readouts; an invalid setting gives the error naming it.
+    pub fn compute(settings: &Settings) -> Result<Self, SimError> {
+        let scenario = settings.validated().and_then(|s| s.scenario())?;
         let plant = scenario.plant;
         let h = settings.h;
         let mut lines = Vec::new();
@@ -76,29 +77,27 @@ impl Readouts {
             }
             lines.push(line("Hurwitz margin", format!("{m:+.5}"), explain));
         }
-        let fate = if h > 0.0 {
-            analysis::classify(&scenario, Method::Exact).map_err(|e| e.to_string())
-        } else {
-            Err("no backlash: the loop is linear".into())
-        };
+        let fate = (h > 0.0).then(|| analysis::classify(&scenario, Method::Exact));
         let (value, explain) = match &fate {
-            Ok(Fate::Converged) => ("decays", "the motion dies out inside the play ±h"),
-            Ok(Fate::Diverged) => (
+            Some(Ok(Fate::Converged)) => {
+                ("decays", "the motion dies out inside the play ±h".into())
+            }
+            Some(Ok(Fate::Diverged)) => (
                 "grows",
-                "|x| runs past 1000·max(h, |x0|): unstable from this x0",
+                "|x| runs past 1000·max(h, |x0|): unstable from this x0".into(),
             ),
-            Ok(Fate::Undecided) => (
+            Some(Ok(Fate::Undecided)) => (
                 "sustained",
-                "neither decays nor runs away: an oscillation persists",
+                "neither decays nor runs away: an oscillation persists".into(),
             ),
-            Err(e) => ("–", e.as_str()),
+            Some(Err(e)) => ("–", e.to_string()),
+            None => ("–", NO_BACKLASH.to_owned()),
         };
         lines.push(line("Run from x0", value.into(), explain));
         if h > 0.0 {
             match plant.order {
                 Order::Second => {
-                    let r = analysis::limit_cycle(&plant, h, Method::Exact)
-                        .map_err(|e| e.to_string())?;
+                    let r = analysis::limit_cycle(&plant, h, Method::Exact)?;
                     match r.cycle {
                         Some(c) => {
                             lines.push(line(
@@ -120,13 +119,16 @@ impl Readouts {
                     cycle = r.cycle;
                 }
                 Order::Third => {
-                    // The critical x0 is a property of a family of starts: x_k(0) = x0 ∓ h.
-                    let (init, family) = match settings.start {
-                        StartBacklash::FromAbove => (InitialBacklash::FromAbove, "x_k(0) = x0 + h"),
-                        _ => (InitialBacklash::FromBelow, "x_k(0) = x0 − h"),
-                    };
-                    let r = analysis::critical(&plant, h, init, Method::Exact, CRITICAL_TOL)
-                        .map_err(|e| e.to_string())?;
+                    // The critical x0 is a property of a family of starts (x_k(0) = x0 − h,
+                    // x0 + h or x0): the run's own.
+                    let family = settings.start.rule();
+                    let r = analysis::critical(
+                        &plant,
+                        h,
+                        settings.initial_backlash(),
+                        Method::Exact,
+                        CRITICAL_TOL,
+                    )?;
                     match r.x0_critical {
                         Some(x0c) => lines.push(line(
                             "Critical x0 (µm)",

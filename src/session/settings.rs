@@ -1,5 +1,6 @@
 //! What the user has set: the scenario, the integrator and the run length, in SI units,
-//! with validation, the shareable URL form and the conversion into the core's types.
+//! with validation and the conversion into the core's types. Their shareable URL form is
+//! in [`super::link`].
 
 use serde::{Deserialize, Serialize};
 
@@ -33,11 +34,12 @@ impl StartBacklash {
         }
     }
 
-    fn key(self) -> &'static str {
+    /// The rule for x_k(0), as an equation.
+    pub fn rule(self) -> &'static str {
         match self {
-            Self::FromBelow => "below",
-            Self::FromAbove => "above",
-            Self::Centred => "centred",
+            Self::FromBelow => "x_k(0) = x0 − h",
+            Self::FromAbove => "x_k(0) = x0 + h",
+            Self::Centred => "x_k(0) = x0",
         }
     }
 }
@@ -196,12 +198,13 @@ impl Settings {
         Ok(self)
     }
 
-    /// The initial backlash state for the core.
+    /// The initial backlash state for the core: the family of starts (each a rule for
+    /// x_k(0) given x0), which is what the run uses and what the critical x0 is of.
     pub fn initial_backlash(&self) -> InitialBacklash {
         match self.start {
             StartBacklash::FromBelow => InitialBacklash::FromBelow,
             StartBacklash::FromAbove => InitialBacklash::FromAbove,
-            StartBacklash::Centred => InitialBacklash::Output(self.x0),
+            StartBacklash::Centred => InitialBacklash::Centred,
         }
     }
 
@@ -248,151 +251,5 @@ impl Settings {
         let scenario = s.scenario()?;
         let options = s.options_for(&scenario.plant)?;
         Ok((scenario, options))
-    }
-}
-
-/// A shared link that could not be read.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum LinkError {
-    /// A key the app does not know.
-    #[error("unknown setting “{0}” in the link")]
-    UnknownKey(String),
-    /// A key given twice.
-    #[error("setting “{0}” appears twice in the link")]
-    Duplicate(String),
-    /// A value that is not a number or not one of the choices.
-    #[error("setting “{key}” has the value “{value}”, expected {expected}")]
-    BadValue {
-        /// The key.
-        key: String,
-        /// The value as written.
-        value: String,
-        /// What was expected.
-        expected: &'static str,
-    },
-    /// The values are numbers but the scenario is invalid.
-    #[error("the link's scenario is invalid: {0}")]
-    Invalid(#[from] SimError),
-}
-
-/// The link keys: SI units, as the command-line tool takes them.
-const KEYS: [&str; 13] = [
-    "order", "h", "v", "x0", "start", "manual", "k", "t", "zeta", "method", "dt", "rk4", "duration",
-];
-
-impl Settings {
-    /// The settings as a URL query (`order=3&h=2e-5&v=0.02&x0=5e-5…`), SI units. Every
-    /// number is written in Rust's shortest round-trip form, so
-    /// [`Self::from_query`] gives back exactly the same settings (the physical data are
-    /// not part of a link: a link states a scenario of the paper's servomechanism).
-    pub fn to_query(&self) -> String {
-        let mut q = form_urlencoded::Serializer::new(String::new());
-        q.append_pair("order", &self.order.number().to_string());
-        q.append_pair("h", &self.h.to_string());
-        q.append_pair("v", &self.v.to_string());
-        q.append_pair("x0", &self.x0.to_string());
-        q.append_pair("start", self.start.key());
-        if self.manual_plant {
-            q.append_pair("manual", "1");
-            q.append_pair("k", &self.gain.to_string());
-            q.append_pair("t", &self.time_constant.to_string());
-            q.append_pair("zeta", &self.zeta.to_string());
-        }
-        match self.integrator {
-            Integrator::Exact => {
-                q.append_pair("method", "exact");
-            }
-            Integrator::Rk4 => {
-                q.append_pair("method", "rk4");
-                q.append_pair("dt", &self.dt.to_string());
-                q.append_pair(
-                    "rk4",
-                    match self.rk4_backlash {
-                        Rk4Backlash::Clamp => "clamp",
-                        Rk4Backlash::Hold => "hold",
-                    },
-                );
-            }
-        }
-        q.append_pair("duration", &self.duration.to_string());
-        q.finish()
-    }
-
-    /// Reads a URL query or fragment (with or without its leading `?` or `#`). Keys not
-    /// given keep the values of `base`. Any unknown key, duplicate, unreadable value or
-    /// invalid scenario is an error that names it.
-    pub fn from_query(query: &str, base: &Settings) -> Result<Settings, LinkError> {
-        let query = query.trim_start_matches(['?', '#']);
-        let mut s = *base;
-        let mut seen: Vec<String> = Vec::new();
-        for (key, value) in form_urlencoded::parse(query.as_bytes()) {
-            let key = key.into_owned();
-            let value = value.trim().to_owned();
-            if !KEYS.contains(&key.as_str()) {
-                return Err(LinkError::UnknownKey(key));
-            }
-            if seen.contains(&key) {
-                return Err(LinkError::Duplicate(key));
-            }
-            let bad = |expected: &'static str| LinkError::BadValue {
-                key: key.clone(),
-                value: value.clone(),
-                expected,
-            };
-            let num = || {
-                value
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| bad("a finite number (SI units)"))
-            };
-            match key.as_str() {
-                "order" => {
-                    s.order = match value.as_str() {
-                        "2" => Order::Second,
-                        "3" => Order::Third,
-                        _ => return Err(bad("2 or 3")),
-                    }
-                }
-                "h" => s.h = num()?,
-                "v" => s.v = num()?,
-                "x0" => s.x0 = num()?,
-                "start" => {
-                    s.start = StartBacklash::ALL
-                        .into_iter()
-                        .find(|c| c.key() == value)
-                        .ok_or_else(|| bad("below, above or centred"))?
-                }
-                "manual" => {
-                    s.manual_plant = match value.as_str() {
-                        "1" | "true" => true,
-                        "0" | "false" => false,
-                        _ => return Err(bad("1 or 0")),
-                    }
-                }
-                "k" => s.gain = num()?,
-                "t" => s.time_constant = num()?,
-                "zeta" => s.zeta = num()?,
-                "method" => {
-                    s.integrator = match value.as_str() {
-                        "exact" => Integrator::Exact,
-                        "rk4" => Integrator::Rk4,
-                        _ => return Err(bad("exact or rk4")),
-                    }
-                }
-                "dt" => s.dt = num()?,
-                "rk4" => {
-                    s.rk4_backlash = match value.as_str() {
-                        "clamp" => Rk4Backlash::Clamp,
-                        "hold" => Rk4Backlash::Hold,
-                        _ => return Err(bad("clamp or hold")),
-                    }
-                }
-                "duration" => s.duration = num()?,
-                _ => return Err(LinkError::UnknownKey(key)),
-            }
-            seen.push(key);
-        }
-        Ok(s.validated()?)
     }
 }

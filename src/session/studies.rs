@@ -1,16 +1,17 @@
 //! The analysis views' computations, without any UI: the Paper tab's tables and figure
 //! data, the v sweep behind the stability map, the K·T sweep of the second-order loop, and
 //! the describing-function picture; each computed progressively ([`Progressive`]) so that
-//! a frame never waits for a whole sweep, and exported as CSV ([`Table`]).
+//! a frame never waits for a whole sweep, and exported as CSV
+//! ([`Table`](super::table::Table)).
 //!
-//! Units: SI inside, the paper's display units (µm, ms, %) in the tables' columns, named
-//! in each header.
+//! The ranges of the sweeps and the map are defined once ([`spec`]), for the app's views
+//! and the CLI's `sweep` and `map` alike, so that their tables agree by construction.
 
 use std::sync::Arc;
 
 use crate::sim::{
     InitialBacklash, Method, Order, PhysicalParams, Plant, Sample, Scenario, SimError, SimOptions,
-    describing, paper,
+    analysis, describing, paper,
     paper::{PaperValues, Reproduction},
     simulate,
     sweep::{self, HRow, KtRow, VRow},
@@ -127,6 +128,9 @@ impl<T> Progressive<T> {
     }
 }
 
+/// A sweep: one row per swept value, each the value and its row (or why it failed).
+pub type Sweep<R> = Progressive<(f64, Result<R, SimError>)>;
+
 /// `n` values from `lo` to `hi`, evenly spaced (`log`: geometrically).
 pub fn spaced(lo: f64, hi: f64, n: usize, log: bool) -> Vec<f64> {
     if n <= 1 {
@@ -144,26 +148,76 @@ pub fn spaced(lo: f64, hi: f64, n: usize, log: bool) -> Vec<f64> {
         .collect()
 }
 
+/// The ranges of the studies, for the app's analysis views and the CLI's `sweep` and
+/// `map` (their defaults), so that the tables the two give agree by construction.
+pub mod spec {
+    use super::spaced;
+    use crate::sim::{PhysicalParams, SimError, analysis};
+
+    /// Number of K·T values of the second-order sweep.
+    pub const KT_POINTS: usize = 60;
+    /// Largest K·T of the second-order sweep.
+    pub const KT_MAX: f64 = 1e4;
+    /// Number of v values of the stability map and the v sweep.
+    pub const V_POINTS: usize = 50;
+    /// Largest v of the stability map and the v sweep (fraction), unless v* is so large
+    /// that the range would be short (then 1.5 × its lower end).
+    pub const V_MAX: f64 = 0.05;
+    /// The h (m) of the stability map's table: one column of critical x0 each.
+    pub const MAP_H: [f64; 4] = [10e-6, 20e-6, 30e-6, 40e-6];
+
+    /// The range of the second-order sweep: from just above the existence threshold
+    /// 3.0448 to [`KT_MAX`].
+    pub fn kt_range() -> (f64, f64) {
+        (analysis::limit_cycle_threshold() * 1.001, KT_MAX)
+    }
+
+    /// The K·T values of the second-order sweep: [`KT_POINTS`] over [`kt_range`],
+    /// geometrically spaced.
+    pub fn kt_values() -> Vec<f64> {
+        let (lo, hi) = kt_range();
+        spaced(lo, hi, KT_POINTS, true)
+    }
+
+    /// `n` values of v, geometrically spaced, from `from` (default: 1.02·v*, the Hurwitz
+    /// boundary of `phys`, or 0.1 % when there is none) to `to` (default [`V_MAX`], or
+    /// 1.5 × the lower end when that is larger).
+    pub fn v_values(
+        phys: &PhysicalParams,
+        from: Option<f64>,
+        to: Option<f64>,
+        n: usize,
+    ) -> Result<Vec<f64>, SimError> {
+        let lo = match from {
+            Some(v) => v,
+            None => phys.hurwitz_boundary()?.map_or(0.001, |v| v * 1.02),
+        };
+        let hi = to.unwrap_or_else(|| V_MAX.max(lo * 1.5));
+        if !(lo > 0.0 && hi > lo && hi < 1.0) {
+            return Err(SimError::Invalid(format!(
+                "v from {lo} to {hi}: expected 0 < from < to < 1"
+            )));
+        }
+        Ok(spaced(lo, hi, n, true))
+    }
+}
+
 /// The v sweep of the third-order loop (critical x0/h, A\*/h, DF prediction per v), the
 /// data of the stability map and of the v sweep plot. A v where the computation fails
 /// gives its error message.
-pub fn v_sweep(
-    phys: PhysicalParams,
-    vs: Vec<f64>,
-    init: InitialBacklash,
-) -> Progressive<(f64, Result<VRow, String>)> {
+pub fn v_sweep(phys: PhysicalParams, vs: Vec<f64>, init: InitialBacklash) -> Sweep<VRow> {
     Progressive::new(vs.len(), move |i| {
         let v = vs[i];
-        (v, sweep::v_row(&phys, v, init).map_err(|e| e.to_string()))
+        (v, sweep::v_row(&phys, v, init))
     })
 }
 
 /// The K·T sweep of the second-order loop (limit-cycle A/h and P/T with the DF
 /// prediction per K·T).
-pub fn kt_sweep(kts: Vec<f64>) -> Progressive<(f64, Result<KtRow, String>)> {
+pub fn kt_sweep(kts: Vec<f64>) -> Sweep<KtRow> {
     Progressive::new(kts.len(), move |i| {
         let kt = kts[i];
-        (kt, sweep::kt_row(kt).map_err(|e| e.to_string()))
+        (kt, sweep::kt_row(kt))
     })
 }
 
@@ -195,10 +249,8 @@ pub const FIG13_DURATION: f64 = 0.02;
 pub fn paper_tab(
     phys: PhysicalParams,
     values: PaperValues,
-) -> Progressive<Result<PaperPart, String>> {
-    Progressive::new(8, move |i| {
-        paper_part(&phys, values, i).map_err(|e| e.to_string())
-    })
+) -> Progressive<Result<PaperPart, SimError>> {
+    Progressive::new(8, move |i| paper_part(&phys, values, i))
 }
 
 fn paper_part(phys: &PhysicalParams, values: PaperValues, i: usize) -> Result<PaperPart, SimError> {
@@ -289,218 +341,47 @@ pub fn df_picture(plant: &Plant) -> Result<DfPicture, SimError> {
     })
 }
 
-/// A table of numbers with named columns, the form every export takes (CSV).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Table {
-    /// Column names with their units.
-    pub headers: Vec<String>,
-    /// Rows; `None` is an empty cell (no value: no cycle, not computed).
-    pub rows: Vec<Vec<Option<f64>>>,
+/// The exact amplitude the describing-function view compares its predictions with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactAmplitude {
+    /// What it is ("exact limit cycle A/h", "exact unstable orbit A*/h").
+    pub name: &'static str,
+    /// Its amplitude in units of h.
+    pub ratio: f64,
 }
 
-/// What can go wrong reading a CSV table.
-#[derive(Debug, thiserror::Error)]
-pub enum CsvError {
-    /// Not readable as CSV.
-    #[error("not a CSV table: {0}")]
-    Format(#[from] csv::Error),
-    /// A cell that is not a number.
-    #[error("row {row}, column {column}: {text:?} is not a number")]
-    Cell {
-        /// Row, from 1 after the header.
-        row: usize,
-        /// Column, from 1.
-        column: usize,
-        /// The cell.
-        text: String,
-    },
+/// One part of the describing-function view.
+#[derive(Debug, Clone)]
+pub enum DfPart {
+    /// The Nyquist curve, the −1/N(A) locus and the intersections.
+    Picture(DfPicture),
+    /// The exact cycle (second order) or unstable orbit (third order), if there is one.
+    Exact(Option<ExactAmplitude>),
 }
 
-impl Table {
-    /// The table as CSV: a header line, then one line per row, numbers written so that
-    /// they read back bit for bit, empty cells for missing values.
-    pub fn to_csv(&self) -> String {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        // Writing to a Vec cannot fail; a failure would leave the output short, which the
-        // round-trip test would catch.
-        let _ = w.write_record(&self.headers);
-        for r in &self.rows {
-            let _ = w.write_record(
-                r.iter()
-                    .map(|v| v.map_or(String::new(), |v| format!("{v:?}"))),
-            );
+/// The describing-function view of `plant`: its picture, then the exact amplitude (two
+/// items, so that no frame waits for both).
+pub fn df_study(plant: Plant) -> Progressive<Result<DfPart, SimError>> {
+    Progressive::new(2, move |i| {
+        if i == 0 {
+            return df_picture(&plant).map(DfPart::Picture);
         }
-        let bytes = w.into_inner().unwrap_or_default();
-        String::from_utf8(bytes).unwrap_or_default()
-    }
-
-    /// Reads a table written by [`Table::to_csv`] (or any CSV of numbers with a header).
-    pub fn from_csv(text: &str) -> Result<Self, CsvError> {
-        let mut r = csv::Reader::from_reader(text.as_bytes());
-        let headers = r.headers()?.iter().map(str::to_owned).collect();
-        let mut rows = Vec::new();
-        for (i, rec) in r.records().enumerate() {
-            let rec = rec?;
-            let row = rec
-                .iter()
-                .enumerate()
-                .map(|(j, cell)| {
-                    let cell = cell.trim();
-                    if cell.is_empty() {
-                        Ok(None)
-                    } else {
-                        cell.parse::<f64>().map(Some).map_err(|_| CsvError::Cell {
-                            row: i + 1,
-                            column: j + 1,
-                            text: cell.to_owned(),
-                        })
-                    }
+        let exact = match plant.order {
+            Order::Second => analysis::limit_cycle(&plant, 1.0, Method::Exact)?
+                .cycle
+                .map(|c| ExactAmplitude {
+                    name: "exact limit cycle A/h",
+                    ratio: c.amplitude,
+                }),
+            Order::Third => {
+                analysis::critical_orbit(&plant, 1.0, Method::Exact)?.map(|o| ExactAmplitude {
+                    name: "exact unstable orbit A*/h",
+                    ratio: o.amplitude,
                 })
-                .collect::<Result<_, _>>()?;
-            rows.push(row);
-        }
-        Ok(Self { headers, rows })
-    }
-
-    /// A reproduced paper table: key, then each printed value, computed value and
-    /// relative error.
-    pub fn of_reproduction(r: &Reproduction) -> Self {
-        let mut headers = vec![r.key_label.to_owned()];
-        for l in &r.value_labels {
-            headers.push(format!("{l} paper"));
-            headers.push(format!("{l} computed"));
-            headers.push(format!("{l} rel. error"));
-        }
-        let rows = r
-            .rows
-            .iter()
-            .map(|row| {
-                let mut out = vec![Some(row.key)];
-                for c in &row.values {
-                    out.extend([Some(c.paper), c.computed, c.rel_error()]);
-                }
-                out
-            })
-            .collect();
-        Self { headers, rows }
-    }
-
-    /// A v sweep (rows that failed are left out).
-    pub fn of_v_sweep(rows: &[(f64, Result<VRow, String>)]) -> Self {
-        Self {
-            headers: [
-                "v (%)",
-                "T2 (s)",
-                "2zeta",
-                "K (1/s)",
-                "Hurwitz margin",
-                "x0_c/h",
-                "A*/h",
-                "P/T2",
-                "DF A*/h",
-                "DF P/T2",
-            ]
-            .map(str::to_owned)
-            .to_vec(),
-            rows: rows
-                .iter()
-                .filter_map(|(_, r)| r.as_ref().ok())
-                .map(|r| {
-                    vec![
-                        Some(r.v * 100.0),
-                        Some(r.t2),
-                        Some(r.two_zeta),
-                        Some(r.gain),
-                        Some(r.hurwitz_margin),
-                        r.x0_critical_ratio,
-                        r.amplitude_ratio,
-                        r.period_ratio,
-                        r.df_amplitude_ratio,
-                        r.df_period_ratio,
-                    ]
-                })
-                .collect(),
-        }
-    }
-
-    /// A K·T sweep (rows that failed are left out).
-    pub fn of_kt_sweep(rows: &[(f64, Result<KtRow, String>)]) -> Self {
-        Self {
-            headers: ["K*T", "A/h", "P/T", "multiplier", "DF A/h", "DF P/T"]
-                .map(str::to_owned)
-                .to_vec(),
-            rows: rows
-                .iter()
-                .filter_map(|(_, r)| r.as_ref().ok())
-                .map(|r| {
-                    vec![
-                        Some(r.kt),
-                        r.amplitude_ratio,
-                        r.period_ratio,
-                        r.multiplier,
-                        r.df_amplitude_ratio,
-                        r.df_period_ratio,
-                    ]
-                })
-                .collect(),
-        }
-    }
-
-    /// The stability map at these h: for each v, the critical x0 (µm) at each h (µm);
-    /// an empty cell where every run decays (no critical x0).
-    pub fn of_map(rows: &[(f64, Result<VRow, String>)], hs: &[f64]) -> Self {
-        let mut headers = vec!["v (%)".to_owned(), "x0_c/h".to_owned()];
-        headers.extend(
-            hs.iter()
-                .map(|h| format!("x0_c (um) at h = {} um", h * 1e6)),
-        );
-        Self {
-            headers,
-            rows: rows
-                .iter()
-                .filter_map(|(_, r)| r.as_ref().ok())
-                .map(|r| {
-                    let mut out = vec![Some(r.v * 100.0), r.x0_critical_ratio];
-                    out.extend(hs.iter().map(|h| r.x0_critical_ratio.map(|k| k * h * 1e6)));
-                    out
-                })
-                .collect(),
-        }
-    }
-
-    /// A trajectory: t (ms), x (µm), y = ẋ (mm/s), z = ẍ (m/s²), x_k (µm).
-    pub fn of_samples(samples: &[Sample]) -> Self {
-        Self {
-            headers: [
-                "t (ms)",
-                "x (um)",
-                "y = dx/dt (mm/s)",
-                "z = d2x/dt2 (m/s2)",
-                "x_k (um)",
-            ]
-            .map(str::to_owned)
-            .to_vec(),
-            rows: samples
-                .iter()
-                .map(|s| {
-                    vec![
-                        Some(s.t * 1e3),
-                        Some(s.x * 1e6),
-                        Some(s.v * 1e3),
-                        Some(s.a),
-                        Some(s.xk * 1e6),
-                    ]
-                })
-                .collect(),
-        }
-    }
-}
-
-/// Whether the third-order loop at this plant has a critical x0 at all: beyond the
-/// Hurwitz boundary (margin < 0) small motions die in the play and large ones grow; below
-/// it every motion decays.
-pub fn has_critical(plant: &Plant) -> bool {
-    plant.order == Order::Third && plant.hurwitz_margin() < 0.0
+            }
+        };
+        Ok(DfPart::Exact(exact))
+    })
 }
 
 #[cfg(test)]
@@ -542,22 +423,5 @@ mod tests {
         });
         let did = p.step(Budget::time(0.01));
         assert!((1..50).contains(&did), "{did} items in a 10 ms budget");
-    }
-
-    /// Contract: CSV written reads back bit for bit, empty cells included; a bad cell is
-    /// an error naming it.
-    #[test]
-    fn csv_round_trips() {
-        let t = Table {
-            headers: vec!["a (m)".into(), "b, with comma".into()],
-            rows: vec![
-                vec![Some(0.1 + 0.2), None],
-                vec![Some(-1.234_567_890_123_456_7e-300), Some(f64::MAX)],
-            ],
-        };
-        let back = Table::from_csv(&t.to_csv()).expect("reads back");
-        assert_eq!(back, t);
-        let err = Table::from_csv("a,b\n1,x\n").expect_err("x is not a number");
-        assert!(err.to_string().contains("column 2"), "{err}");
     }
 }

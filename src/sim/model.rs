@@ -52,6 +52,8 @@ pub enum InitialBacklash {
     FromBelow,
     /// `x_k(0) = x0 + h`: x0 was reached from above.
     FromAbove,
+    /// `x_k(0) = x0`: the play is centred on x0 (the gap is open).
+    Centred,
     /// `x_k(0)` given (m), within `[x0 − h, x0 + h]`.
     Output(f64),
 }
@@ -114,6 +116,7 @@ impl Scenario {
         match self.initial_backlash {
             InitialBacklash::FromBelow => self.x0 - self.backlash,
             InitialBacklash::FromAbove => self.x0 + self.backlash,
+            InitialBacklash::Centred => self.x0,
             InitialBacklash::Output(xk) => xk,
         }
     }

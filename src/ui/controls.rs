@@ -7,7 +7,7 @@ use crate::session::presets;
 use crate::session::readouts::Readouts;
 use crate::session::settings::limits;
 use crate::session::{Integrator, Settings, StartBacklash};
-use crate::sim::{Order, Rk4Backlash};
+use crate::sim::{Order, Rk4Backlash, SimError};
 
 /// A slider over `range` in display units (`scale` display units per SI unit) whose number
 /// box accepts any value in `limit` (SI). Returns true when the value changed.
@@ -414,11 +414,11 @@ fn physical_editor(ui: &mut Ui, s: &mut Settings) {
 }
 
 /// Draws the analysis readouts.
-pub fn readouts(ui: &mut Ui, r: &Result<Readouts, String>) {
+pub fn readouts(ui: &mut Ui, r: &Result<Readouts, SimError>) {
     ui.heading("Analysis (exact method)");
     match r {
         Err(e) => {
-            ui.colored_label(ui.visuals().error_fg_color, e);
+            ui.colored_label(ui.visuals().error_fg_color, e.to_string());
         }
         Ok(r) => {
             egui::Grid::new("readouts")

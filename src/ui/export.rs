@@ -1,24 +1,61 @@
-//! Saving exported files: natively a file in the working folder, in the browser a
-//! download; and PNG images of parts of the window.
+//! Saving exported files (natively a file in the working folder, in the browser a
+//! download) and PNG images of parts of the window. Every export reports its outcome in
+//! one place, the status bar's [`Note`].
 
 use std::sync::Arc;
 
 use egui::mutex::Mutex;
 
-/// The outcome of the last export, for the status bar.
+use crate::session::table::Table;
+
+/// The outcome of the last export, for the status bar. Shared, since a PNG's outcome is
+/// known only when the frame has been read back.
 pub type Note = Arc<Mutex<Option<String>>>;
 
+/// Why an export failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The image could not be encoded.
+    #[error("could not encode the PNG: {0}")]
+    Encode(#[from] png::EncodingError),
+    /// The image is larger than PNG allows.
+    #[error("the image is too large ({0}×{1} pixels)")]
+    TooLarge(usize, usize),
+    /// The working folder is unknown.
+    #[error("no working folder: {0}")]
+    NoFolder(std::io::Error),
+    /// The file could not be written.
+    #[error("{path}: {source}")]
+    Write {
+        /// Where it was to go.
+        path: String,
+        /// Why it could not.
+        source: std::io::Error,
+    },
+    /// The browser refused the download.
+    #[error("the browser refused the download: {0}")]
+    Browser(String),
+    /// The part of the window to save is not on screen.
+    #[error("the view is not on screen")]
+    OffScreen,
+}
+
 /// An image as PNG bytes (8-bit RGBA).
-pub fn png_bytes(img: &egui::ColorImage) -> Result<Vec<u8>, String> {
+pub fn png_bytes(img: &egui::ColorImage) -> Result<Vec<u8>, ExportError> {
     let [w, h] = img.size;
+    let too_large = || ExportError::TooLarge(w, h);
     let mut out = Vec::new();
     {
-        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+        let mut enc = png::Encoder::new(
+            &mut out,
+            u32::try_from(w).map_err(|_| too_large())?,
+            u32::try_from(h).map_err(|_| too_large())?,
+        );
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        let mut writer = enc.write_header()?;
         let data: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
-        writer.write_image_data(&data).map_err(|e| e.to_string())?;
+        writer.write_image_data(&data)?;
     }
     Ok(out)
 }
@@ -31,55 +68,47 @@ pub fn request_png(ctx: &egui::Context, rect: egui::Rect, file: String, note: No
     ctx.request_screenshot(move |img| {
         let size = egui::vec2(img.size[0] as f32, img.size[1] as f32) / ppp;
         let r = rect.intersect(egui::Rect::from_min_size(egui::Pos2::ZERO, size));
-        let outcome = if r.width() >= 1.0 && r.height() >= 1.0 {
+        let saved = if r.width() >= 1.0 && r.height() >= 1.0 {
             png_bytes(&img.region(&r, Some(ppp)))
                 .and_then(|bytes| save_bytes(&file, &bytes, "image/png"))
-                .map(|w| format!("Saved {file}: {w}"))
-                .unwrap_or_else(|e| format!("PNG {file} failed: {e}"))
         } else {
-            format!("PNG {file} failed: the view is not on screen")
+            Err(ExportError::OffScreen)
         };
-        *note.lock() = Some(outcome);
+        *note.lock() = Some(outcome(&file, saved));
         repaint.request_repaint();
     });
 }
 
-/// Saves `contents` as `file`; returns where it went, or why it could not.
-pub fn save_text(file: &str, contents: &str) -> Result<String, String> {
-    save_bytes(file, contents.as_bytes(), "text/csv")
+/// Saves a table as CSV `file` and reports the outcome in `note`.
+pub fn save_table(note: &Note, file: &str, table: &Table) {
+    let saved = save_bytes(file, table.to_csv().as_bytes(), "text/csv");
+    *note.lock() = Some(outcome(file, saved));
 }
 
-/// Saves `contents` as `file`; returns where it went, or why it could not.
+/// The outcome of saving `file`, in words.
+fn outcome(file: &str, saved: Result<String, ExportError>) -> String {
+    match saved {
+        Ok(place) => format!("Saved {file}: {place}"),
+        Err(e) => format!("{file} failed: {e}"),
+    }
+}
+
+/// Saves `contents` as `file`; returns where it went.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn save_bytes(file: &str, contents: &[u8], _mime: &str) -> Result<String, String> {
+pub fn save_bytes(file: &str, contents: &[u8], _mime: &str) -> Result<String, ExportError> {
     let path = std::env::current_dir()
-        .map_err(|e| e.to_string())?
+        .map_err(ExportError::NoFolder)?
         .join(file);
-    std::fs::write(&path, contents).map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&path, contents).map_err(|source| ExportError::Write {
+        path: path.display().to_string(),
+        source,
+    })?;
     Ok(path.display().to_string())
 }
 
-/// Saves `contents` as `file`; returns where it went, or why it could not.
+/// Saves `contents` as `file`; returns where it went.
 #[cfg(target_arch = "wasm32")]
-pub fn save_bytes(file: &str, contents: &[u8], mime: &str) -> Result<String, String> {
-    use wasm_bindgen::JsCast;
-    let err = |e: wasm_bindgen::JsValue| format!("{e:?}");
-    let window = web_sys::window().ok_or("no window")?;
-    let document = window.document().ok_or("no document")?;
-    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(contents));
-    let options = web_sys::BlobPropertyBag::new();
-    options.set_type(mime);
-    let blob =
-        web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).map_err(err)?;
-    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(err)?;
-    let a: web_sys::HtmlAnchorElement = document
-        .create_element("a")
-        .map_err(err)?
-        .dyn_into()
-        .map_err(|_| "not an anchor".to_owned())?;
-    a.set_href(&url);
-    a.set_download(file);
-    a.click();
-    web_sys::Url::revoke_object_url(&url).map_err(err)?;
+pub fn save_bytes(file: &str, contents: &[u8], mime: &str) -> Result<String, ExportError> {
+    super::web::download(file, contents, mime).map_err(ExportError::Browser)?;
     Ok("downloaded by the browser".to_owned())
 }

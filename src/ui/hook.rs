@@ -14,8 +14,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::session::{Readouts, Settings};
-use crate::sim::Order;
+use crate::session::{Readouts, Session, Settings};
 
 /// Where a widget is, in egui points (CSS pixels at the page's zoom 1):
 /// `[left, top, right, bottom]`.
@@ -104,10 +103,7 @@ impl Scenario {
     pub fn of(s: &Settings) -> Self {
         let plant = s.plant().ok();
         Self {
-            order: match s.order {
-                Order::Second => 2,
-                Order::Third => 3,
-            },
+            order: s.order.number(),
             h: s.h,
             v: s.v,
             x0: s.x0,
@@ -126,8 +122,9 @@ impl Values {
     pub fn of(r: &Readouts) -> Self {
         Self {
             fate: match &r.fate {
-                Ok(f) => format!("{f:?}").to_lowercase(),
-                Err(e) => e.clone(),
+                Some(Ok(f)) => format!("{f:?}").to_lowercase(),
+                Some(Err(e)) => e.to_string(),
+                None => crate::session::readouts::NO_BACKLASH.to_owned(),
             },
             cycle: r.cycle.map(|c| [c.amplitude, c.period]),
             x0_critical: r.critical.as_ref().and_then(|c| c.x0_critical),
@@ -160,14 +157,70 @@ pub fn widgets(ctx: &egui::Context) -> BTreeMap<String, Rect> {
     ctx.data(|d| d.get_temp(rects_id()).unwrap_or_default())
 }
 
-/// Milliseconds since the page's navigation started (web), `None` natively.
-pub fn now_ms() -> Option<f64> {
-    #[cfg(target_arch = "wasm32")]
-    {
-        web_sys::window()?.performance().map(|p| p.now())
+/// How many frames the app has drawn, and when the first was laid out and painted (ms
+/// after the page's navigation; web only).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Telemetry {
+    /// Frames drawn so far.
+    pub frames: u64,
+    /// When the first frame had been laid out.
+    pub first_frame_ms: Option<f64>,
+    /// When the second frame started (the first has been painted by then).
+    pub first_paint_ms: Option<f64>,
+}
+
+impl Telemetry {
+    /// Notes the start of a frame (the first frame is painted once the second starts).
+    pub fn frame_started(&mut self) {
+        if self.frames == 1 && self.first_paint_ms.is_none() {
+            self.first_paint_ms = super::web::now_ms();
+            if let Some(ms) = self.first_paint_ms {
+                log::info!("hydroservo: first frame painted {ms:.0} ms after navigation");
+            }
+        }
     }
-    #[cfg(not(target_arch = "wasm32"))]
-    None
+
+    /// Notes the end of a frame's layout.
+    pub fn frame_laid_out(&mut self) {
+        self.frames += 1;
+        if self.frames == 1 {
+            self.first_frame_ms = super::web::now_ms();
+        }
+    }
+}
+
+impl Report {
+    /// What the app shows now: the session's state, the frames drawn, and the widgets
+    /// noted in `ctx` this frame.
+    pub fn of(session: &mut Session, telemetry: &Telemetry, ctx: &egui::Context) -> Self {
+        let readouts = session
+            .readouts()
+            .as_ref()
+            .map(Values::of)
+            .map_err(ToString::to_string);
+        let run = session.run();
+        let cam = session.prefs().phase.camera;
+        Report {
+            frames: telemetry.frames,
+            first_frame_ms: telemetry.first_frame_ms,
+            first_paint_ms: telemetry.first_paint_ms,
+            link: session.link(),
+            scenario: Scenario::of(session.settings()),
+            readouts,
+            run: RunState {
+                status: run.status().describe(),
+                time: run.time(),
+                finished: run.finished(),
+                samples: run.samples().len(),
+                last: run.current().map(|s| [s.t, s.x, s.v, s.a]),
+            },
+            camera: [cam.yaw, cam.pitch, cam.zoom],
+            tab: session.prefs().tab.key().to_owned(),
+            notice: session.notice().map(str::to_owned),
+            widgets: widgets(ctx),
+            pixels_per_point: ctx.pixels_per_point(),
+        }
+    }
 }
 
 #[cfg(target_arch = "wasm32")]

@@ -1,20 +1,26 @@
-//! The egui layer: draws the session state ([`crate::session`]) and forwards the user's
-//! input. Nothing here computes physics.
+//! The egui layer: draws the session ([`crate::session::Session`]) and forwards the
+//! user's input. Nothing here computes physics.
 //!
-//! - [`app`]: the eframe [`App`], panels, live loop, persistence and the shareable link.
+//! - [`app`]: the eframe [`App`] and its frame.
+//! - [`bars`]: the top bar (time controls), the tab picker and the status bar.
 //! - [`controls`]: the control panel and the readouts.
 //! - [`plots`]: the stacked time plots.
-//! - [`phase_view`]: the 3D phase-space view and its 2D projections.
-//! - [`analysis_view`]: the Paper tab, stability map, sweeps and describing function.
+//! - [`phase`]: the 3D phase-space view and its 2D projections.
+//! - [`analysis`]: the Paper tab, stability map, sweeps and describing function.
 //! - [`export`]: saving exported files (a file natively, a download in the browser).
+//! - [`theme`]: fonts, theme and the series' colours.
+//! - [`web`]: what only the browser has (the address bar, its clock, downloads).
 //! - [`hook`]: the page's test hook, a report of what the app shows.
 
-pub mod analysis_view;
+pub mod analysis;
 pub mod app;
+pub mod bars;
 pub mod controls;
 pub mod export;
 pub mod hook;
-pub mod phase_view;
+pub mod phase;
 pub mod plots;
+pub mod theme;
+pub mod web;
 
-pub use app::{App, Prefs, ViewMode};
+pub use app::App;

@@ -4,8 +4,10 @@
 use egui::{Color32, Id, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points, Polygon};
 
-use crate::session::Run;
+use super::export::{self, Note};
 use crate::session::decimate::{min_max, visible_range};
+use crate::session::table::Table;
+use crate::session::{Run, Session, ViewMode};
 use crate::sim::Sample;
 
 /// Display units: ms, µm, mm/s, m/s².
@@ -61,6 +63,45 @@ impl Cache {
         }
         &self.series
     }
+}
+
+/// The time plots with their export buttons, filling the available space: the run shown,
+/// following its newest samples while it plays live (rolling window).
+pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &Note) {
+    ui.vertical(|ui| {
+        let area = ui.available_rect_before_wrap();
+        ui.horizontal(|ui| {
+            if ui
+                .small_button("CSV of this run")
+                .on_hover_text("Save t, x, y, z, x_k of the run shown (run.csv)")
+                .clicked()
+            {
+                export::save_table(note, "run.csv", &Table::of_samples(session.run().samples()));
+            }
+            if ui
+                .small_button("PNG of the plots")
+                .on_hover_text("Save the time plots as a PNG image (time-plots.png)")
+                .clicked()
+            {
+                export::request_png(ui.ctx(), area, "time-plots.png".to_owned(), note.clone());
+            }
+        });
+        let mut prefs = *session.prefs();
+        let follow = prefs.mode == ViewMode::Live && session.run().playing() && prefs.rolling;
+        let window = session.window();
+        show(
+            ui,
+            session.run(),
+            cache,
+            View {
+                show_xk: &mut prefs.show_xk,
+                rolling: &mut prefs.rolling,
+                follow,
+                window,
+            },
+        );
+        session.set_prefs(prefs);
+    });
 }
 
 /// Draws the three plots, filling the available space.

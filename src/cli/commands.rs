@@ -1,0 +1,166 @@
+//! One function per subcommand: it reads the parsed flags, asks the core (or the session
+//! layer's studies, for the tables the app exports), and returns a typed result. Nothing
+//! here prints; [`super::output`] formats the results.
+
+use super::CliError;
+use super::args::{
+    CriticalArgs, MapArgs, ParamsArgs, PhysJsonArgs, ReproduceArgs, Rk4Arg, SimulateArgs, SweepArg,
+    SweepArgs, check_count, method,
+};
+use crate::session::settings::limits;
+use crate::session::studies::{self, Sweep, spaced, spec};
+use crate::session::table::Table;
+use crate::sim::analysis::{self, CriticalReport, LimitCycleReport};
+use crate::sim::paper::{self, Reproduction};
+use crate::sim::{
+    self, InitialBacklash, Method, PhysicalParams, Plant, Scenario, SimOptions, Trajectory,
+};
+
+/// Most samples `simulate` prints.
+const MAX_SAMPLES: usize = 1_000_000;
+
+/// `params`: the linear element at v.
+pub(super) fn params(a: &ParamsArgs) -> Result<Plant, CliError> {
+    Ok(a.phys.params()?.third_order(a.v)?)
+}
+
+/// `table1`: Table 1 beside the formulas.
+pub(super) fn table1(a: &PhysJsonArgs) -> Result<Reproduction, CliError> {
+    Ok(paper::table1(&a.phys.params()?)?)
+}
+
+/// `hurwitz`: the air ratio v* where the loop without backlash loses stability, if the
+/// margin changes sign at all.
+pub(super) fn hurwitz(a: &PhysJsonArgs) -> Result<Option<f64>, CliError> {
+    Ok(a.phys.params()?.hurwitz_boundary()?)
+}
+
+/// A simulated run and what it was run with.
+pub(super) struct Simulated {
+    /// The linear element.
+    pub plant: Plant,
+    /// The scenario (h, x0, initial backlash).
+    pub scenario: Scenario,
+    /// The samples, events and how the run ended.
+    pub run: Trajectory,
+}
+
+/// `simulate`: one run.
+pub(super) fn simulate(a: &SimulateArgs) -> Result<Simulated, CliError> {
+    let plant = a.plant.plant()?;
+    let mut scenario = Scenario::new(plant, a.h, a.x0);
+    if let Some(xk) = a.xk0 {
+        scenario.initial_backlash = InitialBacklash::Output(xk);
+    }
+    let options = SimOptions {
+        duration: a.t_end,
+        sample_interval: a.sample.or(a.dt).unwrap_or(plant.time_constant / 20.0),
+        method: method(a.method, a.dt, a.rk4_backlash, &plant),
+        max_samples: MAX_SAMPLES,
+        ..SimOptions::default()
+    };
+    let run = sim::simulate(&scenario, &options)?;
+    Ok(Simulated {
+        plant,
+        scenario,
+        run,
+    })
+}
+
+/// `limit-cycle`: the second-order limit cycle (exact method).
+pub(super) fn limit_cycle(a: &super::args::LimitCycleArgs) -> Result<LimitCycleReport, CliError> {
+    Ok(analysis::limit_cycle(
+        &a.plant.plant()?,
+        a.h,
+        Method::Exact,
+    )?)
+}
+
+/// `critical`: the third-order critical values.
+pub(super) fn critical(a: &CriticalArgs) -> Result<CriticalReport, CliError> {
+    let plant = a.plant.plant()?;
+    let method = method(a.method, a.dt, Rk4Arg::Clamp, &plant);
+    Ok(analysis::critical(
+        &plant,
+        a.h,
+        a.initial.into(),
+        method,
+        a.tol,
+    )?)
+}
+
+/// `reproduce`: every table of the paper beside the model.
+pub(super) fn reproduce(a: &ReproduceArgs) -> Result<Vec<Reproduction>, CliError> {
+    Ok(paper::reproduce_all(
+        &PhysicalParams::default(),
+        a.values.into(),
+    )?)
+}
+
+/// `sweep`: the K·T or v sweep as the table the app's Sweeps view exports. Without a
+/// range, the app's own ([`spec`]).
+pub(super) fn sweep(a: &SweepArgs) -> Result<Table, CliError> {
+    let values = match (a.from, a.to) {
+        (Some(from), Some(to)) => {
+            let n = a.n.unwrap_or(50);
+            check_count(n)?;
+            let ok = |x: f64| x.is_finite() && (!a.log || x > 0.0);
+            if !(ok(from) && ok(to)) {
+                return Err(CliError::Input(format!(
+                    "--from {from} --to {to}: expected finite values{}",
+                    if a.log { ", positive with --log" } else { "" }
+                )));
+            }
+            spaced(from, to, n, a.log)
+        }
+        _ => match a.over {
+            SweepArg::Kt => {
+                let n = a.n.unwrap_or(spec::KT_POINTS);
+                check_count(n)?;
+                let (lo, hi) = spec::kt_range();
+                spaced(lo, hi, n, true)
+            }
+            SweepArg::V => {
+                let n = a.n.unwrap_or(spec::V_POINTS);
+                check_count(n)?;
+                spec::v_values(&a.phys.params()?, None, None, n)?
+            }
+        },
+    };
+    Ok(match a.over {
+        SweepArg::Kt => Table::of_kt_sweep(finished(studies::kt_sweep(values))?.results()),
+        SweepArg::V => Table::of_v_sweep(
+            finished(studies::v_sweep(a.phys.params()?, values, a.initial.into()))?.results(),
+        ),
+    })
+}
+
+/// `map`: the stability map as the table the app's Stability map view exports.
+pub(super) fn map(a: &MapArgs) -> Result<Table, CliError> {
+    check_count(a.n)?;
+    let phys = a.phys.params()?;
+    let vs = spec::v_values(&phys, a.v_from, a.v_to, a.n)?;
+    let hs = a.h.clone().unwrap_or_else(|| spec::MAP_H.to_vec());
+    // The app's range of h: the table is in µm, and h = 1e308 m made it print inf.
+    let h_max = limits::H.1;
+    if let Some(bad) = hs.iter().find(|h| !(**h > 0.0 && **h <= h_max)) {
+        return Err(CliError::Input(format!(
+            "--h {bad}: expected 0 < h ≤ {h_max} m"
+        )));
+    }
+    let job = finished(studies::v_sweep(phys, vs, a.initial.into()))?;
+    Ok(Table::of_map(job.results(), &hs))
+}
+
+/// A sweep run to its end; its first failed row is the command's error.
+fn finished<R>(mut job: Sweep<R>) -> Result<Sweep<R>, CliError> {
+    job.run_to_end();
+    if let Some((at, e)) = job
+        .results()
+        .iter()
+        .find_map(|(x, r)| r.as_ref().err().map(|e| (*x, e.clone())))
+    {
+        return Err(CliError::Row { at, source: e });
+    }
+    Ok(job)
+}

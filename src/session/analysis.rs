@@ -1,0 +1,104 @@
+//! The analysis views' state: which view is shown, and the computations behind each
+//! (jobs of [`studies`], kept per parameter set and advanced a frame's budget at a time).
+//! The UI draws what is here and forwards a cancel; it computes nothing.
+
+use super::keyed::Keyed;
+use super::link::AnalysisView;
+use super::settings::Settings;
+use super::studies::{self, Budget, DfPart, PaperPart, Progressive, Sweep, spec};
+use crate::sim::paper::PaperValues;
+use crate::sim::sweep::{KtRow, VRow};
+use crate::sim::{InitialBacklash, PhysicalParams, Plant, SimError, sweep};
+
+/// Time given to the analysis computations in one frame (s).
+pub const FRAME_BUDGET: f64 = 0.008;
+
+/// The v sweep behind the stability map and the v sweep plot: (v, row) per v.
+pub type VJob = Sweep<VRow>;
+/// The second-order K·T sweep: (K·T, row) per K·T.
+pub type KtJob = Sweep<KtRow>;
+/// The Paper tab, in its eight parts.
+pub type PaperJob = Progressive<Result<PaperPart, SimError>>;
+/// The describing-function view: the picture, then the exact amplitude.
+pub type DfJob = Progressive<Result<DfPart, SimError>>;
+
+/// Physical data, v (bits) and initial backlash of a critical row.
+type AtVKey = (PhysicalParams, u64, InitialBacklash);
+
+/// The analysis views: the view shown, the Paper tab's choice of values, and the jobs.
+#[derive(Default)]
+pub struct Analysis {
+    /// The view shown.
+    pub view: AnalysisView,
+    /// Third-order values at v = 2 % for the Paper tab.
+    pub values: PaperValues,
+    paper: Keyed<(PhysicalParams, PaperValues), PaperJob>,
+    v_sweep: Keyed<(PhysicalParams, InitialBacklash), Result<VJob, SimError>>,
+    kt_sweep: Keyed<(), KtJob>,
+    at_v: Keyed<AtVKey, Result<VRow, SimError>>,
+    df: Keyed<Result<Plant, SimError>, Result<DfJob, SimError>>,
+}
+
+impl Analysis {
+    /// The Paper tab's job for these settings' physical data.
+    pub fn paper_job(&mut self, s: &Settings) -> &mut PaperJob {
+        let (phys, values) = (s.physical, self.values);
+        self.paper
+            .get_or_compute((phys, values), || studies::paper_tab(phys, values))
+    }
+
+    /// The v sweep (stability map and v sweep) for these settings' physical data and
+    /// family of starts, over the range of [`spec::v_values`]; or why it has no range.
+    pub fn v_job(&mut self, s: &Settings) -> Result<&mut VJob, &SimError> {
+        let (phys, init) = (s.physical, s.initial_backlash());
+        self.v_sweep
+            .get_or_compute((phys, init), || {
+                let vs = spec::v_values(&phys, None, None, spec::V_POINTS)?;
+                Ok(studies::v_sweep(phys, vs, init))
+            })
+            .as_mut()
+            .map_err(|e| &*e)
+    }
+
+    /// The critical values at exactly the settings' v (the map's bold line).
+    pub fn row_at(&mut self, s: &Settings) -> &Result<VRow, SimError> {
+        let (phys, v, init) = (s.physical, s.v, s.initial_backlash());
+        self.at_v
+            .get_or_compute((phys, v.to_bits(), init), || sweep::v_row(&phys, v, init))
+    }
+
+    /// The K·T sweep's job over [`spec::kt_values`].
+    pub fn kt_job(&mut self) -> &mut KtJob {
+        self.kt_sweep
+            .get_or_compute((), || studies::kt_sweep(spec::kt_values()))
+    }
+
+    /// The describing-function view's job for the settings' linear element.
+    pub fn df_job(&mut self, s: &Settings) -> Result<&mut DfJob, &SimError> {
+        let plant = s.plant();
+        self.df
+            .get_or_compute(plant.clone(), || plant.map(studies::df_study))
+            .as_mut()
+            .map_err(|e| &*e)
+    }
+
+    /// Advances the jobs of the view shown by one frame's `budget`; true while work is
+    /// left (the caller asks for another frame).
+    pub fn advance(&mut self, s: &Settings, budget: Budget) -> bool {
+        fn step<T>(job: Result<&mut Progressive<T>, &SimError>, budget: Budget) -> bool {
+            job.is_ok_and(|j| {
+                j.step(budget);
+                !j.finished()
+            })
+        }
+        match self.view {
+            AnalysisView::Paper => step(Ok(self.paper_job(s)), budget),
+            AnalysisView::Map => step(self.v_job(s), budget),
+            AnalysisView::Sweeps => {
+                let v_left = step(self.v_job(s), budget);
+                step(Ok(self.kt_job()), budget) || v_left
+            }
+            AnalysisView::Describing => step(self.df_job(s), budget),
+        }
+    }
+}

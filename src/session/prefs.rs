@@ -1,0 +1,101 @@
+//! How the user looks at the run, persisted with the settings: the view mode (live or
+//! instant), the slow-motion factor, the plots' options, the tab shown and the 3D view's
+//! camera. Plain data, no UI.
+
+use serde::{Deserialize, Serialize};
+
+use super::link::Tab;
+use super::phase::Camera;
+
+/// How the run is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ViewMode {
+    /// Simulated time advances with the frames, slowed down by the speed factor.
+    #[default]
+    Live,
+    /// The whole run is computed at once whenever a setting changes.
+    Instant,
+}
+
+/// Slowest and fastest speed factors offered (simulated seconds per real second).
+pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
+
+/// The 3D phase-space view's camera and drawing options.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PhaseOptions {
+    /// The camera.
+    pub camera: Camera,
+    /// Draw the trajectories' shadows on the three base planes.
+    pub shadows: bool,
+    /// Draw the bounding box.
+    pub bounding_box: bool,
+    /// Fade the far pieces.
+    pub depth_cue: bool,
+}
+
+impl Default for PhaseOptions {
+    fn default() -> Self {
+        Self {
+            camera: Camera::isometric(),
+            shadows: true,
+            bounding_box: true,
+            depth_cue: true,
+        }
+    }
+}
+
+/// View preferences, persisted with the settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Prefs {
+    /// Simulated seconds per real second in the live view (within [`SPEED_RANGE`]).
+    pub speed: f64,
+    /// Live or instant.
+    pub mode: ViewMode,
+    /// A parameter change continues the motion in progress instead of restarting it.
+    pub keep_running: bool,
+    /// Draw x_k(t) over x(t).
+    pub show_xk: bool,
+    /// While playing, the plots follow the last `window` seconds.
+    pub rolling: bool,
+    /// Rolling window length (s); `None` picks 60 time scales of the loop's motion.
+    pub window: Option<f64>,
+    /// What the central area shows.
+    pub tab: Tab,
+    /// The phase-space view's camera and options.
+    pub phase: PhaseOptions,
+}
+
+impl Default for Prefs {
+    /// Live at 0.01 (10 ms of motion per second), x_k shown, rolling window, time plots
+    /// beside the isometric 3D view.
+    fn default() -> Self {
+        Self {
+            speed: 0.01,
+            mode: ViewMode::Live,
+            keep_running: false,
+            show_xk: true,
+            rolling: true,
+            window: None,
+            tab: Tab::Both,
+            phase: PhaseOptions::default(),
+        }
+    }
+}
+
+impl Prefs {
+    /// The preferences with an out-of-range speed or window (a damaged store) replaced
+    /// by usable values.
+    pub fn sanitized(self) -> Self {
+        Self {
+            speed: if self.speed.is_finite() {
+                self.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1)
+            } else {
+                Self::default().speed
+            },
+            window: self.window.filter(|w| w.is_finite() && *w > 0.0),
+            ..self
+        }
+    }
+}

@@ -1,0 +1,343 @@
+//! The third-order critical values: the symmetric unstable periodic orbit (Newton's
+//! method on the half-cycle map P from the describing-function prediction) and the
+//! critical initial displacement x0_c (bisection on the fate of the run from x0).
+
+use nalgebra::{Matrix2, Vector2};
+
+use super::{
+    CONVERGED_FACTOR, CriticalReport, DIVERGED_FACTOR, Fate, Flow, HalfCycle, MAX_REVERSALS,
+    PeriodicOrbit, SCAN_BELOW, Saddle,
+};
+use crate::sim::{InitialBacklash, Method, Order, Plant, SimError, describing};
+
+impl Flow {
+    /// P(a, z) as a vector, or None.
+    fn map(&self, p: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
+        match self.half_cycle(p.x, p.y) {
+            HalfCycle::Next { a, z, tau } => Some((Vector2::new(a, z), tau)),
+            _ => None,
+        }
+    }
+
+    /// Jacobian of P at p by central differences.
+    fn jacobian(&self, p: &Vector2<f64>) -> Option<Matrix2<f64>> {
+        let ea = 1e-7 * p.x.abs().max(1.0);
+        let ez = 1e-7 * p.y.abs().max(1.0);
+        let col = |d: Vector2<f64>, e: f64| -> Option<Vector2<f64>> {
+            let (fp, _) = self.map(&(p + d))?;
+            let (fm, _) = self.map(&(p - d))?;
+            Some((fp - fm) / (2.0 * e))
+        };
+        let c0 = col(Vector2::new(ea, 0.0), ea)?;
+        let c1 = col(Vector2::new(0.0, ez), ez)?;
+        Some(Matrix2::from_columns(&[c0, c1]))
+    }
+
+    /// Newton's method on P(p) − p = 0 from `guess`.
+    fn fixed_point(&self, guess: Vector2<f64>) -> Option<(Vector2<f64>, f64, Matrix2<f64>)> {
+        let mut p = guess;
+        for _ in 0..60 {
+            let (fp, _) = self.map(&p)?;
+            let r = fp - p;
+            let j = self.jacobian(&p)?;
+            let step = (j - Matrix2::identity()).lu().solve(&(-r))?;
+            // Damped: never move more than a fifth of the amplitude at once.
+            let limit = 0.2 * p.x.abs();
+            let scale = if step.x.abs() > limit {
+                limit / step.x.abs()
+            } else {
+                1.0
+            };
+            p += step * scale;
+            if p.x <= 1.0 {
+                return None;
+            }
+            if (step.x * scale).abs() < 1e-14 * p.x
+                && (step.y * scale).abs() < 1e-12 * p.y.abs().max(1.0)
+            {
+                break;
+            }
+        }
+        let (fp, tau) = self.map(&p)?;
+        if (fp - p).x.abs() > 1e-9 * p.x {
+            return None;
+        }
+        let j = self.jacobian(&p)?;
+        Some((p, tau, j))
+    }
+}
+
+/// Refuses a second-order plant and an h outside (0, 10 m].
+fn check_third_order(plant: &Plant, h: f64) -> Result<(), SimError> {
+    if plant.order != Order::Third {
+        return Err(SimError::Invalid(
+            "critical is the third-order analysis; use limit_cycle for the second order".into(),
+        ));
+    }
+    // Bounded as in a scenario: h = 1e308 m made x0_c overflow to inf.
+    SimError::check(
+        "backlash h",
+        h,
+        |h| h > 0.0 && h <= crate::sim::model::MAX_LENGTH,
+        "0 < h ≤ 10 m",
+    )?;
+    Ok(())
+}
+
+/// The symmetric periodic orbit of the third-order loop with a backlash of half-width
+/// `h` (m), whose amplitude is the critical oscillation amplitude A\*: the orbit of
+/// [`critical`] without the search for x0_c. `None` when Newton's method from the
+/// describing-function prediction finds no orbit.
+pub fn critical_orbit(
+    plant: &Plant,
+    h: f64,
+    method: Method,
+) -> Result<Option<PeriodicOrbit>, SimError> {
+    check_third_order(plant, h)?;
+    let flow = Flow::new(plant, method)?;
+    Ok(flow
+        .saddle_orbit(plant)
+        .map(|o| o.scaled(h, plant.time_constant)))
+}
+
+/// The critical values of the third-order loop with a backlash of half-width `h` (m):
+/// the symmetric unstable periodic orbit (critical oscillation amplitude A\*) and the
+/// critical initial displacement x0_c for the initial backlash `init`.
+///
+/// The orbit is found by Newton's method on the half-cycle map P, started from the
+/// describing-function prediction; x0_c by bisection on the fate of the run from x0, to
+/// `rel_tol` relative.
+pub fn critical(
+    plant: &Plant,
+    h: f64,
+    init: InitialBacklash,
+    method: Method,
+    rel_tol: f64,
+) -> Result<CriticalReport, SimError> {
+    check_third_order(plant, h)?;
+    SimError::check(
+        "tolerance",
+        rel_tol,
+        |t| (1e-15..=0.1).contains(&t),
+        "1e-15 ≤ tol ≤ 0.1",
+    )?;
+    let init = match init {
+        InitialBacklash::Output(xk) => {
+            SimError::check("x_k(0)", xk, |_| true, "")?;
+            InitialBacklash::Output(xk / h)
+        }
+        other => other,
+    };
+    let flow = Flow::new(plant, method)?;
+    let margin = plant.hurwitz_margin();
+    let t = plant.time_constant;
+    let orbit = flow.saddle_orbit(plant);
+    let report_orbit = orbit.as_ref().map(|o| o.scaled(h, t));
+    if margin > 0.0 {
+        return Ok(CriticalReport {
+            x0_critical: None,
+            orbit: report_orbit,
+            reason: format!(
+                "the loop without backlash is stable (2ζ − K·T = {margin:.4} > 0): every x0 \
+                 decays; the backlash cannot destabilise it"
+            ),
+            hurwitz_margin: margin,
+            diverges_below: None,
+        });
+    }
+    let saddle = orbit.as_ref().and_then(|o| o.saddle(&flow));
+    let fate = |x0: f64| flow.classify(x0, init, saddle.as_ref());
+    // Bracket: diverging above, converging below.
+    let start = orbit.as_ref().map_or(4.0, |o| o.p.x);
+    let mut hi = start;
+    let mut n = 0;
+    while fate(hi) != Fate::Diverged {
+        hi *= 2.0;
+        n += 1;
+        if n > 30 {
+            return Ok(CriticalReport {
+                x0_critical: None,
+                orbit: report_orbit,
+                reason: "no run diverged up to x0 = 1e9·h".into(),
+                hurwitz_margin: margin,
+                diverges_below: None,
+            });
+        }
+    }
+    let mut lo = hi;
+    n = 0;
+    loop {
+        lo *= 0.5;
+        n += 1;
+        if fate(lo) != Fate::Diverged {
+            break;
+        }
+        if n > 60 {
+            return Ok(CriticalReport {
+                x0_critical: Some(0.0),
+                orbit: report_orbit,
+                reason: "every run diverges, however small x0".into(),
+                hurwitz_margin: margin,
+                diverges_below: None,
+            });
+        }
+    }
+    hi = hi.min(lo * 2.0);
+    while (hi - lo) > rel_tol * lo {
+        let mid = 0.5 * (lo + hi);
+        if fate(mid) == Fate::Diverged {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let x0c = 0.5 * (lo + hi);
+    // Is the converging set all of (0, x0_c)? Scan it.
+    let diverges_below = (1..=SCAN_BELOW)
+        .map(|i| x0c * f64::from(i) / f64::from(SCAN_BELOW + 1))
+        .find(|&x0| fate(x0) == Fate::Diverged);
+    let reason = match diverges_below {
+        None => format!(
+            "the loop without backlash is unstable (2ζ − K·T = {margin:.4} < 0); runs from \
+             x0 below x0_c die out inside the play, runs above grow without bound"
+        ),
+        Some(x) => format!(
+            "the loop without backlash is unstable (2ζ − K·T = {margin:.4} < 0); runs from \
+             x0 above x0_c grow without bound, and so does the run from x0 = {:.4}·h: only \
+             an island of initial displacements below x0_c dies out",
+            x
+        ),
+    };
+    Ok(CriticalReport {
+        x0_critical: Some(x0c * h),
+        orbit: report_orbit,
+        reason,
+        hurwitz_margin: margin,
+        diverges_below: diverges_below.map(|x| x * h),
+    })
+}
+
+/// A fixed point of P in units of h = 1 and τ.
+struct Orbit {
+    p: Vector2<f64>,
+    tau_half: f64,
+    jacobian: Matrix2<f64>,
+}
+
+impl Orbit {
+    fn multipliers(&self) -> [(f64, f64); 2] {
+        let ev = self.jacobian.complex_eigenvalues();
+        [(ev[0].re, ev[0].im), (ev[1].re, ev[1].im)]
+    }
+
+    fn scaled(&self, h: f64, t: f64) -> PeriodicOrbit {
+        let multipliers = self.multipliers();
+        PeriodicOrbit {
+            amplitude: self.p.x * h,
+            reversal_acceleration: self.p.y * h / (t * t),
+            period: 2.0 * self.tau_half * t,
+            multipliers,
+            stable: multipliers.iter().all(|(re, im)| re.hypot(*im) < 1.0),
+        }
+    }
+
+    /// The saddle structure for early classification, if the orbit is a saddle.
+    fn saddle(&self, flow: &Flow) -> Option<Saddle> {
+        let scale = Vector2::new(self.p.x.abs(), self.p.y.abs().max(1e-12));
+        // Jacobian in scaled coordinates.
+        let s = Matrix2::from_diagonal(&scale);
+        let s_inv = Matrix2::from_diagonal(&scale.map(|v| 1.0 / v));
+        let j = s_inv * self.jacobian * s;
+        let ev = j.complex_eigenvalues();
+        if ev[0].im != 0.0 {
+            return None;
+        }
+        let (lu, ls) = if ev[0].re.abs() > ev[1].re.abs() {
+            (ev[0].re, ev[1].re)
+        } else {
+            (ev[1].re, ev[0].re)
+        };
+        // A positive unstable multiplier: the two branches of the unstable manifold keep
+        // their sides, one growing and one decaying. (With lu < −1 they swap every half
+        // cycle and the side says nothing.)
+        if !(lu > 1.0 && ls.abs() < 1.0) {
+            return None;
+        }
+        // Left and right eigenvectors of lu: (Jᵀ − lu I) ℓ = 0 and (J − lu I) r = 0.
+        let left = null_vector(&(j.transpose() - Matrix2::identity() * lu));
+        // The right one tells, by one probe, which side grows.
+        let right = null_vector(&(j - Matrix2::identity() * lu));
+        let right = if left.dot(&right) < 0.0 {
+            -right
+        } else {
+            right
+        };
+        // One slow classification from just off the orbit along +right tells the side.
+        let probe = self.p + (right * 1e-3).component_mul(&scale);
+        let plus_fate = flow.classify_from_section(probe);
+        if plus_fate == Fate::Undecided {
+            return None;
+        }
+        Some(Saddle {
+            fixed: self.p,
+            left,
+            scale,
+            plus_fate,
+        })
+    }
+}
+
+/// A unit vector n with m·n ≈ 0, for a singular 2×2 matrix m (from its first row).
+fn null_vector(m: &Matrix2<f64>) -> Vector2<f64> {
+    if m[(0, 1)].abs() > m[(0, 0)].abs() {
+        Vector2::new(1.0, -m[(0, 0)] / m[(0, 1)])
+    } else if m[(0, 0)] != 0.0 {
+        Vector2::new(-m[(0, 1)] / m[(0, 0)], 1.0)
+    } else {
+        Vector2::new(1.0, 0.0)
+    }
+    .normalize()
+}
+
+impl Flow {
+    /// Fate of the run from the section point p (a maximum), followed by iterating P.
+    fn classify_from_section(&self, p: Vector2<f64>) -> Fate {
+        let mut p = p;
+        for _ in 0..MAX_REVERSALS {
+            match self.half_cycle(p.x, p.y) {
+                HalfCycle::Next { a, z, .. } => {
+                    if (a - 1.0).abs() < CONVERGED_FACTOR {
+                        return Fate::Converged;
+                    }
+                    if a.abs() > DIVERGED_FACTOR {
+                        return Fate::Diverged;
+                    }
+                    p = Vector2::new(a, z);
+                }
+                HalfCycle::Diverged => return Fate::Diverged,
+                HalfCycle::Creep | HalfCycle::NoReversal => return Fate::Converged,
+            }
+        }
+        Fate::Undecided
+    }
+
+    /// The symmetric periodic orbit of the third-order loop that the describing function
+    /// points to (the one with the largest amplitude if it predicts several).
+    fn saddle_orbit(&self, plant: &Plant) -> Option<Orbit> {
+        let predictions = describing::predict(plant).ok()?;
+        let mut found: Option<Orbit> = None;
+        for pr in predictions.iter().rev() {
+            let omega = pr.omega_tau;
+            let guess = Vector2::new(pr.amplitude_ratio, -omega * omega * pr.amplitude_ratio);
+            if let Some((p, tau_half, jacobian)) = self.fixed_point(guess) {
+                found = Some(Orbit {
+                    p,
+                    tau_half,
+                    jacobian,
+                });
+                break;
+            }
+        }
+        found
+    }
+}

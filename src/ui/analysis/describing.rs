@@ -1,0 +1,136 @@
+//! The describing-function view: the Nyquist curve of the settings' linear element with
+//! the −1/N(A) locus of the backlash, their intersections (harmonic balance), and each
+//! prediction against the exact cycle or orbit.
+
+use egui::{RichText, Ui};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points};
+
+use super::{error_label, progress};
+use crate::session::Settings;
+use crate::session::analysis::Analysis;
+use crate::session::studies::{DfPart, DfPicture, ExactAmplitude};
+use crate::sim::{Order, describing};
+use crate::ui::theme::SERIES;
+
+/// The describing-function view of the settings' linear element.
+pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
+    let plant = match s.plant() {
+        Ok(p) => p,
+        Err(e) => return error_label(ui, &e),
+    };
+    let job = match a.df_job(s) {
+        Ok(job) => job,
+        Err(e) => return error_label(ui, e),
+    };
+    progress(ui, "Describing function", job);
+    let mut pic = None;
+    let mut exact = None;
+    for part in job.results() {
+        match part {
+            Ok(DfPart::Picture(p)) => pic = Some(p),
+            Ok(DfPart::Exact(e)) => exact = *e,
+            Err(e) => error_label(ui, e),
+        }
+    }
+    let Some(pic) = pic else {
+        return;
+    };
+    ui.label(format!(
+        "The linear element of the settings (K·T = {:.4}{}), nondimensional: G(jω) with ω in \
+         rad per T. Harmonic balance G(jω)·N(A) = −1: where the curve meets −1/N(A).",
+        plant.kt(),
+        if plant.order == Order::Third {
+            format!(", 2ζ = {:.4}", plant.two_zeta())
+        } else {
+            String::new()
+        }
+    ));
+    predictions_table(ui, pic, exact);
+    nyquist_plot(ui, pic);
+}
+
+/// The predictions beside the exact amplitude.
+fn predictions_table(ui: &mut Ui, pic: &DfPicture, exact: Option<ExactAmplitude>) {
+    egui::Grid::new("df predictions")
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label(RichText::new("prediction").strong());
+            ui.label(RichText::new("A/h").strong());
+            ui.label(RichText::new("ωT").strong());
+            ui.label(RichText::new("period (ms)").strong());
+            ui.label(RichText::new("Loeb").strong());
+            ui.label(RichText::new("vs exact").strong());
+            ui.end_row();
+            for (i, p) in pic.predictions.iter().enumerate() {
+                ui.label(format!("{}", i + 1));
+                ui.label(format!("{:.5}", p.amplitude_ratio));
+                ui.label(format!("{:.5}", p.omega_tau));
+                ui.label(format!("{:.5}", p.period * 1e3));
+                ui.label(if p.stable { "stable" } else { "unstable" });
+                ui.label(exact.map_or("—".to_owned(), |e| {
+                    format!(
+                        "{} = {:.5}: {:+.2} %",
+                        e.name,
+                        e.ratio,
+                        100.0 * (p.amplitude_ratio - e.ratio) / e.ratio
+                    )
+                }));
+                ui.end_row();
+            }
+        });
+    if pic.predictions.is_empty() {
+        ui.label("No intersection: the describing function predicts no oscillation.");
+    }
+}
+
+/// The Nyquist curve near the critical point, the −1/N(A) locus and the intersections.
+fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
+    // Only the part near the critical point (the integrator sends G to infinity at ω → 0).
+    let near = |p: &&[f64; 3]| p[1].hypot(p[2]) < 20.0;
+    let ny: Vec<[f64; 2]> = pic
+        .nyquist
+        .iter()
+        .filter(near)
+        .map(|p| [p[1], p[2]])
+        .collect();
+    let lo: Vec<[f64; 2]> = pic
+        .locus
+        .iter()
+        .filter(near)
+        .map(|p| [p[1], p[2]])
+        .collect();
+    let hits: Vec<[f64; 2]> = pic
+        .predictions
+        .iter()
+        .map(|p| {
+            let m = -1.0 / describing::backlash_df(p.amplitude_ratio);
+            [m.re, m.im]
+        })
+        .collect();
+    Plot::new("nyquist")
+        .height(420.0)
+        .data_aspect(1.0)
+        .x_axis_label("Re")
+        .y_axis_label("Im")
+        .legend(Legend::default())
+        .default_x_bounds(-4.0, 1.0)
+        .default_y_bounds(-3.0, 1.0)
+        .show(ui, |pu| {
+            pu.add(
+                Line::new("G(jω)", PlotPoints::from(ny))
+                    .width(2.0)
+                    .color(SERIES[0]),
+            );
+            pu.add(
+                Line::new("−1/N(A)", PlotPoints::from(lo))
+                    .width(2.0)
+                    .color(SERIES[2])
+                    .style(LineStyle::Dashed { length: 6.0 }),
+            );
+            pu.add(
+                Points::new("intersections", PlotPoints::from(hits))
+                    .radius(5.0)
+                    .color(SERIES[3]),
+            );
+        });
+}

@@ -1,0 +1,171 @@
+//! The bars around the views: the top bar (time controls, view mode, theme), the tab
+//! picker, and the status bar (time, status, export outcome, link notice).
+
+use egui::Ui;
+
+use super::export::Note;
+use super::theme::theme_menu;
+use crate::session::prefs::SPEED_RANGE;
+use crate::session::{Prefs, Session, Status, Tab, ViewMode};
+
+/// The top bar; `show_controls` is the control panel's toggle (offered on narrow windows
+/// or when the panel is hidden).
+pub fn top_bar(ui: &mut Ui, session: &mut Session, show_controls: &mut bool) {
+    ui.horizontal_wrapped(|ui| {
+        ui.heading("hydroservo");
+        if ui.available_width() < 900.0 || !*show_controls {
+            ui.toggle_value(show_controls, "Controls")
+                .on_hover_text("Show or hide the control panel");
+        }
+        ui.separator();
+        mode_switch(ui, session);
+        ui.separator();
+        time_controls(ui, session);
+        ui.separator();
+        theme_menu(ui);
+    });
+}
+
+/// Live or instant.
+fn mode_switch(ui: &mut Ui, session: &mut Session) {
+    let mut mode = session.prefs().mode;
+    ui.selectable_value(&mut mode, ViewMode::Live, "Live")
+        .on_hover_text("Simulated time advances as the page runs, slowed down by the speed factor");
+    ui.selectable_value(&mut mode, ViewMode::Instant, "Instant")
+        .on_hover_text("The whole run is computed at once whenever a setting changes");
+    if mode != session.prefs().mode {
+        session.set_prefs(Prefs {
+            mode,
+            ..*session.prefs()
+        });
+    }
+}
+
+/// Play/pause, step, restart, the speed factor and "keep running".
+fn time_controls(ui: &mut Ui, session: &mut Session) {
+    let live = session.prefs().mode == ViewMode::Live;
+    let label = if session.run().playing() {
+        "Pause"
+    } else {
+        "Play"
+    };
+    if ui
+        .add_enabled(live, egui::Button::new(label))
+        .on_hover_text("Start or stop the live simulation (space)")
+        .clicked()
+    {
+        session.toggle_play();
+    }
+    if ui
+        .add_enabled(live, egui::Button::new("Step"))
+        .on_hover_text("Advance by one output interval and pause")
+        .clicked()
+    {
+        session.step();
+    }
+    if ui
+        .button("Restart")
+        .on_hover_text("Start again from x0 at rest")
+        .clicked()
+    {
+        session.restart();
+    }
+    let mut prefs = *session.prefs();
+    ui.add_enabled(
+        live,
+        egui::Slider::new(&mut prefs.speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+            .logarithmic(true)
+            .text("Speed (sim s per s)"),
+    )
+    .on_hover_text(
+        "Slow-motion factor: simulated seconds per real second. The motion is \
+         millisecond-scale; 0.01 shows 10 ms of simulated time per second.",
+    );
+    ui.add_enabled(
+        live,
+        egui::Checkbox::new(&mut prefs.keep_running, "Keep running"),
+    )
+    .on_hover_text(
+        "A parameter change continues the motion from its current state instead of \
+             restarting from x0",
+    );
+    session.set_prefs(prefs);
+}
+
+/// The tabs of the central area.
+pub fn tab_bar(ui: &mut Ui, session: &mut Session) {
+    ui.horizontal_wrapped(|ui| {
+        let mut tab = session.prefs().tab;
+        for (t, label, tip) in [
+            (
+                Tab::Both,
+                "Time + phase",
+                "The time plots beside the 3D phase-space view",
+            ),
+            (
+                Tab::Time,
+                "Time plots",
+                "x(t), y(t) = dx/dt and z(t) = d²x/dt², stacked",
+            ),
+            (
+                Tab::Phase,
+                "Phase space",
+                "The trajectory in (x, y, z) = (x, dx/dt, d²x/dt²), isometric, dashed where z < 0",
+            ),
+            (
+                Tab::Projections,
+                "Projections",
+                "The diagrams y(x) and z(y), dashed where z = d²x/dt² < 0 (Figs. 8, 14)",
+            ),
+            (
+                Tab::Analysis,
+                "Analysis",
+                "The paper's tables and figures from the model, the stability map, sweeps and the describing function",
+            ),
+        ] {
+            ui.selectable_value(&mut tab, t, label).on_hover_text(tip);
+        }
+        session.set_tab(tab);
+    });
+}
+
+/// The status bar: simulated time, the run's status, the last export's outcome and the
+/// link notice, each dismissable.
+pub fn status_bar(ui: &mut Ui, session: &mut Session, note: &Note) {
+    let run = session.run();
+    let status = run.status();
+    let color = match status {
+        Status::Diverged(_) | Status::Invalid(_) => ui.visuals().error_fg_color,
+        Status::Completed => ui.visuals().text_color(),
+        Status::Running | Status::Paused => ui.visuals().weak_text_color(),
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.label(format!("t = {:.3} ms", run.time() * 1e3));
+        ui.separator();
+        ui.colored_label(color, status.describe());
+        if run.lagging() {
+            ui.separator();
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                "slower than the speed asks: the per-frame work limit is reached",
+            );
+        }
+    });
+    let exported = note.lock().clone();
+    if let Some(text) = exported {
+        ui.horizontal_wrapped(|ui| {
+            ui.label(text);
+            if ui.small_button("Dismiss").clicked() {
+                *note.lock() = None;
+            }
+        });
+    }
+    if let Some(notice) = session.notice().map(str::to_owned) {
+        ui.horizontal_wrapped(|ui| {
+            ui.colored_label(ui.visuals().warn_fg_color, notice);
+            if ui.small_button("Dismiss").clicked() {
+                session.dismiss_notice();
+            }
+        });
+    }
+}

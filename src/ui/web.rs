@@ -1,0 +1,84 @@
+//! What the browser offers that the desktop does not: the page's address (the link it was
+//! opened with, kept in step with the app), its clock, and downloads. Natively each
+//! function does nothing (or says there is nothing).
+
+/// The page's link: the URL fragment, or else the query (web); `None` natively or when
+/// the page has neither.
+pub fn page_link() -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let location = web_sys::window()?.location();
+        let hash = location.hash().ok().unwrap_or_default();
+        let hash = hash.trim_start_matches('#');
+        if !hash.is_empty() {
+            return Some(hash.to_owned());
+        }
+        let search = location.search().ok().unwrap_or_default();
+        let search = search.trim_start_matches('?');
+        if !search.is_empty() {
+            return Some(search.to_owned());
+        }
+        None
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    None
+}
+
+/// Writes the link into the address bar without adding a history entry (web; natively
+/// nothing).
+pub fn set_page_link(link: &str) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let Some(window) = web_sys::window() else {
+            return;
+        };
+        let Ok(history) = window.history() else {
+            return;
+        };
+        let path = window.location().pathname().unwrap_or_default();
+        let url = format!("{path}#{link}");
+        if history
+            .replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(&url))
+            .is_err()
+        {
+            log::warn!("could not update the address bar with the scenario link");
+        }
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = link;
+}
+
+/// Milliseconds since the page's navigation started (web), `None` natively.
+pub fn now_ms() -> Option<f64> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()?.performance().map(|p| p.now())
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    None
+}
+
+/// Offers `contents` to the browser as a download named `file` of type `mime`.
+#[cfg(target_arch = "wasm32")]
+pub fn download(file: &str, contents: &[u8], mime: &str) -> Result<(), String> {
+    use wasm_bindgen::JsCast;
+    let err = |e: wasm_bindgen::JsValue| format!("{e:?}");
+    let window = web_sys::window().ok_or("no window")?;
+    let document = window.document().ok_or("no document")?;
+    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(contents));
+    let options = web_sys::BlobPropertyBag::new();
+    options.set_type(mime);
+    let blob =
+        web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).map_err(err)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(err)?;
+    let a: web_sys::HtmlAnchorElement = document
+        .create_element("a")
+        .map_err(err)?
+        .dyn_into()
+        .map_err(|_| "not an anchor".to_owned())?;
+    a.set_href(&url);
+    a.set_download(file);
+    a.click();
+    web_sys::Url::revoke_object_url(&url).map_err(err)?;
+    Ok(())
+}

@@ -78,50 +78,15 @@ impl Readouts {
             lines.push(line("Hurwitz margin", format!("{m:+.5}"), explain));
         }
         let fate = (h > 0.0).then(|| analysis::classify(&scenario, Method::Exact));
-        let (value, explain) = match &fate {
-            Some(Ok(Fate::Converged)) => {
-                ("decays", "the motion dies out inside the play ±h".into())
-            }
-            Some(Ok(Fate::Diverged)) => (
-                "grows",
-                "|x| runs past 1000·max(h, |x0|): unstable from this x0".into(),
-            ),
-            Some(Ok(Fate::Undecided)) => (
-                "sustained",
-                "neither decays nor runs away: an oscillation persists".into(),
-            ),
-            Some(Err(e)) => ("–", e.to_string()),
-            None => ("–", NO_BACKLASH.to_owned()),
-        };
-        lines.push(line("Run from x0", value.into(), explain));
+        lines.push(fate_line(fate.as_ref()));
         if h > 0.0 {
             match plant.order {
                 Order::Second => {
                     let r = analysis::limit_cycle(&plant, h, Method::Exact)?;
-                    match r.cycle {
-                        Some(c) => {
-                            lines.push(line(
-                                "Limit-cycle amplitude (µm)",
-                                format!("{:.3}", c.amplitude * 1e6),
-                                format!(
-                                    "|x| at the reversals, A/h = {:.4}; every motion tends to it",
-                                    c.amplitude / h
-                                ),
-                            ));
-                            lines.push(line(
-                                "Limit-cycle period (ms)",
-                                format!("{:.4}", c.period * 1e3),
-                                format!("P/T = {:.4}", c.period / plant.time_constant),
-                            ));
-                        }
-                        None => lines.push(line("Limit cycle", "none".into(), r.reason)),
-                    }
+                    lines.extend(cycle_lines(&r, h, plant.time_constant));
                     cycle = r.cycle;
                 }
                 Order::Third => {
-                    // The critical x0 is a property of a family of starts (x_k(0) = x0 − h,
-                    // x0 + h or x0): the run's own.
-                    let family = settings.start.rule();
                     let r = analysis::critical(
                         &plant,
                         h,
@@ -129,28 +94,7 @@ impl Readouts {
                         Method::Exact,
                         CRITICAL_TOL,
                     )?;
-                    match r.x0_critical {
-                        Some(x0c) => lines.push(line(
-                            "Critical x0 (µm)",
-                            format!("{:.3}", x0c * 1e6),
-                            format!(
-                                "x0_c/h = {:.4} (starts with {family}): runs from x0 above it grow, below it decay",
-                                x0c / h
-                            ),
-                        )),
-                        None => lines.push(line("Critical x0", "none".into(), r.reason.clone())),
-                    }
-                    if let Some(o) = r.orbit {
-                        lines.push(line(
-                            "Critical amplitude A* (µm)",
-                            format!("{:.3}", o.amplitude * 1e6),
-                            format!(
-                                "A*/h = {:.4}, period {:.3} ms: the unstable cycle between decay and growth",
-                                o.amplitude / h,
-                                o.period * 1e3
-                            ),
-                        ));
-                    }
+                    lines.extend(critical_lines(&r, h, settings.start.rule()));
                     critical = Some(r);
                 }
             }
@@ -165,4 +109,72 @@ impl Readouts {
             lines,
         })
     }
+}
+
+/// What the run from x0 does, in a word and a line.
+fn fate_line(fate: Option<&Result<Fate, SimError>>) -> Line {
+    let (value, explain) = match fate {
+        Some(Ok(Fate::Converged)) => ("decays", "the motion dies out inside the play ±h".into()),
+        Some(Ok(Fate::Diverged)) => (
+            "grows",
+            "|x| runs past 1000·max(h, |x0|): unstable from this x0".into(),
+        ),
+        Some(Ok(Fate::Undecided)) => (
+            "sustained",
+            "neither decays nor runs away: an oscillation persists".into(),
+        ),
+        Some(Err(e)) => ("–", e.to_string()),
+        None => ("–", NO_BACKLASH.to_owned()),
+    };
+    line("Run from x0", value.into(), explain)
+}
+
+/// The second-order limit cycle's amplitude and period, or why there is none.
+fn cycle_lines(r: &analysis::LimitCycleReport, h: f64, t: f64) -> Vec<Line> {
+    match r.cycle {
+        Some(c) => vec![
+            line(
+                "Limit-cycle amplitude (µm)",
+                format!("{:.3}", c.amplitude * 1e6),
+                format!(
+                    "|x| at the reversals, A/h = {:.4}; every motion tends to it",
+                    c.amplitude / h
+                ),
+            ),
+            line(
+                "Limit-cycle period (ms)",
+                format!("{:.4}", c.period * 1e3),
+                format!("P/T = {:.4}", c.period / t),
+            ),
+        ],
+        None => vec![line("Limit cycle", "none".into(), r.reason.clone())],
+    }
+}
+
+/// The third-order critical x0 (of the family of starts `family`, the run's own) and the
+/// critical amplitude A*.
+fn critical_lines(r: &analysis::CriticalReport, h: f64, family: &str) -> Vec<Line> {
+    let mut lines = vec![match r.x0_critical {
+        Some(x0c) => line(
+            "Critical x0 (µm)",
+            format!("{:.3}", x0c * 1e6),
+            format!(
+                "x0_c/h = {:.4} (starts with {family}): runs from x0 above it grow, below it decay",
+                x0c / h
+            ),
+        ),
+        None => line("Critical x0", "none".into(), r.reason.clone()),
+    }];
+    if let Some(o) = r.orbit {
+        lines.push(line(
+            "Critical amplitude A* (µm)",
+            format!("{:.3}", o.amplitude * 1e6),
+            format!(
+                "A*/h = {:.4}, period {:.3} ms: the unstable cycle between decay and growth",
+                o.amplitude / h,
+                o.period * 1e3
+            ),
+        ));
+    }
+    lines
 }

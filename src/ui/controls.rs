@@ -82,7 +82,33 @@ fn number(
 pub fn show(ui: &mut Ui, s: &mut Settings) {
     ui.heading("Scenario");
     preset_menu(ui, s);
+    scenario_editor(ui, s);
 
+    ui.separator();
+    ui.heading("Linear element");
+    plant_editor(ui, s);
+
+    ui.separator();
+    ui.heading("Integration");
+    integration_editor(ui, s);
+
+    ui.separator();
+    ui.collapsing("Physical data (Table 1 formulas)", |ui| {
+        physical_editor(ui, s);
+    });
+
+    ui.separator();
+    if ui
+        .button("Reset to defaults")
+        .on_hover_text("The paper's third-order case at v = 2 %, h = 20 µm, x0 = 50 µm")
+        .clicked()
+    {
+        *s = Settings::default();
+    }
+}
+
+/// The model order, h, v, x0 and the initial backlash.
+fn scenario_editor(ui: &mut Ui, s: &mut Settings) {
     ui.horizontal(|ui| {
         ui.label("Model order").on_hover_text(
             "2nd: incompressible oil, K/(s(Ts+1)). 3rd: oil with entrained air, \
@@ -141,13 +167,10 @@ pub fn show(ui: &mut Ui, s: &mut Settings) {
             "Where the play sits at the start: reached from below (the feedback lags x by h, \
              the paper's choice), from above, or centred with the gap open.",
         );
+}
 
-    ui.separator();
-    ui.heading("Linear element");
-    plant_editor(ui, s);
-
-    ui.separator();
-    ui.heading("Integration");
+/// The integrator, its RK4 step and backlash rule, and the duration.
+fn integration_editor(ui: &mut Ui, s: &mut Settings) {
     ComboBox::from_label("Integrator")
         .selected_text(s.integrator.label())
         .show_ui(ui, |ui| {
@@ -195,20 +218,6 @@ pub fn show(ui: &mut Ui, s: &mut Settings) {
         "Simulated time of the run.",
         0.1,
     );
-
-    ui.separator();
-    ui.collapsing("Physical data (Table 1 formulas)", |ui| {
-        physical_editor(ui, s)
-    });
-
-    ui.separator();
-    if ui
-        .button("Reset to defaults")
-        .on_hover_text("The paper's third-order case at v = 2 %, h = 20 µm, x0 = 50 µm")
-        .clicked()
-    {
-        *s = Settings::default();
-    }
 }
 
 fn preset_menu(ui: &mut Ui, s: &mut Settings) {

@@ -137,22 +137,7 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
     let band_edge = ui.visuals().selection.bg_fill.gamma_multiply(0.8);
     let t_end = run.settings().duration.max(now);
 
-    let plot = |name: &str, y_label: &str| {
-        Plot::new(name.to_owned())
-            .height(height)
-            .link_axis(link, [true, false])
-            .link_cursor(link, [true, false])
-            .x_axis_label("t (ms)")
-            // Y tick labels down to 12 px apart: egui_plot's grid steps jump by 10×, and its
-            // default 20 px hides every label but 0 on some ranges (|x| ≈ 5 mm).
-            .custom_y_axes(vec![
-                egui_plot::AxisHints::new_y()
-                    .label(y_label.to_owned())
-                    .min_thickness(64.0)
-                    .label_spacing(12.0..=24.0),
-            ])
-            .legend(Legend::default())
-    };
+    let plot = |name: &str, y_label: &str| time_plot(name, y_label, height, link);
     let follow = view.follow;
     let set_window = move |pu: &mut egui_plot::PlotUi<'_>| {
         if follow {
@@ -160,27 +145,8 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
             pu.set_auto_bounds([false, true]);
         }
     };
-    let formatter = |unit: &'static str| {
-        move |hover: &egui_plot::HoverPosition<'_>| -> Option<String> {
-            let (name, p) = match hover {
-                egui_plot::HoverPosition::NearDataPoint {
-                    plot_name,
-                    position,
-                    ..
-                } => (*plot_name, *position),
-                egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
-            };
-            let head = if name.is_empty() {
-                String::new()
-            } else {
-                format!("{name}\n")
-            };
-            Some(format!("{head}t = {:.4} ms\n{:.4} {unit}", p.x, p.y))
-        }
-    };
-
     plot("x(t)", "x (µm)")
-        .label_formatter(formatter("µm"))
+        .label_formatter(hover_label("µm"))
         .show(ui, |pu| {
             set_window(pu);
             if h > 0.0 {
@@ -209,7 +175,7 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
             }
         });
     plot("y(t)", "y = dx/dt (mm/s)")
-        .label_formatter(formatter("mm/s"))
+        .label_formatter(hover_label("mm/s"))
         .show(ui, |pu| {
             set_window(pu);
             pu.add(
@@ -219,7 +185,7 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
             );
         });
     plot("z(t)", "z = d²x/dt² (m/s²)")
-        .label_formatter(formatter("m/s²"))
+        .label_formatter(hover_label("m/s²"))
         .show(ui, |pu| {
             set_window(pu);
             pu.add(
@@ -228,4 +194,43 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
                     .width(1.6),
             );
         });
+}
+
+/// One of the stacked plots: its y title, the shared time axis (linked across the three)
+/// and a legend.
+fn time_plot<'a>(name: &str, y_label: &str, height: f32, link: Id) -> Plot<'a> {
+    Plot::new(name.to_owned())
+        .height(height)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
+        .x_axis_label("t (ms)")
+        // Y tick labels down to 12 px apart: egui_plot's grid steps jump by 10×, and its
+        // default 20 px hides every label but 0 on some ranges (|x| ≈ 5 mm).
+        .custom_y_axes(vec![
+            egui_plot::AxisHints::new_y()
+                .label(y_label.to_owned())
+                .min_thickness(64.0)
+                .label_spacing(12.0..=24.0),
+        ])
+        .legend(Legend::default())
+}
+
+/// The hover readout: the series' name, the time (ms) and the value in `unit`.
+fn hover_label(unit: &'static str) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> {
+    move |hover| {
+        let (name, p) = match hover {
+            egui_plot::HoverPosition::NearDataPoint {
+                plot_name,
+                position,
+                ..
+            } => (*plot_name, *position),
+            egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
+        };
+        let head = if name.is_empty() {
+            String::new()
+        } else {
+            format!("{name}\n")
+        };
+        Some(format!("{head}t = {:.4} ms\n{:.4} {unit}", p.x, p.y))
+    }
 }

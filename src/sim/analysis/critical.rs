@@ -147,50 +147,23 @@ pub fn critical(
     }
     let saddle = orbit.as_ref().and_then(|o| o.saddle(&flow));
     let fate = |x0: f64| flow.classify(x0, init, saddle.as_ref());
-    // Bracket: diverging above, converging below.
     let start = orbit.as_ref().map_or(4.0, |o| o.p.x);
-    let mut hi = start;
-    let mut n = 0;
-    while fate(hi) != Fate::Diverged {
-        hi *= 2.0;
-        n += 1;
-        if n > 30 {
+    let (lo, hi) = match bisect_divergence(&fate, start, rel_tol) {
+        Ok(bracket) => bracket,
+        Err(unbracketed) => {
+            let (x0_critical, reason) = match unbracketed {
+                Unbracketed::NoneDiverged => (None, "no run diverged up to x0 = 1e9·h"),
+                Unbracketed::AllDiverge => (Some(0.0), "every run diverges, however small x0"),
+            };
             return Ok(CriticalReport {
-                x0_critical: None,
+                x0_critical,
                 orbit: report_orbit,
-                reason: "no run diverged up to x0 = 1e9·h".into(),
+                reason: reason.into(),
                 hurwitz_margin: margin,
                 diverges_below: None,
             });
         }
-    }
-    let mut lo = hi;
-    n = 0;
-    loop {
-        lo *= 0.5;
-        n += 1;
-        if fate(lo) != Fate::Diverged {
-            break;
-        }
-        if n > 60 {
-            return Ok(CriticalReport {
-                x0_critical: Some(0.0),
-                orbit: report_orbit,
-                reason: "every run diverges, however small x0".into(),
-                hurwitz_margin: margin,
-                diverges_below: None,
-            });
-        }
-    }
-    hi = hi.min(lo * 2.0);
-    while (hi - lo) > rel_tol * lo {
-        let mid = 0.5 * (lo + hi);
-        if fate(mid) == Fate::Diverged {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
+    };
     let x0c = 0.5 * (lo + hi);
     // Is the converging set all of (0, x0_c)? Scan it.
     let diverges_below = (1..=SCAN_BELOW)
@@ -215,6 +188,55 @@ pub fn critical(
         hurwitz_margin: margin,
         diverges_below: diverges_below.map(|x| x * h),
     })
+}
+
+/// Why no bracket of x0_c was found.
+enum Unbracketed {
+    /// No run diverged up to 2³⁰ × the first try.
+    NoneDiverged,
+    /// Runs diverged down to 2⁻⁶⁰ × the first diverging one.
+    AllDiverge,
+}
+
+/// The bracket [lo, hi] of the critical x0 (h = 1), to `rel_tol`: from `start` doubled
+/// until a run diverges, halved until one does not, then bisected.
+fn bisect_divergence(
+    fate: &impl Fn(f64) -> Fate,
+    start: f64,
+    rel_tol: f64,
+) -> Result<(f64, f64), Unbracketed> {
+    // Bracket: diverging above, converging below.
+    let mut hi = start;
+    let mut n = 0;
+    while fate(hi) != Fate::Diverged {
+        hi *= 2.0;
+        n += 1;
+        if n > 30 {
+            return Err(Unbracketed::NoneDiverged);
+        }
+    }
+    let mut lo = hi;
+    n = 0;
+    loop {
+        lo *= 0.5;
+        n += 1;
+        if fate(lo) != Fate::Diverged {
+            break;
+        }
+        if n > 60 {
+            return Err(Unbracketed::AllDiverge);
+        }
+    }
+    hi = hi.min(lo * 2.0);
+    while (hi - lo) > rel_tol * lo {
+        let mid = 0.5 * (lo + hi);
+        if fate(mid) == Fate::Diverged {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok((lo, hi))
 }
 
 /// A fixed point of P in units of h = 1 and τ.

@@ -10,8 +10,9 @@ use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::PaperPart;
 use crate::session::table::Table;
-use crate::sim::Plant;
 use crate::sim::paper::{self, PaperValues, Reproduction};
+use crate::sim::sweep::HRow;
+use crate::sim::{Plant, Sample};
 use crate::ui::export::Note;
 use crate::ui::theme::SERIES;
 
@@ -47,90 +48,9 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
                 }
             }
             Ok(PaperPart::Curves(c)) => figs_4_6(ui, c, note),
-            Ok(PaperPart::Fig10(rows)) => {
-                ui.heading("Fig. 10: limit-cycle amplitude versus h (second order)");
-                let line: Vec<[f64; 2]> = rows
-                    .iter()
-                    .filter_map(|r| r.amplitude.map(|a| [r.h * 1e6, a * 1e6]))
-                    .collect();
-                let printed: Vec<[f64; 2]> =
-                    paper::TABLE3.iter().map(|[h, a]| [*h, a * 10.0]).collect();
-                small_plot(ui, "fig10", "h (µm)", "A (µm)", |pu| {
-                    pu.add(
-                        Line::new("computed", PlotPoints::from(line))
-                            .width(2.0)
-                            .color(SERIES[0]),
-                    );
-                    pu.add(
-                        Points::new("Table 3 (×10)", PlotPoints::from(printed))
-                            .radius(3.5)
-                            .color(SERIES[2]),
-                    );
-                });
-            }
-            Ok(PaperPart::Fig12(rows)) => {
-                ui.heading("Figs. 12a/b: critical x0 and critical amplitude A* versus h (v = 2 %)");
-                let x0: Vec<[f64; 2]> = rows
-                    .iter()
-                    .filter_map(|r| r.x0_critical.map(|v| [r.h * 1e6, v * 1e6]))
-                    .collect();
-                let amp: Vec<[f64; 2]> = rows
-                    .iter()
-                    .filter_map(|r| r.amplitude.map(|v| [r.h * 1e6, v * 1e6]))
-                    .collect();
-                let t5: Vec<[f64; 2]> = paper::TABLE5.to_vec();
-                let t6: Vec<[f64; 2]> = paper::TABLE6.to_vec();
-                small_plot(ui, "fig12", "h (µm)", "x0_c, A* (µm)", |pu| {
-                    pu.add(
-                        Line::new("x0_c computed", PlotPoints::from(x0))
-                            .width(2.0)
-                            .color(SERIES[0]),
-                    );
-                    pu.add(
-                        Points::new("Table 5", PlotPoints::from(t5))
-                            .radius(3.5)
-                            .color(SERIES[2]),
-                    );
-                    pu.add(
-                        Line::new("A* computed", PlotPoints::from(amp))
-                            .width(2.0)
-                            .color(SERIES[1]),
-                    );
-                    pu.add(
-                        Points::new("Table 6", PlotPoints::from(t6))
-                            .radius(3.5)
-                            .color(SERIES[3]),
-                    );
-                });
-            }
-            Ok(PaperPart::Fig13(runs)) => {
-                ui.heading(
-                    "Figs. 11/13: stable, limit and unstable responses (h = 20 µm, v = 2 %)",
-                );
-                let t4: Vec<[f64; 2]> = paper::TABLE4.iter().map(|r| [r[0], r[1]]).collect();
-                small_plot(ui, "fig13", "t (ms)", "x (µm)", |pu| {
-                    for (i, (x0, samples)) in runs.iter().enumerate() {
-                        let pts: Vec<[f64; 2]> =
-                            samples.iter().map(|s| [s.t * 1e3, s.x * 1e6]).collect();
-                        let name = format!("x0 = {} µm", x0 * 1e6);
-                        pu.add(
-                            Line::new(name, PlotPoints::from(pts))
-                                .width(1.5)
-                                .color(SERIES[[2, 1, 3][i % 3]]),
-                        );
-                    }
-                    pu.add(
-                        Points::new("Table 4 (x0 = 110.11 µm)", PlotPoints::from(t4))
-                            .radius(2.5)
-                            .color(SERIES[4]),
-                    );
-                });
-                if let Some((_, samples)) = runs.get(1) {
-                    csv_button(ui, note, "CSV: Fig. 13b run", "fig13b.csv", || {
-                        Table::of_samples(samples)
-                    });
-                }
-            }
+            Ok(PaperPart::Fig10(rows)) => fig10(ui, rows),
+            Ok(PaperPart::Fig12(rows)) => fig12(ui, rows),
+            Ok(PaperPart::Fig13(runs)) => fig13(ui, runs, note),
         }
     }
 }
@@ -254,4 +174,90 @@ fn figs_4_6(ui: &mut Ui, c: &[(f64, Plant)], note: &Note) {
             })
             .collect(),
     });
+}
+
+/// Fig. 10: the second-order limit-cycle amplitude over h, with Table 3 (×10).
+fn fig10(ui: &mut Ui, rows: &[HRow]) {
+    ui.heading("Fig. 10: limit-cycle amplitude versus h (second order)");
+    let line: Vec<[f64; 2]> = rows
+        .iter()
+        .filter_map(|r| r.amplitude.map(|a| [r.h * 1e6, a * 1e6]))
+        .collect();
+    let printed: Vec<[f64; 2]> = paper::TABLE3.iter().map(|[h, a]| [*h, a * 10.0]).collect();
+    small_plot(ui, "fig10", "h (µm)", "A (µm)", |pu| {
+        pu.add(
+            Line::new("computed", PlotPoints::from(line))
+                .width(2.0)
+                .color(SERIES[0]),
+        );
+        pu.add(
+            Points::new("Table 3 (×10)", PlotPoints::from(printed))
+                .radius(3.5)
+                .color(SERIES[2]),
+        );
+    });
+}
+
+/// Figs. 12a/b: the critical x0 and A* over h, with Tables 5 and 6.
+fn fig12(ui: &mut Ui, rows: &[HRow]) {
+    ui.heading("Figs. 12a/b: critical x0 and critical amplitude A* versus h (v = 2 %)");
+    let x0: Vec<[f64; 2]> = rows
+        .iter()
+        .filter_map(|r| r.x0_critical.map(|v| [r.h * 1e6, v * 1e6]))
+        .collect();
+    let amp: Vec<[f64; 2]> = rows
+        .iter()
+        .filter_map(|r| r.amplitude.map(|v| [r.h * 1e6, v * 1e6]))
+        .collect();
+    let t5: Vec<[f64; 2]> = paper::TABLE5.to_vec();
+    let t6: Vec<[f64; 2]> = paper::TABLE6.to_vec();
+    small_plot(ui, "fig12", "h (µm)", "x0_c, A* (µm)", |pu| {
+        pu.add(
+            Line::new("x0_c computed", PlotPoints::from(x0))
+                .width(2.0)
+                .color(SERIES[0]),
+        );
+        pu.add(
+            Points::new("Table 5", PlotPoints::from(t5))
+                .radius(3.5)
+                .color(SERIES[2]),
+        );
+        pu.add(
+            Line::new("A* computed", PlotPoints::from(amp))
+                .width(2.0)
+                .color(SERIES[1]),
+        );
+        pu.add(
+            Points::new("Table 6", PlotPoints::from(t6))
+                .radius(3.5)
+                .color(SERIES[3]),
+        );
+    });
+}
+
+/// Figs. 11/13: the three responses, with Table 4's points.
+fn fig13(ui: &mut Ui, runs: &[(f64, Vec<Sample>)], note: &Note) {
+    ui.heading("Figs. 11/13: stable, limit and unstable responses (h = 20 µm, v = 2 %)");
+    let t4: Vec<[f64; 2]> = paper::TABLE4.iter().map(|r| [r[0], r[1]]).collect();
+    small_plot(ui, "fig13", "t (ms)", "x (µm)", |pu| {
+        for (i, (x0, samples)) in runs.iter().enumerate() {
+            let pts: Vec<[f64; 2]> = samples.iter().map(|s| [s.t * 1e3, s.x * 1e6]).collect();
+            let name = format!("x0 = {} µm", x0 * 1e6);
+            pu.add(
+                Line::new(name, PlotPoints::from(pts))
+                    .width(1.5)
+                    .color(SERIES[[2, 1, 3][i % 3]]),
+            );
+        }
+        pu.add(
+            Points::new("Table 4 (x0 = 110.11 µm)", PlotPoints::from(t4))
+                .radius(2.5)
+                .color(SERIES[4]),
+        );
+    });
+    if let Some((_, samples)) = runs.get(1) {
+        csv_button(ui, note, "CSV: Fig. 13b run", "fig13b.csv", || {
+            Table::of_samples(samples)
+        });
+    }
 }

@@ -319,3 +319,64 @@ fn links_open_an_analysis_view() {
     );
     assert_eq!(*bad.session().settings(), Settings::default());
 }
+
+/// Contract (issue 17): one spec of the studies' ranges serves the app and the CLI: the
+/// CLI's `sweep` and `map` without a range print exactly the tables of the app's own jobs
+/// (the Sweeps view's K·T sweep, the stability map's v sweep).
+#[test]
+fn cli_defaults_are_the_apps_studies() {
+    use hydroservo::session::studies::spec;
+    let mut session = hydroservo::session::Session::new(Settings::default());
+    let a = session.analysis();
+    let kt = a.kt_job();
+    kt.run_to_end();
+    let app_kt = Table::of_kt_sweep(kt.results()).to_csv();
+    let cli_kt = hydroservo::cli::run_args(["sweep", "--over", "kt"]).unwrap();
+    assert_eq!(cli_kt, app_kt);
+    assert_eq!(
+        Table::from_csv(&cli_kt).unwrap().rows.len(),
+        spec::KT_POINTS
+    );
+    let s = Settings::default();
+    let v = a.v_job(&s).unwrap();
+    v.run_to_end();
+    let app_map = Table::of_map(v.results(), &spec::MAP_H).to_csv();
+    assert_eq!(hydroservo::cli::run_args(["map"]).unwrap(), app_map);
+    let app_v = Table::of_v_sweep(v.results()).to_csv();
+    assert_eq!(
+        hydroservo::cli::run_args(["sweep", "--over", "v"]).unwrap(),
+        app_v
+    );
+}
+
+/// Contract (issue 17): the describing-function view is computed once per linear element,
+/// progressively (its picture, then the exact amplitude), and gives the same numbers as
+/// the core: A*/h of the exact orbit at the default settings, and the DF prediction.
+#[test]
+fn describing_view_is_a_cached_progressive_job() {
+    use hydroservo::session::studies::DfPart;
+    use hydroservo::sim::{InitialBacklash, Method, analysis, describing};
+    let mut session = hydroservo::session::Session::new(Settings::default());
+    let s = *session.settings();
+    let job = session.analysis().df_job(&s).unwrap();
+    assert_eq!(job.step(Budget::items(1)), 1);
+    assert!(!job.finished(), "two parts: no frame waits for both");
+    job.step(Budget::items(1));
+    let mut exact = None;
+    let mut predicted = Vec::new();
+    for part in job.results() {
+        match part.as_ref().unwrap() {
+            DfPart::Picture(p) => predicted = p.predictions.clone(),
+            DfPart::Exact(e) => exact = *e,
+        }
+    }
+    let plant = s.plant().unwrap();
+    let orbit = analysis::critical(&plant, 1.0, InitialBacklash::FromBelow, Method::Exact, 1e-9)
+        .unwrap()
+        .orbit
+        .unwrap();
+    assert_eq!(exact.unwrap().ratio, orbit.amplitude);
+    assert_eq!(predicted, describing::predict(&plant).unwrap());
+    // Asked again for the same element, it is the same finished job.
+    assert!(session.analysis().df_job(&s).unwrap().finished());
+}

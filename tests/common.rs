@@ -6,6 +6,9 @@
 use serde_json::Value;
 
 /// The reference figures (paper tables and the independent reference computation).
+///
+/// # Panics
+/// If the file does not parse (a failed test).
 pub fn reference() -> Value {
     let text = include_str!("data/reference.json");
     serde_json::from_str(text).expect("tests/data/reference.json parses")
@@ -17,6 +20,9 @@ pub fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// A JSON number.
+///
+/// # Panics
+/// If `v` is not a number (a failed test).
 pub fn num(v: &Value) -> f64 {
     v.as_f64().expect("a number")
 }

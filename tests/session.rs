@@ -103,9 +103,8 @@ proptest! {
     #[test]
     fn bad_values_name_their_key(key in prop::sample::select(vec!["order", "h", "v", "x0", "start", "manual", "k", "t", "zeta", "method", "dt", "rk4", "duration"]), value in "[a-z0-9.eE+-]{0,12}") {
         match Settings::from_query(&format!("{key}={value}"), &Settings::default()) {
-            Ok(_) => {}
+            Ok(_) | Err(LinkError::Invalid(_)) => {}
             Err(LinkError::BadValue { key: k, .. }) => prop_assert_eq!(k, key),
-            Err(LinkError::Invalid(_)) => {}
             Err(e) => prop_assert!(false, "unexpected {e}"),
         }
     }
@@ -314,4 +313,117 @@ fn presets_are_valid_and_named_right() {
         (amp - b.x0 * 1e6).abs() < 0.01 * amp,
         "Fig. 7b starts on the cycle: {amp} µm"
     );
+}
+
+/// Contract (issue 17): a link opened by the session keeps every key it can read, names
+/// the others in the notice (so a link from a newer version with unknown keys still opens
+/// its scenario), and the next good link clears the notice.
+#[test]
+fn a_link_keeps_the_keys_it_can_read() {
+    use hydroservo::session::{AnalysisView, Session, Tab};
+    let mut s = Session::new(Settings::default());
+    s.open_link("order=2&h=3.5e-5&x0=abc&lesson=backlash&step=2&tab=analysis&view=sweeps");
+    assert_eq!(s.settings().order, Order::Second);
+    assert_eq!(s.settings().h, 3.5e-5);
+    assert_eq!(
+        s.settings().x0,
+        Settings::default().x0,
+        "x0 = abc is not read"
+    );
+    assert_eq!(s.prefs().tab, Tab::Analysis);
+    assert_eq!(s.analysis_view(), AnalysisView::Sweeps);
+    let notice = s.notice().expect("a notice").to_owned();
+    for named in ["“x0”", "“lesson”", "“step”"] {
+        assert!(notice.contains(named), "{named} in {notice}");
+    }
+    assert!(!notice.contains("“h”"), "{notice}");
+    assert_eq!(s.run().settings().h, 3.5e-5, "the run follows the link");
+    s.open_link(&s.link());
+    assert_eq!(s.notice(), None);
+}
+
+/// Contract (issue 17): the critical x0 read out is the one of the run's own family of
+/// starts: for starts centred in the play (x_k(0) = x0) it is that family's, not the
+/// family "from below"; runs of the centred family 1 % above and below it grow and decay.
+#[test]
+fn the_critical_x0_is_of_the_runs_own_family() {
+    use hydroservo::sim::analysis::{Fate, classify, critical};
+    use hydroservo::sim::{InitialBacklash, Method};
+    let centred = Settings {
+        start: StartBacklash::Centred,
+        ..Settings::default()
+    };
+    let r = Readouts::compute(&centred).expect("valid");
+    let x0c = r
+        .critical
+        .as_ref()
+        .and_then(|c| c.x0_critical)
+        .expect("a critical x0");
+    let plant = centred.plant().expect("plant");
+    let below = critical(
+        &plant,
+        centred.h,
+        InitialBacklash::FromBelow,
+        Method::Exact,
+        1e-6,
+    )
+    .expect("critical")
+    .x0_critical
+    .expect("x0_c from below");
+    assert!(
+        (x0c / below - 1.0).abs() > 1e-3,
+        "centred {x0c} against from below {below}: another family"
+    );
+    let fate = |x0: f64| {
+        let s = Settings { x0, ..centred };
+        classify(&s.scenario().expect("scenario"), Method::Exact).expect("fate")
+    };
+    assert_eq!(fate(1.01 * x0c), Fate::Diverged);
+    assert_eq!(fate(0.99 * x0c), Fate::Converged);
+    let line = r
+        .lines
+        .iter()
+        .find(|l| l.label.starts_with("Critical x0"))
+        .expect("the line");
+    assert!(line.explain.contains("x_k(0) = x0)"), "{}", line.explain);
+}
+
+/// Contract: the session's verbs: pinning keeps at most five runs (the oldest dropped),
+/// a figure set replaces them and shows its middle case, a trace toggles, and stored
+/// state restores the settings and preferences.
+#[test]
+fn session_pins_toggles_and_restores() {
+    use hydroservo::session::pinned::{FigureSet, MAX_PINNED};
+    use hydroservo::session::{Prefs, Session, Stored};
+    let mut s = Session::new(Settings {
+        duration: 2e-3,
+        ..Settings::default()
+    });
+    for _ in 0..MAX_PINNED + 2 {
+        s.pin_current();
+    }
+    let names: Vec<&str> = s.pinned().iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names.len(), MAX_PINNED);
+    assert_eq!(names[0], "pinned 3", "{names:?}");
+    s.pin_figure(FigureSet::Fig15);
+    let names: Vec<&str> = s.pinned().iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["a: stable", "b: limit", "c: unstable"]);
+    assert!(
+        (s.settings().x0 - 110.2e-6).abs() < 1e-15,
+        "the middle case is shown"
+    );
+    s.toggle_trace("b: limit");
+    assert!(!s.trace_visible("b: limit"));
+    s.toggle_trace("b: limit");
+    assert!(s.trace_visible("b: limit"));
+    let stored = Stored {
+        settings: *s.settings(),
+        prefs: Prefs {
+            speed: 0.5,
+            ..Prefs::default()
+        },
+    };
+    let back = Session::restore(stored, None);
+    assert_eq!(back.stored(), stored);
+    assert_eq!(back.run().settings(), s.settings());
 }

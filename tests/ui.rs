@@ -98,6 +98,9 @@ fn every_control_has_an_accessible_label() {
     h.get_by_label("RK4 backlash");
 }
 
+/// A field of the settings, read.
+type Field = fn(&Settings) -> f64;
+
 /// Contract: setting h, v and x0 through AccessKit changes the settings (in SI units) and
 /// the computed trajectory.
 #[test]
@@ -120,7 +123,6 @@ fn sliders_change_parameters_and_trajectory() {
         .collect();
     assert!(before.len() > 100);
 
-    type Field = fn(&Settings) -> f64;
     let fields: [(&str, f64, Field, f64); 3] = [
         ("Backlash h (µm)", 30.0, |s| s.h, 30e-6),
         ("Air volume ratio v (%)", 1.2, |s| s.v, 0.012),
@@ -222,7 +224,7 @@ fn live_loop_advances_by_frame_time_times_speed() {
         h.step();
     }
     let dt = h.state().session().run().time() - t0;
-    let expected = n as f64 * f64::from(FRAME_DT) * speed;
+    let expected = f64::from(n) * f64::from(FRAME_DT) * speed;
     assert!(
         (dt - expected).abs() < 1e-9 * expected,
         "advanced {dt} s, expected {expected} s"

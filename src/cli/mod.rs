@@ -68,9 +68,9 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let argv =
+    let command_line =
         std::iter::once(OsString::from("hydroservo-cli")).chain(args.into_iter().map(Into::into));
-    let cli = Cli::try_parse_from(argv).map_err(|e| CliError::Usage(e.to_string()))?;
+    let cli = Cli::try_parse_from(command_line).map_err(|e| CliError::Usage(e.to_string()))?;
     execute(&cli.command)
 }
 

@@ -71,7 +71,7 @@ fn from_key<T: Copy>(table: &[(&str, T)], key: &str) -> Option<T> {
 }
 
 /// The link value of `t` in a link table (every variant has one).
-fn key_of<T: PartialEq>(table: &[(&'static str, T)], t: T) -> &'static str {
+fn key_of<T: Copy + PartialEq>(table: &[(&'static str, T)], t: T) -> &'static str {
     table.iter().find(|(_, v)| *v == t).map_or("", |(k, _)| *k)
 }
 

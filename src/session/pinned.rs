@@ -2,6 +2,8 @@
 //! figure sets (Fig. 9: inside, on and outside the second-order limit cycle; Fig. 15:
 //! stable, limit and unstable third-order runs).
 
+use std::fmt::Write as _;
+
 use super::live::{Run, Status};
 use super::presets;
 use super::settings::Settings;
@@ -88,7 +90,7 @@ impl PinnedRuns {
         run.advance_calls(PIN_CALLS);
         let mut name = name.into();
         if !run.finished() {
-            name.push_str(&format!(" (first {:.4} s)", run.time()));
+            write!(name, " (first {:.4} s)", run.time()).ok();
         }
         if !run.samples().is_empty() && !matches!(run.status(), Status::Invalid(_)) {
             self.runs.push(Pinned {

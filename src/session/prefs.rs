@@ -87,6 +87,7 @@ impl Default for Prefs {
 impl Prefs {
     /// The preferences with an out-of-range speed or window (a damaged store) replaced
     /// by usable values.
+    #[must_use]
     pub fn sanitized(self) -> Self {
         Self {
             speed: if self.speed.is_finite() {

@@ -5,6 +5,8 @@
 //! uses: they are properties of the model, and the exact method is fast enough to redo at
 //! every slider move (about 1.5 ms for the third-order critical values).
 
+use std::fmt::Write as _;
+
 use super::settings::Settings;
 use crate::sim::analysis::{self, Fate};
 use crate::sim::{Method, Order, Plant, SimError};
@@ -73,7 +75,7 @@ impl Readouts {
             let verdict = if m > 0.0 { "stable" } else { "unstable" };
             let mut explain = format!("2ζ − K·T: without backlash the loop is {verdict} (Hurwitz)");
             if let Some(vs) = hurwitz_boundary {
-                explain.push_str(&format!("; the boundary is v* = {:.4} %", vs * 100.0));
+                write!(explain, "; the boundary is v* = {:.4} %", vs * 100.0).ok();
             }
             lines.push(line("Hurwitz margin", format!("{m:+.5}"), explain));
         }

@@ -171,7 +171,7 @@ impl Settings {
 
     /// Checks every field against [`limits`], naming the first bad one.
     pub fn validated(self) -> Result<Self, SimError> {
-        use limits::*;
+        use limits::{DT, DURATION, GAIN, H, TIME_CONSTANT, V, X0, ZETA};
         let range = |name: &'static str, x: f64, (lo, hi): (f64, f64), what: &'static str| {
             SimError::check(name, x, |x| (lo..=hi).contains(&x), what)
         };

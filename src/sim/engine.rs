@@ -52,6 +52,10 @@ pub(crate) enum Memory {
 impl Memory {
     /// The backlash output x_k at position x, for a play of half-width h.
     #[inline(always)]
+    #[allow(
+        clippy::inline_always,
+        reason = "in the RK4 stage loop; measured (benches/core.rs)"
+    )]
     pub fn output(self, x: f64, h: f64) -> f64 {
         match self {
             Self::Up => x - h,

@@ -37,6 +37,7 @@ struct ModeTable {
 }
 
 impl ModeTable {
+    #[allow(clippy::cast_possible_wrap, reason = "j < LEVELS, a small constant")]
     fn new(a: &Matrix3<f64>, forcing_row: usize, base: f64, up: usize) -> Self {
         let mut m = Matrix4::<f64>::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(a);
@@ -75,6 +76,10 @@ impl ModeTable {
     }
 
     #[inline]
+    #[allow(
+        clippy::cast_possible_wrap,
+        reason = "levels are below up + LEVELS, small"
+    )]
     fn delta(&self, level: usize) -> f64 {
         self.base * 2.0_f64.powi(self.up as i32 - level as i32)
     }
@@ -245,18 +250,18 @@ pub(crate) struct ExactEngine<'a> {
 impl<'a> ExactEngine<'a> {
     pub fn new(prop: &'a ExactPropagator, tau: f64, state: HybridState) -> Self {
         let lp = &prop.lp;
-        let dir = if state.v() != 0.0 {
-            state.v().signum()
-        } else {
+        let dir = if state.v() == 0.0 {
             // At rest in velocity: the motion starts in the direction of x'' or, if that is
             // zero too, of the next derivative.
             let a = state.a(lp);
-            if a != 0.0 {
-                a.signum()
-            } else {
+            if a == 0.0 {
                 let j = state.jerk(lp);
-                if j != 0.0 { j.signum() } else { 0.0 }
+                if j == 0.0 { 0.0 } else { j.signum() }
+            } else {
+                a.signum()
             }
+        } else {
+            state.v().signum()
         };
         Self {
             prop,

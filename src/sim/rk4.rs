@@ -24,6 +24,11 @@
 //! placed inside the step by cubic Hermite interpolation, so that the analyses can read
 //! reversal amplitudes between grid points.
 
+#![allow(
+    clippy::inline_always,
+    reason = "the step loop's helpers are forced inline: measured faster (benches/core.rs, RK4)"
+)]
+
 use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};

@@ -171,10 +171,10 @@ impl eframe::App for App {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         egui::Panel::top("top_bar").show(ui, |ui| {
-            bars::top_bar(ui, &mut self.session, &mut self.show_controls)
+            bars::top_bar(ui, &mut self.session, &mut self.show_controls);
         });
         egui::Panel::bottom("status_bar").show(ui, |ui| {
-            bars::status_bar(ui, &mut self.session, &self.export_note)
+            bars::status_bar(ui, &mut self.session, &self.export_note);
         });
         let narrow = ui.available_width() < NARROW;
         if std::mem::take(&mut self.first_frame) && narrow {

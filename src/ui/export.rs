@@ -54,7 +54,11 @@ pub fn png_bytes(img: &egui::ColorImage) -> Result<Vec<u8>, ExportError> {
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header()?;
-        let data: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
+        let data: Vec<u8> = img
+            .pixels
+            .iter()
+            .flat_map(egui::Color32::to_array)
+            .collect();
         writer.write_image_data(&data)?;
     }
     Ok(out)

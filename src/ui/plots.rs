@@ -93,7 +93,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
             ui,
             session.run(),
             cache,
-            View {
+            &mut View {
                 show_xk: &mut prefs.show_xk,
                 rolling: &mut prefs.rolling,
                 follow,
@@ -105,7 +105,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
 }
 
 /// Draws the three plots, filling the available space.
-pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: View<'_>) {
+pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) {
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(view.show_xk, "Show x_k")
             .on_hover_text("Overlay the backlash output x_k(t), the position the feedback sees");

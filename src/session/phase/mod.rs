@@ -70,6 +70,7 @@ impl Camera {
     }
 
     /// Looking square on at a base plane (zoom kept).
+    #[must_use]
     pub fn snapped(self, plane: Plane) -> Self {
         let (yaw, pitch) = match plane {
             Plane::XY => (-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2),
@@ -103,6 +104,7 @@ impl Camera {
     /// Rotates by a pointer drag of (dx, dy) pixels: dragging right turns the scene to the
     /// right (yaw decreases), dragging down tilts it towards the viewer (pitch increases).
     /// Pitch is clamped to [−90°, 90°]; yaw wraps to (−π, π].
+    #[must_use]
     pub fn dragged(self, dx: f64, dy: f64) -> Self {
         let pi = std::f64::consts::PI;
         if !(dx.is_finite() && dy.is_finite()) {
@@ -116,6 +118,7 @@ impl Camera {
     }
 
     /// Zooms by `factor` (> 1 enlarges), within [`ZOOM_RANGE`].
+    #[must_use]
     pub fn zoomed(self, factor: f64) -> Self {
         if !(factor.is_finite() && factor > 0.0) {
             return self;
@@ -151,6 +154,7 @@ impl Bounds {
     }
 
     /// The union of two boxes.
+    #[must_use]
     pub fn union(self, other: Self) -> Self {
         let mut b = self;
         for k in 0..3 {

@@ -329,7 +329,7 @@ mod tests {
         // intervals that do not divide the period): the chords are retraced too.
         let sparse: Vec<([f64; 3], f64)> = (0..4730)
             .map(|i| {
-                let w = 2.0 * std::f64::consts::PI * i as f64 / 47.3;
+                let w = 2.0 * std::f64::consts::PI * f64::from(i) / 47.3;
                 ([w.cos(), w.sin(), -w.cos()], -w.cos())
             })
             .collect();

@@ -176,9 +176,8 @@ pub fn critical(
         ),
         Some(x) => format!(
             "the loop without backlash is unstable (2ζ − K·T = {margin:.4} < 0); runs from \
-             x0 above x0_c grow without bound, and so does the run from x0 = {:.4}·h: only \
-             an island of initial displacements below x0_c dies out",
-            x
+             x0 above x0_c grow without bound, and so does the run from x0 = {x:.4}·h: only \
+             an island of initial displacements below x0_c dies out"
         ),
     };
     Ok(CriticalReport {

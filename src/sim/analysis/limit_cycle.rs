@@ -166,8 +166,7 @@ pub fn limit_cycle_threshold() -> f64 {
         let has_cycle = |k: f64| {
             Plant::second(k, 1.0)
                 .and_then(|p| Flow::new(&p, Method::Exact))
-                .map(|f| matches!(f.second_order_cycle(), CycleSearch::Found { .. }))
-                .unwrap_or(false)
+                .is_ok_and(|f| matches!(f.second_order_cycle(), CycleSearch::Found { .. }))
         };
         let (mut lo, mut hi) = (1.0, 10.0);
         for _ in 0..40 {

@@ -88,7 +88,7 @@ fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
         .x_axis_label("log10(K·T)")
         .y_axis_label("DF error of A/h (%)")
         .show(ui, |pu| {
-            pu.add(Line::new("DF error (%)", PlotPoints::from(err)).color(SERIES[2]))
+            pu.add(Line::new("DF error (%)", PlotPoints::from(err)).color(SERIES[2]));
         });
     csv_button(ui, note, "CSV: K·T sweep", "kt-sweep.csv", || {
         Table::of_kt_sweep(kt_rows)
@@ -160,7 +160,7 @@ fn v_sweep(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
         .x_axis_label("v (%)")
         .y_axis_label("DF error of A*/h (%)")
         .show(ui, |pu| {
-            pu.add(Line::new("DF error (%)", PlotPoints::from(verr)).color(SERIES[2]))
+            pu.add(Line::new("DF error (%)", PlotPoints::from(verr)).color(SERIES[2]));
         });
     csv_button(ui, note, "CSV: v sweep", "v-sweep.csv", || {
         Table::of_v_sweep(v_rows)

@@ -8,7 +8,7 @@ use super::{DASH, LABELS, SCALE, Trace};
 
 /// The 2D projections y(x) and z(y) side by side, dashed where ẍ < 0, of the visible
 /// traces (the 3D view's legend selects them). Each is thinned like the 3D view
-/// ([`Thinned`]), to about a pixel of the plot's visible range, and kept between frames.
+/// ([`Thinned`](crate::session::phase::Thinned)), to about a pixel of the plot's visible range, and kept between frames.
 pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
     let w = (ui.available_width() - 8.0) / 2.0;
     let h = ui.available_height().max(120.0);

@@ -6,6 +6,7 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, Points, Polygon};
 
 use super::export::{self, Note};
 use crate::session::decimate::{min_max, visible_range};
+use crate::session::keyed::Keyed;
 use crate::session::table::Table;
 use crate::session::{Run, Session, ViewMode};
 use crate::sim::Sample;
@@ -27,11 +28,13 @@ pub struct View<'a> {
     pub window: f64,
 }
 
+/// The run's generation and length, and the window's bounds (bits) and buckets.
+type SeriesKey = (u64, usize, u64, u64, usize);
+
 /// The decimated series of the last frame, reused while nothing changed.
 #[derive(Default)]
 pub struct Cache {
-    key: Option<(u64, usize, u64, u64, usize)>,
-    series: [Vec<[f64; 2]>; 4],
+    series: Keyed<SeriesKey, [Vec<[f64; 2]>; 4]>,
 }
 
 impl Cache {
@@ -46,22 +49,20 @@ impl Cache {
             hi.to_bits(),
             buckets,
         );
-        if self.key != Some(key) {
+        self.series.get_or_compute(key, || {
             let range = visible_range(samples, |s| s.t, lo, hi);
             let part = &samples[range];
             let pick = |f: fn(&Sample) -> f64| -> Vec<[f64; 2]> {
                 let pts: Vec<[f64; 2]> = part.iter().map(|s| [s.t * T_SCALE, f(s)]).collect();
                 min_max(&pts, buckets)
             };
-            self.series = [
+            [
                 pick(|s| s.x * X_SCALE),
                 pick(|s| s.xk * X_SCALE),
                 pick(|s| s.v * V_SCALE),
                 pick(|s| s.a),
-            ];
-            self.key = Some(key);
-        }
-        &self.series
+            ]
+        })
     }
 }
 

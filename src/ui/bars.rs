@@ -8,9 +8,14 @@ use super::theme::theme_menu;
 use crate::session::prefs::SPEED_RANGE;
 use crate::session::{Prefs, Session, Status, Tab, ViewMode};
 
+/// Windows narrower than this (points) fold the speed, "keep running" and the theme
+/// into a menu, so that the top bar keeps to two short rows on a phone.
+const FOLD: f32 = 760.0;
+
 /// The top bar; `show_controls` is the control panel's toggle (offered on narrow windows
 /// or when the panel is hidden).
 pub fn top_bar(ui: &mut Ui, session: &mut Session, show_controls: &mut bool) {
+    let folded = ui.available_width() < FOLD;
     ui.horizontal_wrapped(|ui| {
         ui.heading("hydroservo");
         if ui.available_width() < 900.0 || !*show_controls {
@@ -20,9 +25,20 @@ pub fn top_bar(ui: &mut Ui, session: &mut Session, show_controls: &mut bool) {
         ui.separator();
         mode_switch(ui, session);
         ui.separator();
-        time_controls(ui, session);
-        ui.separator();
-        theme_menu(ui);
+        play_buttons(ui, session);
+        if folded {
+            ui.menu_button("More", |ui| {
+                speed_controls(ui, session);
+                ui.separator();
+                theme_menu(ui);
+            })
+            .response
+            .on_hover_text("The slow-motion speed, keep running, and the theme");
+        } else {
+            speed_controls(ui, session);
+            ui.separator();
+            theme_menu(ui);
+        }
     });
 }
 
@@ -41,8 +57,8 @@ fn mode_switch(ui: &mut Ui, session: &mut Session) {
     }
 }
 
-/// Play/pause, step, restart, the speed factor and "keep running".
-fn time_controls(ui: &mut Ui, session: &mut Session) {
+/// Play/pause, step and restart.
+fn play_buttons(ui: &mut Ui, session: &mut Session) {
     let live = session.prefs().mode == ViewMode::Live;
     let label = if session.run().playing() {
         "Pause"
@@ -70,6 +86,11 @@ fn time_controls(ui: &mut Ui, session: &mut Session) {
     {
         session.restart();
     }
+}
+
+/// The speed factor and "keep running" (live view).
+fn speed_controls(ui: &mut Ui, session: &mut Session) {
+    let live = session.prefs().mode == ViewMode::Live;
     let mut prefs = *session.prefs();
     ui.add_enabled(
         live,

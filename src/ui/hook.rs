@@ -47,8 +47,30 @@ pub struct Report {
     pub notice: Option<String>,
     /// Where some widgets are, by name: the sliders by their label, and "Phase space view".
     pub widgets: BTreeMap<String, Rect>,
+    /// Where some plots are and what they show, by name ("Stability map", "x(t)"…).
+    pub plots: BTreeMap<String, PlotFrame>,
     /// egui points per device pixel.
     pub pixels_per_point: f32,
+}
+
+/// A plot's data frame on the page and the ranges it shows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct PlotFrame {
+    /// The frame (points): `[left, top, right, bottom]`.
+    pub rect: Rect,
+    /// The plotted ranges: `[x min, x max, y min, y max]` (log₁₀ on a log axis).
+    pub bounds: [f64; 4],
+}
+
+impl PlotFrame {
+    /// Where the plotted point (x, y) is on the page (points).
+    pub fn screen(&self, x: f64, y: f64) -> [f32; 2] {
+        let [l, t, r, b] = self.rect;
+        let [x0, x1, y0, y1] = self.bounds;
+        let fx = ((x - x0) / (x1 - x0)) as f32;
+        let fy = ((y - y0) / (y1 - y0)) as f32;
+        [l + fx * (r - l), b - fy * (b - t)]
+    }
 }
 
 /// The scenario of the settings, in SI units.
@@ -152,6 +174,29 @@ pub fn note_rect(ctx: &egui::Context, name: &str, rect: egui::Rect) {
     });
 }
 
+fn plots_id() -> egui::Id {
+    egui::Id::unique("hydroservo::hook::plots")
+}
+
+/// Notes where the plot `name` is this frame and what it shows (see [`Report::plots`]).
+pub fn note_plot(ctx: &egui::Context, name: &str, transform: &egui_plot::PlotTransform) {
+    let frame = transform.frame();
+    let b = transform.bounds();
+    let plot = PlotFrame {
+        rect: [frame.min.x, frame.min.y, frame.max.x, frame.max.y],
+        bounds: [b.min()[0], b.max()[0], b.min()[1], b.max()[1]],
+    };
+    ctx.data_mut(|d| {
+        d.get_temp_mut_or_default::<BTreeMap<String, PlotFrame>>(plots_id())
+            .insert(name.to_owned(), plot);
+    });
+}
+
+/// The plots noted so far.
+pub fn plots(ctx: &egui::Context) -> BTreeMap<String, PlotFrame> {
+    ctx.data(|d| d.get_temp(plots_id()).unwrap_or_default())
+}
+
 /// The widgets noted so far.
 pub fn widgets(ctx: &egui::Context) -> BTreeMap<String, Rect> {
     ctx.data(|d| d.get_temp(rects_id()).unwrap_or_default())
@@ -218,6 +263,7 @@ impl Report {
             tab: session.prefs().tab.key().to_owned(),
             notice: session.notice().map(str::to_owned),
             widgets: widgets(ctx),
+            plots: plots(ctx),
             pixels_per_point: ctx.pixels_per_point(),
         }
     }

@@ -5,6 +5,8 @@
 //! - [`bars`]: the top bar (time controls), the tab picker and the status bar.
 //! - [`controls`]: the control panel and the readouts.
 //! - [`plots`]: the stacked time plots.
+//! - [`axis`]: ticks and labels of every plot (1-2-5 steps, log axes); [`legend`]:
+//!   legends that hide no data.
 //! - [`phase`]: the 3D phase-space view and its 2D projections.
 //! - [`analysis`]: the Paper tab, stability map, sweeps and describing function.
 //! - [`export`]: saving exported files (a file natively, a download in the browser).
@@ -14,10 +16,12 @@
 
 pub mod analysis;
 pub mod app;
+pub mod axis;
 pub mod bars;
 pub mod controls;
 pub mod export;
 pub mod hook;
+pub mod legend;
 pub mod phase;
 pub mod plots;
 pub mod theme;

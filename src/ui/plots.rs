@@ -2,7 +2,10 @@
 //! axes.
 
 use egui::{Color32, Id, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points, Polygon};
+use egui_plot::{Line, Plot, PlotPoints, Points, Polygon};
+
+use super::axis::{Axes, AxisSpec};
+use super::legend::{self, Key, Mark};
 
 use super::export::{self, Note};
 use crate::session::decimate::{min_max, visible_range};
@@ -124,96 +127,149 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) {
     } else {
         (0.0, run.settings().duration.max(now))
     };
-    let width_px = ui.available_width().max(100.0);
-    let buckets = (width_px as usize).clamp(100, 4000);
+    let width = ui.available_width().max(100.0);
+    let buckets = (width as usize).clamp(100, 4000);
+    let series = cache.series(run, lo, hi, buckets).clone();
+    // The legend of x(t) goes under it (a run fills its plot's corners): leave it a line.
+    let reserve = 12.0 + 18.0;
+    let frame = Frame {
+        height: ((ui.available_height() - reserve) / 3.0).max(80.0),
+        width,
+        link: Id::unique("hydroservo_time_axis"),
+        window: view.follow.then_some((lo * T_SCALE, hi * T_SCALE)),
+        t_end: run.settings().duration.max(now) * T_SCALE,
+    };
+    x_plot(ui, &frame, run, &series, *view.show_xk);
+    let [_, _, v, a] = series;
+    let green = Color32::from_rgb(60, 170, 90);
+    one_series_plot(
+        ui,
+        &frame,
+        "y(t)",
+        AxisSpec::linear("y = dx/dt (mm/s)").or_short("y (mm/s)"),
+        Line::new("y = dx/dt", PlotPoints::from(v))
+            .color(green)
+            .width(1.6),
+        "mm/s",
+    );
+    let red = Color32::from_rgb(200, 70, 90);
+    one_series_plot(
+        ui,
+        &frame,
+        "z(t)",
+        AxisSpec::linear("z = d²x/dt² (m/s²)").or_short("z (m/s²)"),
+        Line::new("z = d²x/dt²", PlotPoints::from(a))
+            .color(red)
+            .width(1.6),
+        "m/s²",
+    );
+}
+
+/// What the three stacked plots share.
+struct Frame {
+    /// Height of each (points).
+    height: f32,
+    /// Their width (points).
+    width: f32,
+    /// The link of their time axes and cursors.
+    link: Id,
+    /// While the live run plays, the window of time (ms) they follow.
+    window: Option<(f64, f64)>,
+    /// The run's end (ms).
+    t_end: f64,
+}
+
+impl Frame {
+    /// A plot of the stack: its y axis, the shared time axis (linked across the three).
+    fn plot<'a>(&self, ui: &Ui, name: &str, y: AxisSpec) -> Plot<'a> {
+        let axes = Axes {
+            y_width: 64.0,
+            ..Axes::new(AxisSpec::linear("t (ms)"), y)
+        };
+        let plot = Plot::new(name.to_owned())
+            .height(self.height)
+            .link_axis(self.link, [true, false])
+            .link_cursor(self.link, [true, false]);
+        axes.apply(ui, plot, egui::vec2(self.width, self.height))
+    }
+
+    /// Follows the live run's window of time, if it plays.
+    fn follow(&self, pu: &mut egui_plot::PlotUi<'_>) {
+        if let Some((lo, hi)) = self.window {
+            pu.set_plot_bounds_x(lo..=hi);
+            pu.set_auto_bounds([false, true]);
+        }
+    }
+}
+
+/// x(t) with x_k(t), the dead zone ±h and the current point; its legend in the corner
+/// the data leave empty, or under it on a narrow screen.
+fn x_plot(ui: &mut Ui, f: &Frame, run: &Run, series: &[Vec<[f64; 2]>; 4], show_xk: bool) {
+    let [x, xk, ..] = series;
     let h = run.settings().h * X_SCALE;
-    let show_xk = *view.show_xk;
-    let [x, xk, v, a] = cache.series(run, lo, hi, buckets).clone();
-    let current = run.current();
-    let link = Id::unique("hydroservo_time_axis");
-    let height = ((ui.available_height() - 12.0) / 3.0).max(80.0);
     let accent = ui.visuals().hyperlink_color;
     let xk_color = Color32::from_rgb(230, 140, 40);
     let band = ui.visuals().selection.bg_fill.gamma_multiply(0.35);
     let band_edge = ui.visuals().selection.bg_fill.gamma_multiply(0.8);
-    let t_end = run.settings().duration.max(now);
-
-    let plot = |name: &str, y_label: &str| time_plot(name, y_label, height, link);
-    let follow = view.follow;
-    let set_window = move |pu: &mut egui_plot::PlotUi<'_>| {
-        if follow {
-            pu.set_plot_bounds_x(lo * T_SCALE..=hi * T_SCALE);
-            pu.set_auto_bounds([false, true]);
+    let current = run.current();
+    let mut keys = vec![Key::new("x", accent, Mark::Line)];
+    if show_xk {
+        keys.push(Key::new("x_k", xk_color, Mark::Line));
+    }
+    if h > 0.0 {
+        keys.push(Key::new("dead zone ±h", band_edge, Mark::Band));
+    }
+    let plot = f
+        .plot(ui, "x(t)", AxisSpec::linear("x (µm)"))
+        .label_formatter(hover_label("µm"));
+    let (x, xk) = (x.clone(), xk.clone());
+    let resp = plot.show(ui, |pu| {
+        f.follow(pu);
+        if h > 0.0 {
+            // The rest positions: with x_k = 0 the loop is at rest anywhere in ±h.
+            let (t0, t1) = (0.0, f.t_end);
+            pu.add(
+                Polygon::new("dead zone ±h", vec![[t0, -h], [t1, -h], [t1, h], [t0, h]])
+                    .fill_color(band)
+                    .stroke(egui::Stroke::new(1.0, band_edge)),
+            );
         }
-    };
-    plot("x(t)", "x (µm)")
-        .label_formatter(hover_label("µm"))
-        .show(ui, |pu| {
-            set_window(pu);
-            if h > 0.0 {
-                // The rest positions: with x_k = 0 the loop is at rest anywhere in ±h.
-                let (t0, t1) = (0.0, t_end * T_SCALE);
-                pu.add(
-                    Polygon::new("dead zone ±h", vec![[t0, -h], [t1, -h], [t1, h], [t0, h]])
-                        .fill_color(band)
-                        .stroke(egui::Stroke::new(1.0, band_edge)),
-                );
-            }
-            if show_xk {
-                pu.add(
-                    Line::new("x_k", PlotPoints::from(xk))
-                        .color(xk_color)
-                        .width(1.2),
-                );
-            }
-            pu.add(Line::new("x", PlotPoints::from(x)).color(accent).width(1.8));
-            if let Some(c) = current {
-                pu.add(
-                    Points::new("", vec![[c.t * T_SCALE, c.x * X_SCALE]])
-                        .radius(3.5)
-                        .color(accent),
-                );
-            }
-        });
-    plot("y(t)", "y = dx/dt (mm/s)")
-        .label_formatter(hover_label("mm/s"))
-        .show(ui, |pu| {
-            set_window(pu);
+        if show_xk {
             pu.add(
-                Line::new("y = dx/dt", PlotPoints::from(v))
-                    .color(Color32::from_rgb(60, 170, 90))
-                    .width(1.6),
+                Line::new("x_k", PlotPoints::from(xk))
+                    .color(xk_color)
+                    .width(1.2),
             );
-        });
-    plot("z(t)", "z = d²x/dt² (m/s²)")
-        .label_formatter(hover_label("m/s²"))
-        .show(ui, |pu| {
-            set_window(pu);
+        }
+        pu.add(Line::new("x", PlotPoints::from(x)).color(accent).width(1.8));
+        if let Some(c) = current {
             pu.add(
-                Line::new("z = d²x/dt²", PlotPoints::from(a))
-                    .color(Color32::from_rgb(200, 70, 90))
-                    .width(1.6),
+                Points::new("", vec![[c.t * T_SCALE, c.x * X_SCALE]])
+                    .radius(3.5)
+                    .color(accent),
             );
-        });
+        }
+    });
+    super::hook::note_rect(ui.ctx(), "x(t) plot", resp.response.rect);
+    super::hook::note_plot(ui.ctx(), "x(t)", &resp.transform);
+    legend::keys_row(ui, &keys);
 }
 
-/// One of the stacked plots: its y title, the shared time axis (linked across the three)
-/// and a legend.
-fn time_plot<'a>(name: &str, y_label: &str, height: f32, link: Id) -> Plot<'a> {
-    Plot::new(name.to_owned())
-        .height(height)
-        .link_axis(link, [true, false])
-        .link_cursor(link, [true, false])
-        .x_axis_label("t (ms)")
-        // Y tick labels down to 12 px apart: egui_plot's grid steps jump by 10×, and its
-        // default 20 px hides every label but 0 on some ranges (|x| ≈ 5 mm).
-        .custom_y_axes(vec![
-            egui_plot::AxisHints::new_y()
-                .label(y_label.to_owned())
-                .min_thickness(64.0)
-                .label_spacing(12.0..=24.0),
-        ])
-        .legend(Legend::default())
+/// y(t) or z(t): one series, named by the axis title (no legend).
+fn one_series_plot(
+    ui: &mut Ui,
+    f: &Frame,
+    name: &str,
+    y: AxisSpec,
+    line: Line<'_>,
+    unit: &'static str,
+) {
+    f.plot(ui, name, y)
+        .label_formatter(hover_label(unit))
+        .show(ui, |pu| {
+            f.follow(pu);
+            pu.add(line);
+        });
 }
 
 /// The hover readout: the series' name, the time (ms) and the value in `unit`.

@@ -3,13 +3,15 @@
 //! prediction against the exact cycle or orbit.
 
 use egui::{RichText, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points};
 
 use super::{error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::{DfPart, DfPicture, ExactAmplitude};
 use crate::sim::{Order, describing};
+use crate::ui::axis::Axes;
+use crate::ui::legend::{self, Key, Mark};
 use crate::ui::theme::SERIES;
 
 /// The describing-function view of the settings' linear element.
@@ -107,30 +109,53 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
             [m.re, m.im]
         })
         .collect();
-    Plot::new("nyquist")
-        .height(420.0)
+    // The legend where the curves are not, within the default view (−4…1, −3…1).
+    let in_view = |v: &Vec<[f64; 2]>| -> Vec<[f64; 2]> {
+        v.iter()
+            .copied()
+            .filter(|p| (-4.0..=1.0).contains(&p[0]) && (-3.0..=1.0).contains(&p[1]))
+            .chain([[-4.0, -3.0], [1.0, 1.0]])
+            .collect()
+    };
+    let (a, b) = (in_view(&ny), in_view(&lo));
+    let width = ui.available_width();
+    let height = 420.0;
+    let mut plot = Plot::new("nyquist")
+        .height(height)
         .data_aspect(1.0)
-        .x_axis_label("Re")
-        .y_axis_label("Im")
-        .legend(Legend::default())
         .default_x_bounds(-4.0, 1.0)
-        .default_y_bounds(-3.0, 1.0)
-        .show(ui, |pu| {
-            pu.add(
-                Line::new("G(jω)", PlotPoints::from(ny))
-                    .width(2.0)
-                    .color(SERIES[0]),
-            );
-            pu.add(
-                Line::new("−1/N(A)", PlotPoints::from(lo))
-                    .width(2.0)
-                    .color(SERIES[2])
-                    .style(LineStyle::Dashed { length: 6.0 }),
-            );
-            pu.add(
-                Points::new("intersections", PlotPoints::from(hits))
-                    .radius(5.0)
-                    .color(SERIES[3]),
-            );
-        });
+        .default_y_bounds(-3.0, 1.0);
+    let under = legend::under(width, &[&a, &b]);
+    if let Some(l) = legend::placed(width, &[&a, &b]) {
+        plot = plot.legend(l);
+    }
+    let plot = Axes::linear("Re", "Im").apply(ui, plot, egui::vec2(width, height));
+    plot.show(ui, |pu| {
+        pu.add(
+            Line::new("G(jω)", PlotPoints::from(ny))
+                .width(2.0)
+                .color(SERIES[0]),
+        );
+        pu.add(
+            Line::new("−1/N(A)", PlotPoints::from(lo))
+                .width(2.0)
+                .color(SERIES[2])
+                .style(LineStyle::Dashed { length: 6.0 }),
+        );
+        pu.add(
+            Points::new("intersections", PlotPoints::from(hits))
+                .radius(5.0)
+                .color(SERIES[3]),
+        );
+    });
+    if under {
+        legend::keys_row(
+            ui,
+            &[
+                Key::new("G(jω)", SERIES[0], Mark::Line),
+                Key::new("−1/N(A)", SERIES[2], Mark::Dashed),
+                Key::new("intersections", SERIES[3], Mark::Dot),
+            ],
+        );
+    }
 }

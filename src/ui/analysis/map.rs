@@ -3,16 +3,18 @@
 //! with the Hurwitz boundary v*. A click on the plane runs that scenario.
 
 use egui::{Color32, Ui};
-use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{FilledArea, Line, LineStyle, Plot, PlotPoints};
 
-use super::{Action, csv_button, error_label, progress};
+use super::{Action, Figure, Marker, Series, csv_button, error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::spec;
 use crate::session::table::Table;
 use crate::sim::sweep::VRow;
 use crate::sim::{Order, SimError};
+use crate::ui::axis::{Axes, AxisSpec};
 use crate::ui::export::Note;
+use crate::ui::legend::{self, Key, Mark};
 use crate::ui::theme::SERIES;
 
 /// The largest h of the plane (µm).
@@ -72,6 +74,12 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) -> Option<Ac
     action
 }
 
+/// The unstable region above the critical line x0 = k·h over h ∈ [0, `h_max`], up to
+/// `top`: the FilledArea's xs, lower and upper bounds (µm).
+pub fn unstable_region(k: f64, h_max: f64, top: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
+    ([0.0, h_max], [0.0, k * h_max], [top, top])
+}
+
 /// The (h, x0) plane: the bold critical line of `chosen` = (v, x0_c/h) with its unstable
 /// region, and dashed lines for some of the other v. Returns the point clicked (µm), if
 /// one was.
@@ -80,88 +88,105 @@ fn plane_plot(
     rows: &[(f64, Result<VRow, SimError>)],
     chosen: Option<(f64, Option<f64>)>,
 ) -> Option<egui_plot::PlotPoint> {
-    let shown: Vec<&(f64, Result<VRow, SimError>)> = rows.iter().step_by(7).collect();
-    let resp = Plot::new("stability map")
-        .height(420.0)
-        .x_axis_label("h (µm)")
-        .y_axis_label("x0 (µm)")
-        .legend(Legend::default())
+    let shown: Vec<(f64, f64)> = rows
+        .iter()
+        .step_by(7)
+        .filter_map(|(v, r)| Some((*v, r.as_ref().ok()?.x0_critical_ratio?)))
+        .collect();
+    let bold = chosen.and_then(|(v, k)| Some((v, k?)));
+    let steepest = shown
+        .iter()
+        .map(|(_, k)| *k)
+        .chain(bold.map(|(_, k)| k))
+        .fold(0.0, f64::max);
+    let top = (steepest * H_MAX).max(1.0);
+    // The lines as the legend's placement sees them: points along each.
+    let line = |k: f64| -> Vec<[f64; 2]> {
+        (0..=20)
+            .map(|i| {
+                let h = H_MAX * f64::from(i) / 20.0;
+                [h, k * h]
+            })
+            .collect()
+    };
+    let mut lines: Vec<Vec<[f64; 2]>> = shown.iter().map(|(_, k)| line(*k)).collect();
+    lines.extend(bold.map(|(_, k)| line(k)));
+    let refs: Vec<&[[f64; 2]]> = lines.iter().map(Vec::as_slice).collect();
+    let red = Color32::from_rgb(0xd9, 0x4f, 0x4f);
+    let shade = Color32::from_rgba_unmultiplied(0xd9, 0x4f, 0x4f, 40);
+    let mut keys = Vec::new();
+    let width = ui.available_width();
+    let height = 420.0;
+    let mut plot = Plot::new("stability map")
+        .height(height)
         .include_x(0.0)
         .include_x(H_MAX)
-        .include_y(0.0)
-        .show(ui, |pu| {
-            if let Some((v, Some(k))) = chosen {
-                let xs = [0.0, H_MAX];
-                let steepest = shown
-                    .iter()
-                    .filter_map(|(_, r)| r.as_ref().ok()?.x0_critical_ratio)
-                    .fold(k, f64::max);
-                let top = (steepest * H_MAX).max(1.0);
-                pu.add(
-                    FilledArea::new(
-                        format!("unstable at v = {:.2} %", v * 100.0),
-                        &xs,
-                        &[0.0, k * H_MAX],
-                        &[top, top],
-                    )
-                    .fill_color(Color32::from_rgba_unmultiplied(0xd9, 0x4f, 0x4f, 40)),
-                );
-                pu.add(
-                    Line::new(
-                        format!("critical x0 at v = {:.2} %", v * 100.0),
-                        PlotPoints::from(vec![[0.0, 0.0], [H_MAX, k * H_MAX]]),
-                    )
+        .include_y(0.0);
+    let under = legend::under(width, &refs);
+    if let Some(l) = legend::placed(width, &refs) {
+        plot = plot.legend(l);
+    }
+    let plot = Axes::linear("h (µm)", "x0 (µm)").apply(ui, plot, egui::vec2(width, height));
+    let resp = plot.show(ui, |pu| {
+        if let Some((v, k)) = bold {
+            let (xs, lo, hi) = unstable_region(k, H_MAX, top);
+            let name = format!("unstable at v = {:.2} %", v * 100.0);
+            keys.push(Key::new(name.clone(), shade, Mark::Band));
+            pu.add(FilledArea::new(name, &xs, &lo, &hi).fill_color(shade));
+            let name = format!("critical x0 at v = {:.2} %", v * 100.0);
+            keys.push(Key::new(name.clone(), red, Mark::Line));
+            pu.add(
+                Line::new(name, PlotPoints::from(vec![[0.0, 0.0], [H_MAX, k * H_MAX]]))
                     .width(3.0)
-                    .color(Color32::from_rgb(0xd9, 0x4f, 0x4f)),
-                );
-            }
-            for (i, (v, r)) in shown.iter().enumerate() {
-                if let Ok(r) = r
-                    && let Some(k) = r.x0_critical_ratio
-                {
-                    pu.add(
-                        Line::new(
-                            format!("v = {:.2} %", v * 100.0),
-                            PlotPoints::from(vec![[0.0, 0.0], [H_MAX, k * H_MAX]]),
-                        )
-                        .color(SERIES[i % SERIES.len()])
-                        .style(LineStyle::Dashed { length: 6.0 }),
-                    );
-                }
-            }
-            pu.pointer_coordinate()
-        });
+                    .color(red),
+            );
+        }
+        for (i, (v, k)) in shown.iter().enumerate() {
+            let name = format!("v = {:.2} %", v * 100.0);
+            let color = SERIES[i % SERIES.len()];
+            keys.push(Key::new(name.clone(), color, Mark::Dashed));
+            pu.add(
+                Line::new(name, PlotPoints::from(vec![[0.0, 0.0], [H_MAX, k * H_MAX]]))
+                    .color(color)
+                    .style(LineStyle::Dashed { length: 6.0 }),
+            );
+        }
+        pu.pointer_coordinate()
+    });
+    crate::ui::hook::note_plot(ui.ctx(), "Stability map", &resp.transform);
+    if under {
+        legend::keys_row(ui, &keys);
+    }
     resp.inner
         .filter(|p| resp.response.clicked() && p.x > 0.0 && p.y >= 0.0)
 }
 
-/// x0_c/h over v, with v* and the settings' v marked.
+/// x0_c/h over v (log: it diverges at v*), with v* and the settings' v marked.
 fn ratio_plot(ui: &mut Ui, rows: &[(f64, Result<VRow, SimError>)], s: &Settings) {
     let v_star = s.physical.hurwitz_boundary().ok().flatten();
     let ratio: Vec<[f64; 2]> = rows
         .iter()
         .filter_map(|(v, r)| r.as_ref().ok()?.x0_critical_ratio.map(|k| [v * 100.0, k]))
         .collect();
-    Plot::new("map v axis")
-        .height(220.0)
-        .x_axis_label("v (%)")
-        .y_axis_label("x0_c/h")
-        .legend(Legend::default())
-        .show(ui, |pu| {
-            pu.add(
-                Line::new("x0_c/h", PlotPoints::from(ratio))
-                    .width(2.0)
-                    .color(SERIES[0]),
-            );
-            if let Some(v) = v_star {
-                pu.add(
-                    VLine::new(format!("v* = {:.4} %", v * 100.0), v * 100.0).color(Color32::RED),
-                );
-            }
-            pu.add(
-                VLine::new("v of the settings", s.v * 100.0)
-                    .color(SERIES[1])
-                    .style(LineStyle::Dashed { length: 4.0 }),
-            );
+    let mut fig = Figure::new(
+        "map v axis",
+        Axes::new(AxisSpec::linear("v (%)"), AxisSpec::log("x0_c/h")),
+        220.0,
+    )
+    .with(Series::line("x0_c/h", ratio, SERIES[0]));
+    if let Some(v) = v_star {
+        fig = fig.marker(Marker {
+            name: format!("v* = {:.4} %", v * 100.0),
+            x: v * 100.0,
+            color: Color32::RED,
+            dashed: false,
         });
+    }
+    fig.marker(Marker {
+        name: "v of the settings".into(),
+        x: s.v * 100.0,
+        color: SERIES[1],
+        dashed: true,
+    })
+    .show(ui);
 }

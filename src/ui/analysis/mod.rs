@@ -9,10 +9,12 @@
 //! [`crate::session::link`]), a job in the session's `Analysis`, and a file here with its
 //! `ui` function.
 
-use egui::Ui;
-use egui_plot::{Legend, Plot};
+use egui::{Color32, Ui};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points, VLine};
 
+use super::axis::{Axes, Scale};
 use super::export::{self, Note};
+use super::legend::{self, Key, Mark};
 use crate::session::studies::Progressive;
 use crate::session::table::Table;
 use crate::session::{AnalysisView, Session, Settings};
@@ -73,7 +75,7 @@ pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Action> {
     let view = a.view;
     let settings = *session.settings();
     let mut action = None;
-    egui::ScrollArea::both()
+    egui::ScrollArea::vertical()
         .auto_shrink([false, false])
         .show(ui, |ui| {
             let a = session.analysis();
@@ -143,18 +145,209 @@ fn error_label(ui: &mut Ui, e: &impl std::fmt::Display) {
     ui.colored_label(ui.visuals().error_fg_color, e.to_string());
 }
 
-/// A plot of the analysis views with its axis titles and a legend.
-fn small_plot(
-    ui: &mut Ui,
-    id: &str,
-    x: &str,
-    y: &str,
-    add: impl FnOnce(&mut egui_plot::PlotUi<'_>),
-) {
-    Plot::new(id)
-        .height(260.0)
-        .x_axis_label(x)
-        .y_axis_label(y)
-        .legend(Legend::default())
-        .show(ui, add);
+/// A series of a figure, in the values it shows (not log-transformed).
+pub(super) struct Series {
+    /// Its name in the legend.
+    pub name: String,
+    /// Its points.
+    pub points: Vec<[f64; 2]>,
+    /// Its colour.
+    pub color: Color32,
+    /// A line, a dashed line or points.
+    pub mark: Mark,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(name: impl Into<String>, points: Vec<[f64; 2]>, color: Color32) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            color,
+            mark: Mark::Line,
+        }
+    }
+
+    /// A dashed line (the describing function's predictions).
+    pub fn dashed(name: impl Into<String>, points: Vec<[f64; 2]>, color: Color32) -> Self {
+        Self {
+            mark: Mark::Dashed,
+            ..Self::line(name, points, color)
+        }
+    }
+
+    /// Points (the paper's printed values).
+    pub fn dots(name: impl Into<String>, points: Vec<[f64; 2]>, color: Color32) -> Self {
+        Self {
+            mark: Mark::Dot,
+            ..Self::line(name, points, color)
+        }
+    }
+}
+
+/// A vertical marker line at a value of x (v*, the existence threshold…).
+pub(super) struct Marker {
+    /// Its name in the legend.
+    pub name: String,
+    /// Where (the value shown on the x axis).
+    pub x: f64,
+    /// Its colour.
+    pub color: Color32,
+    /// Dashed or solid.
+    pub dashed: bool,
+}
+
+/// A plot of the analysis views: its axes (linear or log), series and markers, the
+/// legend in the corner the data leave empty (under the plot when narrow), the hover
+/// readout in the values shown, and an x axis optionally linked with other figures'.
+pub(super) struct Figure {
+    /// The plot's id.
+    pub id: String,
+    /// Its axes.
+    pub axes: Axes,
+    /// Its height (points).
+    pub height: f32,
+    /// The series.
+    pub series: Vec<Series>,
+    /// The vertical markers.
+    pub markers: Vec<Marker>,
+    /// A group of figures whose x axes and cursors move together.
+    pub link_x: Option<egui::Id>,
+}
+
+impl Figure {
+    /// A figure of `height` points.
+    pub fn new(id: impl Into<String>, axes: Axes, height: f32) -> Self {
+        Self {
+            id: id.into(),
+            axes,
+            height,
+            series: Vec::new(),
+            markers: Vec::new(),
+            link_x: None,
+        }
+    }
+
+    /// The figure with this series added.
+    #[must_use]
+    pub fn with(mut self, s: Series) -> Self {
+        self.series.push(s);
+        self
+    }
+
+    /// The figure with this marker added.
+    #[must_use]
+    pub fn marker(mut self, m: Marker) -> Self {
+        self.markers.push(m);
+        self
+    }
+
+    /// The figure with its x axis linked to the group `id`.
+    #[must_use]
+    pub fn linked(mut self, id: egui::Id) -> Self {
+        self.link_x = Some(id);
+        self
+    }
+
+    /// Draws the figure.
+    pub fn show(self, ui: &mut Ui) -> egui::Response {
+        let width = ui.available_width();
+        let (ax, ay) = (self.axes.x.clone(), self.axes.y.clone());
+        let plotted: Vec<Vec<[f64; 2]>> = self
+            .series
+            .iter()
+            .map(|s| {
+                s.points
+                    .iter()
+                    .filter_map(|p| Some([ax.plotted(p[0])?, ay.plotted(p[1])?]))
+                    .collect()
+            })
+            .collect();
+        let refs: Vec<&[[f64; 2]]> = plotted.iter().map(Vec::as_slice).collect();
+        let (tx, ty) = (ax.title.clone(), ay.title.clone());
+        let (sx, sy) = (ax.scale, ay.scale);
+        let real = |scale: Scale, v: f64| match scale {
+            Scale::Linear => v,
+            Scale::Log10 => 10f64.powf(v),
+        };
+        let mut plot = Plot::new(&self.id)
+            .height(self.height)
+            .label_formatter(move |hover| {
+                let (name, p) = match hover {
+                    egui_plot::HoverPosition::NearDataPoint {
+                        plot_name,
+                        position,
+                        ..
+                    } => (*plot_name, *position),
+                    egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
+                };
+                let head = if name.is_empty() {
+                    String::new()
+                } else {
+                    format!("{name}\n")
+                };
+                Some(format!(
+                    "{head}{tx} = {:.5}\n{ty} = {:.5}",
+                    real(sx, p.x),
+                    real(sy, p.y)
+                ))
+            });
+        if let Some(link) = self.link_x {
+            plot = plot
+                .link_axis(link, [true, false])
+                .link_cursor(link, [true, false]);
+        }
+        let under = legend::under(width, &refs);
+        if let Some(l) = legend::placed(width, &refs) {
+            plot = plot.legend(l);
+        }
+        let mut axes = self.axes;
+        if self.link_x.is_some() {
+            // Linked figures line their x axes up: the same y axis width.
+            axes.y_width = axes.y_width.max(56.0);
+        }
+        plot = axes.apply(ui, plot, egui::vec2(width, self.height));
+        let mut keys = Vec::new();
+        let response = plot
+            .show(ui, |pu| {
+                for (s, pts) in self.series.iter().zip(plotted) {
+                    keys.push(Key::new(s.name.clone(), s.color, s.mark));
+                    match s.mark {
+                        Mark::Dot => pu.add(
+                            Points::new(s.name.clone(), PlotPoints::from(pts))
+                                .radius(3.5)
+                                .color(s.color),
+                        ),
+                        Mark::Dashed => pu.add(
+                            Line::new(s.name.clone(), PlotPoints::from(pts))
+                                .color(s.color)
+                                .style(LineStyle::Dashed { length: 6.0 }),
+                        ),
+                        Mark::Line | Mark::Band => pu.add(
+                            Line::new(s.name.clone(), PlotPoints::from(pts))
+                                .width(2.0)
+                                .color(s.color),
+                        ),
+                    }
+                }
+                for m in &self.markers {
+                    let Some(x) = ax.plotted(m.x) else {
+                        continue;
+                    };
+                    let mark = if m.dashed { Mark::Dashed } else { Mark::Line };
+                    keys.push(Key::new(m.name.clone(), m.color, mark));
+                    let line = VLine::new(m.name.clone(), x).color(m.color);
+                    pu.add(if m.dashed {
+                        line.style(LineStyle::Dashed { length: 4.0 })
+                    } else {
+                        line
+                    });
+                }
+            })
+            .response;
+        if under {
+            legend::keys_row(ui, &keys);
+        }
+        response
+    }
 }

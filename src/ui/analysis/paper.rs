@@ -3,9 +3,8 @@
 //! printed points over the computed curves.
 
 use egui::{RichText, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
-use super::{csv_button, error_label, progress, small_plot};
+use super::{Figure, Series, csv_button, error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::PaperPart;
@@ -13,6 +12,7 @@ use crate::session::table::Table;
 use crate::sim::paper::{self, PaperValues, Reproduction};
 use crate::sim::sweep::HRow;
 use crate::sim::{Plant, Sample};
+use crate::ui::axis::Axes;
 use crate::ui::export::Note;
 use crate::ui::theme::SERIES;
 
@@ -75,32 +75,39 @@ fn reproduction(ui: &mut Ui, t: &Reproduction, note: &Note) {
         .id_salt(t.id)
         .default_open(t.id != "table4")
         .show(ui, |ui| {
-            egui::Grid::new(t.id).striped(true).show(ui, |ui| {
-                ui.label(RichText::new(t.key_label).strong());
-                for l in &t.value_labels {
-                    ui.label(RichText::new(format!("{} paper", plain(l))).strong());
-                    ui.label(RichText::new("computed").strong());
-                    ui.label(RichText::new("rel. error").strong());
-                }
-                ui.label(RichText::new("note").strong());
-                ui.end_row();
-                for r in &t.rows {
-                    ui.label(format!("{}", r.key));
-                    for c in &r.values {
-                        ui.label(printed(c.paper));
-                        ui.label(c.computed.map_or("—".to_owned(), |v| format!("{v:.6}")));
-                        let err = c.rel_error();
-                        let text = err.map_or("—".to_owned(), |e| format!("{e:.2e}"));
-                        let color = match err {
-                            Some(e) if e > 1e-2 && r.note.is_none() => ui.visuals().warn_fg_color,
-                            _ => ui.visuals().text_color(),
-                        };
-                        ui.label(RichText::new(text).color(color));
-                    }
-                    ui.label(RichText::new(plain(r.note.as_deref().unwrap_or(""))).small());
-                    ui.end_row();
-                }
-            });
+            // Wide tables scroll sideways on a narrow screen; the page scrolls down.
+            egui::ScrollArea::horizontal()
+                .id_salt((t.id, "scroll"))
+                .show(ui, |ui| {
+                    egui::Grid::new(t.id).striped(true).show(ui, |ui| {
+                        ui.label(RichText::new(t.key_label).strong());
+                        for l in &t.value_labels {
+                            ui.label(RichText::new(format!("{} paper", plain(l))).strong());
+                            ui.label(RichText::new("computed").strong());
+                            ui.label(RichText::new("rel. error").strong());
+                        }
+                        ui.label(RichText::new("note").strong());
+                        ui.end_row();
+                        for r in &t.rows {
+                            ui.label(format!("{}", r.key));
+                            for c in &r.values {
+                                ui.label(printed(c.paper));
+                                ui.label(c.computed.map_or("—".to_owned(), |v| format!("{v:.6}")));
+                                let err = c.rel_error();
+                                let text = err.map_or("—".to_owned(), |e| format!("{e:.2e}"));
+                                let color = match err {
+                                    Some(e) if e > 1e-2 && r.note.is_none() => {
+                                        ui.visuals().warn_fg_color
+                                    }
+                                    _ => ui.visuals().text_color(),
+                                };
+                                ui.label(RichText::new(text).color(color));
+                            }
+                            ui.label(RichText::new(plain(r.note.as_deref().unwrap_or(""))).small());
+                            ui.end_row();
+                        }
+                    });
+                });
             for n in &t.notes {
                 ui.label(RichText::new(plain(n)).small());
             }
@@ -116,7 +123,13 @@ fn reproduction(ui: &mut Ui, t: &Reproduction, note: &Note) {
 
 fn figs_4_6(ui: &mut Ui, c: &[(f64, Plant)], note: &Note) {
     ui.heading("Figs. 4–6: T2, 2ζ and K versus the air volume ratio v");
-    let w = (ui.available_width() / 3.0 - 8.0).max(160.0);
+    let avail = ui.available_width();
+    // Three side by side, or one a row on a narrow screen.
+    let w = if avail < 720.0 {
+        avail
+    } else {
+        avail / 3.0 - 8.0
+    };
     ui.horizontal_wrapped(|ui| {
         for (k, name, unit) in [
             (0usize, "T2", "T2 (ms)"),
@@ -134,24 +147,11 @@ fn figs_4_6(ui: &mut Ui, c: &[(f64, Plant)], note: &Note) {
                 .map(|r| [r[0], if k == 0 { r[1] * 0.1 } else { r[k + 1] }])
                 .collect();
             ui.vertical(|ui| {
-                Plot::new(("fig4-6", k))
-                    .width(w)
-                    .height(200.0)
-                    .x_axis_label("v (%)")
-                    .y_axis_label(unit)
-                    .legend(Legend::default())
-                    .show(ui, |pu| {
-                        pu.add(
-                            Line::new(format!("{name} (formulas)"), PlotPoints::from(line))
-                                .width(2.0)
-                                .color(SERIES[0]),
-                        );
-                        pu.add(
-                            Points::new("Table 1", PlotPoints::from(printed))
-                                .radius(3.0)
-                                .color(SERIES[2]),
-                        );
-                    });
+                ui.set_width(w);
+                Figure::new(format!("fig4-6 {k}"), Axes::linear("v (%)", unit), 200.0)
+                    .with(Series::line(format!("{name} (formulas)"), line, SERIES[0]))
+                    .with(Series::dots("Table 1", printed, SERIES[2]))
+                    .show(ui);
             });
         }
     });
@@ -184,21 +184,14 @@ fn fig10(ui: &mut Ui, rows: &[HRow]) {
         .filter_map(|r| r.amplitude.map(|a| [r.h * 1e6, a * 1e6]))
         .collect();
     let printed: Vec<[f64; 2]> = paper::TABLE3.iter().map(|[h, a]| [*h, a * 10.0]).collect();
-    small_plot(ui, "fig10", "h (µm)", "A (µm)", |pu| {
-        pu.add(
-            Line::new("computed", PlotPoints::from(line))
-                .width(2.0)
-                .color(SERIES[0]),
-        );
-        pu.add(
-            Points::new("Table 3 (×10)", PlotPoints::from(printed))
-                .radius(3.5)
-                .color(SERIES[2]),
-        );
-    });
+    Figure::new("fig10", Axes::linear("h (µm)", "A (µm)"), 260.0)
+        .with(Series::line("computed", line, SERIES[0]))
+        .with(Series::dots("Table 3 (×10)", printed, SERIES[2]))
+        .show(ui);
 }
 
-/// Figs. 12a/b: the critical x0 and A* over h, with Tables 5 and 6.
+/// Figs. 12a/b: the critical x0 and A* over h, with Tables 5 and 6 (both in µm: one
+/// axis).
 fn fig12(ui: &mut Ui, rows: &[HRow]) {
     ui.heading("Figs. 12a/b: critical x0 and critical amplitude A* versus h (v = 2 %)");
     let x0: Vec<[f64; 2]> = rows
@@ -209,52 +202,29 @@ fn fig12(ui: &mut Ui, rows: &[HRow]) {
         .iter()
         .filter_map(|r| r.amplitude.map(|v| [r.h * 1e6, v * 1e6]))
         .collect();
-    let t5: Vec<[f64; 2]> = paper::TABLE5.to_vec();
-    let t6: Vec<[f64; 2]> = paper::TABLE6.to_vec();
-    small_plot(ui, "fig12", "h (µm)", "x0_c, A* (µm)", |pu| {
-        pu.add(
-            Line::new("x0_c computed", PlotPoints::from(x0))
-                .width(2.0)
-                .color(SERIES[0]),
-        );
-        pu.add(
-            Points::new("Table 5", PlotPoints::from(t5))
-                .radius(3.5)
-                .color(SERIES[2]),
-        );
-        pu.add(
-            Line::new("A* computed", PlotPoints::from(amp))
-                .width(2.0)
-                .color(SERIES[1]),
-        );
-        pu.add(
-            Points::new("Table 6", PlotPoints::from(t6))
-                .radius(3.5)
-                .color(SERIES[3]),
-        );
-    });
+    Figure::new("fig12", Axes::linear("h (µm)", "x0_c, A* (µm)"), 260.0)
+        .with(Series::line("x0_c computed", x0, SERIES[0]))
+        .with(Series::dots("Table 5", paper::TABLE5.to_vec(), SERIES[2]))
+        .with(Series::line("A* computed", amp, SERIES[1]))
+        .with(Series::dots("Table 6", paper::TABLE6.to_vec(), SERIES[3]))
+        .show(ui);
 }
 
 /// Figs. 11/13: the three responses, with Table 4's points.
 fn fig13(ui: &mut Ui, runs: &[(f64, Vec<Sample>)], note: &Note) {
     ui.heading("Figs. 11/13: stable, limit and unstable responses (h = 20 µm, v = 2 %)");
     let t4: Vec<[f64; 2]> = paper::TABLE4.iter().map(|r| [r[0], r[1]]).collect();
-    small_plot(ui, "fig13", "t (ms)", "x (µm)", |pu| {
-        for (i, (x0, samples)) in runs.iter().enumerate() {
-            let pts: Vec<[f64; 2]> = samples.iter().map(|s| [s.t * 1e3, s.x * 1e6]).collect();
-            let name = format!("x0 = {} µm", x0 * 1e6);
-            pu.add(
-                Line::new(name, PlotPoints::from(pts))
-                    .width(1.5)
-                    .color(SERIES[[2, 1, 3][i % 3]]),
-            );
-        }
-        pu.add(
-            Points::new("Table 4 (x0 = 110.11 µm)", PlotPoints::from(t4))
-                .radius(2.5)
-                .color(SERIES[4]),
-        );
-    });
+    let mut fig = Figure::new("fig13", Axes::linear("t (ms)", "x (µm)"), 260.0);
+    for (i, (x0, samples)) in runs.iter().enumerate() {
+        let pts: Vec<[f64; 2]> = samples.iter().map(|s| [s.t * 1e3, s.x * 1e6]).collect();
+        fig = fig.with(Series::line(
+            format!("x0 = {} µm", x0 * 1e6),
+            pts,
+            SERIES[[2, 1, 3][i % 3]],
+        ));
+    }
+    fig.with(Series::dots("Table 4 (x0 = 110.11 µm)", t4, SERIES[4]))
+        .show(ui);
     if let Some((_, samples)) = runs.get(1) {
         csv_button(ui, note, "CSV: Fig. 13b run", "fig13b.csv", || {
             Table::of_samples(samples)

@@ -3,14 +3,14 @@
 //! with the describing-function prediction and its error.
 
 use egui::{Color32, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
-use super::{csv_button, error_label, progress};
+use super::{Figure, Marker, Series, csv_button, error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::table::Table;
 use crate::sim::analysis;
 use crate::sim::sweep::{KtRow, VRow};
+use crate::ui::axis::{Axes, AxisSpec};
 use crate::ui::export::Note;
 use crate::ui::theme::SERIES;
 
@@ -22,7 +22,8 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
     v_sweep(ui, a, s, note);
 }
 
-/// A/h and P/T over K·T, exact and describing function, and the DF error.
+/// A/h and P/T over K·T (two plots, their K·T axes linked), exact and describing
+/// function, and the DF error; all on log axes, the quantities spanning decades.
 fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
     let kt_job = a.kt_job();
     progress(ui, "K·T sweep", kt_job);
@@ -32,7 +33,7 @@ fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
     let pick = |f: fn(&KtRow) -> Option<f64>| -> Vec<[f64; 2]> {
         kt_rows
             .iter()
-            .filter_map(|(kt, r)| r.as_ref().ok().and_then(f).map(|y| [kt.log10(), y]))
+            .filter_map(|(kt, r)| r.as_ref().ok().and_then(f).map(|y| [*kt, y]))
             .collect()
     };
     let err: Vec<[f64; 2]> = kt_rows
@@ -40,62 +41,71 @@ fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
         .filter_map(|(kt, r)| {
             let r = r.as_ref().ok()?;
             let (e, d) = (r.amplitude_ratio?, r.df_amplitude_ratio?);
-            Some([kt.log10(), 100.0 * (d - e) / e])
+            Some([*kt, 100.0 * (d - e) / e])
         })
         .collect();
-    Plot::new("kt sweep")
-        .height(240.0)
-        .x_axis_label("log10(K·T)")
-        .y_axis_label("A/h, P/T")
-        .legend(Legend::default())
-        .show(ui, |pu| {
-            pu.add(
-                Line::new("A/h exact", PlotPoints::from(pick(|r| r.amplitude_ratio)))
-                    .width(2.0)
-                    .color(SERIES[0]),
-            );
-            pu.add(
-                Line::new(
-                    "A/h describing function",
-                    PlotPoints::from(pick(|r| r.df_amplitude_ratio)),
-                )
-                .color(SERIES[2])
-                .style(LineStyle::Dashed { length: 6.0 }),
-            );
-            pu.add(
-                Line::new("P/T exact", PlotPoints::from(pick(|r| r.period_ratio)))
-                    .width(2.0)
-                    .color(SERIES[1]),
-            );
-            pu.add(
-                Line::new(
-                    "P/T describing function",
-                    PlotPoints::from(pick(|r| r.df_period_ratio)),
-                )
-                .color(SERIES[3])
-                .style(LineStyle::Dashed { length: 6.0 }),
-            );
-            pu.add(
-                VLine::new(
-                    format!("existence threshold K·T = {threshold:.4}"),
-                    threshold.log10(),
-                )
-                .color(Color32::RED),
-            );
-        });
-    Plot::new("kt sweep error")
-        .height(140.0)
-        .x_axis_label("log10(K·T)")
-        .y_axis_label("DF error of A/h (%)")
-        .show(ui, |pu| {
-            pu.add(Line::new("DF error (%)", PlotPoints::from(err)).color(SERIES[2]));
-        });
+    let link = egui::Id::unique("kt sweep x");
+    let kt_axis = || AxisSpec::log("K·T");
+    let threshold_marker = || Marker {
+        name: format!("existence threshold K·T = {threshold:.4}"),
+        x: threshold,
+        color: Color32::RED,
+        dashed: false,
+    };
+    Figure::new(
+        "kt sweep A",
+        Axes::new(kt_axis(), AxisSpec::log("A/h")),
+        220.0,
+    )
+    .with(Series::line(
+        "A/h exact",
+        pick(|r| r.amplitude_ratio),
+        SERIES[0],
+    ))
+    .with(Series::dashed(
+        "A/h describing function",
+        pick(|r| r.df_amplitude_ratio),
+        SERIES[2],
+    ))
+    .marker(threshold_marker())
+    .linked(link)
+    .show(ui);
+    Figure::new(
+        "kt sweep P",
+        Axes::new(kt_axis(), AxisSpec::log("P/T")),
+        200.0,
+    )
+    .with(Series::line(
+        "P/T exact",
+        pick(|r| r.period_ratio),
+        SERIES[1],
+    ))
+    .with(Series::dashed(
+        "P/T describing function",
+        pick(|r| r.df_period_ratio),
+        SERIES[3],
+    ))
+    .marker(threshold_marker())
+    .linked(link)
+    .show(ui);
+    Figure::new(
+        "kt sweep error",
+        Axes::new(
+            kt_axis(),
+            AxisSpec::log("DF error of A/h (%)").or_short("DF error (%)"),
+        ),
+        170.0,
+    )
+    .with(Series::line("DF error of A/h (%)", err, SERIES[2]))
+    .linked(link)
+    .show(ui);
     csv_button(ui, note, "CSV: K·T sweep", "kt-sweep.csv", || {
         Table::of_kt_sweep(kt_rows)
     });
 }
 
-/// x0_c/h and A*/h over v, exact and describing function, and the DF error.
+/// x0_c/h and A*/h over v (log axis: they diverge at v*), exact and describing function,
+/// and the DF error.
 fn v_sweep(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
     ui.heading("Third order: critical x0/h and A*/h versus v (diverging as v approaches v*)");
     let v_job = match a.v_job(s) {
@@ -122,46 +132,48 @@ fn v_sweep(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
         })
         .collect();
     let v_star = s.physical.hurwitz_boundary().ok().flatten();
-    Plot::new("v sweep")
-        .height(240.0)
-        .x_axis_label("v (%)")
-        .y_axis_label("x0_c/h, A*/h")
-        .legend(Legend::default())
-        .show(ui, |pu| {
-            pu.add(
-                Line::new(
-                    "x0_c/h exact",
-                    PlotPoints::from(vpick(|r| r.x0_critical_ratio)),
-                )
-                .width(2.0)
-                .color(SERIES[0]),
-            );
-            pu.add(
-                Line::new("A*/h exact", PlotPoints::from(vpick(|r| r.amplitude_ratio)))
-                    .width(2.0)
-                    .color(SERIES[1]),
-            );
-            pu.add(
-                Line::new(
-                    "A*/h describing function",
-                    PlotPoints::from(vpick(|r| r.df_amplitude_ratio)),
-                )
-                .color(SERIES[3])
-                .style(LineStyle::Dashed { length: 6.0 }),
-            );
-            if let Some(v) = v_star {
-                pu.add(
-                    VLine::new(format!("v* = {:.4} %", v * 100.0), v * 100.0).color(Color32::RED),
-                );
-            }
+    let link = egui::Id::unique("v sweep x");
+    let mut ratios = Figure::new(
+        "v sweep",
+        Axes::new(AxisSpec::linear("v (%)"), AxisSpec::log("x0_c/h, A*/h")),
+        240.0,
+    )
+    .with(Series::line(
+        "x0_c/h exact",
+        vpick(|r| r.x0_critical_ratio),
+        SERIES[0],
+    ))
+    .with(Series::line(
+        "A*/h exact",
+        vpick(|r| r.amplitude_ratio),
+        SERIES[1],
+    ))
+    .with(Series::dashed(
+        "A*/h describing function",
+        vpick(|r| r.df_amplitude_ratio),
+        SERIES[3],
+    ))
+    .linked(link);
+    if let Some(v) = v_star {
+        ratios = ratios.marker(Marker {
+            name: format!("v* = {:.4} %", v * 100.0),
+            x: v * 100.0,
+            color: Color32::RED,
+            dashed: false,
         });
-    Plot::new("v sweep error")
-        .height(140.0)
-        .x_axis_label("v (%)")
-        .y_axis_label("DF error of A*/h (%)")
-        .show(ui, |pu| {
-            pu.add(Line::new("DF error (%)", PlotPoints::from(verr)).color(SERIES[2]));
-        });
+    }
+    ratios.show(ui);
+    Figure::new(
+        "v sweep error",
+        Axes::new(
+            AxisSpec::linear("v (%)"),
+            AxisSpec::linear("DF error of A*/h (%)").or_short("DF error (%)"),
+        ),
+        170.0,
+    )
+    .with(Series::line("DF error of A*/h (%)", verr, SERIES[2]))
+    .linked(link)
+    .show(ui);
     csv_button(ui, note, "CSV: v sweep", "v-sweep.csv", || {
         Table::of_v_sweep(v_rows)
     });

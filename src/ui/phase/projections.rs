@@ -1,81 +1,139 @@
 //! The 2D projections y(x) and z(y) (Figs. 8 and 14), drawn with egui_plot.
 
 use egui::Ui;
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 
 use super::cache::SharedCache;
 use super::{DASH, LABELS, SCALE, Trace};
+use crate::ui::axis::{Axes, AxisSpec};
+use crate::ui::legend::{self, Key, Mark};
 
-/// The 2D projections y(x) and z(y) side by side, dashed where ẍ < 0, of the visible
-/// traces (the 3D view's legend selects them). Each is thinned like the 3D view
-/// ([`Thinned`](crate::session::phase::Thinned)), to about a pixel of the plot's visible range, and kept between frames.
+/// Short titles of the three axes, for plots too small for [`LABELS`].
+const SHORT: [&str; 3] = ["x (µm)", "y (mm/s)", "z (m/s²)"];
+
+/// The 2D projections y(x) and z(y), side by side (one above the other on a narrow
+/// screen), dashed where ẍ < 0, of the visible traces (the 3D view's legend selects
+/// them). Each is thinned like the 3D view
+/// ([`Thinned`](crate::session::phase::Thinned)), to about a pixel of the plot's visible
+/// range, and kept between frames.
 pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
-    let w = (ui.available_width() - 8.0) / 2.0;
-    let h = ui.available_height().max(120.0);
-    ui.horizontal(|ui| {
-        for (name, (kx, ky)) in [("y(x)", (0usize, 1usize)), ("z(y)", (1, 2))] {
-            ui.vertical(|ui| {
-                ui.set_width(w);
-                let id = ui.scope_id().with(("projection cache", name));
-                let cache: SharedCache =
-                    ui.data_mut(|d| d.get_temp_mut_or_default::<SharedCache>(id).clone());
-                let mut cache = cache.lock();
-                cache.entries.truncate(traces.len());
-                Plot::new(format!("projection {name}"))
-                    .width(w)
-                    .height(h)
-                    .x_axis_label(LABELS[kx])
-                    .y_axis_label(LABELS[ky])
-                    .legend(Legend::default())
-                    .y_axis_min_width(56.0)
-                    .show(ui, |pu| {
-                        let view = pu.plot_bounds();
-                        let px = pu.transform().frame().size();
-                        for (i, t) in traces.iter().enumerate() {
-                            let Some(e) = cache.entry(i, t.samples) else {
-                                continue;
-                            };
-                            if !t.visible {
-                                continue;
-                            }
-                            let Some(b) = e.bounds else {
-                                continue;
-                            };
-                            // About 0.7 pixel of the visible range (or of the data's, when
-                            // zoomed out past it), in display units.
-                            let q = |k: usize, range: f64, pixels: f32| {
-                                let data = 2.0 * b.half_extent(k) * SCALE[k];
-                                let range = if range.is_finite() && range > 0.0 {
-                                    range.min(data)
-                                } else {
-                                    data
-                                };
-                                0.7 * range / f64::from(pixels.max(100.0))
-                            };
-                            let want = [q(kx, view.width(), px.x), q(ky, view.height(), px.y), 1.0];
-                            let thinned = e.thinned(t.samples, want, |s| {
-                                let p = [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]];
-                                [p[kx], p[ky], 0.0]
-                            });
-                            let tail = thinned.tail();
-                            for piece in thinned.runs().iter().chain(tail.as_ref()) {
-                                let line: Vec<[f64; 2]> =
-                                    piece.points.iter().map(|p| [p[0], p[1]]).collect();
-                                let style = if piece.dashed {
-                                    LineStyle::Dashed { length: DASH }
-                                } else {
-                                    LineStyle::Solid
-                                };
-                                pu.add(
-                                    Line::new(t.name.to_owned(), PlotPoints::from(line))
-                                        .color(t.color)
-                                        .style(style)
-                                        .width(1.5),
-                                );
-                            }
-                        }
-                    });
+    let avail = ui.available_size();
+    let stacked = avail.x < 700.0;
+    let size = if stacked {
+        egui::vec2(avail.x, ((avail.y - 2.0 * 24.0) / 2.0).max(120.0))
+    } else {
+        egui::vec2((avail.x - 8.0) / 2.0, avail.y.max(120.0))
+    };
+    let planes = [("y(x)", (0usize, 1usize)), ("z(y)", (1, 2))];
+    if stacked {
+        for (name, axes) in planes {
+            projection(ui, traces, name, axes, size);
+        }
+    } else {
+        ui.horizontal(|ui| {
+            for (name, axes) in planes {
+                ui.vertical(|ui| projection(ui, traces, name, axes, size));
+            }
+        });
+    }
+}
+
+/// One projection: the axes `kx`, `ky` of the visible traces in a plot of `size`.
+fn projection(
+    ui: &mut Ui,
+    traces: &[Trace<'_>],
+    name: &str,
+    (kx, ky): (usize, usize),
+    size: egui::Vec2,
+) {
+    ui.set_width(size.x);
+    let id = ui.scope_id().with(("projection cache", name));
+    let cache: SharedCache = ui.data_mut(|d| d.get_temp_mut_or_default::<SharedCache>(id).clone());
+    let mut cache = cache.lock();
+    cache.entries.truncate(traces.len());
+    // The legend where the traces are not: a few hundred points of each, in display units.
+    let outline: Vec<Vec<[f64; 2]>> = traces
+        .iter()
+        .filter(|t| t.visible)
+        .map(|t| {
+            let stride = (t.samples.len() / 300).max(1);
+            t.samples
+                .iter()
+                .step_by(stride)
+                .map(|s| {
+                    let p = [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]];
+                    [p[kx], p[ky]]
+                })
+                .collect()
+        })
+        .collect();
+    let refs: Vec<&[[f64; 2]]> = outline.iter().map(Vec::as_slice).collect();
+    let mut plot = Plot::new(format!("projection {name}"))
+        .width(size.x)
+        .height(size.y);
+    let under = legend::under(size.x, &refs);
+    if let Some(l) = legend::placed(size.x, &refs) {
+        plot = plot.legend(l);
+    }
+    let axes = Axes {
+        y_width: 56.0,
+        ..Axes::new(
+            AxisSpec::linear(LABELS[kx]).or_short(SHORT[kx]),
+            AxisSpec::linear(LABELS[ky]).or_short(SHORT[ky]),
+        )
+    };
+    axes.apply(ui, plot, size).show(ui, |pu| {
+        let view = pu.plot_bounds();
+        let px = pu.transform().frame().size();
+        for (i, t) in traces.iter().enumerate() {
+            let Some(e) = cache.entry(i, t.samples) else {
+                continue;
+            };
+            if !t.visible {
+                continue;
+            }
+            let Some(b) = e.bounds else {
+                continue;
+            };
+            // About 0.7 pixel of the visible range (or of the data's, when zoomed out
+            // past it), in display units.
+            let q = |k: usize, range: f64, pixels: f32| {
+                let data = 2.0 * b.half_extent(k) * SCALE[k];
+                let range = if range.is_finite() && range > 0.0 {
+                    range.min(data)
+                } else {
+                    data
+                };
+                0.7 * range / f64::from(pixels.max(100.0))
+            };
+            let want = [q(kx, view.width(), px.x), q(ky, view.height(), px.y), 1.0];
+            let thinned = e.thinned(t.samples, want, |s| {
+                let p = [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]];
+                [p[kx], p[ky], 0.0]
             });
+            let tail = thinned.tail();
+            for piece in thinned.runs().iter().chain(tail.as_ref()) {
+                let line: Vec<[f64; 2]> = piece.points.iter().map(|p| [p[0], p[1]]).collect();
+                let style = if piece.dashed {
+                    LineStyle::Dashed { length: DASH }
+                } else {
+                    LineStyle::Solid
+                };
+                pu.add(
+                    Line::new(t.name.to_owned(), PlotPoints::from(line))
+                        .color(t.color)
+                        .style(style)
+                        .width(1.5),
+                );
+            }
         }
     });
+    if under {
+        let keys: Vec<Key> = traces
+            .iter()
+            .filter(|t| t.visible)
+            .map(|t| Key::new(t.name, t.color, Mark::Line))
+            .collect();
+        legend::keys_row(ui, &keys);
+    }
 }

@@ -81,17 +81,7 @@ pub fn view_3d(
     let pr = Projector::new(o.camera, &bounds, rect.center(), scale);
     let mut shapes = Vec::new();
     let visuals = ui.visuals();
-    let axis_color = visuals.text_color().gamma_multiply(0.8);
-    let faint = visuals.weak_text_color().gamma_multiply(0.5);
-    paint_frame(
-        &mut shapes,
-        ui,
-        &pr,
-        &bounds,
-        o.bounding_box,
-        axis_color,
-        faint,
-    );
+    paint_frame(&mut shapes, ui, rect, &pr, &bounds, o.bounding_box);
     let frame = Frame {
         rect,
         pr: &pr,

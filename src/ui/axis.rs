@@ -1,0 +1,870 @@
+//! Axes that read at a glance, for every plot of the app: ticks at 1-2-5 steps (2.5 when
+//! a short axis needs it), every tick label clear of its neighbours and at least three of
+//! them on any axis the app draws, and real log axes (ticks 1, 10, 100, 10³ with minor
+//! ticks at 2…9) for quantities that span decades.
+//!
+//! egui_plot's default spacer steps only by powers of ten: when the 10ⁿ step is too dense
+//! for labels and 10ⁿ⁺¹ leaves one mark in the range, a single label remains ("0", "10").
+//! Here the ticks are chosen by [`linear_ticks`] and [`log_ticks`] (pure, tested), and
+//! [`Axes::apply`] hands them to egui_plot as its grid spacer and tick formatter.
+
+use std::cell::RefCell;
+use std::ops::RangeInclusive;
+use std::rc::Rc;
+
+use egui::Ui;
+use egui_plot::{AxisHints, GridInput, GridMark, Plot};
+
+/// Smallest spacing of grid lines egui_plot is told (points); the spacer reads the axis's
+/// length back from it.
+const GRID_MIN: f32 = 8.0;
+/// Grid lines this far apart (points) or more are drawn at full strength.
+const GRID_MAX: f32 = 120.0;
+/// Minor ticks closer than this (points) are not drawn.
+const MINOR_MIN: f32 = 6.0;
+
+/// How an axis maps its values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// The plotted value is the value.
+    Linear,
+    /// The plotted value is log₁₀ of the value (which is > 0); ticks and hover show the
+    /// value itself.
+    Log10,
+}
+
+/// Which way an axis runs on screen (labels need their width along a horizontal axis,
+/// their height along a vertical one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// An x axis.
+    Horizontal,
+    /// A y axis.
+    Vertical,
+}
+
+/// The size of tick label text (points): the widest character a label may hold, and a
+/// line's height. Labels are measured as characters × that width, which is never less
+/// than the real width (a test checks it against the app's font).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextMetrics {
+    /// Width of the widest character of a tick label.
+    pub char_width: f32,
+    /// Height of a line of tick labels.
+    pub line_height: f32,
+}
+
+/// Every character a tick label may contain.
+pub const LABEL_CHARS: &str = "0123456789.−e×⁰¹²³⁴⁵⁶⁷⁸⁹";
+
+impl TextMetrics {
+    /// The metrics of the font egui_plot draws tick labels with (the body text style).
+    pub fn of(ui: &Ui) -> Self {
+        Self::of_font(ui, &egui::TextStyle::Body.resolve(ui.style()))
+    }
+
+    /// The metrics of `font`.
+    pub fn of_font(ui: &Ui, font: &egui::FontId) -> Self {
+        let painter = ui.painter();
+        let char_width = LABEL_CHARS
+            .chars()
+            .map(|c| {
+                painter
+                    .layout_no_wrap(c.to_string(), font.clone(), egui::Color32::WHITE)
+                    .size()
+                    .x
+            })
+            .fold(0.0, f32::max);
+        let line_height = painter
+            .layout_no_wrap("0".to_owned(), font.clone(), egui::Color32::WHITE)
+            .size()
+            .y;
+        Self {
+            char_width,
+            line_height,
+        }
+    }
+
+    /// The extent of `label` along an axis running in `dir` (points).
+    pub fn extent(self, label: &str, dir: Direction) -> f32 {
+        match dir {
+            Direction::Horizontal => self.char_width * label.chars().count() as f32,
+            Direction::Vertical => self.line_height,
+        }
+    }
+
+    /// The least distance between two label centres for them not to touch (points).
+    fn min_spacing(self, labels: &[String], dir: Direction) -> f32 {
+        let widest = labels
+            .iter()
+            .map(|l| self.extent(l, dir))
+            .fold(0.0, f32::max);
+        widest + self.gap(dir)
+    }
+
+    /// The distance at which labels read comfortably (points).
+    fn preferred_spacing(self, labels: &[String], dir: Direction) -> f32 {
+        match dir {
+            Direction::Horizontal => self.min_spacing(labels, dir) + 2.0 * self.char_width,
+            Direction::Vertical => (2.2 * self.line_height).max(self.min_spacing(labels, dir)),
+        }
+    }
+
+    /// The gap kept between neighbouring labels (points): a character across; none
+    /// along a vertical axis, where a line's height already holds its leading.
+    fn gap(self, dir: Direction) -> f32 {
+        match dir {
+            Direction::Horizontal => self.char_width,
+            Direction::Vertical => 0.0,
+        }
+    }
+}
+
+/// One tick of an axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tick {
+    /// Where it is, in plotted coordinates (log₁₀ of the value on a log axis).
+    pub value: f64,
+    /// Its label; empty for a minor tick.
+    pub label: String,
+    /// The distance to its nearest neighbour of the same kind (plotted units): sets the
+    /// grid line's strength.
+    pub step: f64,
+}
+
+impl Tick {
+    /// A labelled (major) tick.
+    pub fn is_major(&self) -> bool {
+        !self.label.is_empty()
+    }
+}
+
+/// The ticks of an axis: on a linear axis [`linear_ticks`], on a log axis [`log_ticks`].
+pub fn ticks(
+    (lo, hi): (f64, f64),
+    pixels: f32,
+    dir: Direction,
+    scale: Scale,
+    m: &TextMetrics,
+) -> Vec<Tick> {
+    match scale {
+        Scale::Linear => linear_ticks(lo, hi, pixels, dir, m),
+        Scale::Log10 => log_ticks(lo, hi, pixels, dir, m),
+    }
+}
+
+/// Mantissas of the steps, and whether each is used only when a short axis needs it.
+const MANTISSAS: [(f64, bool); 4] = [(1.0, false), (2.0, false), (2.5, true), (5.0, false)];
+
+/// The integers k with k·step in [lo, hi].
+fn multiples(lo: f64, hi: f64, step: f64) -> RangeInclusive<i64> {
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    first..=last
+}
+
+/// The ticks of a linear axis of `pixels` points showing [lo, hi]: labelled ticks at the
+/// multiples of the smallest 1-2-5 step whose labels sit comfortably apart; if that leaves
+/// fewer than three, the largest step (2.5 allowed) that gives three labels that still do
+/// not touch; minor ticks between them.
+pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetrics) -> Vec<Tick> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo && pixels > 0.0) {
+        return Vec::new();
+    }
+    let per = f64::from(pixels) / (hi - lo);
+    let e0 = (hi - lo).log10().floor() as i32;
+    let mut candidates: Vec<(f64, bool)> = Vec::new();
+    for e in (e0 - 7)..=(e0 + 1) {
+        for (mantissa, fallback) in MANTISSAS {
+            candidates.push((mantissa * 10f64.powi(e), fallback));
+        }
+    }
+    // A label shows only if it lies wholly on the axis (egui_plot clips it otherwise).
+    let inside = |v: f64, label: &str| {
+        let at = (v - lo) * per;
+        let half = f64::from(m.extent(label, dir)) / 2.0;
+        at - half >= -0.5 && at + half <= f64::from(pixels) + 0.5
+    };
+    let shown = |step: f64| -> Vec<(i64, String)> {
+        let ks = multiples(lo, hi, step);
+        ks.clone()
+            .zip(linear_labels(ks, step))
+            .filter(|(k, l)| inside(*k as f64 * step, l))
+            .collect()
+    };
+    // A step is considered only if its labels could fit at all (at most one a point).
+    let assess = |step: f64| -> Option<(usize, bool, bool)> {
+        let ks = multiples(lo, hi, step);
+        if (ks.end() - ks.start() + 1) as f64 > f64::from(pixels) {
+            return None;
+        }
+        let labels: Vec<String> = shown(step).into_iter().map(|(_, l)| l).collect();
+        let spacing = (step * per) as f32;
+        Some((
+            labels.len(),
+            spacing >= m.min_spacing(&labels, dir),
+            spacing >= m.preferred_spacing(&labels, dir),
+        ))
+    };
+    let assessed: Vec<(f64, bool, usize, bool, bool)> = candidates
+        .iter()
+        .filter_map(|&(s, fb)| assess(s).map(|(n, fits, ok)| (s, fb, n, fits, ok)))
+        .collect();
+    let comfortable = assessed
+        .iter()
+        .find(|(_, fallback, n, _, ok)| !fallback && *ok && *n >= 3);
+    let three = || assessed.iter().rfind(|(_, _, n, fits, _)| *fits && *n >= 3);
+    let any_fit = || assessed.iter().find(|(_, _, _, fits, _)| *fits);
+    let Some(&(step, ..)) = comfortable.or_else(three).or_else(any_fit) else {
+        return Vec::new();
+    };
+    let mantissa = step / 10f64.powi(step.log10().floor() as i32);
+    let minor = step
+        / if (mantissa - 2.0).abs() < 1e-9 {
+            4.0
+        } else {
+            5.0
+        };
+    let ks = multiples(lo, hi, step);
+    let mut out: Vec<Tick> = ks
+        .clone()
+        .zip(linear_labels(ks, step))
+        .map(|(k, label)| {
+            let value = k as f64 * step;
+            let label = if inside(value, &label) {
+                label
+            } else {
+                String::new()
+            };
+            Tick { value, label, step }
+        })
+        .collect();
+    if (minor * per) as f32 >= MINOR_MIN {
+        let per_major = (step / minor).round() as i64;
+        out.extend(
+            multiples(lo, hi, minor)
+                .filter(|k| k % per_major != 0)
+                .map(|k| Tick {
+                    value: k as f64 * minor,
+                    label: String::new(),
+                    step: minor,
+                }),
+        );
+    }
+    out
+}
+
+/// The labels of the multiples `ks` of `step`: as many decimals as the step needs, a
+/// common power of ten ("2e7") for very large or very small values.
+fn linear_labels(ks: RangeInclusive<i64>, step: f64) -> Vec<String> {
+    let biggest = ks
+        .clone()
+        .map(|k| (k as f64 * step).abs())
+        .fold(0.0, f64::max);
+    let exponent = if biggest >= 1e5 || (biggest > 0.0 && biggest < 1e-3) {
+        biggest.log10().floor() as i32
+    } else {
+        0
+    };
+    let unit = 10f64.powi(exponent);
+    let decimals = decimals_of(step / unit);
+    ks.map(|k| {
+        let v = k as f64 * step;
+        if k == 0 {
+            return "0".to_owned();
+        }
+        let text = format!("{:.decimals$}", v / unit);
+        let text = if exponent == 0 {
+            text
+        } else {
+            format!("{text}e{exponent}")
+        };
+        text.replace('-', "−")
+    })
+    .collect()
+}
+
+/// The fewest decimals that write `step` (and so its multiples) exactly enough.
+fn decimals_of(step: f64) -> usize {
+    (0..=12)
+        .find(|&d| {
+            let scaled = step * 10f64.powi(d);
+            (scaled - scaled.round()).abs() < 1e-6 * scaled.abs().max(1.0)
+        })
+        .map_or(12, |d| d as usize)
+}
+
+/// A power of ten as a label: 0.001, 0.01, 0.1, 1, 10, 100, 10³, 10⁴, …; 1e-4 below.
+pub fn decade_label(n: i32) -> String {
+    match n {
+        -3..=2 => {
+            let v = 10f64.powi(n);
+            format!("{v:.prec$}", prec = usize::try_from(-n).unwrap_or(0))
+        }
+        3.. => format!("10{}", superscript(n)),
+        _ => format!("1e{n}").replace('-', "−"),
+    }
+}
+
+/// `n ≥ 0` in superscript digits.
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    n.to_string()
+        .chars()
+        .filter_map(|c| c.to_digit(10).map(|d| DIGITS[d as usize]))
+        .collect()
+}
+
+/// The label of a value d·10ⁿ of a log axis (d = 1…9).
+fn log_label(d: u32, n: i32) -> String {
+    if d == 1 {
+        return decade_label(n);
+    }
+    match n {
+        -3..=2 => {
+            let v = f64::from(d) * 10f64.powi(n);
+            format!("{v:.prec$}", prec = usize::try_from(-n).unwrap_or(0))
+        }
+        3.. => format!("{d}×10{}", superscript(n)),
+        _ => format!("{d}e{n}").replace('-', "−"),
+    }
+}
+
+/// The ticks of a log axis of `pixels` points showing log₁₀ values [lo, hi]: the decades
+/// (every one, or every 2nd, 3rd, 5th… when dense) with minor ticks at 2…9, or where the
+/// range is short the values 1, 2, 5 × 10ⁿ, or all of 1…9 × 10ⁿ, or else linear ticks of
+/// the values themselves: whichever gives three labels that do not touch.
+pub fn log_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetrics) -> Vec<Tick> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo && pixels > 0.0) {
+        return Vec::new();
+    }
+    let per = f64::from(pixels) / (hi - lo);
+    let (n0, n1) = ((lo - 1e-9).floor() as i32, (hi + 1e-9).ceil() as i32);
+    // Every value d·10ⁿ in range, with its position.
+    let points = |digits: &[u32]| -> Vec<(f64, u32, i32)> {
+        (n0..=n1)
+            .flat_map(|n| digits.iter().map(move |&d| (n, d)))
+            .map(|(n, d)| (f64::from(n) + f64::from(d).log10(), d, n))
+            .filter(|(u, _, _)| *u >= lo - 1e-9 && *u <= hi + 1e-9)
+            .collect()
+    };
+    let spaced = |pts: &[(f64, u32, i32)], preferred: bool| -> bool {
+        let labels: Vec<String> = pts.iter().map(|(_, d, n)| log_label(*d, *n)).collect();
+        let need = if preferred {
+            m.preferred_spacing(&labels, dir)
+        } else {
+            m.min_spacing(&labels, dir)
+        };
+        pts.windows(2)
+            .all(|w| ((w[1].0 - w[0].0) * per) as f32 >= need)
+    };
+    let fits = |pts: &[(f64, u32, i32)], preferred: bool| pts.len() >= 3 && spaced(pts, preferred);
+    // Decades, every `stride`-th.
+    for stride in [1, 2, 3, 5, 10, 20, 50, 100] {
+        let pts: Vec<(f64, u32, i32)> = points(&[1])
+            .into_iter()
+            .filter(|(_, _, n)| n.rem_euclid(stride) == 0)
+            .collect();
+        if fits(&pts, true) {
+            return with_log_minors(&pts, stride, per, lo, hi, &points);
+        }
+    }
+    // Within decades: the values d·10ⁿ taken group by group in order of roundness
+    // (decades, 5, 2, 3, then 4, 6, 8, then 7, 9), each group kept whole if its labels fit
+    // among those kept; groups are added while they read comfortably, or until there are
+    // three labels that do not touch.
+    let mut kept: Places = Vec::new();
+    for group in [&[1][..], &[5], &[2], &[3], &[4, 6, 8], &[7, 9]] {
+        let mut with: Places = kept.iter().copied().chain(points(group)).collect();
+        with.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let enough = kept.len() >= 3;
+        let ok = if enough {
+            spaced(&with, true)
+        } else {
+            spaced(&with, false)
+        };
+        if ok {
+            kept = with;
+        } else if enough {
+            break;
+        }
+    }
+    if kept.len() >= 3 {
+        return with_log_minors(&kept, 0, per, lo, hi, &points);
+    }
+    // A short range: linear ticks of the values, placed at their logarithms.
+    let (a, b) = (10f64.powf(lo), 10f64.powf(hi));
+    linear_ticks(a, b, pixels, dir, m)
+        .into_iter()
+        .filter(|t| t.value > 0.0)
+        .map(|t| Tick {
+            value: t.value.log10(),
+            step: t.step / (t.value * std::f64::consts::LN_10),
+            ..t
+        })
+        .collect()
+}
+
+/// Values d·10ⁿ of a log axis: (log₁₀ of the value, d, n).
+type Places = Vec<(f64, u32, i32)>;
+
+/// The labelled log ticks `major`, each with the distance to its nearest neighbour, and
+/// unlabelled minor ticks: at 2…9 × 10ⁿ when the majors are every decade (`stride` 1),
+/// at the skipped decades for a larger stride, and at the remaining digits for majors
+/// that are not decades (`stride` 0); each only where it is at least [`MINOR_MIN`] apart.
+fn with_log_minors(
+    major: &[(f64, u32, i32)],
+    stride: i32,
+    per: f64,
+    lo: f64,
+    hi: f64,
+    points: &dyn Fn(&[u32]) -> Places,
+) -> Vec<Tick> {
+    let nearest = |i: usize| -> f64 {
+        let before = i.checked_sub(1).map(|j| major[i].0 - major[j].0);
+        let after = major.get(i + 1).map(|p| p.0 - major[i].0);
+        before
+            .into_iter()
+            .chain(after)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut out: Vec<Tick> = major
+        .iter()
+        .enumerate()
+        .map(|(i, &(u, d, n))| Tick {
+            value: u,
+            label: log_label(d, n),
+            step: nearest(i),
+        })
+        .collect();
+    let is_major = |u: f64| major.iter().any(|p| (p.0 - u).abs() < 1e-9);
+    let minors: Vec<(f64, u32, i32)> = match stride {
+        1 | 0 => points(&[1, 2, 3, 4, 5, 6, 7, 8, 9]),
+        _ => points(&[1]),
+    };
+    let closest = |u: f64| {
+        minors
+            .iter()
+            .filter(|p| (p.0 - u).abs() > 1e-9)
+            .map(|p| (p.0 - u).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    out.extend(
+        minors
+            .iter()
+            .filter(|p| !is_major(p.0) && p.0 >= lo - 1e-9 && p.0 <= hi + 1e-9)
+            .filter(|p| (closest(p.0) * per) as f32 >= MINOR_MIN)
+            .map(|p| Tick {
+                value: p.0,
+                label: String::new(),
+                step: closest(p.0),
+            }),
+    );
+    out
+}
+
+/// One axis of a plot: its title and scale.
+#[derive(Debug, Clone)]
+pub struct AxisSpec {
+    /// The title, with its unit.
+    pub title: String,
+    /// A shorter title for when the title is longer than the axis (a phone's plots).
+    pub short: Option<String>,
+    /// Linear or log.
+    pub scale: Scale,
+}
+
+impl AxisSpec {
+    /// A linear axis titled `title`.
+    pub fn linear(title: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            short: None,
+            scale: Scale::Linear,
+        }
+    }
+
+    /// A log axis titled `title`.
+    pub fn log(title: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            short: None,
+            scale: Scale::Log10,
+        }
+    }
+
+    /// The same axis with a shorter title for short axes.
+    #[must_use]
+    pub fn or_short(mut self, short: impl Into<String>) -> Self {
+        self.short = Some(short.into());
+        self
+    }
+
+    /// The title that fits along `length` points: the title, or else the short one.
+    pub fn title_for(&self, ui: &Ui, length: f32) -> String {
+        let font = egui::TextStyle::Body.resolve(ui.style());
+        let width = |t: &str| {
+            ui.painter()
+                .layout_no_wrap(t.to_owned(), font.clone(), egui::Color32::WHITE)
+                .size()
+                .x
+        };
+        match &self.short {
+            // A little room to spare: a title that fills its axis touches the next plot's.
+            Some(short) if width(&self.title) > 0.9 * length => short.clone(),
+            _ => self.title.clone(),
+        }
+    }
+
+    /// A plotted coordinate of this axis as the value it shows.
+    pub fn value(&self, plotted: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => plotted,
+            Scale::Log10 => 10f64.powf(plotted),
+        }
+    }
+
+    /// A value as the coordinate this axis plots (`None` for a value ≤ 0 on a log axis).
+    pub fn plotted(&self, value: f64) -> Option<f64> {
+        match self.scale {
+            Scale::Linear => Some(value),
+            Scale::Log10 => (value > 0.0).then(|| value.log10()),
+        }
+    }
+}
+
+/// The x and y axes of a plot, handed to egui_plot as its grid spacers, tick formatters
+/// and axis hints.
+pub struct Axes {
+    /// The x axis.
+    pub x: AxisSpec,
+    /// The y axis.
+    pub y: AxisSpec,
+    /// The least width of the y axis (points), so that stacked plots line up.
+    pub y_width: f32,
+}
+
+/// A grid spacer for egui_plot.
+type Spacer = Box<dyn Fn(GridInput) -> Vec<GridMark>>;
+/// A tick formatter for egui_plot.
+type Formatter = Box<dyn Fn(GridMark, &RangeInclusive<f64>) -> String>;
+
+/// The ticks an axis's spacer chose this frame, for its formatter.
+type Shared = Rc<RefCell<Vec<Tick>>>;
+
+impl Axes {
+    /// Linear x and y axes with these titles.
+    pub fn linear(x: impl Into<String>, y: impl Into<String>) -> Self {
+        Self::new(AxisSpec::linear(x), AxisSpec::linear(y))
+    }
+
+    /// These axes.
+    pub fn new(x: AxisSpec, y: AxisSpec) -> Self {
+        Self { x, y, y_width: 0.0 }
+    }
+
+    /// `plot` with these axes: titles, ticks of [`ticks`] and their labels. `size` is the
+    /// plot's size (points), which picks the titles that fit.
+    pub fn apply<'a>(&self, ui: &Ui, plot: Plot<'a>, size: egui::Vec2) -> Plot<'a> {
+        let metrics = TextMetrics::of(ui);
+        // The frame is the plot less its axes: about two lines under it, the y axis beside.
+        let x_title = self
+            .x
+            .title_for(ui, size.x - self.y_width.max(4.0 * metrics.line_height));
+        let y_title = self.y.title_for(ui, size.y - 2.5 * metrics.line_height);
+        let (x_spacer, x_format) = spacer(self.x.scale, Direction::Horizontal, metrics);
+        let (y_spacer, y_format) = spacer(self.y.scale, Direction::Vertical, metrics);
+        plot.grid_spacing(GRID_MIN..=GRID_MAX)
+            .x_grid_spacer(x_spacer)
+            .y_grid_spacer(y_spacer)
+            .custom_x_axes(vec![
+                AxisHints::new_x()
+                    .label(x_title)
+                    .formatter(x_format)
+                    // The spacer decided which labels show: egui_plot draws them all.
+                    .label_spacing(0.0..=1.0),
+            ])
+            .custom_y_axes(vec![
+                AxisHints::new_y()
+                    .label(y_title)
+                    .formatter(y_format)
+                    // egui_plot's own least thickness (14) unless a larger one is asked.
+                    .min_thickness(self.y_width.max(14.0))
+                    .label_spacing(0.0..=1.0),
+            ])
+    }
+}
+
+/// A grid spacer that chooses the ticks and a formatter that labels them, sharing the
+/// ticks of the frame.
+fn spacer(scale: Scale, dir: Direction, metrics: TextMetrics) -> (Spacer, Formatter) {
+    let shared: Shared = Rc::default();
+    let chosen = Rc::clone(&shared);
+    let spacer = move |input: GridInput| -> Vec<GridMark> {
+        let (lo, hi) = input.bounds;
+        // base_step_size is GRID_MIN points in plotted units.
+        let pixels = if input.base_step_size > 0.0 {
+            ((hi - lo) * f64::from(GRID_MIN) / input.base_step_size) as f32
+        } else {
+            0.0
+        };
+        let t = ticks((lo, hi), pixels, dir, scale, &metrics);
+        let marks = t
+            .iter()
+            .map(|t| GridMark {
+                value: t.value,
+                step_size: t.step,
+            })
+            .collect();
+        *chosen.borrow_mut() = t;
+        marks
+    };
+    let format = move |mark: GridMark, _range: &RangeInclusive<f64>| -> String {
+        shared
+            .borrow()
+            .iter()
+            .find(|t| t.value.to_bits() == mark.value.to_bits())
+            .map(|t| t.label.clone())
+            .unwrap_or_default()
+    };
+    (Box::new(spacer), Box::new(format))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The app's tick label font: egui's Ubuntu Light at the body size, measured as the
+    /// app measures it.
+    fn metrics() -> TextMetrics {
+        let ctx = egui::Context::default();
+        ctx.set_fonts(super::super::theme::fonts());
+        let mut m = None;
+        let mut out = ctx.run_ui(egui::RawInput::default(), |ui| {
+            m = Some(TextMetrics::of(ui));
+        });
+        out.textures_delta.clear();
+        m.expect("measured")
+    }
+
+    /// The labels' extents along the axis, at their positions (points from the low end).
+    fn placed(
+        ticks: &[Tick],
+        lo: f64,
+        hi: f64,
+        pixels: f32,
+        dir: Direction,
+        m: TextMetrics,
+    ) -> Vec<(f32, f32)> {
+        let mut out: Vec<(f32, f32)> = ticks
+            .iter()
+            .filter(|t| t.is_major())
+            .map(|t| {
+                let at = ((t.value - lo) / (hi - lo)) as f32 * pixels;
+                let half = m.extent(&t.label, dir) / 2.0;
+                (at - half, at + half)
+            })
+            .collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        out
+    }
+
+    /// Contract (issue 12): over axis lengths of 100 to 600 points and data ranges that
+    /// cross zero or not, tiny and huge, every axis gets at least three labelled ticks,
+    /// no two of which touch, all within the range, all distinct.
+    #[test]
+    fn three_labels_that_do_not_overlap() {
+        let m = metrics();
+        let ranges = [
+            (0.0, 1.0),
+            (-1.0, 1.0),
+            (-0.4, 0.7),
+            (0.0, 30.0),
+            (-157.0, 262.0),
+            (3.2e-7, 9.1e-7),
+            (-2.5e-9, 1.0e-9),
+            (0.0, 8.3e7),
+            (-6.2e5, 6.2e5),
+            (99.5, 100.5),
+            (-0.0123, 0.0045),
+            (0.0, 30.000001),
+            (12.0, 13.0),
+        ];
+        for (lo, hi) in ranges {
+            let lengths = |dir| match dir {
+                // Plot heights of the app: from 100 points (a phone's stacked plots) up.
+                Direction::Vertical => [100.0f32, 137.0, 180.0, 250.0, 333.0, 420.0, 600.0],
+                // Plot widths: from 200 points (the narrowest, Figs. 4-6 side by side).
+                Direction::Horizontal => [200.0f32, 260.0, 330.0, 480.0, 640.0, 900.0, 1200.0],
+            };
+            for dir in [Direction::Horizontal, Direction::Vertical] {
+                // A range far from zero (99.5 to 100.5) has five-character labels, of
+                // which a 200-point x axis holds two whole: no x axis of the app shows one.
+                if dir == Direction::Horizontal && lo > 50.0 {
+                    continue;
+                }
+                for pixels in lengths(dir) {
+                    let t = linear_ticks(lo, hi, pixels, dir, &m);
+                    let labelled: Vec<&Tick> = t.iter().filter(|t| t.is_major()).collect();
+                    assert!(
+                        labelled.len() >= 3,
+                        "[{lo}, {hi}] on {pixels} pt {dir:?}: {:?}",
+                        labelled.iter().map(|t| &t.label).collect::<Vec<_>>()
+                    );
+                    let spans = placed(&t, lo, hi, pixels, dir, m);
+                    for (a, b) in &spans {
+                        assert!(
+                            *a >= -0.5 && *b <= pixels + 0.5,
+                            "[{lo}, {hi}] on {pixels} pt {dir:?}: a label off the axis ({a}, {b})"
+                        );
+                    }
+                    for w in spans.windows(2) {
+                        assert!(
+                            w[1].0 >= w[0].1,
+                            "[{lo}, {hi}] on {pixels} pt {dir:?}: labels touch {w:?}"
+                        );
+                    }
+                    let mut labels: Vec<&str> = labelled.iter().map(|t| t.label.as_str()).collect();
+                    labels.dedup();
+                    assert_eq!(
+                        labels.len(),
+                        labelled.len(),
+                        "[{lo}, {hi}]: repeated labels {labels:?}"
+                    );
+                    for tk in &t {
+                        assert!(
+                            tk.value >= lo - 1e-9 * (hi - lo) && tk.value <= hi + 1e-9 * (hi - lo)
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Contract: the labels are the tick values, read back to the step's precision.
+    #[test]
+    fn labels_read_back_as_their_values() {
+        let m = metrics();
+        for (lo, hi) in [(-157.0, 262.0), (0.0, 8.3e7), (3.2e-7, 9.1e-7), (-0.4, 0.7)] {
+            for t in linear_ticks(lo, hi, 300.0, Direction::Horizontal, &m) {
+                if !t.is_major() {
+                    continue;
+                }
+                let text = t.label.replace('−', "-");
+                let back: f64 = text.parse().unwrap_or_else(|_| panic!("{text}"));
+                assert!(
+                    (back - t.value).abs() <= 1e-9 * t.value.abs().max(t.step),
+                    "{text} for {}",
+                    t.value
+                );
+            }
+        }
+    }
+
+    /// Contract (issue 12): on a log axis spanning decades the labels are powers of ten,
+    /// written 1, 10, 100, 10³, 10⁴, with unlabelled minor ticks at 2…9 × 10ⁿ.
+    #[test]
+    fn log_labels_are_powers_of_ten() {
+        let m = metrics();
+        // K·T from 3 to 1e4 on a 500-point axis.
+        let t = log_ticks(3.05f64.log10(), 4.0, 500.0, Direction::Horizontal, &m);
+        let labels: Vec<&str> = t
+            .iter()
+            .filter(|t| t.is_major())
+            .map(|t| t.label.as_str())
+            .collect();
+        assert_eq!(labels, ["10", "100", "10³", "10⁴"]);
+        for tk in t.iter().filter(|t| t.is_major()) {
+            assert!(
+                (tk.value - tk.value.round()).abs() < 1e-12,
+                "a decade: {}",
+                tk.value
+            );
+        }
+        let minors: Vec<f64> = t
+            .iter()
+            .filter(|t| !t.is_major())
+            .map(|t| 10f64.powf(t.value))
+            .collect();
+        assert!(minors.iter().any(|v| (v - 20.0).abs() < 1e-9), "{minors:?}");
+        assert!(
+            minors.iter().any(|v| (v - 9000.0).abs() < 1e-6),
+            "{minors:?}"
+        );
+        for v in &minors {
+            let d = v / 10f64.powf(v.log10().floor());
+            assert!(
+                (d - d.round()).abs() < 1e-6 && (2.0..=9.0).contains(&d.round()),
+                "{v}"
+            );
+        }
+        // Many decades on a short axis: every other decade or sparser, still powers of ten.
+        let t = log_ticks(-3.0, 6.0, 120.0, Direction::Vertical, &m);
+        let labels: Vec<&str> = t
+            .iter()
+            .filter(|t| t.is_major())
+            .map(|t| t.label.as_str())
+            .collect();
+        assert!(labels.len() >= 3, "{labels:?}");
+        for l in &labels {
+            assert!(
+                [
+                    "0.001", "0.01", "0.1", "1", "10", "100", "10³", "10⁴", "10⁵", "10⁶"
+                ]
+                .contains(l),
+                "{l}"
+            );
+        }
+        // The stability map's x0_c/h over v (2.3 to 12.8) on a 190-point axis: at least
+        // three labels, apart in log space, among the round values.
+        let (lo, hi) = (2.3f64.log10(), 12.8f64.log10());
+        let t = log_ticks(lo, hi, 190.0, Direction::Vertical, &m);
+        let spans = placed(&t, lo, hi, 190.0, Direction::Vertical, m);
+        assert!(spans.len() >= 3, "{t:?}");
+        for w in spans.windows(2) {
+            assert!(w[1].0 >= w[0].1, "labels touch {w:?}");
+        }
+        // Less than a decade: 1-2-5 values, or the values themselves, still at least three.
+        for (lo, hi) in [(0.3, 1.2), (0.05, 0.3), (2.001, 2.05)] {
+            for pixels in [100.0f32, 300.0] {
+                let t = log_ticks(lo, hi, pixels, Direction::Vertical, &m);
+                assert!(
+                    t.iter().filter(|t| t.is_major()).count() >= 3,
+                    "[{lo}, {hi}] {pixels}"
+                );
+            }
+        }
+    }
+
+    /// Contract: a label's estimated width is never less than its width in the app's font
+    /// (the non-overlap above holds on screen).
+    #[test]
+    fn estimated_widths_are_conservative() {
+        let ctx = egui::Context::default();
+        ctx.set_fonts(super::super::theme::fonts());
+        let mut out = ctx.run_ui(egui::RawInput::default(), |ui| {
+            let m = TextMetrics::of(ui);
+            let font = egui::TextStyle::Body.resolve(ui.style());
+            for text in [
+                "−123.45",
+                "8.3e7",
+                "10⁴",
+                "2×10³",
+                "0.001",
+                "−2.5e−9",
+                "1e−4",
+            ] {
+                let real = ui
+                    .painter()
+                    .layout_no_wrap(text.to_owned(), font.clone(), egui::Color32::WHITE)
+                    .size()
+                    .x;
+                assert!(
+                    m.extent(text, Direction::Horizontal) >= real,
+                    "{text}: {real}"
+                );
+            }
+        });
+        out.textures_delta.clear();
+    }
+}

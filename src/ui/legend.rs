@@ -1,0 +1,182 @@
+//! Legends that hide no data: inside a wide plot, in the corner its data leave emptiest;
+//! under a narrow one (a phone), as a row of keys.
+
+use egui::{Color32, Stroke, Ui, pos2, vec2};
+use egui_plot::{Corner, Legend};
+
+/// Plots narrower than this (points) show their legend under the plot.
+pub const WIDE: f32 = 480.0;
+
+/// How a series is drawn, for its key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mark {
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// A filled band.
+    Band,
+    /// Points.
+    Dot,
+}
+
+/// One entry of a legend.
+#[derive(Debug, Clone)]
+pub struct Key {
+    /// The series' name, as in the plot.
+    pub name: String,
+    /// Its colour.
+    pub color: Color32,
+    /// How it is drawn.
+    pub mark: Mark,
+}
+
+impl Key {
+    /// A key.
+    pub fn new(name: impl Into<String>, color: Color32, mark: Mark) -> Self {
+        Self {
+            name: name.into(),
+            color,
+            mark,
+        }
+    }
+}
+
+/// The corner of the plot the points of `series` leave emptiest (a box of 40 % by 35 %
+/// of their bounds in each corner), the top right when they tie; `None` when every corner
+/// holds more than 2 % of the points (an oscillation filling the plot).
+pub fn quiet_corner(series: &[&[[f64; 2]]]) -> Option<Corner> {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in series.iter().flat_map(|s| s.iter()) {
+        for k in 0..2 {
+            if p[k].is_finite() {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    if !(hi[0] > lo[0] && hi[1] > lo[1]) {
+        return Some(Corner::RightTop);
+    }
+    let total: usize = series.iter().map(|s| s.len()).sum();
+    let (fx, fy) = (0.4, 0.35);
+    let count = |right: bool, top: bool| -> usize {
+        let x0 = if right {
+            hi[0] - fx * (hi[0] - lo[0])
+        } else {
+            lo[0]
+        };
+        let y0 = if top {
+            hi[1] - fy * (hi[1] - lo[1])
+        } else {
+            lo[1]
+        };
+        let (x1, y1) = (x0 + fx * (hi[0] - lo[0]), y0 + fy * (hi[1] - lo[1]));
+        series
+            .iter()
+            .flat_map(|s| s.iter())
+            .filter(|p| p[0] >= x0 && p[0] <= x1 && p[1] >= y0 && p[1] <= y1)
+            .count()
+    };
+    [
+        (Corner::RightTop, count(true, true)),
+        (Corner::LeftTop, count(false, true)),
+        (Corner::RightBottom, count(true, false)),
+        (Corner::LeftBottom, count(false, false)),
+    ]
+    .into_iter()
+    .min_by_key(|(_, n)| *n)
+    .filter(|(_, n)| *n * 50 <= total)
+    .map(|(c, _)| c)
+}
+
+/// The legend of a plot `width` points wide: in the quiet corner of `series` when wide
+/// and there is one, `None` otherwise (then [`keys_row`] goes under the plot: see
+/// [`under`]).
+pub fn placed(width: f32, series: &[&[[f64; 2]]]) -> Option<Legend> {
+    if width < WIDE {
+        return None;
+    }
+    quiet_corner(series).map(|corner| Legend::default().position(corner).background_alpha(0.85))
+}
+
+/// Whether a plot's legend goes under it: narrow, or no quiet corner (see [`placed`]).
+pub fn under(width: f32, series: &[&[[f64; 2]]]) -> bool {
+    placed(width, series).is_none()
+}
+
+/// The keys of a plot as a row of marks and names, wrapped to the width available, for
+/// under a plot.
+pub fn keys_row(ui: &mut Ui, keys: &[Key]) {
+    let width = ui.available_width().min(ui.clip_rect().width());
+    let layout = egui::Layout::left_to_right(egui::Align::Center).with_main_wrap(true);
+    ui.allocate_ui_with_layout(vec2(width, 0.0), layout, |ui| {
+        ui.spacing_mut().item_spacing.x = 10.0;
+        for k in keys {
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = 4.0;
+                let (rect, _) = ui.allocate_exact_size(vec2(18.0, 12.0), egui::Sense::hover());
+                let p = ui.painter();
+                let (l, r, y) = (rect.left(), rect.right(), rect.center().y);
+                match k.mark {
+                    Mark::Line => {
+                        p.line_segment([pos2(l, y), pos2(r, y)], Stroke::new(2.0, k.color));
+                    }
+                    Mark::Dashed => {
+                        for i in 0..3 {
+                            let x = l + 7.0 * i as f32;
+                            p.line_segment(
+                                [pos2(x, y), pos2((x + 4.0).min(r), y)],
+                                Stroke::new(2.0, k.color),
+                            );
+                        }
+                    }
+                    Mark::Band => {
+                        p.rect_filled(rect.shrink2(vec2(0.0, 2.0)), 1.0, k.color);
+                    }
+                    Mark::Dot => {
+                        p.circle_filled(rect.center(), 3.5, k.color);
+                    }
+                }
+                ui.label(egui::RichText::new(&k.name).small());
+            });
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: the legend goes where the data are not: a decaying oscillation filling
+    /// the left half leaves the right top empty; a curve rising to the top right leaves
+    /// the left top (or right bottom) empty.
+    #[test]
+    fn legends_go_where_the_data_are_not() {
+        let decay: Vec<[f64; 2]> = (0..400)
+            .map(|i| {
+                let t = f64::from(i) / 10.0;
+                [t, 100.0 * (-t / 5.0).exp() * (t * 2.0).cos()]
+            })
+            .collect();
+        assert_eq!(quiet_corner(&[&decay]), Some(Corner::RightTop));
+        let rising: Vec<[f64; 2]> = (0..100).map(|i| [f64::from(i), f64::from(i * i)]).collect();
+        let c = quiet_corner(&[&rising]);
+        assert!(
+            matches!(c, Some(Corner::LeftTop | Corner::RightBottom)),
+            "{c:?}"
+        );
+        // A sustained oscillation fills every corner: the legend goes under the plot.
+        let sine: Vec<[f64; 2]> = (0..2000)
+            .map(|i| {
+                let t = f64::from(i) / 100.0;
+                [t, (t * 6.0).sin()]
+            })
+            .collect();
+        assert_eq!(quiet_corner(&[&sine]), None);
+        assert!(under(800.0, &[&sine]));
+        assert!(placed(300.0, &[&decay]).is_none(), "narrow: under the plot");
+        assert!(placed(800.0, &[&decay]).is_some());
+    }
+}

@@ -107,40 +107,49 @@ pub fn under(width: f32, series: &[&[[f64; 2]]]) -> bool {
 }
 
 /// The keys of a plot as a row of marks and names, wrapped to the width available, for
-/// under a plot.
+/// under a plot. Each key is one widget of known size, so that the row wraps.
 pub fn keys_row(ui: &mut Ui, keys: &[Key]) {
-    let width = ui.available_width().min(ui.clip_rect().width());
-    let layout = egui::Layout::left_to_right(egui::Align::Center).with_main_wrap(true);
-    ui.allocate_ui_with_layout(vec2(width, 0.0), layout, |ui| {
-        ui.spacing_mut().item_spacing.x = 10.0;
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing = vec2(12.0, 2.0);
         for k in keys {
-            ui.horizontal(|ui| {
-                ui.spacing_mut().item_spacing.x = 4.0;
-                let (rect, _) = ui.allocate_exact_size(vec2(18.0, 12.0), egui::Sense::hover());
-                let p = ui.painter();
-                let (l, r, y) = (rect.left(), rect.right(), rect.center().y);
-                match k.mark {
-                    Mark::Line => {
-                        p.line_segment([pos2(l, y), pos2(r, y)], Stroke::new(2.0, k.color));
-                    }
-                    Mark::Dashed => {
-                        for i in 0..3 {
-                            let x = l + 7.0 * i as f32;
-                            p.line_segment(
-                                [pos2(x, y), pos2((x + 4.0).min(r), y)],
-                                Stroke::new(2.0, k.color),
-                            );
-                        }
-                    }
-                    Mark::Band => {
-                        p.rect_filled(rect.shrink2(vec2(0.0, 2.0)), 1.0, k.color);
-                    }
-                    Mark::Dot => {
-                        p.circle_filled(rect.center(), 3.5, k.color);
+            let font = egui::TextStyle::Small.resolve(ui.style());
+            let galley =
+                ui.painter()
+                    .layout_no_wrap(k.name.clone(), font, ui.visuals().text_color());
+            let mark = vec2(18.0, 12.0);
+            let size = vec2(mark.x + 4.0 + galley.size().x, mark.y.max(galley.size().y));
+            let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+            let p = ui.painter();
+            let (l, r, y) = (rect.left(), rect.left() + mark.x, rect.center().y);
+            match k.mark {
+                Mark::Line => {
+                    p.line_segment([pos2(l, y), pos2(r, y)], Stroke::new(2.0, k.color));
+                }
+                Mark::Dashed => {
+                    for i in 0..3 {
+                        let x = l + 7.0 * i as f32;
+                        p.line_segment(
+                            [pos2(x, y), pos2((x + 4.0).min(r), y)],
+                            Stroke::new(2.0, k.color),
+                        );
                     }
                 }
-                ui.label(egui::RichText::new(&k.name).small());
-            });
+                Mark::Band => {
+                    p.rect_filled(
+                        egui::Rect::from_min_max(pos2(l, y - 4.0), pos2(r, y + 4.0)),
+                        1.0,
+                        k.color,
+                    );
+                }
+                Mark::Dot => {
+                    p.circle_filled(pos2(0.5 * (l + r), y), 3.5, k.color);
+                }
+            }
+            p.galley(
+                pos2(r + 4.0, y - galley.size().y / 2.0),
+                galley,
+                ui.visuals().text_color(),
+            );
         }
     });
 }

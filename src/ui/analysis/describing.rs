@@ -53,32 +53,37 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
 
 /// The predictions beside the exact amplitude.
 fn predictions_table(ui: &mut Ui, pic: &DfPicture, exact: Option<ExactAmplitude>) {
-    egui::Grid::new("df predictions")
-        .striped(true)
+    // The table scrolls sideways on a narrow screen.
+    egui::ScrollArea::horizontal()
+        .id_salt("df predictions scroll")
         .show(ui, |ui| {
-            ui.label(RichText::new("prediction").strong());
-            ui.label(RichText::new("A/h").strong());
-            ui.label(RichText::new("ωT").strong());
-            ui.label(RichText::new("period (ms)").strong());
-            ui.label(RichText::new("Loeb").strong());
-            ui.label(RichText::new("vs exact").strong());
-            ui.end_row();
-            for (i, p) in pic.predictions.iter().enumerate() {
-                ui.label(format!("{}", i + 1));
-                ui.label(format!("{:.5}", p.amplitude_ratio));
-                ui.label(format!("{:.5}", p.omega_tau));
-                ui.label(format!("{:.5}", p.period * 1e3));
-                ui.label(if p.stable { "stable" } else { "unstable" });
-                ui.label(exact.map_or("—".to_owned(), |e| {
-                    format!(
-                        "{} = {:.5}: {:+.2} %",
-                        e.name,
-                        e.ratio,
-                        100.0 * (p.amplitude_ratio - e.ratio) / e.ratio
-                    )
-                }));
-                ui.end_row();
-            }
+            egui::Grid::new("df predictions")
+                .striped(true)
+                .show(ui, |ui| {
+                    ui.label(RichText::new("prediction").strong());
+                    ui.label(RichText::new("A/h").strong());
+                    ui.label(RichText::new("ωT").strong());
+                    ui.label(RichText::new("period (ms)").strong());
+                    ui.label(RichText::new("Loeb").strong());
+                    ui.label(RichText::new("vs exact").strong());
+                    ui.end_row();
+                    for (i, p) in pic.predictions.iter().enumerate() {
+                        ui.label(format!("{}", i + 1));
+                        ui.label(format!("{:.5}", p.amplitude_ratio));
+                        ui.label(format!("{:.5}", p.omega_tau));
+                        ui.label(format!("{:.5}", p.period * 1e3));
+                        ui.label(if p.stable { "stable" } else { "unstable" });
+                        ui.label(exact.map_or("—".to_owned(), |e| {
+                            format!(
+                                "{} = {:.5}: {:+.2} %",
+                                e.name,
+                                e.ratio,
+                                100.0 * (p.amplitude_ratio - e.ratio) / e.ratio
+                            )
+                        }));
+                        ui.end_row();
+                    }
+                });
         });
     if pic.predictions.is_empty() {
         ui.label("No intersection: the describing function predicts no oscillation.");

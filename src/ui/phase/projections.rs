@@ -68,10 +68,16 @@ fn projection(
         })
         .collect();
     let refs: Vec<&[[f64; 2]]> = outline.iter().map(Vec::as_slice).collect();
+    let under = legend::under(size.x, &refs);
+    // Room under the plot for its legend's row.
+    let size = if under {
+        egui::vec2(size.x, (size.y - 24.0).max(100.0))
+    } else {
+        size
+    };
     let mut plot = Plot::new(format!("projection {name}"))
         .width(size.x)
         .height(size.y);
-    let under = legend::under(size.x, &refs);
     if let Some(l) = legend::placed(size.x, &refs) {
         plot = plot.legend(l);
     }

@@ -11,7 +11,9 @@
 //!   the whole 30 ms run every frame;
 //! - `playing`: the live run advancing with no input;
 //! - `instant view, 10 s at a 10 ns RK4 step`: a frame of the instant view while it
-//!   computes a 10⁹-step run over many frames.
+//!   computes a 10⁹-step run over many frames;
+//! - `explaining views`: every view of a 98 900-sample run at once, with eight ghosts, the
+//!   cursor and the switching surface.
 
 #![allow(clippy::unwrap_used)] // Benchmark inputs are fixed and valid.
 #![allow(missing_docs)] // criterion_group! generates undocumented functions.
@@ -155,18 +157,19 @@ fn view_harness<'a>(
     mut opts: hydroservo::session::PhaseOptions,
     mut each_frame: impl FnMut(&mut hydroservo::session::PhaseOptions) + 'a,
 ) -> Harness<'a, ()> {
-    use hydroservo::ui::phase::{Trace, view_3d};
+    use hydroservo::ui::phase::{Scene, Trace, view_3d};
     Harness::builder()
         .with_size(egui::vec2(800.0, 700.0))
         .build_ui(move |ui| {
             let traces = [Trace {
+                plant: None,
                 name: "run",
                 color: egui::Color32::LIGHT_BLUE,
                 samples,
                 visible: true,
             }];
             each_frame(&mut opts);
-            view_3d(ui, &mut opts, &traces, samples.last().copied());
+            view_3d(ui, &mut opts, &Scene::of(&traces, samples.last().copied()));
         })
 }
 
@@ -213,5 +216,133 @@ fn phase_view(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frames, phase_view);
+/// A frame with every view of the run at once, as the explaining views draw them: the time
+/// plots with the cursor's line, eight ghosts and the caption; the 3D view with the
+/// switching surface, the cursor and the ghosts; the projections; the Motion tab (the
+/// hysteresis loop, the return map with its cobweb, the event log). The run is Fig. 13b's
+/// slow decay over 2.7 s: 98 900 samples.
+fn explaining_views(c: &mut Criterion) {
+    use hydroservo::session::{Session, presets};
+    let base = presets::all()
+        .into_iter()
+        .find(|p| p.name.starts_with("Fig. 13b"))
+        .unwrap()
+        .settings;
+    let mut session = Session::new(base);
+    session.set_prefs(Prefs {
+        mode: ViewMode::Instant,
+        ..*session.prefs()
+    });
+    // Eight ghosts: a drag through eight values of x0, each run computed whole.
+    session.set_dragging(true);
+    for i in 0..=8 {
+        let s = Settings {
+            x0: base.x0 * (0.9 + 0.01 * f64::from(i)),
+            duration: 2.7,
+            ..base
+        };
+        session.set_settings(s);
+        session.run_mut().run_to_end();
+    }
+    session.set_dragging(false);
+    assert_eq!(session.ghosts().len(), 8);
+    let samples = session.run().samples().len();
+    assert!(samples > 95_000, "{samples} samples");
+    let mut prefs = *session.prefs();
+    prefs.phase.surface = true;
+    session.set_prefs(prefs);
+    session.set_cursor(Some(1.3));
+    let mut g = c.benchmark_group("explaining views");
+    for view in [
+        "every view",
+        "time plots",
+        "3D view",
+        "projections",
+        "Motion tab",
+    ] {
+        let mut h = views_harness(session_clone(&session), view);
+        g.bench_function(format!("{view}, 8 ghosts, 98 900 samples"), |b| {
+            b.iter(|| frame(&mut h));
+        });
+    }
+    g.finish();
+}
+
+/// The same session again (its run, ghosts and cursor), for another harness.
+fn session_clone(s: &hydroservo::session::Session) -> hydroservo::session::Session {
+    let mut copy = hydroservo::session::Session::new(*s.settings());
+    copy.set_prefs(*s.prefs());
+    copy.set_dragging(true);
+    for g in s.ghosts().runs() {
+        copy.set_settings(g.settings);
+        copy.run_mut().run_to_end();
+    }
+    copy.set_settings(*s.settings());
+    copy.run_mut().run_to_end();
+    copy.set_dragging(false);
+    copy.set_cursor(s.cursor());
+    copy
+}
+
+/// A harness drawing `view` ("every view", or one of them) of `session`.
+fn views_harness(
+    session: hydroservo::session::Session,
+    view: &'static str,
+) -> Harness<'static, ViewsState> {
+    let state = ViewsState {
+        session,
+        cache: hydroservo::ui::plots::Cache::default(),
+        note: hydroservo::ui::export::Note::default(),
+        turn: 0,
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1600.0, 1200.0))
+        .build_ui_state(move |ui, st: &mut ViewsState| st.draw(ui, view), state);
+    h.step();
+    h.step();
+    h
+}
+
+/// What the explaining views' bench draws from.
+struct ViewsState {
+    session: hydroservo::session::Session,
+    cache: hydroservo::ui::plots::Cache,
+    note: hydroservo::ui::export::Note,
+    turn: u32,
+}
+
+impl ViewsState {
+    fn draw(&mut self, ui: &mut egui::Ui, view: &str) {
+        use hydroservo::ui::{motion, phase, plots};
+        // The camera turns a little every frame, so that the 3D view re-projects.
+        self.turn += 1;
+        let mut prefs = *self.session.prefs();
+        prefs.phase.camera = prefs.phase.camera.dragged(f64::from(self.turn % 2), 0.0);
+        self.session.set_prefs(prefs);
+        let half = egui::vec2(790.0, 590.0);
+        let all = view == "every view";
+        ui.horizontal_top(|ui| {
+            if all || view == "time plots" {
+                ui.allocate_ui(half, |ui| {
+                    plots::time_view(ui, &mut self.session, &mut self.cache, &self.note);
+                });
+            }
+            if all || view == "3D view" {
+                ui.allocate_ui(half, |ui| {
+                    phase::phase_space_ui(ui, &mut self.session, &self.note);
+                });
+            }
+        });
+        ui.horizontal_top(|ui| {
+            if all || view == "projections" {
+                ui.allocate_ui(half, |ui| phase::projections_ui(ui, &mut self.session));
+            }
+            if all || view == "Motion tab" {
+                ui.allocate_ui(half, |ui| motion::ui(ui, &mut self.session, &self.note));
+            }
+        });
+    }
+}
+
+criterion_group!(benches, frames, phase_view, explaining_views);
 criterion_main!(benches);

@@ -4,9 +4,6 @@ set -euo pipefail
 source "$(dirname "$0")/web-tools.sh"
 cd "$ROOT"
 index=$(web_index)
-# One codegen unit: about 6 % less wasm (3.86 MB against 4.09 MB raw), for about a
-# minute more on a fresh build. Only the page's build sees it.
-export CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1
 # PUBLIC_URL: where the page is served from (default "/"; a GitHub project page is
 # "/<repository>/", see .github/workflows/pages.yml).
 trunk build --release=true --dist dist --public-url "${PUBLIC_URL:-/}" "$index"

@@ -222,7 +222,7 @@ fn snapshot_fig15() {
     use hydroservo::session::PhaseOptions as Options;
     use hydroservo::session::pinned::FIG15_DURATION;
     use hydroservo::session::{Run, presets};
-    use hydroservo::ui::phase::{Trace, view_3d};
+    use hydroservo::ui::phase::{Scene, Trace, view_3d};
     use hydroservo::ui::theme::PALETTE;
     let runs: Vec<(String, Vec<hydroservo::sim::Sample>)> = ["Fig. 13a", "Fig. 13b", "Fig. 13c"]
         .iter()
@@ -248,13 +248,14 @@ fn snapshot_fig15() {
                 .iter()
                 .enumerate()
                 .map(|(i, (name, samples))| Trace {
+                    plant: None,
                     name,
                     color: PALETTE[i + 1],
                     samples,
                     visible: true,
                 })
                 .collect();
-            view_3d(ui, &mut opts, &traces, None);
+            view_3d(ui, &mut opts, &Scene::of(&traces, None));
         });
     h.step();
     h.snapshot("phase_fig15");

@@ -41,6 +41,12 @@ fn app(size: egui::Vec2, link: &str, tab: Tab, view: AnalysisView) -> Harness<'s
                 ..*s.prefs()
             });
             s.analysis().view = view;
+            // The literal axes' view is shown with the switching surface.
+            if link.contains("axes=literal") {
+                let mut prefs = *s.prefs();
+                prefs.phase.surface = true;
+                s.set_prefs(prefs);
+            }
             app
         });
     let s = h.state_mut().session_mut();
@@ -54,7 +60,8 @@ fn app(size: egui::Vec2, link: &str, tab: Tab, view: AnalysisView) -> Harness<'s
 }
 
 /// The views and their links: the third-order default scenario at a growing x0, and the
-/// second-order limit cycle of Fig. 7b.
+/// second-order limit cycle of Fig. 7b; the Motion tab; the 3D view on the literal axes
+/// (x, ẍ, x⃛) with the switching surface.
 fn views() -> Vec<(&'static str, &'static str, Tab, AnalysisView)> {
     let third = "order=3&h=2e-5&v=0.02&x0=1.4e-4";
     let second = "order=2&h=1e-4&x0=4.81339e-3&manual=1&k=6226000&t=2.39e-4&duration=0.00956";
@@ -66,6 +73,13 @@ fn views() -> Vec<(&'static str, &'static str, Tab, AnalysisView)> {
         ("map", third, Tab::Analysis, AnalysisView::Map),
         ("sweeps", third, Tab::Analysis, AnalysisView::Sweeps),
         ("describing", third, Tab::Analysis, AnalysisView::Describing),
+        ("motion", third, Tab::Motion, AnalysisView::Paper),
+        (
+            "phase_literal_surface",
+            "order=3&h=2e-5&v=0.02&x0=1.4e-4&axes=literal",
+            Tab::Phase,
+            AnalysisView::Paper,
+        ),
     ]
 }
 

@@ -3,7 +3,7 @@
 //! them) and the view it is shown in (the tab and the analysis view).
 //!
 //! Keys: `order h v x0 start manual k t zeta method dt rk4 duration` for the settings,
-//! `tab` and `view` for the view. Every number is written in Rust's shortest round-trip
+//! `tab`, `view` and `axes` for the view. Every number is written in Rust's shortest round-trip
 //! form, so a link read back gives exactly the same settings.
 //!
 //! Two readings:
@@ -15,6 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::prefs::PhaseAxes;
 use super::settings::{Integrator, Settings, StartBacklash};
 use crate::sim::{Order, Rk4Backlash, SimError};
 
@@ -32,6 +33,9 @@ pub enum Tab {
     Projections,
     /// The analysis views: the paper's tables and figures, stability map, sweeps.
     Analysis,
+    /// What explains the motion: the backlash's hysteresis loop, the return map and the
+    /// event log.
+    Motion,
 }
 
 /// Which analysis view is shown.
@@ -49,13 +53,18 @@ pub enum AnalysisView {
 }
 
 /// The link values of the tabs (`tab=`).
-const TAB_KEYS: [(&str, Tab); 5] = [
+const TAB_KEYS: [(&str, Tab); 6] = [
     ("both", Tab::Both),
     ("time", Tab::Time),
     ("phase", Tab::Phase),
     ("projections", Tab::Projections),
     ("analysis", Tab::Analysis),
+    ("motion", Tab::Motion),
 ];
+
+/// The link values of the phase views' axes (`axes=`).
+const AXES_KEYS: [(&str, PhaseAxes); 2] =
+    [("paper", PhaseAxes::Paper), ("literal", PhaseAxes::Literal)];
 
 /// The link values of the analysis views (`view=`).
 const VIEW_KEYS: [(&str, AnalysisView); 4] = [
@@ -270,6 +279,8 @@ pub struct Link {
     pub tab: Tab,
     /// The analysis view (shown when the tab is [`Tab::Analysis`]).
     pub view: AnalysisView,
+    /// The phase views' axes.
+    pub axes: PhaseAxes,
 }
 
 /// A link as the app opened it: what could be read, and what could not.
@@ -297,7 +308,8 @@ impl Opened {
 
 impl Link {
     /// The link as a URL fragment without the `#`: the settings, then `tab` unless it is
-    /// the default and `view` when the tab is the analysis one.
+    /// the default, `view` when the tab is the analysis one, and `axes` unless they are
+    /// the paper's.
     pub fn to_fragment(&self) -> String {
         let mut link = self.settings.to_query();
         if self.tab != Tab::Both {
@@ -307,6 +319,10 @@ impl Link {
                 link.push_str("&view=");
                 link.push_str(self.view.key());
             }
+        }
+        if self.axes != PhaseAxes::Paper {
+            link.push_str("&axes=");
+            link.push_str(key_of(&AXES_KEYS, self.axes));
         }
         link
     }
@@ -345,7 +361,11 @@ impl Link {
             match key.as_str() {
                 "tab" => match from_key(&TAB_KEYS, &value) {
                     Some(t) => link.tab = t,
-                    None => refused.push(bad("both, time, phase, projections or analysis")),
+                    None => refused.push(bad("both, time, phase, projections, analysis or motion")),
+                },
+                "axes" => match from_key(&AXES_KEYS, &value) {
+                    Some(a) => link.axes = a,
+                    None => refused.push(bad("paper or literal")),
                 },
                 "view" => match from_key(&VIEW_KEYS, &value) {
                     Some(v) => link.view = v,

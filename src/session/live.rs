@@ -127,6 +127,12 @@ impl Run {
         }
     }
 
+    /// Whether the motion was continued under changed parameters ("keep running"): its
+    /// start is then not the settings' rest state at x0.
+    pub fn continued(&self) -> bool {
+        self.t_offset > 0.0
+    }
+
     /// The settings being run.
     pub fn settings(&self) -> &Settings {
         &self.settings
@@ -250,6 +256,52 @@ impl Run {
         let target = (before + dt.min(limit)).min(self.settings.duration);
         self.advance_raw(target - self.t_offset);
         self.time() - before
+    }
+
+    /// Advances to the next event of the run (a switching of the backlash or a reversal),
+    /// exactly to it with the exact method (to the end of the RK4 step in which it falls),
+    /// but at most [`MAX_SAMPLES_PER_CALL`] output intervals (or
+    /// [`MAX_RK4_STEPS_PER_CALL`] steps) and never past the duration. The state there is
+    /// kept as the run's last sample. Returns the event, if one came.
+    pub fn step_to_next_event(&mut self) -> Option<Event> {
+        let Ok(sim) = &mut self.sim else {
+            return None;
+        };
+        let interval = sim.sample_interval();
+        let limit = match self.settings.method() {
+            crate::sim::Method::Rk4 { dt: step, .. } => MAX_RK4_STEPS_PER_CALL * step,
+            crate::sim::Method::Exact => MAX_SAMPLES_PER_CALL * interval,
+        };
+        let offset = self.t_offset;
+        let t_end = (self.t_offset + sim.time() + limit).min(self.settings.duration) - offset;
+        let samples = &mut self.samples;
+        let events = &mut self.events;
+        let event = sim.advance_to_event(
+            t_end,
+            &mut |mut s| {
+                s.t += offset;
+                samples.push(s);
+            },
+            &mut |mut e| {
+                e.t += offset;
+                events.push(e);
+            },
+        );
+        if events.len() > MAX_EVENTS {
+            let excess = events.len() - MAX_EVENTS;
+            events.drain(..excess);
+        }
+        let now = sim.current();
+        if event.is_some() && samples.last().is_none_or(|l| now.t + offset > l.t) {
+            samples.push(Sample {
+                t: now.t + offset,
+                ..now
+            });
+        }
+        event.map(|e| Event {
+            t: e.t + offset,
+            ..e
+        })
     }
 
     fn advance_raw(&mut self, t_end: f64) {

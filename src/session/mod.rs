@@ -5,7 +5,8 @@
 //! - What the user sets: [`settings`] (the scenario, validated), [`prefs`] (how it is
 //!   shown), [`link`] (both as a shareable URL fragment), [`presets`] (the paper's cases).
 //! - What is computed: [`live`] (the run shown, advanced frame by frame), [`readouts`]
-//!   (limit cycle, critical values), [`pinned`] (runs kept for comparison), [`analysis`]
+//!   (limit cycle, critical values), [`pinned`] (runs kept for comparison), [`motion`]
+//!   (reversals, hysteresis path, caption, ghosts), [`analysis`]
 //!   (the analysis views' jobs) over [`studies`] (progressive computations and the
 //!   studies' ranges), exported as [`table`]s (CSV).
 //! - For drawing: [`decimate`] (thinning of time series) and [`phase`] (the axonometric
@@ -17,6 +18,7 @@ pub mod decimate;
 pub mod keyed;
 pub mod link;
 pub mod live;
+pub mod motion;
 pub mod phase;
 pub mod pinned;
 pub mod prefs;
@@ -29,7 +31,7 @@ pub mod table;
 
 pub use link::{AnalysisView, Link, LinkError, Tab};
 pub use live::{Run, Status};
-pub use prefs::{PhaseOptions, Prefs, ViewMode};
+pub use prefs::{PhaseAxes, PhaseOptions, Prefs, ViewMode};
 pub use readouts::Readouts;
 pub use settings::{Integrator, Settings, StartBacklash};
-pub use state::{INSTANT_CALLS_PER_FRAME, MAX_FRAME_DT, Session, Stored, THIS_RUN};
+pub use state::{INSTANT_CALLS_PER_FRAME, MAX_FRAME_DT, Session, Stored, THIS_RUN, sample_at};

@@ -26,6 +26,8 @@ pub const FIG15_DURATION: f64 = 0.025;
 pub struct Pinned {
     /// Legend name.
     pub name: String,
+    /// The settings it was run with.
+    pub settings: Settings,
     /// Its samples.
     pub samples: Vec<Sample>,
 }
@@ -95,6 +97,7 @@ impl PinnedRuns {
         if !run.samples().is_empty() && !matches!(run.status(), Status::Invalid(_)) {
             self.runs.push(Pinned {
                 name,
+                settings,
                 samples: run.samples().to_vec(),
             });
             let excess = self.runs.len().saturating_sub(MAX_PINNED);

@@ -20,9 +20,23 @@ pub enum ViewMode {
 /// Slowest and fastest speed factors offered (simulated seconds per real second).
 pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
 
+/// Which derivatives the phase views plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum PhaseAxes {
+    /// The paper's (x, y, z) = (x, ẋ, ẍ).
+    #[default]
+    Paper,
+    /// The literal reading of (x, ẏ, ż) = (x, ẍ, x⃛): the jerk x⃛ from the loop's equation.
+    Literal,
+}
+
 /// The 3D phase-space view's camera and drawing options.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
+#[allow(
+    clippy::struct_excessive_bools,
+    reason = "each is a checkbox of the view"
+)]
 pub struct PhaseOptions {
     /// The camera.
     pub camera: Camera,
@@ -32,6 +46,10 @@ pub struct PhaseOptions {
     pub bounding_box: bool,
     /// Fade the far pieces.
     pub depth_cue: bool,
+    /// Draw the switching surface ẋ = 0 and mark where the play closes.
+    pub surface: bool,
+    /// Which derivatives are plotted.
+    pub axes: PhaseAxes,
 }
 
 impl Default for PhaseOptions {
@@ -41,6 +59,8 @@ impl Default for PhaseOptions {
             shadows: true,
             bounding_box: true,
             depth_cue: true,
+            surface: false,
+            axes: PhaseAxes::Paper,
         }
     }
 }
@@ -48,6 +68,10 @@ impl Default for PhaseOptions {
 /// View preferences, persisted with the settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
+#[allow(
+    clippy::struct_excessive_bools,
+    reason = "each is a checkbox of the views"
+)]
 pub struct Prefs {
     /// Simulated seconds per real second in the live view (within [`SPEED_RANGE`]).
     pub speed: f64,
@@ -65,6 +89,8 @@ pub struct Prefs {
     pub tab: Tab,
     /// The phase-space view's camera and options.
     pub phase: PhaseOptions,
+    /// While a slider is dragged, the runs it replaces stay drawn, fading.
+    pub ghosts: bool,
 }
 
 impl Default for Prefs {
@@ -80,6 +106,7 @@ impl Default for Prefs {
             window: None,
             tab: Tab::Both,
             phase: PhaseOptions::default(),
+            ghosts: true,
         }
     }
 }

@@ -11,12 +11,14 @@ use super::analysis::{Analysis, FRAME_BUDGET};
 use super::keyed::Keyed;
 use super::link::{Link, Tab};
 use super::live::Run;
+use super::motion::{self, Ghosts, ModePath};
 use super::pinned::{FigureSet, Pinned, PinnedRuns};
 use super::prefs::{Prefs, ViewMode};
 use super::readouts::Readouts;
 use super::settings::{Settings, motion_time_scale};
 use super::studies::Budget;
-use crate::sim::SimError;
+use crate::sim::analysis::{self, ReturnMap};
+use crate::sim::{Event, Method, Mode, Plant, Sample, SimError};
 
 /// Calls of the run's bounded step ([`Run::advance_calls`]) that the instant view makes
 /// in one frame: a very long run (10 s at a 10 ns RK4 step is 10⁹ steps) is computed over
@@ -53,6 +55,17 @@ pub struct Session {
     analysis: Analysis,
     /// A link that could not be used in full, said in words.
     notice: Option<String>,
+    /// The instant the views mark (s of run time), if one is set: scrubbed, clicked, or
+    /// an event stepped to.
+    cursor: Option<f64>,
+    /// The instant hovered in a time plot this frame.
+    hover: Option<f64>,
+    /// The runs the current slider drag replaced.
+    ghosts: Ghosts,
+    /// The return map of the run's linear element (exact method).
+    return_map: Keyed<Result<Plant, SimError>, Result<ReturnMap, SimError>>,
+    /// The run's hysteresis path, thinned, per (run generation, samples).
+    hysteresis: Keyed<(u64, usize), ModePath>,
 }
 
 impl Session {
@@ -69,6 +82,11 @@ impl Session {
             hidden: BTreeSet::new(),
             analysis: Analysis::default(),
             notice: None,
+            cursor: None,
+            hover: None,
+            ghosts: Ghosts::default(),
+            return_map: Keyed::default(),
+            hysteresis: Keyed::default(),
         }
     }
 
@@ -100,12 +118,14 @@ impl Session {
             settings: Settings::default(),
             tab: self.prefs.tab,
             view: self.analysis.view,
+            axes: self.prefs.phase.axes,
         };
         let opened = Link::open(text, &base);
         self.notice = opened.notice();
         self.settings = opened.link.settings;
         self.prefs.tab = opened.link.tab;
         self.analysis.view = opened.link.view;
+        self.prefs.phase.axes = opened.link.axes;
         self.apply_settings(true);
     }
 
@@ -115,6 +135,7 @@ impl Session {
             settings: self.settings,
             tab: self.prefs.tab,
             view: self.analysis.view,
+            axes: self.prefs.phase.axes,
         }
         .to_fragment()
     }
@@ -138,9 +159,125 @@ impl Session {
     /// "keep running" the motion goes on under the new parameters).
     pub fn set_settings(&mut self, settings: Settings) {
         if settings != self.settings {
+            if self.prefs.ghosts {
+                self.ghosts.replaced(&self.run);
+            }
             self.settings = settings;
             self.apply_settings(false);
         }
+    }
+
+    /// The instant the views mark (s), if any: the one hovered in a time plot, or else the
+    /// one set (scrubbed, clicked in the event log, stepped to).
+    pub fn cursor(&self) -> Option<f64> {
+        self.hover.or(self.cursor)
+    }
+
+    /// The instant set (scrubbed, clicked, stepped to), not the one hovered.
+    pub fn set_cursor_value(&self) -> Option<f64> {
+        self.cursor
+    }
+
+    /// Sets the instant (s) every view marks, or none.
+    pub fn set_cursor(&mut self, t: Option<f64>) {
+        self.cursor = t.filter(|t| t.is_finite());
+    }
+
+    /// The instant (s) hovered in a time plot this frame, if any (the UI says each frame);
+    /// it is marked over the one set while the pointer stays.
+    pub fn set_hover(&mut self, t: Option<f64>) {
+        self.hover = t.filter(|t| t.is_finite());
+    }
+
+    /// The run's state at the cursor's instant (interpolated between samples), if any.
+    pub fn cursor_sample(&self) -> Option<Sample> {
+        let t = self.cursor()?;
+        sample_at(self.run.samples(), t)
+    }
+
+    /// The ghosts of the runs the current slider drag replaced.
+    pub fn ghosts(&self) -> &Ghosts {
+        &self.ghosts
+    }
+
+    /// Whether a slider is being dragged (the UI says, each frame): a new drag starts a new
+    /// family of ghosts.
+    pub fn set_dragging(&mut self, dragging: bool) {
+        self.ghosts.set_dragging(dragging);
+    }
+
+    /// Pauses and advances the run to its next event (exactly, with the exact method),
+    /// which the cursor then marks. Returns the event, if one came.
+    pub fn step_to_next_event(&mut self) -> Option<Event> {
+        self.run.set_playing(false);
+        let e = self.run.step_to_next_event()?;
+        self.cursor = Some(e.t);
+        Some(e)
+    }
+
+    /// Pauses and goes back to the event before the current time: the run is computed
+    /// again from x0 up to it (runs are deterministic), or, if it was continued under
+    /// changed parameters ("keep running"), only the cursor goes back. Returns the event.
+    pub fn step_to_previous_event(&mut self) -> Option<Event> {
+        self.run.set_playing(false);
+        let now = self
+            .cursor
+            .unwrap_or_else(|| self.run.time())
+            .min(self.run.time());
+        let target = *self
+            .run
+            .events()
+            .iter()
+            .rev()
+            .find(|e| e.t < now * (1.0 - 1e-12))?;
+        if self.run.continued() {
+            self.cursor = Some(target.t);
+            return Some(target);
+        }
+        self.run.restart(self.settings);
+        self.run.set_playing(false);
+        while let Some(e) = self.run.step_to_next_event() {
+            if e.t >= target.t {
+                self.cursor = Some(e.t);
+                return Some(e);
+            }
+        }
+        None
+    }
+
+    /// The return map of the run's linear element (exact method), computed once for it.
+    pub fn return_map(&mut self) -> &Result<ReturnMap, SimError> {
+        let plant = self.run.settings().plant();
+        self.return_map.get_or_compute(plant.clone(), || {
+            plant.and_then(|p| analysis::return_map(&p, Method::Exact))
+        })
+    }
+
+    /// The backlash's hysteresis path of the run (x, x_k in m, by mode), thinned for
+    /// drawing to a thousandth of its span ([`motion::thin_path`]), kept while the run
+    /// does not change.
+    pub fn hysteresis(&mut self) -> &[(Mode, Vec<[f64; 2]>)] {
+        let run = &self.run;
+        let key = (run.generation(), run.samples().len());
+        self.hysteresis
+            .get_or_compute(key, || {
+                let path = motion::hysteresis_path(run.samples());
+                let (lo, hi) = run
+                    .samples()
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                        (lo.min(s.x.min(s.xk)), hi.max(s.x.max(s.xk)))
+                    });
+                let span = (hi - lo).max(2.0 * run.settings().h).max(1e-12);
+                motion::thin_path(&path, [span / 1000.0; 2])
+            })
+            .as_slice()
+    }
+
+    /// The caption of the run in words (mode, amplitude and its growth, period, fate).
+    pub fn caption(&mut self) -> Vec<String> {
+        let readouts = self.readouts().as_ref().ok().cloned();
+        motion::caption(&self.run, readouts.as_ref())
     }
 
     /// The view preferences.
@@ -312,4 +449,32 @@ impl Session {
             }
         }
     }
+}
+
+/// The state of `samples` (in time order) at `t` (s): linear between the samples around
+/// it, the mode of the earlier one; `None` outside their span.
+pub fn sample_at(samples: &[Sample], t: f64) -> Option<Sample> {
+    let i = samples.partition_point(|s| s.t <= t);
+    let (a, b) = match (
+        i.checked_sub(1).and_then(|j| samples.get(j)),
+        samples.get(i),
+    ) {
+        (Some(a), Some(b)) => (a, b),
+        (Some(a), None) if (t - a.t).abs() <= 1e-12 * t.abs().max(1e-12) => return Some(*a),
+        _ => return None,
+    };
+    let f = if b.t > a.t {
+        (t - a.t) / (b.t - a.t)
+    } else {
+        0.0
+    };
+    let lerp = |p: f64, q: f64| p + f * (q - p);
+    Some(Sample {
+        t,
+        x: lerp(a.x, b.x),
+        v: lerp(a.v, b.v),
+        a: lerp(a.a, b.a),
+        xk: lerp(a.xk, b.xk),
+        mode: a.mode,
+    })
 }

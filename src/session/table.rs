@@ -5,10 +5,10 @@
 //! Units: SI inside, the paper's display units (µm, ms, %) in the columns, named in each
 //! header.
 
-use crate::sim::Sample;
 use crate::sim::SimError;
 use crate::sim::paper::Reproduction;
 use crate::sim::sweep::{KtRow, VRow};
+use crate::sim::{Event, EventKind, Mode, Sample};
 
 /// A table of numbers with named columns, the form every export takes (CSV).
 #[derive(Debug, Clone, PartialEq)]
@@ -184,6 +184,47 @@ impl Table {
                     let mut out = vec![Some(r.v * 100.0), r.x0_critical_ratio];
                     out.extend(hs.iter().map(|h| r.x0_critical_ratio.map(|k| k * h * 1e6)));
                     out
+                })
+                .collect(),
+        }
+    }
+
+    /// The events of a run: t (ms), the kind as a code (1 reversal at a maximum, −1 at a
+    /// minimum, 0 a turn inside the play, 2 the play closing upward, −2 downward), x (µm),
+    /// ẋ (mm/s), ẍ (m/s²), x_k (µm) after the event.
+    pub fn of_events(events: &[Event]) -> Self {
+        let code = |k: EventKind| -> f64 {
+            match k {
+                EventKind::Reversal { from: Mode::Up } => 1.0,
+                EventKind::Reversal { from: Mode::Down } => -1.0,
+                EventKind::Reversal { from: Mode::Gap } | EventKind::GapReversal => 0.0,
+                EventKind::Closure { to: Mode::Up } => 2.0,
+                EventKind::Closure { to: Mode::Down } => -2.0,
+                EventKind::Closure { to: Mode::Gap } => 3.0,
+            }
+        };
+        Self {
+            headers: [
+                "t (ms)",
+                "kind (1 max, -1 min, 0 in play, 2 closes up, -2 closes down)",
+                "x (um)",
+                "y = dx/dt (mm/s)",
+                "z = d2x/dt2 (m/s2)",
+                "x_k (um)",
+            ]
+            .map(str::to_owned)
+            .to_vec(),
+            rows: events
+                .iter()
+                .map(|e| {
+                    vec![
+                        Some(e.t * 1e3),
+                        Some(code(e.kind)),
+                        Some(e.x * 1e6),
+                        Some(e.v * 1e3),
+                        Some(e.a),
+                        Some(e.xk * 1e6),
+                    ]
                 })
                 .collect(),
         }

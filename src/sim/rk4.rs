@@ -174,6 +174,11 @@ impl Rk4Engine {
         self.tau0 + self.dt * self.steps as f64
     }
 
+    /// The step (τ).
+    pub fn dtau(&self) -> f64 {
+        self.dt
+    }
+
     /// One RK4 step of the continuous state with the backlash memory `c` = x_k(n);
     /// `THIRD` and `HOLD` select the model and the backlash variant at compile time.
     #[inline(always)]

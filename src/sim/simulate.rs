@@ -16,7 +16,7 @@ use super::exact::{ExactEngine, ExactPropagator};
 use super::model::MAX_LENGTH;
 use super::model::Mode;
 use super::rk4::Rk4Engine;
-use super::{Scenario, SimError};
+use super::{Order, Plant, Scenario, SimError};
 
 pub use super::rk4::Rk4Backlash;
 
@@ -133,6 +133,31 @@ pub struct Sample {
     pub xk: f64,
     /// Backlash mode.
     pub mode: Mode,
+}
+
+impl Sample {
+    /// The jerk x⃛ (m/s³) of the loop at this sample, from its equation in the sample's
+    /// mode (exact, not differenced). Third order: T²·x⃛ + 2ζT·ẍ + ẋ + K·x_k = 0. Second
+    /// order, the equation differentiated: T·x⃛ + ẍ + K·ẋ_k = 0, with ẋ_k = ẋ while
+    /// engaged and 0 in the play.
+    ///
+    /// ```
+    /// # use hydroservo::sim::{Mode, Plant, Sample};
+    /// let p = Plant::third(1000.0, 5e-4, 0.25).unwrap();
+    /// let s = Sample { t: 0.0, x: 1e-4, v: 0.0, a: 0.0, xk: 8e-5, mode: Mode::Up };
+    /// // At rest, the jerk is −K·x_k/T².
+    /// assert!((s.jerk(&p) + 1000.0 * 8e-5 / 2.5e-7).abs() < 1e-6);
+    /// ```
+    pub fn jerk(&self, plant: &Plant) -> f64 {
+        let (k, t) = (plant.gain, plant.time_constant);
+        match plant.order {
+            Order::Third => -(plant.two_zeta() * t * self.a + self.v + k * self.xk) / (t * t),
+            Order::Second => {
+                let xk_rate = if self.mode == Mode::Gap { 0.0 } else { self.v };
+                -(self.a + k * xk_rate) / t
+            }
+        }
+    }
 }
 
 /// What happened at an event.
@@ -399,13 +424,37 @@ impl Simulation {
         on_sample: &mut dyn FnMut(Sample),
         on_event: &mut dyn FnMut(Event),
     ) -> Option<StopReason> {
+        self.advance(t_end, false, on_sample, on_event).0
+    }
+
+    /// Advances as [`Self::advance_to`] does, but stops at the first event (a switching of
+    /// the backlash or a reversal): with the exact method at the located instant of the
+    /// event itself, with RK4 at the end of the step in which it falls. Returns that event,
+    /// or `None` if `t_end` came first or the run diverged ([`Self::stopped`] says).
+    pub fn advance_to_event(
+        &mut self,
+        t_end: f64,
+        on_sample: &mut dyn FnMut(Sample),
+        on_event: &mut dyn FnMut(Event),
+    ) -> Option<Event> {
+        self.advance(t_end, true, on_sample, on_event).1
+    }
+
+    /// The loop of [`Self::advance_to`] and [`Self::advance_to_event`].
+    fn advance(
+        &mut self,
+        t_end: f64,
+        at_event: bool,
+        on_sample: &mut dyn FnMut(Sample),
+        on_event: &mut dyn FnMut(Event),
+    ) -> (Option<StopReason>, Option<Event>) {
         if let Some(stop) = self.stop {
-            return Some(stop);
+            return (Some(stop), None);
         }
         let tau_end = if t_end.is_finite() {
             t_end / self.t_scale
         } else {
-            return None;
+            return (None, None);
         };
         if self.next_sample == 0 {
             on_sample(self.current());
@@ -415,10 +464,16 @@ impl Simulation {
             let tau_sample = self.next_sample as f64 * self.dtau_out;
             let target = tau_sample.min(tau_end);
             if self.tau() >= target && target < tau_sample {
-                return None;
+                return (None, None);
             }
+            // Looking for an event, RK4 goes a step at a time (it reports every event of a
+            // step only if the step is not cut short), the exact engine stops at it.
+            let step_target = match &self.runner {
+                Runner::Rk4(e) if at_event => target.min(e.current().0 + e.dtau()),
+                _ => target,
+            };
             let mut raw = Vec::new();
-            let halt = self.run_engine(target, &mut raw);
+            let halt = self.run_engine(step_target, &mut raw, at_event && self.is_exact());
             for e in &raw {
                 on_event(self.event(e));
             }
@@ -434,7 +489,13 @@ impl Simulation {
                     limit: self.x_limit,
                 };
                 self.stop = Some(stop);
-                return Some(stop);
+                return (Some(stop), None);
+            }
+            if at_event && let Some(e) = raw.last() {
+                return (None, Some(self.event(e)));
+            }
+            if step_target < target {
+                continue;
             }
             // Reached: the engine is at `target` as it defines it. RK4 stops on its grid, at
             // the first point ≥ target up to a rounding slack, so τ may end a hair below
@@ -447,16 +508,27 @@ impl Simulation {
                 self.next_sample += 1;
             }
             if target == tau_end {
-                return None;
+                return (None, None);
             }
         }
     }
 
-    fn run_engine(&mut self, target: f64, raw: &mut Vec<RawEvent>) -> Halt {
+    /// The run is integrated by the exact propagator.
+    fn is_exact(&self) -> bool {
+        matches!(self.runner, Runner::Exact { .. })
+    }
+
+    /// Runs the engine to `target` (τ), collecting the events; with `stop`, it stops at
+    /// the first event.
+    fn run_engine(&mut self, target: f64, raw: &mut Vec<RawEvent>, stop: bool) -> Halt {
         let x_limit = self.x_limit;
         let mut push = |e: &RawEvent| {
             raw.push(*e);
-            ControlFlow::Continue(())
+            if stop {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
         };
         match &mut self.runner {
             Runner::Exact { prop, tau, state } => {

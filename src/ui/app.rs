@@ -97,6 +97,7 @@ impl App {
                 }
             }
             Tab::Both => self.both(ui),
+            Tab::Motion => super::motion::ui(ui, &mut self.session, note),
         }
     }
 
@@ -176,6 +177,9 @@ impl eframe::App for App {
         egui::Panel::bottom("status_bar").show(ui, |ui| {
             bars::status_bar(ui, &mut self.session, &self.export_note);
         });
+        // A drag of a slider makes a family of ghosts (any drag does, but only a setting
+        // changed under it leaves one).
+        self.session.set_dragging(ui.ctx().dragged_id().is_some());
         let narrow = ui.available_width() < NARROW;
         if std::mem::take(&mut self.first_frame) && narrow {
             // A phone or a narrow window opens on the plots; the controls are one tap away.

@@ -140,6 +140,8 @@ impl Tick {
 }
 
 /// The ticks of an axis: on a linear axis [`linear_ticks`], on a log axis [`log_ticks`].
+/// Kept for the next frames (a plot asks for its ticks twice a frame, and again every
+/// frame while its view does not change).
 pub fn ticks(
     (lo, hi): (f64, f64),
     pixels: f32,
@@ -147,10 +149,35 @@ pub fn ticks(
     scale: Scale,
     m: &TextMetrics,
 ) -> Vec<Tick> {
-    match scale {
+    type Key = (u64, u64, u32, bool, bool, u32, u32);
+    thread_local! {
+        static KEPT: RefCell<rustc_hash::FxHashMap<Key, Vec<Tick>>> = RefCell::default();
+    }
+    let key = (
+        lo.to_bits(),
+        hi.to_bits(),
+        pixels.to_bits(),
+        dir == Direction::Vertical,
+        scale == Scale::Log10,
+        m.char_width.to_bits(),
+        m.line_height.to_bits(),
+    );
+    if let Some(t) = KEPT.with(|k| k.borrow().get(&key).cloned()) {
+        return t;
+    }
+    let t = match scale {
         Scale::Linear => linear_ticks(lo, hi, pixels, dir, m),
         Scale::Log10 => log_ticks(lo, hi, pixels, dir, m),
-    }
+    };
+    KEPT.with(|k| {
+        let mut k = k.borrow_mut();
+        // A bound on what is kept: the app has a few dozen axes at a time.
+        if k.len() > 512 {
+            k.clear();
+        }
+        k.insert(key, t.clone());
+    });
+    t
 }
 
 /// Mantissas of the steps, and whether each is used only when a short axis needs it.
@@ -192,10 +219,14 @@ pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetri
             .filter(|(k, l)| inside(*k as f64 * step, l))
             .collect()
     };
-    // A step is considered only if its labels could fit at all (at most one a point).
+    // A step is considered only if its labels could fit at all: not closer than the
+    // smallest label ("0") needs, so not too many to write out.
+    let closest = match dir {
+        Direction::Horizontal => m.char_width + m.gap(dir),
+        Direction::Vertical => m.line_height,
+    };
     let assess = |step: f64| -> Option<(usize, bool, bool)> {
-        let ks = multiples(lo, hi, step);
-        if (ks.end() - ks.start() + 1) as f64 > f64::from(pixels) {
+        if ((step * per) as f32) < closest {
             return None;
         }
         let labels: Vec<String> = shown(step).into_iter().map(|(_, l)| l).collect();

@@ -80,6 +80,16 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
         session.step();
     }
     if ui
+        .add_enabled(live, egui::Button::new("Next switching"))
+        .on_hover_text(
+            "Advance to the run's next switching of the backlash or reversal, exactly (exact \
+             integrator), and pause",
+        )
+        .clicked()
+    {
+        session.step_to_next_event();
+    }
+    if ui
         .button("Restart")
         .on_hover_text("Start again from x0 at rest")
         .clicked()
@@ -137,6 +147,11 @@ pub fn tab_bar(ui: &mut Ui, session: &mut Session) {
                 Tab::Projections,
                 "Projections",
                 "The diagrams y(x) and z(y), dashed where z = d²x/dt² < 0 (Figs. 8, 14)",
+            ),
+            (
+                Tab::Motion,
+                "Motion",
+                "What explains the motion: the backlash's hysteresis loop, the return map, the event log",
             ),
             (
                 Tab::Analysis,

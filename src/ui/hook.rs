@@ -49,8 +49,32 @@ pub struct Report {
     pub widgets: BTreeMap<String, Rect>,
     /// Where some plots are and what they show, by name ("Stability map", "x(t)"…).
     pub plots: BTreeMap<String, PlotFrame>,
+    /// The events of the run shown so far (the newest 10 000).
+    pub events: Vec<EventReport>,
+    /// The instant the views mark, if any.
+    pub cursor: Option<CursorReport>,
     /// egui points per device pixel.
     pub pixels_per_point: f32,
+}
+
+/// An event of the run, SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EventReport {
+    /// When (s).
+    pub t: f64,
+    /// What happened: "reversal", "gap_reversal" or "closure".
+    pub kind: &'static str,
+    /// Position x (m).
+    pub x: f64,
+    /// Backlash output x_k after the event (m).
+    pub xk: f64,
+}
+
+/// The cursor's instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CursorReport {
+    /// Run time (s).
+    pub t: f64,
 }
 
 /// A plot's data frame on the page and the ranges it shows.
@@ -264,6 +288,22 @@ impl Report {
             notice: session.notice().map(str::to_owned),
             widgets: widgets(ctx),
             plots: plots(ctx),
+            events: session
+                .run()
+                .events()
+                .iter()
+                .map(|e| EventReport {
+                    t: e.t,
+                    kind: match e.kind {
+                        crate::sim::EventKind::Reversal { .. } => "reversal",
+                        crate::sim::EventKind::GapReversal => "gap_reversal",
+                        crate::sim::EventKind::Closure { .. } => "closure",
+                    },
+                    x: e.x,
+                    xk: e.xk,
+                })
+                .collect(),
+            cursor: session.cursor().map(|t| CursorReport { t }),
             pixels_per_point: ctx.pixels_per_point(),
         }
     }

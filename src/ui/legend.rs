@@ -118,7 +118,9 @@ pub fn keys_row(ui: &mut Ui, keys: &[Key]) {
                     .layout_no_wrap(k.name.clone(), font, ui.visuals().text_color());
             let mark = vec2(18.0, 12.0);
             let size = vec2(mark.x + 4.0 + galley.size().x, mark.y.max(galley.size().y));
-            let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+            let (rect, response) = ui.allocate_exact_size(size, egui::Sense::hover());
+            response
+                .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, k.name.clone()));
             let p = ui.painter();
             let (l, r, y) = (rect.left(), rect.left() + mark.x, rect.center().y);
             match k.mark {

@@ -8,6 +8,7 @@
 //! - [`axis`]: ticks and labels of every plot (1-2-5 steps, log axes); [`legend`]:
 //!   legends that hide no data.
 //! - [`phase`]: the 3D phase-space view and its 2D projections.
+//! - [`motion`]: the hysteresis loop, the return map, the event log and the caption.
 //! - [`analysis`]: the Paper tab, stability map, sweeps and describing function.
 //! - [`export`]: saving exported files (a file natively, a download in the browser).
 //! - [`theme`]: fonts, theme and the series' colours.
@@ -22,6 +23,7 @@ pub mod controls;
 pub mod export;
 pub mod hook;
 pub mod legend;
+pub mod motion;
 pub mod phase;
 pub mod plots;
 pub mod theme;

@@ -2,7 +2,7 @@
 //! axes.
 
 use egui::{Color32, Id, Ui};
-use egui_plot::{Line, Plot, PlotPoints, Points, Polygon};
+use egui_plot::{Line, Plot, PlotPoint, PlotPoints, Points, Polygon};
 
 use super::axis::{Axes, AxisSpec};
 use super::legend::{self, Key, Mark};
@@ -10,6 +10,7 @@ use super::legend::{self, Key, Mark};
 use super::export::{self, Note};
 use crate::session::decimate::{min_max, visible_range};
 use crate::session::keyed::Keyed;
+use crate::session::motion::Ghosts;
 use crate::session::table::Table;
 use crate::session::{Run, Session, ViewMode};
 use crate::sim::Sample;
@@ -29,21 +30,60 @@ pub struct View<'a> {
     pub follow: bool,
     /// Rolling window length (s).
     pub window: f64,
+    /// The instant the views mark (s).
+    pub cursor: Option<f64>,
+    /// Faint runs drawn behind the run (the ghosts of a slider drag), oldest first.
+    pub ghosts: &'a Ghosts,
+    /// Room to leave under the plots (points).
+    pub below: f32,
 }
 
 /// The run's generation and length, and the window's bounds (bits) and buckets.
 type SeriesKey = (u64, usize, u64, u64, usize);
 
-/// The decimated series of the last frame, reused while nothing changed.
+/// The ghosts' generation and the window's bounds (bits) and buckets.
+type GhostKey = (u64, u64, u64, usize);
+
+/// A series ready for egui_plot.
+type Series = Vec<PlotPoint>;
+
+/// The decimated series of the last frame, reused while nothing changed, and lent to the
+/// plots (no copy a frame).
 #[derive(Default)]
 pub struct Cache {
-    series: Keyed<SeriesKey, [Vec<[f64; 2]>; 4]>,
+    series: Keyed<SeriesKey, [Series; 4]>,
+    /// Each ghost's x, ẋ, ẍ series.
+    ghosts: Keyed<GhostKey, Vec<[Series; 3]>>,
+}
+
+/// `samples` over run time `[lo, hi]` (s) as the series `f` (display units), thinned to
+/// about 4 × `buckets` points (min and max of each bucket, so that no peak is lost).
+fn series_of(
+    samples: &[Sample],
+    lo: f64,
+    hi: f64,
+    buckets: usize,
+    f: fn(&Sample) -> f64,
+) -> Series {
+    let part = &samples[visible_range(samples, |s| s.t, lo, hi)];
+    let pts: Vec<[f64; 2]> = part.iter().map(|s| [s.t * T_SCALE, f(s)]).collect();
+    min_max(&pts, buckets)
+        .into_iter()
+        .map(|[x, y]| PlotPoint::new(x, y))
+        .collect()
 }
 
 impl Cache {
-    /// The four series (x, x_k, ẋ, ẍ) in display units over run time `[lo, hi]` (s), each
-    /// thinned to about 4 × `buckets` points.
-    pub fn series(&mut self, run: &Run, lo: f64, hi: f64, buckets: usize) -> &[Vec<[f64; 2]>; 4] {
+    /// The run's four series (x, x_k, ẋ, ẍ) and each ghost's three (x, ẋ, ẍ) in display
+    /// units over run time `[lo, hi]` (s): the run's thinned to about 4 × `buckets`
+    /// points, the ghosts' (drawn faint and thin) to a quarter of that.
+    pub fn frame(
+        &mut self,
+        run: &Run,
+        ghosts: &Ghosts,
+        (lo, hi): (f64, f64),
+        buckets: usize,
+    ) -> (&[Series; 4], &[[Series; 3]]) {
         let samples = run.samples();
         let key = (
             run.generation(),
@@ -52,20 +92,29 @@ impl Cache {
             hi.to_bits(),
             buckets,
         );
-        self.series.get_or_compute(key, || {
-            let range = visible_range(samples, |s| s.t, lo, hi);
-            let part = &samples[range];
-            let pick = |f: fn(&Sample) -> f64| -> Vec<[f64; 2]> {
-                let pts: Vec<[f64; 2]> = part.iter().map(|s| [s.t * T_SCALE, f(s)]).collect();
-                min_max(&pts, buckets)
-            };
+        let series = self.series.get_or_compute(key, || {
             [
-                pick(|s| s.x * X_SCALE),
-                pick(|s| s.xk * X_SCALE),
-                pick(|s| s.v * V_SCALE),
-                pick(|s| s.a),
+                series_of(samples, lo, hi, buckets, |s| s.x * X_SCALE),
+                series_of(samples, lo, hi, buckets, |s| s.xk * X_SCALE),
+                series_of(samples, lo, hi, buckets, |s| s.v * V_SCALE),
+                series_of(samples, lo, hi, buckets, |s| s.a),
             ]
-        })
+        });
+        let few = (buckets / 4).max(50);
+        let key = (ghosts.generation(), lo.to_bits(), hi.to_bits(), few);
+        let ghosts = self.ghosts.get_or_compute(key, || {
+            ghosts
+                .runs()
+                .map(|g| {
+                    [
+                        series_of(&g.samples, lo, hi, few, |s| s.x * X_SCALE),
+                        series_of(&g.samples, lo, hi, few, |s| s.v * V_SCALE),
+                        series_of(&g.samples, lo, hi, few, |s| s.a),
+                    ]
+                })
+                .collect()
+        });
+        (series, ghosts)
     }
 }
 
@@ -93,7 +142,12 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
         let mut prefs = *session.prefs();
         let follow = prefs.mode == ViewMode::Live && session.run().playing() && prefs.rolling;
         let window = session.window();
-        show(
+        let caption = session.caption();
+        let scrub = !session.run().playing() || session.run().finished();
+        let line = ui.text_style_height(&egui::TextStyle::Body) + 2.0;
+        let below = line * caption.len() as f32 + if scrub { 26.0 } else { 0.0 };
+        let cursor = session.cursor();
+        let hover = show(
             ui,
             session.run(),
             cache,
@@ -102,23 +156,36 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
                 rolling: &mut prefs.rolling,
                 follow,
                 window,
+                cursor,
+                ghosts: session.ghosts(),
+                below,
             },
         );
+        session.set_hover(hover);
+        if scrub {
+            scrubber(ui, session);
+        }
+        for l in caption {
+            ui.label(l);
+        }
         session.set_prefs(prefs);
     });
 }
 
-/// Draws the three plots, filling the available space.
-pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) {
+/// Draws the three plots, filling the available space but `view.below`; returns the
+/// instant (s) hovered in any of them.
+pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) -> Option<f64> {
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(view.show_xk, "Show x_k")
             .on_hover_text("Overlay the backlash output x_k(t), the position the feedback sees");
         ui.checkbox(view.rolling, "Rolling window")
             .on_hover_text("While the live run plays, the plots follow its last stretch of time");
         ui.label(
-            egui::RichText::new("Drag to pan, scroll to zoom, double-click to fit")
-                .small()
-                .weak(),
+            egui::RichText::new(
+                "Drag to pan, scroll to zoom, double-click to fit; hover to mark an instant",
+            )
+            .small()
+            .weak(),
         );
     });
     let now = run.time();
@@ -129,40 +196,49 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) {
     };
     let width = ui.available_width().max(100.0);
     let buckets = (width as usize).clamp(100, 4000);
-    let series = cache.series(run, lo, hi, buckets).clone();
+    let (series, ghosts) = cache.frame(run, view.ghosts, (lo, hi), buckets);
     // The legend of x(t) goes under it (a run fills its plot's corners): leave it a line.
-    let reserve = 12.0 + 18.0;
+    let reserve = 12.0 + 18.0 + view.below;
     let frame = Frame {
         height: ((ui.available_height() - reserve) / 3.0).max(80.0),
         width,
         link: Id::unique("hydroservo_time_axis"),
         window: view.follow.then_some((lo * T_SCALE, hi * T_SCALE)),
         t_end: run.settings().duration.max(now) * T_SCALE,
+        cursor: view.cursor.map(|t| t * T_SCALE),
+        ghost_color: ui.visuals().weak_text_color(),
+        cursor_color: ui.visuals().warn_fg_color,
     };
-    x_plot(ui, &frame, run, &series, *view.show_xk);
-    let [_, _, v, a] = series;
+    let ghost_of =
+        |k: usize| -> Vec<&[PlotPoint]> { ghosts.iter().map(|g| g[k].as_slice()).collect() };
+    let mut hover = x_plot(ui, &frame, run, series, *view.show_xk, &ghost_of(0));
     let green = Color32::from_rgb(60, 170, 90);
-    one_series_plot(
+    hover = hover.or(one_series_plot(
         ui,
         &frame,
-        "y(t)",
-        AxisSpec::linear("y = dx/dt (mm/s)").or_short("y (mm/s)"),
-        Line::new("y = dx/dt", PlotPoints::from(v))
+        (
+            "y(t)",
+            AxisSpec::linear("y = dx/dt (mm/s)").or_short("y (mm/s)"),
+        ),
+        Line::new("y = dx/dt", PlotPoints::Borrowed(&series[2]))
             .color(green)
             .width(1.6),
-        "mm/s",
-    );
+        (&ghost_of(1), "mm/s"),
+    ));
     let red = Color32::from_rgb(200, 70, 90);
-    one_series_plot(
+    hover = hover.or(one_series_plot(
         ui,
         &frame,
-        "z(t)",
-        AxisSpec::linear("z = d²x/dt² (m/s²)").or_short("z (m/s²)"),
-        Line::new("z = d²x/dt²", PlotPoints::from(a))
+        (
+            "z(t)",
+            AxisSpec::linear("z = d²x/dt² (m/s²)").or_short("z (m/s²)"),
+        ),
+        Line::new("z = d²x/dt²", PlotPoints::Borrowed(&series[3]))
             .color(red)
             .width(1.6),
-        "m/s²",
-    );
+        (&ghost_of(2), "m/s²"),
+    ));
+    hover.map(|t| t / T_SCALE)
 }
 
 /// What the three stacked plots share.
@@ -177,6 +253,12 @@ struct Frame {
     window: Option<(f64, f64)>,
     /// The run's end (ms).
     t_end: f64,
+    /// The instant marked (ms).
+    cursor: Option<f64>,
+    /// The colour of the ghosts.
+    ghost_color: Color32,
+    /// The colour of the cursor's line.
+    cursor_color: Color32,
 }
 
 impl Frame {
@@ -193,18 +275,44 @@ impl Frame {
         axes.apply(ui, plot, egui::vec2(self.width, self.height))
     }
 
-    /// Follows the live run's window of time, if it plays.
-    fn follow(&self, pu: &mut egui_plot::PlotUi<'_>) {
+    /// Follows the live run's window of time, if it plays; draws the ghosts (fading with
+    /// age) and the cursor's instant.
+    fn decorate<'a>(&self, pu: &mut egui_plot::PlotUi<'a>, ghosts: &[&'a [PlotPoint]]) {
         if let Some((lo, hi)) = self.window {
             pu.set_plot_bounds_x(lo..=hi);
             pu.set_auto_bounds([false, true]);
         }
+        let n = ghosts.len();
+        for (i, g) in ghosts.iter().enumerate() {
+            let alpha = 0.15 + 0.45 * (i + 1) as f32 / n as f32;
+            pu.add(
+                Line::new("", PlotPoints::Borrowed(g))
+                    .color(self.ghost_color.gamma_multiply(alpha))
+                    .width(1.0)
+                    .allow_hover(false),
+            );
+        }
+        if let Some(t) = self.cursor {
+            pu.add(
+                egui_plot::VLine::new("", t)
+                    .color(self.cursor_color)
+                    .width(1.5)
+                    .allow_hover(false),
+            );
+        }
     }
 }
 
-/// x(t) with x_k(t), the dead zone ±h and the current point; its legend in the corner
-/// the data leave empty, or under it on a narrow screen.
-fn x_plot(ui: &mut Ui, f: &Frame, run: &Run, series: &[Vec<[f64; 2]>; 4], show_xk: bool) {
+/// x(t) with x_k(t), the dead zone ±h and the current point; its legend under it. Returns
+/// the instant hovered (ms).
+fn x_plot(
+    ui: &mut Ui,
+    f: &Frame,
+    run: &Run,
+    series: &[Series; 4],
+    show_xk: bool,
+    ghosts: &[&[PlotPoint]],
+) -> Option<f64> {
     let [x, xk, ..] = series;
     let h = run.settings().h * X_SCALE;
     let accent = ui.visuals().hyperlink_color;
@@ -219,12 +327,18 @@ fn x_plot(ui: &mut Ui, f: &Frame, run: &Run, series: &[Vec<[f64; 2]>; 4], show_x
     if h > 0.0 {
         keys.push(Key::new("dead zone ±h", band_edge, Mark::Band));
     }
+    if !ghosts.is_empty() {
+        keys.push(Key::new(
+            "earlier runs of this drag",
+            f.ghost_color,
+            Mark::Line,
+        ));
+    }
     let plot = f
         .plot(ui, "x(t)", AxisSpec::linear("x (µm)"))
         .label_formatter(hover_label("µm"));
-    let (x, xk) = (x.clone(), xk.clone());
     let resp = plot.show(ui, |pu| {
-        f.follow(pu);
+        f.decorate(pu, ghosts);
         if h > 0.0 {
             // The rest positions: with x_k = 0 the loop is at rest anywhere in ±h.
             let (t0, t1) = (0.0, f.t_end);
@@ -236,12 +350,16 @@ fn x_plot(ui: &mut Ui, f: &Frame, run: &Run, series: &[Vec<[f64; 2]>; 4], show_x
         }
         if show_xk {
             pu.add(
-                Line::new("x_k", PlotPoints::from(xk))
+                Line::new("x_k", PlotPoints::Borrowed(xk))
                     .color(xk_color)
                     .width(1.2),
             );
         }
-        pu.add(Line::new("x", PlotPoints::from(x)).color(accent).width(1.8));
+        pu.add(
+            Line::new("x", PlotPoints::Borrowed(x))
+                .color(accent)
+                .width(1.8),
+        );
         if let Some(c) = current {
             pu.add(
                 Points::new("", vec![[c.t * T_SCALE, c.x * X_SCALE]])
@@ -249,27 +367,53 @@ fn x_plot(ui: &mut Ui, f: &Frame, run: &Run, series: &[Vec<[f64; 2]>; 4], show_x
                     .color(accent),
             );
         }
+        pu.pointer_coordinate().map(|p| p.x)
     });
     super::hook::note_rect(ui.ctx(), "x(t) plot", resp.response.rect);
     super::hook::note_plot(ui.ctx(), "x(t)", &resp.transform);
     legend::keys_row(ui, &keys);
+    resp.inner.filter(|_| resp.response.hovered())
 }
 
-/// y(t) or z(t): one series, named by the axis title (no legend).
-fn one_series_plot(
+/// y(t) or z(t): one series, named by the axis title (no legend). Returns the instant
+/// hovered (ms).
+fn one_series_plot<'a>(
     ui: &mut Ui,
     f: &Frame,
-    name: &str,
-    y: AxisSpec,
-    line: Line<'_>,
-    unit: &'static str,
-) {
-    f.plot(ui, name, y)
+    (name, y): (&str, AxisSpec),
+    line: Line<'a>,
+    (ghosts, unit): (&[&'a [PlotPoint]], &'static str),
+) -> Option<f64> {
+    let resp = f
+        .plot(ui, name, y)
         .label_formatter(hover_label(unit))
         .show(ui, |pu| {
-            f.follow(pu);
+            f.decorate(pu, ghosts);
             pu.add(line);
+            pu.pointer_coordinate().map(|p| p.x)
         });
+    resp.inner.filter(|_| resp.response.hovered())
+}
+
+/// When the run is paused or done: a slider that moves the cursor through the run.
+fn scrubber(ui: &mut Ui, session: &mut Session) {
+    let end = session.run().time();
+    if end <= 0.0 {
+        return;
+    }
+    // The instant set, not the one hovered (the slider would write that back).
+    let mut t = session.set_cursor_value().unwrap_or(end).clamp(0.0, end) * T_SCALE;
+    let r = ui
+        .add(
+            egui::Slider::new(&mut t, 0.0..=end * T_SCALE)
+                .text("Cursor t (ms)")
+                .max_decimals(4),
+        )
+        .on_hover_text("Move through the run: every view marks this instant");
+    super::hook::note_rect(ui.ctx(), "Cursor t (ms)", r.rect);
+    if r.changed() {
+        session.set_cursor(Some(t / T_SCALE));
+    }
 }
 
 /// The hover readout: the series' name, the time (ms) and the value in `unit`.

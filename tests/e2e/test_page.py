@@ -311,6 +311,28 @@ def final_equal(browser, server):
         print(f"    last sample {page} (page) vs {last} (CLI)")
 
 
+@test("events_equal_the_cli")
+def events_equal(browser, server):
+    # The run's switchings, as the page's event log has them, against the CLI's JSON.
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1.4e-4&duration=0.006&tab=motion")) as p:
+        r = p.wait(lambda q: q["run"]["finished"], "the run to finish", timeout=60)
+        s = r["scenario"]
+        out = json.loads(cli("simulate", "--order", "3", "--v", repr(s["v"]), "--h", repr(s["h"]),
+                             "--x0", repr(s["x0"]), "--t-end", repr(s["duration"]),
+                             "--sample", repr(s["sample_interval"]), "--format", "json"))
+        page, native = r["events"], out["events"]
+        check(len(page) == len(native) and len(page) > 3,
+              f"{len(page)} events on the page, {len(native)} from the CLI")
+        kinds = {"Reversal": "reversal", "GapReversal": "gap_reversal", "Closure": "closure"}
+        for i, (a, b) in enumerate(zip(page, native)):
+            kind = b["kind"] if isinstance(b["kind"], str) else next(iter(b["kind"]))
+            check(a["kind"] == kinds[kind], f"event {i}: {a['kind']} against {kind}")
+            for k in ["t", "x", "xk"]:
+                check(rel(a[k], b[k]) <= REL_TOL or abs(a[k] - b[k]) < 1e-15,
+                      f"event {i} {k}: page {a[k]!r}, CLI {b[k]!r}")
+        print(f"    {len(page)} events equal the CLI's")
+
+
 @test("unstable_run_stops_and_recovers")
 def recovers(browser, server):
     with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2")) as p:
@@ -366,7 +388,8 @@ def main():
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
         try:
             for t in [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
-                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal, recovers]:
+                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
+                      events_equal, recovers]:
                 t(browser, server)
             offline(browser, server)  # last: it stops the server
         finally:

@@ -239,10 +239,10 @@ fn bisect_divergence(
 }
 
 /// A fixed point of P in units of h = 1 and τ.
-struct Orbit {
-    p: Vector2<f64>,
-    tau_half: f64,
-    jacobian: Matrix2<f64>,
+pub(super) struct Orbit {
+    pub p: Vector2<f64>,
+    pub tau_half: f64,
+    pub jacobian: Matrix2<f64>,
 }
 
 impl Orbit {
@@ -344,7 +344,7 @@ impl Flow {
 
     /// The symmetric periodic orbit of the third-order loop that the describing function
     /// points to (the one with the largest amplitude if it predicts several).
-    fn saddle_orbit(&self, plant: &Plant) -> Option<Orbit> {
+    pub(super) fn saddle_orbit(&self, plant: &Plant) -> Option<Orbit> {
         let predictions = describing::predict(plant).ok()?;
         let mut found: Option<Orbit> = None;
         for pr in predictions.iter().rev() {

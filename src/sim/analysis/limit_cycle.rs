@@ -79,7 +79,7 @@ pub fn limit_cycle(plant: &Plant, h: f64, method: Method) -> Result<LimitCycleRe
     })
 }
 
-enum CycleSearch {
+pub(super) enum CycleSearch {
     Found {
         a: f64,
         tau_half: f64,
@@ -98,7 +98,7 @@ impl Flow {
         }
     }
 
-    fn second_order_cycle(&self) -> CycleSearch {
+    pub(super) fn second_order_cycle(&self) -> CycleSearch {
         // Scan a = A/h on a geometric grid; the attracting cycle is the largest a where
         // A' − A turns from positive to negative.
         let mut prev: Option<(f64, f64)> = None;

@@ -28,7 +28,8 @@
 
 //!
 //! Layout: this module holds the flow on the section and the classification of a run;
-//! [`limit_cycle()`] (second order) and [`critical()`] (third order) are in their own files.
+//! [`limit_cycle()`] (second order), [`critical()`] (third order) and [`return_map()`] (the
+//! section map as a curve) are in their own files.
 
 use std::ops::ControlFlow;
 
@@ -43,9 +44,11 @@ use super::{InitialBacklash, Method, Order, Plant, Scenario, SimError};
 
 mod critical;
 mod limit_cycle;
+mod return_map;
 
 pub use critical::{critical, critical_orbit};
 pub use limit_cycle::{limit_cycle, limit_cycle_threshold};
+pub use return_map::{ReturnMap, return_map};
 
 /// |x| beyond which a run has diverged, in units of h.
 pub const DIVERGED_FACTOR: f64 = 1e3;

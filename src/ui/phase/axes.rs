@@ -4,7 +4,7 @@
 use egui::{Color32, Rect, Shape, Stroke, Ui, Vec2, pos2, vec2};
 
 use super::screen::Projector;
-use super::{LABELS, SCALE, Trace};
+use super::{Coords, Trace};
 use crate::session::phase::Bounds;
 use crate::ui::axis::{Direction, TextMetrics, Tick, linear_ticks};
 
@@ -50,6 +50,7 @@ pub(super) fn paint_frame(
     pr: &Projector,
     b: &Bounds,
     bbox: bool,
+    coords: Coords,
 ) {
     let axis_color = ui.visuals().text_color().gamma_multiply(0.8);
     let faint = ui.visuals().weak_text_color().gamma_multiply(0.5);
@@ -88,7 +89,7 @@ pub(super) fn paint_frame(
         }
         let letter =
             ui.painter()
-                .layout_no_wrap(["x", "y", "z"][k].to_owned(), font.clone(), axis_color);
+                .layout_no_wrap(coords.letters()[k].to_owned(), font.clone(), axis_color);
         let off = if dir.length() > 0.5 {
             dir * 9.0
         } else {
@@ -99,7 +100,7 @@ pub(super) fn paint_frame(
             letter,
             Color32::PLACEHOLDER,
         ));
-        edge_ticks(shapes, ui, view, &at, b, k, axis_color);
+        edge_ticks(shapes, ui, view, &at, b, (k, coords), axis_color);
     }
 }
 
@@ -113,9 +114,10 @@ fn edge_ticks(
     view: Rect,
     at: &impl Fn([f64; 3]) -> egui::Pos2,
     b: &Bounds,
-    k: usize,
+    (k, coords): (usize, Coords),
     axis_color: Color32,
 ) {
+    let (scale, labels) = (coords.scale(), coords.labels());
     let font = egui::FontId::proportional(11.0);
     let metrics = &TextMetrics::of_font(ui, &font);
     let edge = outer_edge(at, k);
@@ -138,7 +140,7 @@ fn edge_ticks(
     } else {
         Direction::Vertical
     };
-    let (lo, hi) = (b.value(k, -1.0) * SCALE[k], b.value(k, 1.0) * SCALE[k]);
+    let (lo, hi) = (b.value(k, -1.0) * scale[k], b.value(k, 1.0) * scale[k]);
     let halo = ui.visuals().extreme_bg_color.gamma_multiply(0.85);
     let mut reach_max: f32 = 0.0;
     for tick in linear_ticks(lo, hi, (e1 - e0).length(), along, metrics)
@@ -146,7 +148,7 @@ fn edge_ticks(
         .filter(Tick::is_major)
     {
         let mut p = edge;
-        p[k] = (tick.value / SCALE[k] - b.centre(k)) / b.half_extent(k);
+        p[k] = (tick.value / scale[k] - b.centre(k)) / b.half_extent(k);
         let s = at(p);
         shapes.push(Shape::line_segment(
             [s - normal * 3.0, s + normal * 3.0],
@@ -171,7 +173,7 @@ fn edge_ticks(
     }
     let title = ui
         .painter()
-        .layout_no_wrap(LABELS[k].to_owned(), font, axis_color);
+        .layout_no_wrap(labels[k].to_owned(), font, axis_color);
     let size = title.size();
     // Beside a slanted edge, past its labels; over a vertical one, above its top end.
     let place = if along == Direction::Vertical {

@@ -27,13 +27,11 @@ fn same(a: &Sample, b: &Sample) -> bool {
     [a.t, a.x, a.v, a.a].map(f64::to_bits) == [b.t, b.x, b.v, b.a].map(f64::to_bits)
 }
 
-/// A sample as a point of phase space (x, ẋ, ẍ), SI.
-pub(super) fn point(s: &Sample) -> [f64; 3] {
-    [s.x, s.v, s.a]
-}
+/// A sample as the point the views plot (SI): see [`super::Coords`].
+pub(super) type PointOf<'a> = &'a dyn Fn(&Sample) -> [f64; 3];
 
 impl CacheEntry {
-    fn new(samples: &[Sample]) -> Option<Self> {
+    fn new(samples: &[Sample], point: PointOf<'_>) -> Option<Self> {
         Some(Self {
             first: *samples.first()?,
             last: *samples.last()?,
@@ -52,7 +50,7 @@ impl CacheEntry {
     }
 
     /// Counts the samples added since.
-    fn grow(&mut self, samples: &[Sample]) {
+    fn grow(&mut self, samples: &[Sample], point: PointOf<'_>) {
         if samples.len() > self.counted {
             if let Some(b) = Bounds::of(samples[self.counted..].iter().map(point)) {
                 self.bounds = Some(self.bounds.map_or(b, |a| a.union(b)));
@@ -91,15 +89,22 @@ impl CacheEntry {
 
 impl PhaseCache {
     /// The entry of trace `i`, renewed unless it holds these samples or a prefix of them
-    /// (then grown by the new ones); `None` for no samples.
-    pub(super) fn entry(&mut self, i: usize, samples: &[Sample]) -> Option<&mut CacheEntry> {
+    /// (then grown by the new ones), its points being `point` of the samples; `None` for
+    /// no samples. A cache serves one choice of coordinates (the caller keeps one a
+    /// choice).
+    pub(super) fn entry(
+        &mut self,
+        i: usize,
+        samples: &[Sample],
+        point: PointOf<'_>,
+    ) -> Option<&mut CacheEntry> {
         if self.entries.len() <= i {
             self.entries.resize_with(i + 1, || None);
         }
         let slot = &mut self.entries[i];
         match slot {
-            Some(e) if e.holds_prefix_of(samples) => e.grow(samples),
-            _ => *slot = CacheEntry::new(samples),
+            Some(e) if e.holds_prefix_of(samples) => e.grow(samples, point),
+            _ => *slot = CacheEntry::new(samples, point),
         }
         slot.as_mut()
     }

@@ -14,8 +14,8 @@ use super::export::{self, Note};
 use super::theme::PALETTE;
 use crate::session::phase::{Camera, Plane};
 use crate::session::pinned::FigureSet;
-use crate::session::{PhaseOptions, Session, THIS_RUN};
-use crate::sim::Sample;
+use crate::session::{PhaseAxes, PhaseOptions, Session, THIS_RUN};
+use crate::sim::{EventKind, Plant, Sample};
 
 mod axes;
 mod cache;
@@ -24,11 +24,55 @@ mod screen;
 mod view3d;
 
 pub use projections::projections;
-pub use view3d::{Hovered, ViewResponse, view_3d};
+pub use view3d::{Hovered, Scene, ViewResponse, view_3d};
 
-/// Display units of the three axes (per SI unit) and their labels.
-pub(crate) const SCALE: [f64; 3] = [1e6, 1e3, 1.0];
-pub(crate) const LABELS: [&str; 3] = ["x (µm)", "y = dx/dt (mm/s)", "z = d²x/dt² (m/s²)"];
+/// What the phase views plot: the paper's (x, y, z) = (x, ẋ, ẍ), or the literal (x, ẏ, ż)
+/// = (x, ẍ, x⃛) with the jerk from the loop's equation; each with display units and
+/// titles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Coords(pub PhaseAxes);
+
+impl Coords {
+    /// The point of a sample (SI); the jerk needs the sample's linear element.
+    pub fn point(self, s: &Sample, plant: Option<&Plant>) -> [f64; 3] {
+        match self.0 {
+            PhaseAxes::Paper => [s.x, s.v, s.a],
+            PhaseAxes::Literal => [s.x, s.a, plant.map_or(0.0, |p| s.jerk(p))],
+        }
+    }
+
+    /// Display units per SI unit of each axis.
+    pub fn scale(self) -> [f64; 3] {
+        match self.0 {
+            PhaseAxes::Paper => [1e6, 1e3, 1.0],
+            PhaseAxes::Literal => [1e6, 1.0, 1.0],
+        }
+    }
+
+    /// The axes' titles, with their units.
+    pub fn labels(self) -> [&'static str; 3] {
+        match self.0 {
+            PhaseAxes::Paper => ["x (µm)", "y = dx/dt (mm/s)", "z = d²x/dt² (m/s²)"],
+            PhaseAxes::Literal => ["x (µm)", "dy/dt = d²x/dt² (m/s²)", "dz/dt = d³x/dt³ (m/s³)"],
+        }
+    }
+
+    /// Short titles, for small plots.
+    pub fn short(self) -> [&'static str; 3] {
+        match self.0 {
+            PhaseAxes::Paper => ["x (µm)", "y (mm/s)", "z (m/s²)"],
+            PhaseAxes::Literal => ["x (µm)", "dy/dt (m/s²)", "dz/dt (m/s³)"],
+        }
+    }
+
+    /// The letters at the axis triad's arrows.
+    pub fn letters(self) -> [&'static str; 3] {
+        match self.0 {
+            PhaseAxes::Paper => ["x", "y", "z"],
+            PhaseAxes::Literal => ["x", "dy/dt", "dz/dt"],
+        }
+    }
+}
 
 /// Dash and gap lengths on screen (points), whatever the zoom.
 pub const DASH: f32 = 6.0;
@@ -37,6 +81,8 @@ pub const GAP: f32 = 4.0;
 
 /// One trajectory to draw.
 pub struct Trace<'a> {
+    /// Its linear element (for the jerk of the literal axes).
+    pub plant: Option<Plant>,
     /// Legend name.
     pub name: &'a str,
     /// Line colour.
@@ -87,6 +133,26 @@ pub fn toolbar(ui: &mut Ui, o: &mut PhaseOptions) -> bool {
             .on_hover_text("The box of the data ranges");
         ui.checkbox(&mut o.depth_cue, "Depth cue")
             .on_hover_text("Far parts of the trajectories are drawn fainter");
+        ui.checkbox(&mut o.surface, "Switching surface")
+            .on_hover_text(
+                "The plane dx/dt = 0, where an engaged motion lets go of the feedback, and the \
+             points where the play closes again",
+            );
+        egui::ComboBox::from_label("Axes")
+            .selected_text(match o.axes {
+                PhaseAxes::Paper => "paper: x, y = dx/dt, z",
+                PhaseAxes::Literal => "literal: x, dy/dt, dz/dt",
+            })
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut o.axes, PhaseAxes::Paper, "paper: x, y = dx/dt, z");
+                ui.selectable_value(&mut o.axes, PhaseAxes::Literal, "literal: x, dy/dt, dz/dt");
+            })
+            .response
+            .on_hover_text(
+                "The paper plots (x, y, z) = (x, dx/dt, d²x/dt²). Read literally, the design \
+                 card's (x, dy/dt, dz/dt) is (x, d²x/dt², d³x/dt³), the jerk from the loop's \
+                 equation; both are dashed where d²x/dt² < 0.",
+            );
         png = ui
             .button("PNG")
             .on_hover_text("Save the view as a PNG image (phase-space.png)")
@@ -98,6 +164,7 @@ pub fn toolbar(ui: &mut Ui, o: &mut PhaseOptions) -> bool {
 /// The traces of the phase views: the run shown, then the pinned runs.
 pub fn traces(session: &Session) -> Vec<Trace<'_>> {
     let mut out = vec![Trace {
+        plant: session.run().settings().plant().ok(),
         name: THIS_RUN,
         color: PALETTE[0],
         samples: session.run().samples(),
@@ -105,6 +172,7 @@ pub fn traces(session: &Session) -> Vec<Trace<'_>> {
     }];
     for (i, p) in session.pinned().iter().enumerate() {
         out.push(Trace {
+            plant: p.settings.plant().ok(),
             name: &p.name,
             color: PALETTE[(i + 1) % PALETTE.len()],
             samples: &p.samples,
@@ -155,16 +223,63 @@ pub fn pin_bar(ui: &mut Ui, session: &mut Session) {
     });
 }
 
+/// The ghosts of the run shown, as faint traces of its colour (oldest first).
+pub fn ghost_traces(session: &Session) -> Vec<Trace<'_>> {
+    session
+        .ghosts()
+        .runs()
+        .map(|g| Trace {
+            plant: g.settings.plant().ok(),
+            name: "ghost",
+            color: PALETTE[0],
+            samples: &g.samples,
+            visible: true,
+        })
+        .collect()
+}
+
+/// Where the play closed in the run shown, as samples (for the switching surface).
+fn closures(session: &Session) -> Vec<Sample> {
+    session
+        .run()
+        .events()
+        .iter()
+        .filter_map(|e| match e.kind {
+            EventKind::Closure { to } => Some(Sample {
+                t: e.t,
+                x: e.x,
+                v: e.v,
+                a: e.a,
+                xk: e.xk,
+                mode: to,
+            }),
+            _ => None,
+        })
+        .collect()
+}
+
 /// The 3D view with its toolbar and pin bar; a legend click hides or shows a trace in
-/// every phase view.
+/// every phase view; dragging the cursor's marker along the run moves the cursor.
 pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
     ui.vertical(|ui| {
         let mut opts = session.prefs().phase;
         let png = toolbar(ui, &mut opts);
         pin_bar(ui, session);
-        let current = session.run().current();
         let traces = traces(session);
-        let r = view_3d(ui, &mut opts, &traces, current);
+        let ghosts = ghost_traces(session);
+        let closures = if opts.surface {
+            closures(session)
+        } else {
+            Vec::new()
+        };
+        let scene = Scene {
+            traces: &traces,
+            current: session.run().current(),
+            cursor: session.cursor_sample(),
+            ghosts: &ghosts,
+            closures: &closures,
+        };
+        let r = view_3d(ui, &mut opts, &scene);
         if png {
             export::request_png(
                 ui.ctx(),
@@ -174,11 +289,15 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
             );
         }
         let toggled = r.legend_clicked.map(|i| traces[i].name.to_owned());
+        drop((traces, ghosts));
         let mut prefs = *session.prefs();
         prefs.phase = opts;
         session.set_prefs(prefs);
         if let Some(name) = toggled {
             session.toggle_trace(&name);
+        }
+        if let Some(t) = r.scrubbed {
+            session.set_cursor(Some(t));
         }
     });
 }
@@ -186,5 +305,6 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
 /// The Projections tab: the pin bar above the two projections.
 pub fn projections_ui(ui: &mut Ui, session: &mut Session) {
     pin_bar(ui, session);
-    projections(ui, &traces(session));
+    let coords = Coords(session.prefs().phase.axes);
+    projections(ui, &traces(session), coords, session.cursor_sample());
 }

@@ -1,22 +1,20 @@
 //! The 2D projections y(x) and z(y) (Figs. 8 and 14), drawn with egui_plot.
 
 use egui::Ui;
-use egui_plot::{Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points};
 
 use super::cache::SharedCache;
-use super::{DASH, LABELS, SCALE, Trace};
+use super::{Coords, DASH, Trace};
+use crate::sim::Sample;
 use crate::ui::axis::{Axes, AxisSpec};
 use crate::ui::legend::{self, Key, Mark};
-
-/// Short titles of the three axes, for plots too small for [`LABELS`].
-const SHORT: [&str; 3] = ["x (µm)", "y (mm/s)", "z (m/s²)"];
 
 /// The 2D projections y(x) and z(y), side by side (one above the other on a narrow
 /// screen), dashed where ẍ < 0, of the visible traces (the 3D view's legend selects
 /// them). Each is thinned like the 3D view
 /// ([`Thinned`](crate::session::phase::Thinned)), to about a pixel of the plot's visible
 /// range, and kept between frames.
-pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
+pub fn projections(ui: &mut Ui, traces: &[Trace<'_>], coords: Coords, cursor: Option<Sample>) {
     let avail = ui.available_size();
     let stacked = avail.x < 700.0;
     let size = if stacked {
@@ -27,32 +25,22 @@ pub fn projections(ui: &mut Ui, traces: &[Trace<'_>]) {
     let planes = [("y(x)", (0usize, 1usize)), ("z(y)", (1, 2))];
     if stacked {
         for (name, axes) in planes {
-            projection(ui, traces, name, axes, size);
+            projection(ui, traces, (name, axes), coords, cursor, size);
         }
     } else {
         ui.horizontal(|ui| {
             for (name, axes) in planes {
-                ui.vertical(|ui| projection(ui, traces, name, axes, size));
+                ui.vertical(|ui| projection(ui, traces, (name, axes), coords, cursor, size));
             }
         });
     }
 }
 
-/// One projection: the axes `kx`, `ky` of the visible traces in a plot of `size`.
-fn projection(
-    ui: &mut Ui,
-    traces: &[Trace<'_>],
-    name: &str,
-    (kx, ky): (usize, usize),
-    size: egui::Vec2,
-) {
-    ui.set_width(size.x);
-    let id = ui.scope_id().with(("projection cache", name));
-    let cache: SharedCache = ui.data_mut(|d| d.get_temp_mut_or_default::<SharedCache>(id).clone());
-    let mut cache = cache.lock();
-    cache.entries.truncate(traces.len());
-    // The legend where the traces are not: a few hundred points of each, in display units.
-    let outline: Vec<Vec<[f64; 2]>> = traces
+/// A few hundred points of each visible trace, in display units: what the legend's
+/// placement looks at.
+fn outline(traces: &[Trace<'_>], coords: Coords, (kx, ky): (usize, usize)) -> Vec<Vec<[f64; 2]>> {
+    let scale = coords.scale();
+    traces
         .iter()
         .filter(|t| t.visible)
         .map(|t| {
@@ -61,12 +49,31 @@ fn projection(
                 .iter()
                 .step_by(stride)
                 .map(|s| {
-                    let p = [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]];
-                    [p[kx], p[ky]]
+                    let p = coords.point(s, t.plant.as_ref());
+                    [p[kx] * scale[kx], p[ky] * scale[ky]]
                 })
                 .collect()
         })
-        .collect();
+        .collect()
+}
+
+/// One projection, `name` of the axes `kx`, `ky`, of the visible traces in a plot of
+/// `size`, with the cursor's instant of the run shown marked.
+fn projection(
+    ui: &mut Ui,
+    traces: &[Trace<'_>],
+    (name, (kx, ky)): (&str, (usize, usize)),
+    coords: Coords,
+    cursor: Option<Sample>,
+    size: egui::Vec2,
+) {
+    ui.set_width(size.x);
+    let (scale, labels, short) = (coords.scale(), coords.labels(), coords.short());
+    let id = ui.scope_id().with(("projection cache", name, coords.0));
+    let cache: SharedCache = ui.data_mut(|d| d.get_temp_mut_or_default::<SharedCache>(id).clone());
+    let mut cache = cache.lock();
+    cache.entries.truncate(traces.len());
+    let outline = outline(traces, coords, (kx, ky));
     let refs: Vec<&[[f64; 2]]> = outline.iter().map(Vec::as_slice).collect();
     let under = legend::under(size.x, &refs);
     // Room under the plot for its legend's row.
@@ -75,6 +82,7 @@ fn projection(
     } else {
         size
     };
+    let cursor_color = ui.visuals().warn_fg_color;
     let mut plot = Plot::new(format!("projection {name}"))
         .width(size.x)
         .height(size.y);
@@ -84,15 +92,16 @@ fn projection(
     let axes = Axes {
         y_width: 56.0,
         ..Axes::new(
-            AxisSpec::linear(LABELS[kx]).or_short(SHORT[kx]),
-            AxisSpec::linear(LABELS[ky]).or_short(SHORT[ky]),
+            AxisSpec::linear(labels[kx]).or_short(short[kx]),
+            AxisSpec::linear(labels[ky]).or_short(short[ky]),
         )
     };
     axes.apply(ui, plot, size).show(ui, |pu| {
         let view = pu.plot_bounds();
         let px = pu.transform().frame().size();
         for (i, t) in traces.iter().enumerate() {
-            let Some(e) = cache.entry(i, t.samples) else {
+            let point = |s: &Sample| coords.point(s, t.plant.as_ref());
+            let Some(e) = cache.entry(i, t.samples, &point) else {
                 continue;
             };
             if !t.visible {
@@ -104,7 +113,7 @@ fn projection(
             // About 0.7 pixel of the visible range (or of the data's, when zoomed out
             // past it), in display units.
             let q = |k: usize, range: f64, pixels: f32| {
-                let data = 2.0 * b.half_extent(k) * SCALE[k];
+                let data = 2.0 * b.half_extent(k) * scale[k];
                 let range = if range.is_finite() && range > 0.0 {
                     range.min(data)
                 } else {
@@ -114,8 +123,8 @@ fn projection(
             };
             let want = [q(kx, view.width(), px.x), q(ky, view.height(), px.y), 1.0];
             let thinned = e.thinned(t.samples, want, |s| {
-                let p = [s.x * SCALE[0], s.v * SCALE[1], s.a * SCALE[2]];
-                [p[kx], p[ky], 0.0]
+                let p = coords.point(s, t.plant.as_ref());
+                [p[kx] * scale[kx], p[ky] * scale[ky], 0.0]
             });
             let tail = thinned.tail();
             for piece in thinned.runs().iter().chain(tail.as_ref()) {
@@ -132,6 +141,15 @@ fn projection(
                         .width(1.5),
                 );
             }
+        }
+        if let (Some(c), Some(run)) = (cursor, traces.first().filter(|t| t.visible)) {
+            let p = coords.point(&c, run.plant.as_ref());
+            pu.add(
+                Points::new("", vec![[p[kx] * scale[kx], p[ky] * scale[ky]]])
+                    .radius(5.0)
+                    .filled(false)
+                    .color(cursor_color),
+            );
         }
     });
     if under {

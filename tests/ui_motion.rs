@@ -153,3 +153,52 @@ fn a_drag_leaves_ghosts() {
     );
     h.get_by_label_contains("earlier runs of this drag");
 }
+
+/// Contract: the ghost of a run that diverged, drawn at the scale of the small run that
+/// replaced it, reaches far outside the views; it costs only the part that shows (its
+/// dashes are clipped before they are made: unclipped, it was millions of shapes and
+/// exhausted the memory of the 32-bit browser page).
+#[test]
+fn a_diverged_ghost_costs_what_it_shows() {
+    // Live, so that the run replacing it starts small (a point).
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_step_dt(1.0 / 60.0)
+        .build_eframe(|cc| {
+            let mut app = App::new(cc);
+            let s = app.session_mut();
+            s.open_link("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2");
+            s.set_prefs(Prefs {
+                speed: hydroservo::session::prefs::SPEED_RANGE.1,
+                ..*s.prefs()
+            });
+            app
+        });
+    for _ in 0..2000 {
+        if h.state().session().run().finished() {
+            break;
+        }
+        h.step();
+    }
+    assert!(h.state().session().run().finished(), "the run did not stop");
+    let ctx = h.ctx.clone();
+    let rect = h.state_mut().report(&ctx).widgets["Initial displacement x0 (µm)"];
+    let at = egui::pos2(rect[0] + 90.0, 0.5 * (rect[1] + rect[3]));
+    h.event(egui::Event::PointerMoved(at));
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+    h.event(egui::Event::PointerMoved(at + egui::vec2(1.0, 0.0)));
+    h.step();
+    assert!(
+        !h.state().session().ghosts().is_empty(),
+        "the diverged run is not a ghost"
+    );
+    let shapes = h.output().shapes.len();
+    assert!(shapes < 100_000, "{shapes} shapes in one frame");
+}

@@ -6,7 +6,8 @@
 //! - [`controls`]: the control panel and the readouts.
 //! - [`plots`]: the stacked time plots.
 //! - [`axis`]: ticks and labels of every plot (1-2-5 steps, log axes); [`legend`]:
-//!   legends that hide no data.
+//!   legends that hide no data; [`clip`]: lines clipped to the view before they are
+//!   dashed.
 //! - [`phase`]: the 3D phase-space view and its 2D projections.
 //! - [`motion`]: the hysteresis loop, the return map, the event log and the caption.
 //! - [`analysis`]: the Paper tab, stability map, sweeps and describing function.
@@ -19,6 +20,7 @@ pub mod analysis;
 pub mod app;
 pub mod axis;
 pub mod bars;
+pub mod clip;
 pub mod controls;
 pub mod export;
 pub mod hook;

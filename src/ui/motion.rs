@@ -7,6 +7,7 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points};
 
 use super::axis::Axes;
+use super::clip;
 use super::export::{self, Note};
 use super::legend::{self, Key, Mark};
 use super::theme::SERIES;
@@ -120,16 +121,19 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         .data_aspect(1.0);
     let axes = Axes::linear("x (µm)", "x_k (µm)");
     let response = axes.apply(ui, plot, size).show(ui, |pu| {
+        let view = pu.plot_bounds();
         for (sign, name) in [(-1.0, "edge x_k = x − h"), (1.0, "edge x_k = x + h")] {
             let pts = vec![
                 [lo * um, (lo + sign * h) * um],
                 [hi * um, (hi + sign * h) * um],
             ];
-            pu.add(
-                Line::new(name, PlotPoints::from(pts))
-                    .color(edge)
-                    .style(LineStyle::Dashed { length: 5.0 }),
-            );
+            for part in clip::for_dashing(pts, &view) {
+                pu.add(
+                    Line::new(name, PlotPoints::from(part))
+                        .color(edge)
+                        .style(LineStyle::Dashed { length: 5.0 }),
+                );
+            }
         }
         for (mode, pts) in &path {
             let pts: Vec<[f64; 2]> = pts.iter().map(|p| [p[0] * um, p[1] * um]).collect();
@@ -220,14 +224,14 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         .flat_map(|p| [[p[0], p[0]], [p[0], p[1]]])
         .collect();
     let response = axes.apply(ui, plot, size).show(ui, |pu| {
-        pu.add(
-            Line::new(
-                "A_n+1 = A_n",
-                PlotPoints::from(vec![[1.0, 1.0], [top, top]]),
-            )
-            .color(weak)
-            .style(LineStyle::Dashed { length: 5.0 }),
-        );
+        let view = pu.plot_bounds();
+        for part in clip::for_dashing(vec![[1.0, 1.0], [top, top]], &view) {
+            pu.add(
+                Line::new("A_n+1 = A_n", PlotPoints::from(part))
+                    .color(weak)
+                    .style(LineStyle::Dashed { length: 5.0 }),
+            );
+        }
         pu.add(
             Line::new("the map (exact)", PlotPoints::from(map.curve.clone()))
                 .color(SERIES[0])

@@ -117,11 +117,25 @@ class Page:
         return self.wait(lambda r: r["frames"] >= 3, "the app's first frames")
 
     def drag(self, start, end, steps=12):
+        """A drag at a hand's pace: each event gets its own frames. (Sent all at once to an
+        idle page, the press, moves and release land in one egui frame, which reads them as
+        a click, not a drag.)"""
         m = self.page.mouse
         m.move(*start)
+        self.next_frames()
         m.down()
-        m.move(*end, steps=steps)
+        self.next_frames()
+        for i in range(1, steps + 1):
+            f = i / steps
+            m.move(start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))
+            self.next_frames()
         m.up()
+        self.next_frames()
+
+    def next_frames(self):
+        """Waits for two animation frames: the browser's next paint after an event."""
+        self.page.evaluate(
+            "() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
     def close(self):
         self.context.close()

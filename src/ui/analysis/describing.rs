@@ -11,6 +11,7 @@ use crate::session::analysis::Analysis;
 use crate::session::studies::{DfPart, DfPicture, ExactAmplitude};
 use crate::sim::{Order, describing};
 use crate::ui::axis::Axes;
+use crate::ui::clip;
 use crate::ui::legend::{self, Key, Mark};
 use crate::ui::theme::SERIES;
 
@@ -141,12 +142,15 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
                 .width(2.0)
                 .color(SERIES[0]),
         );
-        pu.add(
-            Line::new("−1/N(A)", PlotPoints::from(lo))
-                .width(2.0)
-                .color(SERIES[2])
-                .style(LineStyle::Dashed { length: 6.0 }),
-        );
+        let view = pu.plot_bounds();
+        for part in clip::for_dashing(lo, &view) {
+            pu.add(
+                Line::new("−1/N(A)", PlotPoints::from(part))
+                    .width(2.0)
+                    .color(SERIES[2])
+                    .style(LineStyle::Dashed { length: 6.0 }),
+            );
+        }
         pu.add(
             Points::new("intersections", PlotPoints::from(hits))
                 .radius(5.0)

@@ -7,6 +7,7 @@ use super::cache::SharedCache;
 use super::{Coords, DASH, Trace};
 use crate::sim::Sample;
 use crate::ui::axis::{Axes, AxisSpec};
+use crate::ui::clip;
 use crate::ui::legend::{self, Key, Mark};
 
 /// The 2D projections y(x) and z(y), side by side (one above the other on a narrow
@@ -129,17 +130,22 @@ fn projection(
             let tail = thinned.tail();
             for piece in thinned.runs().iter().chain(tail.as_ref()) {
                 let line: Vec<[f64; 2]> = piece.points.iter().map(|p| [p[0], p[1]]).collect();
-                let style = if piece.dashed {
-                    LineStyle::Dashed { length: DASH }
+                let (parts, style) = if piece.dashed {
+                    (
+                        clip::for_dashing(line, &view),
+                        LineStyle::Dashed { length: DASH },
+                    )
                 } else {
-                    LineStyle::Solid
+                    (vec![line], LineStyle::Solid)
                 };
-                pu.add(
-                    Line::new(t.name.to_owned(), PlotPoints::from(line))
-                        .color(t.color)
-                        .style(style)
-                        .width(1.5),
-                );
+                for part in parts {
+                    pu.add(
+                        Line::new(t.name.to_owned(), PlotPoints::from(part))
+                            .color(t.color)
+                            .style(style)
+                            .width(1.5),
+                    );
+                }
             }
         }
         if let (Some(c), Some(run)) = (cursor, traces.first().filter(|t| t.visible)) {

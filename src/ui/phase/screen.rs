@@ -5,6 +5,7 @@ use egui::{Pos2, Rect, Shape, Stroke, pos2};
 
 use super::{DASH, GAP};
 use crate::session::phase::{Bounds, Camera, Piece};
+use crate::ui::clip::clip_screen;
 
 /// The projection from phase space (SI) to the screen: the normalisation to the data
 /// bounds and the camera's rotation (computed once per frame with nalgebra) folded into
@@ -225,10 +226,20 @@ pub(super) fn project_piece(
     }
 }
 
-pub(super) fn paint_piece(shapes: &mut Vec<Shape>, p: &ScreenPiece, stroke: Stroke) {
+/// Paints a projected piece in `clip` (the view's rect): dashed pieces are clipped to it
+/// first, so that a trajectory running far outside costs only what shows (see
+/// [`crate::ui::clip`]).
+pub(super) fn paint_piece(shapes: &mut Vec<Shape>, p: &ScreenPiece, stroke: Stroke, clip: Rect) {
+    let clip = clip.expand(stroke.width + 1.0);
     for run in &p.runs {
         if p.dashed {
-            Shape::dashed_line_many(run, stroke, DASH, GAP, shapes);
+            if run.iter().all(|q| clip.contains(*q)) {
+                Shape::dashed_line_many(run, stroke, DASH, GAP, shapes);
+            } else {
+                for part in clip_screen(run, clip) {
+                    Shape::dashed_line_many(&part, stroke, DASH, GAP, shapes);
+                }
+            }
         } else {
             shapes.push(Shape::line(run.clone(), stroke));
         }

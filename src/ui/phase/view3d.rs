@@ -297,7 +297,12 @@ fn paint_traces(
             } else {
                 1.0
             };
-            paint_piece(shapes, &sp, Stroke::new(1.8, t.color.gamma_multiply(alpha)));
+            paint_piece(
+                shapes,
+                &sp,
+                Stroke::new(1.8, t.color.gamma_multiply(alpha)),
+                f.rect,
+            );
             if let Some(p) = f.pointer.or_else(|| ui.ctx().pointer_latest_pos()) {
                 for (q, a) in &sp.kept {
                     let d = q.distance(p);
@@ -319,7 +324,7 @@ fn paint_shadows(shapes: &mut Vec<Shape>, f: &Frame<'_>, pieces: &[&Piece], colo
         let flat = Some((k, f.bounds.value(k, -1.0)));
         for piece in pieces {
             let sp = project_piece(piece, f.pr, &mut cov, flat);
-            paint_piece(shapes, &sp, shadow);
+            paint_piece(shapes, &sp, shadow, f.rect);
         }
     }
 }
@@ -348,7 +353,7 @@ fn paint_ghosts(
         let mut cov = Coverage::new(f.rect, CELL);
         for piece in thinned.runs().iter().chain(tail.as_ref()) {
             let sp = project_piece(piece, f.pr, &mut cov, None);
-            paint_piece(shapes, &sp, stroke);
+            paint_piece(shapes, &sp, stroke, f.rect);
         }
     }
 }

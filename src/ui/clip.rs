@@ -7,7 +7,8 @@
 //! that replaced it) is millions of pixels long, and its dashes exhaust the memory of a
 //! 32-bit WebAssembly page. Clipped first, a line costs what it shows.
 
-/// A rectangle `[min, max]` (any units) with `min ≤ max` on both axes.
+/// A rectangle `[min, max]` (any units) with `min ≤ max` on both axes; a side may be
+/// infinite (no bound on that axis).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Window {
     /// The lower corner (least x, least y).
@@ -103,18 +104,25 @@ pub fn clip_polyline(points: &[[f64; 2]], w: &Window) -> Vec<Vec<[f64; 2]>> {
     out
 }
 
-/// A dashed plot line as egui_plot should get it, `view` being the plot's bounds (plot
-/// units) in the last frame: whole while it lies within three times the view (as while
-/// the plot fits its bounds to the data, which therefore still sees all of it), else
-/// clipped to that (the plot zoomed in, the line reaching far past the view).
-pub fn for_dashing(line: Vec<[f64; 2]>, view: &egui_plot::PlotBounds) -> Vec<Vec<[f64; 2]>> {
-    let w = Window::new(view.min(), view.max());
-    let usable =
-        (0..2).all(|k| w.min[k].is_finite() && w.max[k].is_finite() && w.min[k] < w.max[k]);
-    if !usable {
-        return vec![line];
+/// A dashed plot line as egui_plot should get it: clipped, on each axis the user has
+/// zoomed or panned (not fitted to the data: `auto` false), to three times the plot's
+/// bounds `view` in the last frame (plot units); whole otherwise, so that a plot fitting
+/// its bounds to the data still sees all of it.
+pub fn for_dashing(
+    line: Vec<[f64; 2]>,
+    view: &egui_plot::PlotBounds,
+    auto: egui::Vec2b,
+) -> Vec<Vec<[f64; 2]>> {
+    let (min, max) = (view.min(), view.max());
+    let mut reach = Window::new([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]);
+    for (k, fitted) in [auto.x, auto.y].into_iter().enumerate() {
+        let usable = min[k].is_finite() && max[k].is_finite() && min[k] < max[k];
+        if !fitted && usable {
+            let d = max[k] - min[k];
+            reach.min[k] = min[k] - d;
+            reach.max[k] = max[k] + d;
+        }
     }
-    let reach = w.grown(1.0);
     if line.iter().all(|p| reach.contains(*p)) {
         vec![line]
     } else {
@@ -200,6 +208,28 @@ mod tests {
         assert!(raw > 1e6, "raw length {raw}");
         // Each of the 5000 segments crosses the unit square at most once (≤ √2).
         assert!(kept < 5000.0 * 2f64.sqrt() && kept > 1.0, "kept {kept}");
+    }
+
+    /// Contract: a plot fitting its bounds to the data gets its lines whole, whatever its
+    /// last bounds were (else it could never grow to fit them); a zoomed axis clips to
+    /// three times the view.
+    #[test]
+    fn a_plot_clips_only_the_axes_it_does_not_fit() {
+        let view = egui_plot::PlotBounds::from_min_max([-1.0, -1.0], [1.0, 1.0]);
+        let line = vec![[0.0, 0.0], [100.0, 0.5], [0.5, 100.0]];
+        assert_eq!(
+            for_dashing(line.clone(), &view, egui::Vec2b::TRUE),
+            vec![line.clone()]
+        );
+        let zoomed = for_dashing(line.clone(), &view, egui::Vec2b::FALSE);
+        assert!(
+            zoomed.iter().flatten().all(|p| p[0] <= 3.0 && p[1] <= 3.0),
+            "{zoomed:?}"
+        );
+        // Zoomed in x only: the line may run far in y.
+        let x_only = for_dashing(line, &view, egui::Vec2b::new(false, true));
+        assert!(x_only.iter().flatten().all(|p| p[0] <= 3.0));
+        assert!(x_only.iter().flatten().any(|p| p[1] > 50.0), "{x_only:?}");
     }
 
     fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {

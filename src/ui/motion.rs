@@ -127,7 +127,7 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
                 [lo * um, (lo + sign * h) * um],
                 [hi * um, (hi + sign * h) * um],
             ];
-            for part in clip::for_dashing(pts, &view) {
+            for part in clip::for_dashing(pts, &view, pu.auto_bounds()) {
                 pu.add(
                     Line::new(name, PlotPoints::from(part))
                         .color(edge)
@@ -225,7 +225,7 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         .collect();
     let response = axes.apply(ui, plot, size).show(ui, |pu| {
         let view = pu.plot_bounds();
-        for part in clip::for_dashing(vec![[1.0, 1.0], [top, top]], &view) {
+        for part in clip::for_dashing(vec![[1.0, 1.0], [top, top]], &view, pu.auto_bounds()) {
             pu.add(
                 Line::new("A_n+1 = A_n", PlotPoints::from(part))
                     .color(weak)

@@ -143,7 +143,7 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
                 .color(SERIES[0]),
         );
         let view = pu.plot_bounds();
-        for part in clip::for_dashing(lo, &view) {
+        for part in clip::for_dashing(lo, &view, pu.auto_bounds()) {
             pu.add(
                 Line::new("−1/N(A)", PlotPoints::from(part))
                     .width(2.0)

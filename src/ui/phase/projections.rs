@@ -98,7 +98,7 @@ fn projection(
         )
     };
     axes.apply(ui, plot, size).show(ui, |pu| {
-        let view = pu.plot_bounds();
+        let (view, auto) = (pu.plot_bounds(), pu.auto_bounds());
         let px = pu.transform().frame().size();
         for (i, t) in traces.iter().enumerate() {
             let point = |s: &Sample| coords.point(s, t.plant.as_ref());
@@ -132,7 +132,7 @@ fn projection(
                 let line: Vec<[f64; 2]> = piece.points.iter().map(|p| [p[0], p[1]]).collect();
                 let (parts, style) = if piece.dashed {
                     (
-                        clip::for_dashing(line, &view),
+                        clip::for_dashing(line, &view, auto),
                         LineStyle::Dashed { length: DASH },
                     )
                 } else {

@@ -422,8 +422,9 @@ fn session_pins_toggles_and_restores() {
             speed: 0.5,
             ..Prefs::default()
         },
+        ..Stored::default()
     };
-    let back = Session::restore(stored, None);
+    let back = Session::restore(stored.clone(), None);
     assert_eq!(back.stored(), stored);
     assert_eq!(back.run().settings(), s.settings());
 }

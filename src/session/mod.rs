@@ -11,11 +11,15 @@
 //!   studies' ranges), exported as [`table`]s (CSV).
 //! - For drawing: [`decimate`] (thinning of time series) and [`phase`] (the axonometric
 //!   camera, axis scaling, dash splitting and thinning of the phase-space view).
+//! - Teaching: [`scene`] (scenes and sequences, their file and link codec), [`lessons`]
+//!   (the app's own sequences), [`teach`] (following a sequence, predictions and their
+//!   verdicts).
 //! - [`keyed`]: the one caching rule (a value kept with the key it was computed for).
 
 pub mod analysis;
 pub mod decimate;
 pub mod keyed;
+pub mod lessons;
 pub mod link;
 pub mod live;
 pub mod motion;
@@ -24,10 +28,12 @@ pub mod pinned;
 pub mod prefs;
 pub mod presets;
 pub mod readouts;
+pub mod scene;
 pub mod settings;
 mod state;
 pub mod studies;
 pub mod table;
+pub mod teach;
 
 pub use link::{AnalysisView, Link, LinkError, Tab};
 pub use live::{Run, Status};

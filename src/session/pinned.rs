@@ -32,8 +32,9 @@ pub struct Pinned {
     pub samples: Vec<Sample>,
 }
 
-/// A figure of the paper drawn as three pinned runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A figure of the paper drawn as three pinned runs (`"fig9"`, `"fig15"` in a scene file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FigureSet {
     /// Second order: from inside, on and outside the limit cycle (Figs. 7a–c, 9).
     Fig9,

@@ -6,6 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use super::link::Tab;
 use super::phase::Camera;
+use super::scene::Pace;
+use super::settings::motion_time_scale;
+use crate::sim::Plant;
 
 /// How the run is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -91,6 +94,26 @@ pub struct Prefs {
     pub phase: PhaseOptions,
     /// While a slider is dragged, the runs it replaces stay drawn, fading.
     pub ghosts: bool,
+    /// The projector look: light, high contrast, thicker lines.
+    pub projector: bool,
+    /// The scale of text and lines (egui's zoom factor), within [`SCALE_RANGE`].
+    pub scale: f32,
+}
+
+/// Smallest and largest scale of text and lines offered.
+pub const SCALE_RANGE: (f32, f32) = (1.0, 2.5);
+
+/// The speed factor (simulated s per real s) of a pace for the loop `plant`: about a
+/// quarter, one or four of its oscillations a second (the oscillation's time taken as
+/// 2π times [`motion_time_scale`]), within [`SPEED_RANGE`].
+pub fn pace_speed(pace: Pace, plant: &Plant) -> f64 {
+    let per_second = match pace {
+        Pace::Slow => 0.25,
+        Pace::Normal => 1.0,
+        Pace::Fast => 4.0,
+    };
+    let period = 2.0 * std::f64::consts::PI * motion_time_scale(plant);
+    (per_second * period).clamp(SPEED_RANGE.0, SPEED_RANGE.1)
 }
 
 impl Default for Prefs {
@@ -107,6 +130,8 @@ impl Default for Prefs {
             tab: Tab::Both,
             phase: PhaseOptions::default(),
             ghosts: true,
+            projector: false,
+            scale: 1.0,
         }
     }
 }
@@ -123,6 +148,11 @@ impl Prefs {
                 Self::default().speed
             },
             window: self.window.filter(|w| w.is_finite() && *w > 0.0),
+            scale: if self.scale.is_finite() {
+                self.scale.clamp(SCALE_RANGE.0, SCALE_RANGE.1)
+            } else {
+                1.0
+            },
             ..self
         }
     }

@@ -15,8 +15,10 @@ use super::motion::{self, Ghosts, ModePath};
 use super::pinned::{FigureSet, Pinned, PinnedRuns};
 use super::prefs::{Prefs, ViewMode};
 use super::readouts::Readouts;
+use super::scene::{Lecture, Panels};
 use super::settings::{Settings, motion_time_scale};
 use super::studies::Budget;
+use super::teach::{TeachKeys, Teaching};
 use crate::sim::analysis::{self, ReturnMap};
 use crate::sim::{Event, Method, Mode, Plant, Sample, SimError};
 
@@ -33,39 +35,48 @@ pub const MAX_FRAME_DT: f64 = 0.1;
 /// Legend name of the run being shown.
 pub const THIS_RUN: &str = "this run";
 
-/// What is saved between visits: the settings and the view preferences.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+/// What is saved between visits: the settings, the view preferences and the lecturer's
+/// scenes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Stored {
     /// The settings.
     pub settings: Settings,
     /// The view preferences.
     pub prefs: Prefs,
+    /// The lecturer's scenes.
+    pub lecture: Lecture,
 }
 
 /// The state of one session.
 pub struct Session {
-    settings: Settings,
-    prefs: Prefs,
-    run: Run,
-    readouts: Keyed<Settings, Result<Readouts, SimError>>,
-    pinned: PinnedRuns,
+    pub(super) settings: Settings,
+    pub(super) prefs: Prefs,
+    pub(super) run: Run,
+    pub(super) readouts: Keyed<Settings, Result<Readouts, SimError>>,
+    pub(super) pinned: PinnedRuns,
     /// Names of the traces hidden in the phase views (toggled from the 3D legend).
-    hidden: BTreeSet<String>,
-    analysis: Analysis,
+    pub(super) hidden: BTreeSet<String>,
+    pub(super) analysis: Analysis,
     /// A link that could not be used in full, said in words.
-    notice: Option<String>,
+    pub(super) notice: Option<String>,
     /// The instant the views mark (s of run time), if one is set: scrubbed, clicked, or
     /// an event stepped to.
-    cursor: Option<f64>,
+    pub(super) cursor: Option<f64>,
     /// The instant hovered in a time plot this frame.
-    hover: Option<f64>,
+    pub(super) hover: Option<f64>,
     /// The runs the current slider drag replaced.
-    ghosts: Ghosts,
+    pub(super) ghosts: Ghosts,
     /// The return map of the run's linear element (exact method).
-    return_map: Keyed<Result<Plant, SimError>, Result<ReturnMap, SimError>>,
+    pub(super) return_map: Keyed<Result<Plant, SimError>, Result<ReturnMap, SimError>>,
     /// The run's hysteresis path, thinned, per (run generation, samples).
-    hysteresis: Keyed<(u64, usize), ModePath>,
+    pub(super) hysteresis: Keyed<(u64, usize), ModePath>,
+    /// The sequence of scenes being followed (a lesson or a lecture), if any.
+    pub(super) teaching: Option<Teaching>,
+    /// The side panels shown (a lesson step hides what it does not need).
+    pub(super) panels: Panels,
+    /// The lecturer's own scenes and the sequence's title.
+    pub(super) lecture: Lecture,
 }
 
 impl Session {
@@ -87,6 +98,9 @@ impl Session {
             ghosts: Ghosts::default(),
             return_map: Keyed::default(),
             hysteresis: Keyed::default(),
+            teaching: None,
+            panels: Panels::default(),
+            lecture: Lecture::default(),
         }
     }
 
@@ -95,6 +109,7 @@ impl Session {
     pub fn restore(stored: Stored, link: Option<&str>) -> Self {
         let mut s = Self::new(stored.settings.validated().unwrap_or_default());
         s.prefs = stored.prefs.sanitized();
+        s.lecture = stored.lecture.sanitized();
         // Opening a link applies its settings; otherwise the stored ones are applied here.
         match link {
             Some(link) => s.open_link(link),
@@ -108,36 +123,78 @@ impl Session {
         Stored {
             settings: self.settings,
             prefs: self.prefs,
+            lecture: self.lecture.clone(),
         }
     }
 
-    /// Opens a link (URL query or fragment): its scenario over the defaults, and its view.
-    /// Keys that cannot be read are left out and named in the notice; the rest is used.
+    /// Opens a link (URL query or fragment): its scenario over the defaults, and its view;
+    /// or a lesson's step (`lesson=ID&step=N`) or a shared sequence's (`scenes=CODE`),
+    /// with any scenario keys applied over the step; `projector=1` turns the projector look
+    /// on. Keys that cannot be read are left out and named in the notice; the rest is used.
     pub fn open_link(&mut self, text: &str) {
-        let base = Link {
-            settings: Settings::default(),
-            tab: self.prefs.tab,
-            view: self.analysis.view,
-            axes: self.prefs.phase.axes,
+        let (keys, rest) = TeachKeys::split(text);
+        let mut notices = Vec::new();
+        match keys.projector.as_deref() {
+            None => {}
+            Some("1" | "true" | "on") => self.prefs.projector = true,
+            Some("0" | "false" | "off") => self.prefs.projector = false,
+            Some(other) => notices.push(format!(
+                "setting “projector” has the value “{other}”, expected 1 or 0"
+            )),
+        }
+        let base = if self.open_sequence_keys(&keys, &mut notices) {
+            self.current_link()
+        } else {
+            self.teaching = None;
+            self.panels = Panels::default();
+            Link {
+                settings: Settings::default(),
+                tab: self.prefs.tab,
+                view: self.analysis.view,
+                axes: self.prefs.phase.axes,
+            }
         };
-        let opened = Link::open(text, &base);
-        self.notice = opened.notice();
-        self.settings = opened.link.settings;
-        self.prefs.tab = opened.link.tab;
-        self.analysis.view = opened.link.view;
-        self.prefs.phase.axes = opened.link.axes;
-        self.apply_settings(true);
+        let opened = Link::open(&rest, &base);
+        notices.extend(opened.notice());
+        self.notice = (!notices.is_empty()).then(|| notices.join(" "));
+        if opened.link != base || self.teaching.is_none() {
+            self.apply_link(&opened.link);
+        }
     }
 
-    /// The shareable link of the scenario and the view (a URL fragment without the `#`).
-    pub fn link(&self) -> String {
+    /// The scenario and view as a [`Link`].
+    pub(super) fn current_link(&self) -> Link {
         Link {
             settings: self.settings,
             tab: self.prefs.tab,
             view: self.analysis.view,
             axes: self.prefs.phase.axes,
         }
-        .to_fragment()
+    }
+
+    /// Shows a link's scenario and view (the run restarted, its play state kept).
+    pub(super) fn apply_link(&mut self, link: &Link) {
+        self.settings = link.settings;
+        self.prefs.tab = link.tab;
+        self.analysis.view = link.view;
+        self.prefs.phase.axes = link.axes;
+        self.apply_settings(true);
+    }
+
+    /// The shareable link of what is shown (a URL fragment without the `#`): the scenario
+    /// and the view; in a lesson or a shared sequence, its step first (then the scenario
+    /// only if it was changed from the step's); `projector=1` if the look is on.
+    pub fn link(&self) -> String {
+        let view = self.current_link();
+        let mut out = match self.sequence_link_prefix() {
+            Some((prefix, step_link)) if step_link == Some(view) => prefix,
+            Some((prefix, _)) => format!("{prefix}&{}", view.to_fragment()),
+            None => view.to_fragment(),
+        };
+        if self.prefs.projector {
+            out.push_str("&projector=1");
+        }
+        out
     }
 
     /// The notice about the last link opened, if part of it could not be used.
@@ -432,7 +489,7 @@ impl Session {
     /// Makes the run follow the settings: a restart (or, with "keep running", the motion
     /// goes on under the new parameters); in the instant view the run is computed at once
     /// (its first frame's part).
-    fn apply_settings(&mut self, force_restart: bool) {
+    pub(super) fn apply_settings(&mut self, force_restart: bool) {
         let playing = self.run.playing();
         match self.prefs.mode {
             ViewMode::Instant => {

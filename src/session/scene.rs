@@ -1,0 +1,508 @@
+//! Scenes and sequences of scenes: the app put in a state for a reason, with words.
+//!
+//! A [`Scene`] is a scenario and a view (as a link, the app's own format: see
+//! [`super::link`]), the 3D camera, which panels are shown, a caption with details on
+//! demand, and maybe a question that the student answers before the run is shown. A
+//! [`Sequence`] is scenes in order: a lesson of the app ([`super::lessons`]) or a
+//! lecturer's own, which is the same kind of thing, read and written by the same codec:
+//! - as a JSON file ([`Sequence::to_json`], [`Sequence::from_json`]), the format of
+//!   `assets/lessons/*.json`;
+//! - as one link (`#scenes=CODE`): the compact JSON, deflated and in URL-safe base64
+//!   ([`Sequence::to_code`], [`Sequence::from_code`]).
+//!
+//! Whatever is read is checked before it is used: a malformed file or link gives a
+//! [`SceneError`] that says where and what, and nothing of the current work is touched.
+
+use base64::Engine as _;
+use serde::{Deserialize, Serialize};
+
+use super::link::{Link, LinkError};
+use super::phase::Camera;
+use super::pinned::FigureSet;
+
+/// The `format` of a scene file: its name and version.
+pub const FORMAT: &str = "hydroservo-scenes/1";
+
+/// The most scenes a sequence holds.
+pub const MAX_SCENES: usize = 64;
+
+/// The longest text (characters) of a title, caption, details or question.
+pub const MAX_TEXT: usize = 4000;
+
+/// The most bytes a scene code inflates to (a sequence of [`MAX_SCENES`] long scenes
+/// fits easily; more is a damaged or hostile link).
+const MAX_INFLATED: usize = 1 << 20;
+
+/// Which side panels a scene shows (a step hides what it does not need).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Panels {
+    /// The control panel (the settings).
+    pub controls: bool,
+    /// The readouts under the settings (critical values, limit cycle).
+    pub readouts: bool,
+}
+
+impl Default for Panels {
+    fn default() -> Self {
+        Self {
+            controls: true,
+            readouts: true,
+        }
+    }
+}
+
+impl Panels {
+    /// Whether these are the defaults (every panel shown).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// The pace of the live run, PhET's three speeds, relative to the loop's own time scale
+/// (see [`super::prefs::pace_speed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Pace {
+    /// A quarter of an oscillation a second.
+    Slow,
+    /// About one oscillation a second.
+    Normal,
+    /// About four oscillations a second.
+    Fast,
+}
+
+/// What a question asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Ask {
+    /// The run's fate: dies out, settles on a cycle, or grows.
+    Fate,
+    /// A number, in the unit of `quantity`.
+    Number {
+        /// The quantity asked for.
+        quantity: Quantity,
+    },
+    /// The boundary between decay and growth: the student sets x0 where they think the
+    /// critical x0 is.
+    Boundary,
+}
+
+/// A number a question may ask for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// The second-order limit cycle's amplitude A, in units of h.
+    CycleAmplitude,
+    /// The second-order limit cycle's period, in ms.
+    CyclePeriod,
+    /// The third-order critical amplitude A*, in units of h.
+    CriticalAmplitude,
+    /// The third-order critical x0, in units of h.
+    CriticalX0,
+}
+
+impl Quantity {
+    /// The unit the answer is given in, as shown.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::CyclePeriod => "ms",
+            Self::CycleAmplitude | Self::CriticalAmplitude | Self::CriticalX0 => "× h",
+        }
+    }
+}
+
+/// A question of a scene: the words, and what it asks for.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Question {
+    /// The question as the student reads it.
+    pub prompt: String,
+    /// What is asked for.
+    #[serde(flatten)]
+    pub ask: Ask,
+}
+
+/// One scene: a scenario and view, with words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// A short title.
+    pub title: String,
+    /// Two to four sentences shown with the scene.
+    pub caption: String,
+    /// More, shown on demand.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub details: String,
+    /// The scenario and view as a link fragment (the app's keys, see [`super::link`]).
+    pub link: String,
+    /// The 3D view's camera, if the scene sets it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<Camera>,
+    /// The panels shown.
+    #[serde(default, skip_serializing_if = "Panels::is_default")]
+    pub panels: Panels,
+    /// A figure of the paper pinned beside the run, if the scene shows one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pin: Option<FigureSet>,
+    /// The live run's pace, if the scene sets it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pace: Option<Pace>,
+    /// A question answered before the run is shown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub question: Option<Question>,
+}
+
+/// Scenes in order: a lesson, or a lecturer's sequence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sequence {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// A short name, letters, digits and `-` (the `lesson=` key of a link).
+    pub id: String,
+    /// The title.
+    pub title: String,
+    /// What the sequence is about, in one or two sentences.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub summary: String,
+    /// The scenes (at least one, at most [`MAX_SCENES`]).
+    pub scenes: Vec<Scene>,
+}
+
+/// Why a scene file or link cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// Not JSON, or not the shape of a scene file.
+    #[error("the scene file is not valid: {message} (line {line}, column {column})")]
+    Json {
+        /// What serde found.
+        message: String,
+        /// Where (1-based).
+        line: usize,
+        /// Where (1-based).
+        column: usize,
+    },
+    /// JSON of something else.
+    #[error("the file is not a hydroservo scene file: its format is “{0}”, expected “{FORMAT}”")]
+    Format(String),
+    /// No scenes, or too many.
+    #[error("a sequence has 1 to {MAX_SCENES} scenes; this one has {0}")]
+    Count(usize),
+    /// The id is empty or has other characters than letters, digits and `-`.
+    #[error("the sequence's id “{0}” must be 1 to 40 letters, digits or “-”")]
+    Id(String),
+    /// A text too long.
+    #[error("scene {scene}: its {field} is longer than {MAX_TEXT} characters")]
+    TooLong {
+        /// The scene (1-based; 0 for the sequence's own title and summary).
+        scene: usize,
+        /// Which text.
+        field: &'static str,
+    },
+    /// A scene's link does not open as it is.
+    #[error("scene {scene}: {error}")]
+    Link {
+        /// The scene (1-based).
+        scene: usize,
+        /// What is wrong with its link.
+        error: LinkError,
+    },
+    /// A camera with a value that is not finite, or a zoom ≤ 0.
+    #[error("scene {0}: its camera has a value that is not a finite number")]
+    Camera(usize),
+    /// A scene link's code that is not base64 of deflated JSON.
+    #[error("the scenes in the link are damaged ({0})")]
+    Code(&'static str),
+}
+
+/// The lecturer's own scenes, kept between visits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Lecture {
+    /// The sequence's title.
+    pub title: String,
+    /// The scenes, in order.
+    pub scenes: Vec<Scene>,
+}
+
+impl Default for Lecture {
+    fn default() -> Self {
+        Self {
+            title: "My lecture".to_owned(),
+            scenes: Vec::new(),
+        }
+    }
+}
+
+impl Lecture {
+    /// The id of a lecture's sequence.
+    pub const ID: &'static str = "lecture";
+
+    /// The scenes as a sequence, if there are any.
+    pub fn sequence(&self) -> Option<Sequence> {
+        (!self.scenes.is_empty()).then(|| Sequence::new(Self::ID, &self.title, self.scenes.clone()))
+    }
+
+    /// The lecture with what a damaged store could hold put right: scenes whose link does
+    /// not open, or with texts too long, left out; at most [`MAX_SCENES`].
+    #[must_use]
+    pub fn sanitized(self) -> Self {
+        let title: String = self.title.chars().take(MAX_TEXT).collect();
+        let scenes = self
+            .scenes
+            .into_iter()
+            .filter(|s| {
+                Sequence::new(Self::ID, "t", vec![s.clone()])
+                    .validate()
+                    .is_ok()
+            })
+            .take(MAX_SCENES)
+            .collect();
+        Self { title, scenes }
+    }
+}
+
+impl Sequence {
+    /// A sequence of `scenes` (the format set).
+    pub fn new(id: &str, title: &str, scenes: Vec<Scene>) -> Self {
+        Self {
+            format: FORMAT.to_owned(),
+            id: id.to_owned(),
+            title: title.to_owned(),
+            summary: String::new(),
+            scenes,
+        }
+    }
+
+    /// Checks what a reader of this sequence relies on: the format, 1 to [`MAX_SCENES`]
+    /// scenes, an id of letters, digits and `-`, texts of at most [`MAX_TEXT`]
+    /// characters, every scene's link opening strictly ([`Link::parse`]), finite cameras.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.format != FORMAT {
+            return Err(SceneError::Format(self.format.clone()));
+        }
+        if self.scenes.is_empty() || self.scenes.len() > MAX_SCENES {
+            return Err(SceneError::Count(self.scenes.len()));
+        }
+        let id_ok = !self.id.is_empty()
+            && self.id.len() <= 40
+            && self
+                .id
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-');
+        if !id_ok {
+            return Err(SceneError::Id(self.id.clone()));
+        }
+        let long = |t: &str| t.chars().count() > MAX_TEXT;
+        for (field, text) in [("title", &self.title), ("summary", &self.summary)] {
+            if long(text) {
+                return Err(SceneError::TooLong { scene: 0, field });
+            }
+        }
+        for (i, s) in self.scenes.iter().enumerate() {
+            let n = i + 1;
+            let prompt = s.question.as_ref().map_or("", |q| q.prompt.as_str());
+            for (field, text) in [
+                ("title", s.title.as_str()),
+                ("caption", s.caption.as_str()),
+                ("details", s.details.as_str()),
+                ("link", s.link.as_str()),
+                ("question", prompt),
+            ] {
+                if long(text) {
+                    return Err(SceneError::TooLong { scene: n, field });
+                }
+            }
+            Link::parse(&s.link, &Link::default())
+                .map_err(|error| SceneError::Link { scene: n, error })?;
+            if let Some(c) = s.camera {
+                let finite = [c.yaw, c.pitch, c.zoom].iter().all(|v| v.is_finite());
+                if !finite || c.zoom <= 0.0 {
+                    return Err(SceneError::Camera(n));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The sequence as a JSON file (pretty, the format of `assets/lessons/*.json`).
+    pub fn to_json(&self) -> String {
+        // A sequence is plain strings, numbers and enums: it always serializes.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Reads a sequence from a JSON file and checks it ([`Self::validate`]).
+    pub fn from_json(text: &str) -> Result<Self, SceneError> {
+        let seq: Self = serde_json::from_str(text).map_err(|e| SceneError::Json {
+            message: e.to_string(),
+            line: e.line(),
+            column: e.column(),
+        })?;
+        seq.validate()?;
+        Ok(seq)
+    }
+
+    /// The sequence as one link value (`scenes=` of a link): its compact JSON, deflated,
+    /// in URL-safe base64 without padding.
+    pub fn to_code(&self) -> String {
+        let json = serde_json::to_vec(self).unwrap_or_default();
+        let packed = miniz_oxide::deflate::compress_to_vec(&json, 9);
+        base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(packed)
+    }
+
+    /// Reads a sequence from a link value made by [`Self::to_code`], and checks it.
+    pub fn from_code(code: &str) -> Result<Self, SceneError> {
+        let packed = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(code.trim().trim_end_matches('='))
+            .map_err(|_| SceneError::Code("not URL-safe base64"))?;
+        let json = miniz_oxide::inflate::decompress_to_vec_with_limit(&packed, MAX_INFLATED)
+            .map_err(|_| SceneError::Code("not deflated data, or too large"))?;
+        let text = std::str::from_utf8(&json).map_err(|_| SceneError::Code("not UTF-8"))?;
+        Self::from_json(text)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    fn scene(link: &str) -> Scene {
+        Scene {
+            title: "A".into(),
+            caption: "B".into(),
+            details: String::new(),
+            link: link.into(),
+            camera: None,
+            panels: Panels::default(),
+            pin: None,
+            pace: None,
+            question: None,
+        }
+    }
+
+    /// Contract: a file that is not a scene file names the problem and where.
+    #[test]
+    fn malformed_files_are_named() {
+        let e = Sequence::from_json("{ \"format\": 3 ").unwrap_err();
+        assert!(matches!(e, SceneError::Json { line: 1, .. }), "{e}");
+        let other = r#"{"format": "x", "id": "a", "title": "t", "scenes": []}"#;
+        assert_eq!(
+            Sequence::from_json(other).unwrap_err(),
+            SceneError::Format("x".into())
+        );
+        let empty = Sequence::new("a", "t", vec![]);
+        assert_eq!(
+            Sequence::from_json(&empty.to_json()).unwrap_err(),
+            SceneError::Count(0)
+        );
+        let bad_link = Sequence::new("a", "t", vec![scene("order=3"), scene("h=-1")]);
+        let e = Sequence::from_json(&bad_link.to_json()).unwrap_err();
+        assert!(matches!(e, SceneError::Link { scene: 2, .. }), "{e}");
+        let bad_id = Sequence::new("a b", "t", vec![scene("")]);
+        assert_eq!(bad_id.validate(), Err(SceneError::Id("a b".into())));
+        let mut bad_camera = Sequence::new("a", "t", vec![scene("")]);
+        bad_camera.scenes[0].camera = Some(Camera {
+            yaw: f64::NAN,
+            pitch: 0.0,
+            zoom: 1.0,
+        });
+        assert_eq!(bad_camera.validate(), Err(SceneError::Camera(1)));
+    }
+
+    /// Contract: a damaged code is an error, not a panic, whatever the damage.
+    #[test]
+    fn damaged_codes_are_errors() {
+        let good = Sequence::new("a", "t", vec![scene("order=2")]).to_code();
+        assert!(Sequence::from_code(&good).is_ok());
+        assert!(matches!(
+            Sequence::from_code("%%%"),
+            Err(SceneError::Code(_))
+        ));
+        assert!(matches!(
+            Sequence::from_code("aGVsbG8"),
+            Err(SceneError::Code(_))
+        ));
+        let cut = &good[..good.len() / 2];
+        assert!(Sequence::from_code(cut).is_err());
+    }
+
+    fn text() -> impl Strategy<Value = String> {
+        // Any characters, including quotes, newlines, `&`, `#` and non-ASCII.
+        proptest::collection::vec(any::<char>(), 0..60).prop_map(|c| c.into_iter().collect())
+    }
+
+    fn arb_scene() -> impl Strategy<Value = Scene> {
+        let links = prop_oneof![
+            Just("order=3&h=2e-5&v=0.02&x0=1.4e-4".to_owned()),
+            Just("order=2&h=1e-4&manual=1&k=1000&t=0.004&tab=motion".to_owned()),
+            (1e-6f64..1e-3, 0.0f64..0.05).prop_map(|(h, v)| format!("h={h}&v={v}&tab=phase")),
+        ];
+        let ask = prop_oneof![
+            Just(Ask::Fate),
+            Just(Ask::Boundary),
+            Just(Ask::Number {
+                quantity: Quantity::CycleAmplitude
+            }),
+            Just(Ask::Number {
+                quantity: Quantity::CriticalX0
+            }),
+        ];
+        let camera = (-3.0f64..3.0, -1.5f64..1.5, 0.2f64..5.0)
+            .prop_map(|(yaw, pitch, zoom)| Camera { yaw, pitch, zoom });
+        (
+            (text(), text(), text(), links),
+            proptest::option::of(camera),
+            (
+                any::<bool>(),
+                any::<bool>(),
+                proptest::option::of(prop_oneof![Just(FigureSet::Fig9), Just(FigureSet::Fig15)]),
+            ),
+            proptest::option::of(prop_oneof![
+                Just(Pace::Slow),
+                Just(Pace::Normal),
+                Just(Pace::Fast)
+            ]),
+            proptest::option::of((text(), ask)),
+        )
+            .prop_map(
+                |((title, caption, details, link), camera, (c, r, pin), pace, q)| Scene {
+                    title,
+                    caption,
+                    details,
+                    link,
+                    camera,
+                    panels: Panels {
+                        controls: c,
+                        readouts: r,
+                    },
+                    pin,
+                    pace,
+                    question: q.map(|(prompt, ask)| Question { prompt, ask }),
+                },
+            )
+    }
+
+    proptest! {
+        /// Contract: a sequence written as a file or as a link code reads back equal.
+        #[test]
+        fn file_and_code_round_trip(
+            scenes in proptest::collection::vec(arb_scene(), 1..6),
+            title in text(),
+            summary in text(),
+        ) {
+            let mut seq = Sequence::new("my-lecture-1", &title, scenes);
+            seq.summary = summary;
+            prop_assert_eq!(Sequence::from_json(&seq.to_json()), Ok(seq.clone()));
+            let code = seq.to_code();
+            prop_assert!(code.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'));
+            prop_assert_eq!(Sequence::from_code(&code), Ok(seq));
+        }
+
+        /// Contract: any text given as a code is refused or read, never a panic.
+        #[test]
+        fn any_code_is_read_or_refused(code in "[A-Za-z0-9_%=-]{0,200}") {
+            let _ = Sequence::from_code(&code);
+        }
+    }
+}

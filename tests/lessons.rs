@@ -1,0 +1,352 @@
+//! Contract (issue 13), in the session layer: the lessons read, each step opens the
+//! scenario, view, panels, camera and pinned figure it names, every question has an
+//! answer from the model and is judged against it, the numbers the captions state are the
+//! model's, and links open lesson steps and shared sequences.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
+
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+#[cfg(target_arch = "wasm32")]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
+
+use hydroservo::session::scene::{Ask, Panels, Sequence};
+use hydroservo::session::teach::{Outcome, Prediction, Source, truth};
+use hydroservo::session::{Link, Readouts, Session, Settings, Tab, lessons};
+use hydroservo::sim::analysis::{self, Fate};
+use hydroservo::sim::{InitialBacklash, Method, Order, PhysicalParams, Plant};
+
+/// Contract: every lesson file reads; there are at least four, each of 3 to 8 steps, in
+/// the order of the model's progression.
+#[test]
+fn the_lessons_read() {
+    for (name, r) in lessons::read_all() {
+        assert!(r.is_ok(), "{name}: {}", r.unwrap_err());
+    }
+    let ids: Vec<&str> = lessons::all().iter().map(|l| l.id.as_str()).collect();
+    assert_eq!(ids, ["backlash", "second-order", "third-order", "paper"]);
+    for l in lessons::all() {
+        assert!(
+            (3..=8).contains(&l.scenes.len()),
+            "{}: {} steps",
+            l.id,
+            l.scenes.len()
+        );
+    }
+}
+
+/// Contract: opening a step sets the scenario and view its link names, its panels and
+/// camera, pins its figure, and hides the run exactly when it asks a question.
+#[test]
+fn every_step_sets_what_it_names() {
+    for l in lessons::all() {
+        for (i, scene) in l.scenes.iter().enumerate() {
+            let mut s = Session::new(Settings::default());
+            assert!(s.open_lesson(&l.id, i));
+            let want = Link::parse(&scene.link, &Link::default()).unwrap();
+            let at = format!("{} step {}", l.id, i + 1);
+            assert_eq!(*s.settings(), want.settings, "{at}");
+            assert_eq!(s.prefs().tab, want.tab, "{at}");
+            if want.tab == Tab::Analysis {
+                assert_eq!(s.analysis_view(), want.view, "{at}");
+            }
+            assert_eq!(s.panels(), scene.panels, "{at}");
+            assert_eq!(
+                s.pinned().len(),
+                if scene.pin.is_some() { 3 } else { 0 },
+                "{at}"
+            );
+            assert_eq!(s.outcome_hidden(), scene.question.is_some(), "{at}");
+            assert_eq!(s.run().playing(), scene.question.is_none(), "{at}");
+            assert!(s.notice().is_none(), "{at}: {:?}", s.notice());
+            let t = s.teaching().unwrap();
+            assert_eq!((t.step, t.steps()), (i, l.scenes.len()), "{at}");
+        }
+    }
+}
+
+/// Contract: every question has an answer for its scenario, and committing to the answer
+/// is judged right, to another answer wrong; the run then plays.
+#[test]
+fn every_question_is_answered_by_the_model() {
+    for l in lessons::all() {
+        for (i, scene) in l.scenes.iter().enumerate() {
+            let Some(q) = &scene.question else { continue };
+            let at = format!("{} step {}", l.id, i + 1);
+            let settings = Link::parse(&scene.link, &Link::default()).unwrap().settings;
+            let r = Readouts::compute(&settings).unwrap();
+            let t = truth(q.ask, &settings, &r).unwrap_or_else(|e| panic!("{at}: {e}"));
+            assert!(!t.why.is_empty(), "{at}");
+            let wrong = match t.value {
+                Prediction::Fate(o) => {
+                    Prediction::Fate(*Outcome::ALL.iter().find(|&&x| x != o).unwrap())
+                }
+                Prediction::Number(v) => Prediction::Number(2.0 * v),
+                Prediction::Boundary(x) => Prediction::Boundary(2.0 * x),
+            };
+            for (p, right) in [(t.value, true), (wrong, false)] {
+                let mut s = Session::new(Settings::default());
+                s.open_lesson(&l.id, i);
+                if let Prediction::Boundary(x0) = p {
+                    s.set_settings(Settings {
+                        x0,
+                        ..*s.settings()
+                    });
+                }
+                assert!(s.outcome_hidden(), "{at}");
+                s.predict(p);
+                let v = s.teaching().unwrap().verdict.clone().unwrap();
+                assert_eq!(v.right, right, "{at}: {}", v.line);
+                assert!(!s.outcome_hidden() && s.run().playing(), "{at}");
+            }
+        }
+    }
+}
+
+/// Contract: the fates the questions ask about are the runs' own: a run of the step's
+/// scenario, long enough, ends as the answer says (dies out: |x_k| at the end within
+/// 1 % of h; grows: past 100·x0; a cycle: neither).
+#[test]
+fn fate_answers_are_what_the_runs_do() {
+    use hydroservo::sim::{SimOptions, simulate};
+    for l in lessons::all() {
+        for (i, scene) in l.scenes.iter().enumerate() {
+            if scene.question.as_ref().map(|q| q.ask) != Some(Ask::Fate) {
+                continue;
+            }
+            let at = format!("{} step {}", l.id, i + 1);
+            let settings = Link::parse(&scene.link, &Link::default()).unwrap().settings;
+            let r = Readouts::compute(&settings).unwrap();
+            let Prediction::Fate(o) = truth(Ask::Fate, &settings, &r).unwrap().value else {
+                panic!("{at}");
+            };
+            let (scenario, opts) = settings.run_setup().unwrap();
+            let long = SimOptions {
+                duration: 2.0,
+                ..opts
+            };
+            let run = simulate(&scenario, &long);
+            let (h, x0) = (settings.h, settings.x0.abs());
+            let grew = match &run {
+                Err(_) => true,
+                Ok(t) => t.samples.iter().any(|s| s.x.abs() > 100.0 * x0),
+            };
+            let last = run.as_ref().ok().and_then(|t| t.samples.last().copied());
+            match o {
+                Outcome::Grows => assert!(grew, "{at}: did not grow"),
+                Outcome::DiesOut => {
+                    let s = last.unwrap();
+                    assert!(
+                        !grew && s.xk.abs() < 0.01 * h,
+                        "{at}: x_k = {} at the end",
+                        s.xk
+                    );
+                }
+                Outcome::Cycle => {
+                    let s = last.unwrap();
+                    let tail = run.as_ref().unwrap().samples.iter().rev().take(2000);
+                    let amp = tail.map(|s| s.x.abs()).fold(0.0, f64::max);
+                    assert!(
+                        !grew && amp > h,
+                        "{at}: amplitude {amp} at the end, x_k {}",
+                        s.xk
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn third(v: f64) -> Plant {
+    PhysicalParams::default().third_order(v).unwrap()
+}
+
+fn x0c_over_h(p: &Plant) -> f64 {
+    let h = 2e-5;
+    let r = analysis::critical(p, h, InitialBacklash::FromBelow, Method::Exact, 1e-9).unwrap();
+    r.x0_critical.unwrap() / h
+}
+
+/// Contract: the numbers the captions state are the model's, to the digits printed.
+#[test]
+fn the_captions_numbers_are_the_models() {
+    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
+    // The existence threshold K·T = 3.0448 (lessons 1, 2 and 4).
+    let cycle = |kt: f64| {
+        let p = Plant::second(1000.0, kt / 1000.0).unwrap();
+        analysis::limit_cycle(&p, 1e-4, Method::Exact)
+            .unwrap()
+            .cycle
+    };
+    assert!(cycle(3.0449).is_some() && cycle(3.0447).is_none());
+    // Fig. 7's K·T ≈ 1488 and its cycle A/h = 48.13 (lessons 2 and 4).
+    let fig7 = lessons::find("second-order").unwrap().scenes[0]
+        .link
+        .clone();
+    let s = Link::parse(&fig7, &Link::default()).unwrap().settings;
+    let p = s.plant().unwrap();
+    assert!(close(p.kt(), 1488.0, 0.5), "K·T = {}", p.kt());
+    let a = analysis::limit_cycle(&p, s.h, Method::Exact)
+        .unwrap()
+        .cycle
+        .unwrap();
+    assert!(
+        close(a.amplitude / s.h, 48.13, 0.005),
+        "A/h = {}",
+        a.amplitude / s.h
+    );
+    // The paper's printed second order: K·T = 0.229, no cycle.
+    assert!(close(957.0 * 2.39e-4, 0.229, 0.0005));
+    // v* = 1.5328 %, the margins at 1.48 % and 1.5 % (lessons 3 and 4).
+    let vs = PhysicalParams::default()
+        .hurwitz_boundary()
+        .unwrap()
+        .unwrap();
+    assert!(close(vs * 100.0, 1.5328, 5e-5), "v* = {vs}");
+    assert!(close(third(0.0148).hurwitz_margin(), 0.0075, 5e-5));
+    assert!(close(third(0.015).hurwitz_margin(), 0.0046, 5e-5));
+    // x0_c/h over v (lesson 3): 11.0 at 1.6 %, 5.58 at 2 %, 3.21 at 3 %.
+    assert!(close(x0c_over_h(&third(0.016)), 11.0, 0.05));
+    assert!(close(x0c_over_h(&third(0.02)), 5.58, 0.005));
+    assert!(close(x0c_over_h(&third(0.03)), 3.21, 0.005));
+    // The paper's runs (K = 1000, 2ζ = 0.483438): 5.5163·h and A* = 3.254·h (lesson 4);
+    // the printed Table 1 row: 5.6549·h.
+    let runs = Plant::third(1000.0, 5.467e-4, 0.241_719).unwrap();
+    assert!(close(x0c_over_h(&runs), 5.5163, 5e-5));
+    let r =
+        analysis::critical(&runs, 2e-5, InitialBacklash::FromBelow, Method::Exact, 1e-9).unwrap();
+    assert!(close(r.orbit.unwrap().amplitude / 2e-5, 3.254, 5e-4));
+    let printed = Plant::third(997.55, 5.467e-4, 0.485_438 / 2.0).unwrap();
+    assert!(
+        close(x0c_over_h(&printed), 5.6549, 5e-5),
+        "{}",
+        x0c_over_h(&printed)
+    );
+    // The fate at v = 1.5 %: the exact run dies out, the paper's RK4 (hold) does not.
+    assert_eq!(
+        fate_of("order=3&h=0.00002&v=0.015&x0=0.0004", Order::Third),
+        Fate::Converged
+    );
+}
+
+fn fate_of(link: &str, order: Order) -> Fate {
+    let s = Link::parse(link, &Link::default()).unwrap().settings;
+    assert_eq!(s.order, order);
+    analysis::classify(&s.scenario().unwrap(), s.method()).unwrap()
+}
+
+/// Contract: `lesson=ID&step=N` opens that step, and the link written back is the same;
+/// a changed scenario is written after it; a bad lesson, step or sequence is a notice
+/// and the rest of the link is used.
+#[test]
+fn links_open_lesson_steps() {
+    let mut s = Session::new(Settings::default());
+    s.open_link("lesson=third-order&step=3");
+    assert_eq!(s.teaching().unwrap().step, 2);
+    assert_eq!(s.link(), "lesson=third-order&step=3");
+    assert!(s.notice().is_none());
+    s.open_link("lesson=third-order&step=3&h=4e-5");
+    assert_eq!(s.settings().h, 4e-5);
+    assert!(
+        s.link()
+            .starts_with("lesson=third-order&step=3&order=3&h=0.00004"),
+        "{}",
+        s.link()
+    );
+    let mut back = Session::new(Settings::default());
+    back.open_link(&s.link());
+    assert_eq!(back.settings(), s.settings());
+    assert_eq!(back.teaching().unwrap().step, 2);
+    s.open_link("lesson=nope&h=3e-5");
+    assert!(s.teaching().is_none());
+    assert_eq!(s.settings().h, 3e-5);
+    assert!(
+        s.notice().unwrap().contains("no lesson “nope”"),
+        "{:?}",
+        s.notice()
+    );
+    s.open_link("lesson=backlash&step=99");
+    assert_eq!(s.teaching().unwrap().step, 3);
+    assert!(s.notice().unwrap().contains("past the last step"));
+    s.open_link("lesson=backlash&step=x");
+    assert_eq!(s.teaching().unwrap().step, 0);
+    assert!(s.notice().is_some());
+    s.open_link("scenes=damaged&tab=time");
+    assert!(s.teaching().is_none());
+    assert_eq!(s.prefs().tab, Tab::Time);
+    assert!(s.notice().unwrap().contains("damaged"), "{:?}", s.notice());
+    s.open_link("projector=1&h=2e-5");
+    assert!(s.prefs().projector);
+    assert!(s.link().ends_with("&projector=1"));
+}
+
+/// Contract: a lecturer's scenes are saved, reordered, removed, exported and imported as
+/// a file, shared as one link that opens them, and presented step by step; a malformed
+/// file changes nothing.
+#[test]
+fn a_lecture_is_made_shared_and_presented() {
+    let mut s = Session::new(Settings::default());
+    s.open_link("order=3&h=2e-5&v=0.02&x0=1.4e-4&tab=phase");
+    assert!(s.add_scene("Growth", "Above x0_c."));
+    s.open_link("order=2&h=1e-4&manual=1&k=1000&t=0.01&x0=5e-4&tab=motion");
+    assert!(s.add_scene("Cycle", "K·T = 10."));
+    s.move_scene(1, true);
+    let titles: Vec<&str> = s
+        .lecture()
+        .scenes
+        .iter()
+        .map(|c| c.title.as_str())
+        .collect();
+    assert_eq!(titles, ["Cycle", "Growth"]);
+    let file = s.export_lecture().unwrap();
+    let mut other = Session::new(Settings::default());
+    assert_eq!(other.import_lecture(&file), Ok(2));
+    assert_eq!(other.lecture(), s.lecture());
+    assert!(other.import_lecture("{ not json").is_err());
+    assert_eq!(
+        other.lecture(),
+        s.lecture(),
+        "a bad file changed the lecture"
+    );
+    // One link opens the sequence at its first scene.
+    let link = s.lecture_link().unwrap();
+    let mut student = Session::new(Settings::default());
+    student.open_link(&link);
+    let t = student.teaching().unwrap();
+    assert_eq!((t.source.clone(), t.steps()), (Source::Shared, 2));
+    assert_eq!(student.prefs().tab, Tab::Motion);
+    assert_eq!(student.settings().order, Order::Second);
+    student.next_step();
+    assert_eq!(student.prefs().tab, Tab::Phase);
+    assert_eq!(
+        student.link(),
+        format!("{}&step=2", link.trim_end_matches("&step=1"))
+    );
+    // Presenting, and Reset All back to the scene after a change.
+    assert!(s.present_lecture());
+    s.set_settings(Settings {
+        h: 5e-5,
+        ..*s.settings()
+    });
+    s.reset_all();
+    assert_eq!(s.settings().h, 1e-4);
+    s.remove_scene(0);
+    assert_eq!(s.lecture().scenes.len(), 1);
+    let seq: Sequence = Sequence::from_json(&s.export_lecture().unwrap()).unwrap();
+    assert_eq!(seq.scenes[0].title, "Growth");
+    assert_eq!(seq.scenes[0].panels, Panels::default());
+}
+
+/// Contract: Reset All outside a lesson restores the default scenario and view, keeping
+/// the projector look.
+#[test]
+fn reset_all_restores_the_defaults() {
+    let mut s = Session::new(Settings::default());
+    s.open_link("order=2&h=1e-4&tab=motion&projector=1");
+    s.pin_current();
+    s.reset_all();
+    assert_eq!(*s.settings(), Settings::default());
+    assert_eq!(s.prefs().tab, Tab::Both);
+    assert!(s.pinned().is_empty());
+    assert!(s.prefs().projector);
+}

@@ -322,7 +322,7 @@ fn presets_are_valid_and_named_right() {
 fn a_link_keeps_the_keys_it_can_read() {
     use hydroservo::session::{AnalysisView, Session, Tab};
     let mut s = Session::new(Settings::default());
-    s.open_link("order=2&h=3.5e-5&x0=abc&lesson=backlash&step=2&tab=analysis&view=sweeps");
+    s.open_link("order=2&h=3.5e-5&x0=abc&colour=red&zoom=2&tab=analysis&view=sweeps");
     assert_eq!(s.settings().order, Order::Second);
     assert_eq!(s.settings().h, 3.5e-5);
     assert_eq!(
@@ -333,7 +333,7 @@ fn a_link_keeps_the_keys_it_can_read() {
     assert_eq!(s.prefs().tab, Tab::Analysis);
     assert_eq!(s.analysis_view(), AnalysisView::Sweeps);
     let notice = s.notice().expect("a notice").to_owned();
-    for named in ["“x0”", "“lesson”", "“step”"] {
+    for named in ["“x0”", "“colour”", "“zoom”"] {
         assert!(notice.contains(named), "{named} in {notice}");
     }
     assert!(!notice.contains("“h”"), "{notice}");

@@ -39,11 +39,17 @@ fn every_control_has_an_accessible_label() {
         "Backlash h (µm)",
         "Air volume ratio v (%)",
         "Initial displacement x0 (µm)",
-        "Speed (sim s per s)",
+        "sim s/s",
     ] {
         h.get_by_role_and_label(Role::Slider, label);
     }
-    for label in ["Preset", "Initial backlash", "Integrator", "Theme"] {
+    for label in [
+        "Preset",
+        "Initial backlash",
+        "Integrator",
+        "Look",
+        "Lessons",
+    ] {
         h.get_by_label(label);
     }
     for label in [
@@ -54,6 +60,11 @@ fn every_control_has_an_accessible_label() {
         "Pause",
         "Step",
         "Restart",
+        "Reset all",
+        "Slow",
+        "Normal",
+        "Fast",
+        "?",
         "Reset to defaults",
         "Live",
         "Instant",

@@ -21,7 +21,7 @@ pub enum ViewMode {
 }
 
 /// Slowest and fastest speed factors offered (simulated seconds per real second).
-pub const SPEED_RANGE: (f64, f64) = (1e-4, 1.0);
+pub const SPEED_RANGE: (f64, f64) = (1e-6, 1.0);
 
 /// Which derivatives the phase views plot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

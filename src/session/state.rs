@@ -77,6 +77,8 @@ pub struct Session {
     pub(super) panels: Panels,
     /// The lecturer's own scenes and the sequence's title.
     pub(super) lecture: Lecture,
+    /// Counts the scenes applied (see [`Session::scene_generation`]).
+    pub(super) scene_generation: u64,
 }
 
 impl Session {
@@ -101,6 +103,7 @@ impl Session {
             teaching: None,
             panels: Panels::default(),
             lecture: Lecture::default(),
+            scene_generation: 0,
         }
     }
 

@@ -9,7 +9,7 @@ use super::link::Link;
 use super::phase::Camera;
 use super::prefs::{ViewMode, pace_speed};
 use super::readouts::Readouts;
-use super::scene::{Ask, Lecture, Panels, Quantity, Scene, SceneError, Sequence};
+use super::scene::{Ask, Lecture, Pace, Panels, Quantity, Scene, SceneError, Sequence};
 use super::settings::{Integrator, Settings};
 use super::state::Session;
 use super::{lessons, motion::Ghosts};
@@ -386,7 +386,7 @@ impl TeachKeys {
 /// A mark the x(t) plot draws at ±value (m) after a question is answered: the prediction
 /// and the model's answer, when they are lengths.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Mark {
+pub struct Level {
     /// The legend's words.
     pub name: &'static str,
     /// The level (m), drawn at ±value.
@@ -411,6 +411,19 @@ impl Session {
     /// The side panels shown.
     pub fn panels(&self) -> Panels {
         self.panels
+    }
+
+    /// Counts the scenes applied (a lesson step opened or reset): the UI sets its panels
+    /// when it changes.
+    pub fn scene_generation(&self) -> u64 {
+        self.scene_generation
+    }
+
+    /// Sets the live run's speed to a pace of the loop shown.
+    pub fn set_pace(&mut self, pace: Pace) {
+        if let Ok(plant) = self.run.settings().plant() {
+            self.prefs.speed = pace_speed(pace, &plant);
+        }
     }
 
     /// Whether the run is hidden until the step's question is answered.
@@ -494,24 +507,25 @@ impl Session {
                 Err(e) => t.unanswerable = Some(e),
             }
         }
+        self.ghosts = Ghosts::default();
         self.run.restart(settings);
         self.run.set_playing(true);
     }
 
     /// What the x(t) plot marks after the step's question was answered (lengths only).
-    pub fn prediction_marks(&self) -> Vec<Mark> {
+    pub fn prediction_marks(&self) -> Vec<Level> {
         let Some(v) = self.teaching.as_ref().and_then(|t| t.verdict.as_ref()) else {
             return Vec::new();
         };
         let h = self.settings.h;
         let lengths = |p: f64, t: f64, names: [&'static str; 2]| {
             vec![
-                Mark {
+                Level {
                     name: names[0],
                     value: p,
                     truth: false,
                 },
-                Mark {
+                Level {
                     name: names[1],
                     value: t,
                     truth: true,
@@ -583,6 +597,7 @@ impl Session {
         t.verdict = None;
         t.unanswerable = None;
         let scene = t.scene().clone();
+        self.scene_generation += 1;
         let opened = Link::open(&scene.link, &Link::default());
         self.notice = opened.notice();
         self.clear_view_state();

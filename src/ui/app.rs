@@ -2,11 +2,13 @@
 //! (panels and tabs laid out over the session).
 
 use super::analysis::{self, Action};
+use super::bars::Toggles;
 use super::export::{self, Note};
 use super::hook::{self, Report, Telemetry};
-use super::plots;
-use super::{bars, controls, phase, theme, web};
-use crate::session::{Session, Settings, Stored, Tab};
+use super::keys::{self, Action as Key};
+use super::scenes::{self, ScenesUi};
+use super::{bars, controls, phase, plots, teach, theme, web};
+use crate::session::{Prefs, Session, Settings, Stored, Tab};
 
 /// Where the settings and preferences are kept between visits (eframe's storage: the
 /// browser's local storage, natively a file).
@@ -18,7 +20,14 @@ const NARROW: f32 = 700.0;
 /// The hydroservo app: the session and what the UI keeps of its own.
 pub struct App {
     session: Session,
-    show_controls: bool,
+    /// What the bars open and close (the control panel, the scenes window, the overlay).
+    toggles: Toggles,
+    /// The lecture scenes window's own state.
+    scenes: ScenesUi,
+    /// The look applied (the projector look and the scale).
+    look: theme::Look,
+    /// The scene whose panels were last applied ([`Session::scene_generation`]).
+    scene_seen: u64,
     /// The first frame has not been laid out yet (it decides whether the window is narrow).
     first_frame: bool,
     plot_cache: plots::Cache,
@@ -53,7 +62,10 @@ impl App {
     fn with_session(session: Session) -> Self {
         Self {
             session,
-            show_controls: true,
+            toggles: Toggles::default(),
+            scenes: ScenesUi::default(),
+            look: theme::Look::default(),
+            scene_seen: 0,
             first_frame: true,
             plot_cache: plots::Cache::default(),
             export_note: Note::default(),
@@ -77,10 +89,15 @@ impl App {
         Report::of(&mut self.session, &self.telemetry, ctx)
     }
 
-    /// The central area: the tab bar, then the tab.
+    /// The central area: the tab bar, then the tab (or, while a lesson's question is
+    /// unanswered, the question in its place).
     fn central(&mut self, ui: &mut egui::Ui) {
         bars::tab_bar(ui, &mut self.session);
         ui.separator();
+        if self.session.outcome_hidden() {
+            teach::question_card(ui, &mut self.session);
+            return;
+        }
         let note = &self.export_note;
         match self.session.prefs().tab {
             Tab::Time => plots::time_view(ui, &mut self.session, &mut self.plot_cache, note),
@@ -140,10 +157,43 @@ impl App {
                     let mut settings = *self.session.settings();
                     controls::show(ui, &mut settings);
                     self.session.set_settings(settings);
-                    ui.separator();
-                    controls::readouts(ui, self.session.readouts());
+                    // The readouts would give a lesson's answer away before it is asked.
+                    if self.session.panels().readouts && !self.session.outcome_hidden() {
+                        ui.separator();
+                        controls::readouts(ui, self.session.readouts());
+                    }
                 });
             });
+    }
+
+    /// Carries out a keyboard shortcut.
+    fn shortcut(&mut self, ctx: &egui::Context, action: Key) {
+        let s = &mut self.session;
+        match action {
+            Key::TogglePlay => s.toggle_play(),
+            Key::Step => s.step(),
+            Key::NextSwitching => {
+                s.step_to_next_event();
+            }
+            Key::PreviousSwitching => {
+                s.step_to_previous_event();
+            }
+            Key::Restart => s.restart(),
+            Key::ResetAll => s.reset_all(),
+            Key::NextStep => s.next_step(),
+            Key::PreviousStep => s.previous_step(),
+            Key::Projector => s.set_prefs(Prefs {
+                projector: !s.prefs().projector,
+                ..*s.prefs()
+            }),
+            Key::Fullscreen => web::toggle_fullscreen(ctx),
+            Key::Pace(p) => s.set_pace(p),
+            Key::Help => self.toggles.help = !self.toggles.help,
+            Key::Close => {
+                self.toggles.help = false;
+                self.scenes.open = false;
+            }
+        }
     }
 
     /// Keeps the page's address bar on the current link (web).
@@ -161,18 +211,20 @@ impl App {
 impl eframe::App for App {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.telemetry.frame_started();
-        let (dt, space) = ctx.input(|i| (f64::from(i.stable_dt), i.key_pressed(egui::Key::Space)));
-        if space && !ctx.egui_wants_keyboard_input() {
-            self.session.toggle_play();
+        for action in keys::pressed(ctx) {
+            self.shortcut(ctx, action);
         }
+        let dt = ctx.input(|i| f64::from(i.stable_dt));
         if self.session.frame(dt) {
             ctx.request_repaint();
         }
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let prefs = *self.session.prefs();
+        theme::apply_look(ui.ctx(), &mut self.look, prefs.projector, prefs.scale);
         egui::Panel::top("top_bar").show(ui, |ui| {
-            bars::top_bar(ui, &mut self.session, &mut self.show_controls);
+            bars::top_bar(ui, &mut self.session, &mut self.toggles);
         });
         egui::Panel::bottom("status_bar").show(ui, |ui| {
             bars::status_bar(ui, &mut self.session, &self.export_note);
@@ -183,12 +235,23 @@ impl eframe::App for App {
         let narrow = ui.available_width() < NARROW;
         if std::mem::take(&mut self.first_frame) && narrow {
             // A phone or a narrow window opens on the plots; the controls are one tap away.
-            self.show_controls = false;
+            self.toggles.controls = false;
         }
-        if self.show_controls {
+        if self.session.scene_generation() != self.scene_seen {
+            // A lesson step shows the panels it needs (on a phone the controls stay folded).
+            self.scene_seen = self.session.scene_generation();
+            self.toggles.controls = self.session.panels().controls && !narrow;
+        }
+        teach::lesson_panel(ui, &mut self.session);
+        if self.toggles.controls {
             self.controls_panel(ui, narrow);
         }
         egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        let ctx = ui.ctx().clone();
+        scenes::take_dropped(&ctx, &mut self.session, &mut self.scenes);
+        self.scenes.open |= std::mem::take(&mut self.toggles.scenes);
+        scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
+        keys::help_window(&ctx, &mut self.toggles.help);
         self.sync_link();
         self.telemetry.frame_laid_out();
         if cfg!(target_arch = "wasm32") {

@@ -4,42 +4,131 @@
 use egui::Ui;
 
 use super::export::Note;
-use super::theme::theme_menu;
-use crate::session::prefs::SPEED_RANGE;
+use super::theme::theme_choice;
+use super::{teach, web};
+use crate::session::prefs::{SCALE_RANGE, SPEED_RANGE, pace_speed};
+use crate::session::scene::Pace;
 use crate::session::{Prefs, Session, Status, Tab, ViewMode};
+
+/// What the bars open and close.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(clippy::struct_excessive_bools, reason = "each is a toggle of the bar")]
+pub struct Toggles {
+    /// The control panel.
+    pub controls: bool,
+    /// The lecture scenes window.
+    pub scenes: bool,
+    /// The keyboard shortcuts overlay.
+    pub help: bool,
+}
+
+impl Default for Toggles {
+    fn default() -> Self {
+        Self {
+            controls: true,
+            scenes: false,
+            help: false,
+        }
+    }
+}
 
 /// Windows narrower than this (points) fold the speed, "keep running" and the theme
 /// into a menu, so that the top bar keeps to two short rows on a phone.
 const FOLD: f32 = 760.0;
 
-/// The top bar; `show_controls` is the control panel's toggle (offered on narrow windows
-/// or when the panel is hidden).
-pub fn top_bar(ui: &mut Ui, session: &mut Session, show_controls: &mut bool) {
+/// The top bar: the controls' toggle (on narrow windows or when the panel is hidden),
+/// live or instant, the time controls, the lessons, the speed, the look and the
+/// shortcuts' overlay.
+pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
     let folded = ui.available_width() < FOLD;
     ui.horizontal_wrapped(|ui| {
         ui.heading("hydroservo");
-        if ui.available_width() < 900.0 || !*show_controls {
-            ui.toggle_value(show_controls, "Controls")
+        if ui.available_width() < 900.0 || !toggles.controls {
+            ui.toggle_value(&mut toggles.controls, "Controls")
                 .on_hover_text("Show or hide the control panel");
         }
         ui.separator();
         mode_switch(ui, session);
         ui.separator();
         play_buttons(ui, session);
+        ui.separator();
+        teach::lessons_menu(ui, session, &mut toggles.scenes);
         if folded {
             ui.menu_button("More", |ui| {
+                pace_buttons(ui, session);
                 speed_controls(ui, session);
                 ui.separator();
-                theme_menu(ui);
+                look_controls(ui, session);
             })
             .response
-            .on_hover_text("The slow-motion speed, keep running, and the theme");
+            .on_hover_text("The speed, keep running, and the look");
         } else {
+            pace_buttons(ui, session);
             speed_controls(ui, session);
             ui.separator();
-            theme_menu(ui);
+            ui.menu_button("Look", |ui| look_controls(ui, session))
+                .response
+                .on_hover_text("Light or dark, the projector look, the scale, full screen");
+        }
+        if ui
+            .button("?")
+            .on_hover_text("Keyboard shortcuts (?)")
+            .clicked()
+        {
+            toggles.help = !toggles.help;
         }
     });
+}
+
+/// The projector look, the scale of text and lines, the theme and full screen.
+fn look_controls(ui: &mut Ui, session: &mut Session) {
+    let mut prefs = *session.prefs();
+    ui.checkbox(&mut prefs.projector, "Projector look (P)")
+        .on_hover_text("Light, high contrast, thicker lines: for a lecture hall");
+    ui.add(
+        egui::Slider::new(&mut prefs.scale, SCALE_RANGE.0..=SCALE_RANGE.1)
+            .step_by(0.05)
+            .text("Scale"),
+    )
+    .on_hover_text("The size of text and lines");
+    ui.add_enabled_ui(!prefs.projector, theme_choice);
+    if ui
+        .button("Full screen (F)")
+        .on_hover_text("The page or window full screen, on or off")
+        .clicked()
+    {
+        web::toggle_fullscreen(ui.ctx());
+    }
+    session.set_prefs(prefs);
+}
+
+/// PhET's three speeds over the slow-motion factor: a quarter, one or four of the loop's
+/// oscillations a second.
+fn pace_buttons(ui: &mut Ui, session: &mut Session) {
+    let live = session.prefs().mode == ViewMode::Live;
+    let Ok(plant) = session.run().settings().plant() else {
+        return;
+    };
+    let speed = session.prefs().speed;
+    for (pace, label, tip) in [
+        (
+            Pace::Slow,
+            "Slow",
+            "A quarter of an oscillation a second (1)",
+        ),
+        (Pace::Normal, "Normal", "About one oscillation a second (2)"),
+        (Pace::Fast, "Fast", "About four oscillations a second (3)"),
+    ] {
+        let s = pace_speed(pace, &plant);
+        let on = (speed - s).abs() <= 1e-9 * s;
+        if ui
+            .add_enabled(live, egui::Button::selectable(on, label))
+            .on_hover_text(tip)
+            .clicked()
+        {
+            session.set_pace(pace);
+        }
+    }
 }
 
 /// Live or instant.
@@ -74,7 +163,7 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
     }
     if ui
         .add_enabled(live, egui::Button::new("Step"))
-        .on_hover_text("Advance by one output interval and pause")
+        .on_hover_text("Advance by one output interval and pause (S)")
         .clicked()
     {
         session.step();
@@ -83,7 +172,7 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
         .add_enabled(live, egui::Button::new("Next switching"))
         .on_hover_text(
             "Advance to the run's next switching of the backlash or reversal, exactly (exact \
-             integrator), and pause",
+             integrator), and pause (N)",
         )
         .clicked()
     {
@@ -91,10 +180,18 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
     }
     if ui
         .button("Restart")
-        .on_hover_text("Start again from x0 at rest")
+        .on_hover_text("Start again from x0 at rest (R)")
         .clicked()
     {
         session.restart();
+    }
+    let what = if session.teaching().is_some() {
+        "Reset All: this step as it opened (Alt+R)"
+    } else {
+        "Reset All: the default scenario and view (Alt+R)"
+    };
+    if ui.button("Reset all").on_hover_text(what).clicked() {
+        session.reset_all();
     }
 }
 
@@ -106,7 +203,7 @@ fn speed_controls(ui: &mut Ui, session: &mut Session) {
         live,
         egui::Slider::new(&mut prefs.speed, SPEED_RANGE.0..=SPEED_RANGE.1)
             .logarithmic(true)
-            .text("Speed (sim s per s)"),
+            .text("sim s/s"),
     )
     .on_hover_text(
         "Slow-motion factor: simulated seconds per real second. The motion is \

@@ -78,6 +78,12 @@ fn number(
     changed
 }
 
+/// The x0 slider's reach (µm) either side of 0 for a play of `h` (m): 80·h, at least
+/// 200 µm.
+pub fn x0_span(h: f64) -> f64 {
+    (80.0 * h * 1e6).max(200.0)
+}
+
 /// Draws the controls and edits `s` in place.
 pub fn show(ui: &mut Ui, s: &mut Settings) {
     ui.heading("Scenario");
@@ -144,7 +150,7 @@ fn scenario_editor(ui: &mut Ui, s: &mut Settings) {
          More air makes the oil softer: T2 grows, ζ falls, and past v* the loop is unstable.",
         4,
     );
-    let x0_span = (80.0 * s.h * 1e6).max(200.0);
+    let x0_span = x0_span(s.h);
     scaled_slider(
         ui,
         &mut s.x0,

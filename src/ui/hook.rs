@@ -55,6 +55,44 @@ pub struct Report {
     pub cursor: Option<CursorReport>,
     /// egui points per device pixel.
     pub pixels_per_point: f32,
+    /// The app's lessons.
+    pub lessons: Vec<LessonReport>,
+    /// The sequence followed and its step, if any.
+    pub lesson: Option<StepReport>,
+    /// The projector look is on.
+    pub projector: bool,
+    /// The scale of text and lines.
+    pub scale: f32,
+    /// The run is hidden until the step's question is answered.
+    pub outcome_hidden: bool,
+}
+
+/// A lesson: its link id, title and number of steps.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LessonReport {
+    /// `lesson=` of a link.
+    pub id: String,
+    /// The title.
+    pub title: String,
+    /// How many steps.
+    pub steps: usize,
+}
+
+/// The step of the sequence followed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepReport {
+    /// The lesson's id (the sequence's, for a lecture).
+    pub id: String,
+    /// The sequence's title.
+    pub title: String,
+    /// The step, from 1.
+    pub step: usize,
+    /// How many steps.
+    pub steps: usize,
+    /// The step's title.
+    pub step_title: String,
+    /// Whether the step's question was answered right (once answered).
+    pub right: Option<bool>,
 }
 
 /// An event of the run, SI units.
@@ -305,6 +343,26 @@ impl Report {
                 .collect(),
             cursor: session.cursor().map(|t| CursorReport { t }),
             pixels_per_point: ctx.pixels_per_point(),
+            lessons: session
+                .lessons()
+                .iter()
+                .map(|l| LessonReport {
+                    id: l.id.clone(),
+                    title: l.title.clone(),
+                    steps: l.scenes.len(),
+                })
+                .collect(),
+            lesson: session.teaching().map(|t| StepReport {
+                id: t.sequence.id.clone(),
+                title: t.sequence.title.clone(),
+                step: t.step + 1,
+                steps: t.steps(),
+                step_title: t.scene().title.clone(),
+                right: t.verdict.as_ref().map(|v| v.right),
+            }),
+            projector: session.prefs().projector,
+            scale: session.prefs().scale,
+            outcome_hidden: session.outcome_hidden(),
         }
     }
 }

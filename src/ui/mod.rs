@@ -11,6 +11,8 @@
 //! - [`phase`]: the 3D phase-space view and its 2D projections.
 //! - [`motion`]: the hysteresis loop, the return map, the event log and the caption.
 //! - [`analysis`]: the Paper tab, stability map, sweeps and describing function.
+//! - [`teach`]: the lessons' picker and panel, and the question card; [`scenes`]: the
+//!   lecturer's scenes window; [`keys`]: keyboard shortcuts and their overlay.
 //! - [`export`]: saving exported files (a file natively, a download in the browser).
 //! - [`theme`]: fonts, theme and the series' colours.
 //! - [`web`]: what only the browser has (the address bar, its clock, downloads).
@@ -24,10 +26,13 @@ pub mod clip;
 pub mod controls;
 pub mod export;
 pub mod hook;
+pub mod keys;
 pub mod legend;
 pub mod motion;
 pub mod phase;
 pub mod plots;
+pub mod scenes;
+pub mod teach;
 pub mod theme;
 pub mod web;
 

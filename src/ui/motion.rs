@@ -10,7 +10,7 @@ use super::axis::Axes;
 use super::clip;
 use super::export::{self, Note};
 use super::legend::{self, Key, Mark};
-use super::theme::SERIES;
+use super::theme::{self, SERIES};
 use crate::session::Session;
 use crate::session::motion::{map_points, reversals};
 use crate::session::table::Table;
@@ -140,7 +140,7 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
             pu.add(
                 Line::new(mode_name(*mode), PlotPoints::from(pts))
                     .color(mode_color(*mode))
-                    .width(1.8),
+                    .width(theme::line(pu.ctx(), 1.8)),
             );
         }
         if let Some(c) = current {
@@ -235,7 +235,7 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         pu.add(
             Line::new("the map (exact)", PlotPoints::from(map.curve.clone()))
                 .color(SERIES[0])
-                .width(2.0),
+                .width(theme::line(pu.ctx(), 2.0)),
         );
         pu.add(
             Line::new("cobweb of this run", PlotPoints::from(cobweb))

@@ -1,6 +1,7 @@
 //! The stacked time plots x(t), y(t) = ẋ, z(t) = ẍ (the paper's notation) with linked time
 //! axes.
 
+use crate::ui::theme;
 use egui::{Color32, Id, Ui};
 use egui_plot::{Line, Plot, PlotPoint, PlotPoints, Points, Polygon};
 
@@ -12,6 +13,7 @@ use crate::session::decimate::{min_max, visible_range};
 use crate::session::keyed::Keyed;
 use crate::session::motion::Ghosts;
 use crate::session::table::Table;
+use crate::session::teach::Level;
 use crate::session::{Run, Session, ViewMode};
 use crate::sim::Sample;
 
@@ -36,6 +38,8 @@ pub struct View<'a> {
     pub ghosts: &'a Ghosts,
     /// Room to leave under the plots (points).
     pub below: f32,
+    /// Levels x(t) marks at ±value: a prediction and the model's answer (lessons).
+    pub marks: &'a [Level],
 }
 
 /// The run's generation and length, and the window's bounds (bits) and buckets.
@@ -147,6 +151,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
         let line = ui.text_style_height(&egui::TextStyle::Body) + 2.0;
         let below = line * caption.len() as f32 + if scrub { 26.0 } else { 0.0 };
         let cursor = session.cursor();
+        let marks = session.prediction_marks();
         let hover = show(
             ui,
             session.run(),
@@ -159,6 +164,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
                 cursor,
                 ghosts: session.ghosts(),
                 below,
+                marks: &marks,
             },
         );
         session.set_hover(hover);
@@ -211,7 +217,14 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) -> O
     };
     let ghost_of =
         |k: usize| -> Vec<&[PlotPoint]> { ghosts.iter().map(|g| g[k].as_slice()).collect() };
-    let mut hover = x_plot(ui, &frame, run, series, *view.show_xk, &ghost_of(0));
+    let mut hover = x_plot(
+        ui,
+        &frame,
+        (run, series),
+        *view.show_xk,
+        &ghost_of(0),
+        view.marks,
+    );
     let green = Color32::from_rgb(60, 170, 90);
     hover = hover.or(one_series_plot(
         ui,
@@ -222,7 +235,7 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) -> O
         ),
         Line::new("y = dx/dt", PlotPoints::Borrowed(&series[2]))
             .color(green)
-            .width(1.6),
+            .width(theme::line(ui.ctx(), 1.6)),
         (&ghost_of(1), "mm/s"),
     ));
     let red = Color32::from_rgb(200, 70, 90);
@@ -235,7 +248,7 @@ pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) -> O
         ),
         Line::new("z = d²x/dt²", PlotPoints::Borrowed(&series[3]))
             .color(red)
-            .width(1.6),
+            .width(theme::line(ui.ctx(), 1.6)),
         (&ghost_of(2), "m/s²"),
     ));
     hover.map(|t| t / T_SCALE)
@@ -296,7 +309,7 @@ impl Frame {
             pu.add(
                 egui_plot::VLine::new("", t)
                     .color(self.cursor_color)
-                    .width(1.5)
+                    .width(theme::line(pu.ctx(), 1.5))
                     .allow_hover(false),
             );
         }
@@ -308,10 +321,10 @@ impl Frame {
 fn x_plot(
     ui: &mut Ui,
     f: &Frame,
-    run: &Run,
-    series: &[Series; 4],
+    (run, series): (&Run, &[Series; 4]),
     show_xk: bool,
     ghosts: &[&[PlotPoint]],
+    marks: &[Level],
 ) -> Option<f64> {
     let [x, xk, ..] = series;
     let h = run.settings().h * X_SCALE;
@@ -334,6 +347,17 @@ fn x_plot(
             Mark::Line,
         ));
     }
+    let ink = ui.visuals().text_color();
+    let mark_color = |m: &Level| {
+        if m.truth {
+            ink
+        } else {
+            Color32::from_rgb(200, 60, 160)
+        }
+    };
+    for m in marks {
+        keys.push(Key::new(m.name, mark_color(m), Mark::Dashed));
+    }
     let plot = f
         .plot(ui, "x(t)", AxisSpec::linear("x (µm)"))
         .label_formatter(hover_label("µm"));
@@ -352,14 +376,25 @@ fn x_plot(
             pu.add(
                 Line::new("x_k", PlotPoints::Borrowed(xk))
                     .color(xk_color)
-                    .width(1.2),
+                    .width(theme::line(pu.ctx(), 1.2)),
             );
         }
         pu.add(
             Line::new("x", PlotPoints::Borrowed(x))
                 .color(accent)
-                .width(1.8),
+                .width(theme::line(pu.ctx(), 1.8)),
         );
+        for m in marks {
+            for sign in [-1.0, 1.0] {
+                pu.add(
+                    egui_plot::HLine::new(m.name, sign * m.value * X_SCALE)
+                        .color(mark_color(m))
+                        .style(egui_plot::LineStyle::Dashed { length: 8.0 })
+                        .width(theme::line(pu.ctx(), 1.5))
+                        .allow_hover(false),
+                );
+            }
+        }
         if let Some(c) = current {
             pu.add(
                 Points::new("", vec![[c.t * T_SCALE, c.x * X_SCALE]])

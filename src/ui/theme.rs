@@ -25,22 +25,17 @@ pub const SERIES: [Color32; 5] = [
 ];
 
 /// Light, dark or follow the system, as words (the symbol font is not bundled).
-pub fn theme_menu(ui: &mut egui::Ui) {
+pub fn theme_choice(ui: &mut egui::Ui) {
     let mut pref = ui.ctx().options(|o| o.theme_preference);
     let before = pref;
-    egui::ComboBox::from_label("Theme")
-        .selected_text(match pref {
-            egui::ThemePreference::Light => "Light",
-            egui::ThemePreference::Dark => "Dark",
-            egui::ThemePreference::System => "System",
-        })
-        .show_ui(ui, |ui| {
-            ui.selectable_value(&mut pref, egui::ThemePreference::Light, "Light");
-            ui.selectable_value(&mut pref, egui::ThemePreference::Dark, "Dark");
-            ui.selectable_value(&mut pref, egui::ThemePreference::System, "System");
-        })
-        .response
-        .on_hover_text("Light or dark colours, or those of the system");
+    ui.horizontal(|ui| {
+        ui.label("Theme");
+        ui.selectable_value(&mut pref, egui::ThemePreference::Light, "Light");
+        ui.selectable_value(&mut pref, egui::ThemePreference::Dark, "Dark");
+        ui.selectable_value(&mut pref, egui::ThemePreference::System, "System");
+    })
+    .response
+    .on_hover_text("Light or dark colours, or those of the system");
     if pref != before {
         ui.ctx().set_theme(pref);
     }
@@ -72,4 +67,79 @@ pub fn fonts() -> egui::FontDefinitions {
             .insert(family, vec!["Ubuntu-Light".into(), "egui-icons".into()]);
     }
     fonts
+}
+
+/// How much thicker the projector look draws the plotted lines.
+pub const PROJECTOR_LINES: f32 = 1.7;
+
+/// The id of the line-width factor in egui's memory (set each frame by [`apply_look`]).
+fn line_scale_id() -> egui::Id {
+    egui::Id::unique("hydroservo::theme::line-scale")
+}
+
+/// A plotted line's width (points) in the current look: `w`, thicker in the projector
+/// look.
+pub fn line(ctx: &egui::Context, w: f32) -> f32 {
+    w * ctx
+        .data(|d| d.get_temp::<f32>(line_scale_id()))
+        .unwrap_or(1.0)
+}
+
+/// The projector look's visuals: light, black text, strong strokes and grid, white
+/// backgrounds (dark backgrounds and thin grey lines wash out on a projector).
+pub fn projector_visuals() -> egui::Visuals {
+    let mut v = egui::Visuals::light();
+    let ink = Color32::BLACK;
+    v.override_text_color = Some(ink);
+    v.panel_fill = Color32::WHITE;
+    v.window_fill = Color32::WHITE;
+    v.extreme_bg_color = Color32::WHITE;
+    v.faint_bg_color = Color32::from_gray(238);
+    v.widgets.noninteractive.fg_stroke = egui::Stroke::new(1.5, ink);
+    v.widgets.noninteractive.bg_stroke = egui::Stroke::new(1.2, Color32::from_gray(120));
+    for w in [
+        &mut v.widgets.inactive,
+        &mut v.widgets.hovered,
+        &mut v.widgets.active,
+    ] {
+        w.fg_stroke = egui::Stroke::new(2.0, ink);
+    }
+    v.selection.stroke = egui::Stroke::new(2.0, ink);
+    v
+}
+
+/// What the look was before the projector look replaced it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Look {
+    /// The projector look is on.
+    projector: bool,
+    /// The theme preference to go back to when it is turned off.
+    before: Option<egui::ThemePreference>,
+    /// The scale last set.
+    scale: f32,
+}
+
+/// Applies the projector look and the scale of `prefs` to `ctx`, changing only what
+/// changed since `look` (the theme the user had is given back when the projector look is
+/// turned off).
+pub fn apply_look(ctx: &egui::Context, look: &mut Look, projector: bool, scale: f32) {
+    if projector != look.projector {
+        if projector {
+            look.before = Some(ctx.options(|o| o.theme_preference));
+            ctx.set_visuals_of(egui::Theme::Light, projector_visuals());
+            ctx.set_theme(egui::ThemePreference::Light);
+        } else {
+            ctx.set_visuals_of(egui::Theme::Light, egui::Visuals::light());
+            if let Some(before) = look.before.take() {
+                ctx.set_theme(before);
+            }
+        }
+        look.projector = projector;
+    }
+    let lines = if projector { PROJECTOR_LINES } else { 1.0 };
+    ctx.data_mut(|d| d.insert_temp(line_scale_id(), lines));
+    if (scale - look.scale).abs() > f32::EPSILON {
+        ctx.set_zoom_factor(scale);
+        look.scale = scale;
+    }
 }

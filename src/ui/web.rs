@@ -82,3 +82,52 @@ pub fn download(file: &str, contents: &[u8], mime: &str) -> Result<(), String> {
     web_sys::Url::revoke_object_url(&url).map_err(err)?;
     Ok(())
 }
+
+/// The page's address with `link` as its fragment (web); natively just `#link`, the part
+/// a published page's address takes.
+pub fn page_url(link: &str) -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        if let Some(window) = web_sys::window() {
+            let l = window.location();
+            let origin = l.origin().unwrap_or_default();
+            let path = l.pathname().unwrap_or_default();
+            return format!("{origin}{path}#{link}");
+        }
+    }
+    format!("#{link}")
+}
+
+/// Whether the page is shown full screen (web; natively the viewport says, see
+/// [`toggle_fullscreen`]).
+#[cfg(target_arch = "wasm32")]
+fn page_fullscreen() -> bool {
+    web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.fullscreen_element())
+        .is_some()
+}
+
+/// Full screen on or off: the browser's Fullscreen API (it must follow a click or a key
+/// press), natively the window's viewport command.
+pub fn toggle_fullscreen(ctx: &egui::Context) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = ctx;
+        let Some(document) = web_sys::window().and_then(|w| w.document()) else {
+            return;
+        };
+        if page_fullscreen() {
+            document.exit_fullscreen();
+        } else if let Some(root) = document.document_element()
+            && root.request_fullscreen().is_err()
+        {
+            log::warn!("the browser refused full screen");
+        }
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let full = ctx.input(|i| i.viewport().fullscreen.unwrap_or(false));
+        ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(!full));
+    }
+}

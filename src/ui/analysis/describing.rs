@@ -13,7 +13,7 @@ use crate::sim::{Order, describing};
 use crate::ui::axis::Axes;
 use crate::ui::clip;
 use crate::ui::legend::{self, Key, Mark};
-use crate::ui::theme::SERIES;
+use crate::ui::theme::{self, SERIES};
 
 /// The describing-function view of the settings' linear element.
 pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
@@ -139,14 +139,14 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
     plot.show(ui, |pu| {
         pu.add(
             Line::new("G(jω)", PlotPoints::from(ny))
-                .width(2.0)
+                .width(theme::line(pu.ctx(), 2.0))
                 .color(SERIES[0]),
         );
         let view = pu.plot_bounds();
         for part in clip::for_dashing(lo, &view, pu.auto_bounds()) {
             pu.add(
                 Line::new("−1/N(A)", PlotPoints::from(part))
-                    .width(2.0)
+                    .width(theme::line(pu.ctx(), 2.0))
                     .color(SERIES[2])
                     .style(LineStyle::Dashed { length: 6.0 }),
             );

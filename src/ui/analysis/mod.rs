@@ -9,6 +9,7 @@
 //! [`crate::session::link`]), a job in the session's `Analysis`, and a file here with its
 //! `ui` function.
 
+use crate::ui::theme;
 use egui::{Color32, Ui};
 use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points, VLine};
 
@@ -325,7 +326,7 @@ impl Figure {
                         ),
                         Mark::Line | Mark::Band => pu.add(
                             Line::new(s.name.clone(), PlotPoints::from(pts))
-                                .width(2.0)
+                                .width(theme::line(pu.ctx(), 2.0))
                                 .color(s.color),
                         ),
                     }

@@ -1,5 +1,6 @@
 //! The 2D projections y(x) and z(y) (Figs. 8 and 14), drawn with egui_plot.
 
+use crate::ui::theme;
 use egui::Ui;
 use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points};
 
@@ -143,7 +144,7 @@ fn projection(
                         Line::new(t.name.to_owned(), PlotPoints::from(part))
                             .color(t.color)
                             .style(style)
-                            .width(1.5),
+                            .width(theme::line(pu.ctx(), 1.5)),
                     );
                 }
             }

@@ -4,6 +4,7 @@
 //! switching surface ẋ = 0 with the points where the play closes, the hover readout, and
 //! the camera moved by the pointer.
 
+use crate::ui::theme;
 use std::fmt::Write as _;
 
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Ui, vec2};
@@ -300,7 +301,7 @@ fn paint_traces(
             paint_piece(
                 shapes,
                 &sp,
-                Stroke::new(1.8, t.color.gamma_multiply(alpha)),
+                Stroke::new(theme::line(ui.ctx(), 1.8), t.color.gamma_multiply(alpha)),
                 f.rect,
             );
             if let Some(p) = f.pointer.or_else(|| ui.ctx().pointer_latest_pos()) {

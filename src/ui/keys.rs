@@ -1,0 +1,197 @@
+//! Keyboard shortcuts (PhET's and a presentation clicker's), and the "?" overlay that
+//! lists them.
+
+use egui::{Key, Modifiers};
+
+use crate::session::scene::Pace;
+
+/// What a shortcut does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Play or pause.
+    TogglePlay,
+    /// One output interval, then pause.
+    Step,
+    /// To the next switching of the play, exactly.
+    NextSwitching,
+    /// To the switching before.
+    PreviousSwitching,
+    /// From x0 again.
+    Restart,
+    /// Reset All: the lesson step as it opened, or the defaults.
+    ResetAll,
+    /// The lesson's next step.
+    NextStep,
+    /// The lesson's step before.
+    PreviousStep,
+    /// The projector look on or off.
+    Projector,
+    /// Full screen on or off.
+    Fullscreen,
+    /// A pace of the live run.
+    Pace(Pace),
+    /// The shortcuts overlay, open or closed.
+    Help,
+    /// Closes the overlay or window on top.
+    Close,
+}
+
+/// One shortcut: its keys as shown, what it does, and the (modifiers, key) pairs.
+pub struct Shortcut {
+    /// The keys, as the overlay shows them.
+    pub keys: &'static str,
+    /// What they do.
+    pub what: &'static str,
+    /// The action.
+    pub action: Action,
+    /// The key presses that trigger it.
+    pub presses: &'static [(Modifiers, Key)],
+}
+
+const NONE: Modifiers = Modifiers::NONE;
+const ALT: Modifiers = Modifiers::ALT;
+const SHIFT: Modifiers = Modifiers::SHIFT;
+
+/// Every shortcut, in the order the overlay lists them.
+pub const SHORTCUTS: [Shortcut; 13] = [
+    Shortcut {
+        keys: "Space",
+        what: "Play or pause",
+        action: Action::TogglePlay,
+        presses: &[(NONE, Key::Space)],
+    },
+    Shortcut {
+        keys: "S",
+        what: "Step: one output interval, then pause",
+        action: Action::Step,
+        presses: &[(NONE, Key::S)],
+    },
+    Shortcut {
+        keys: "N",
+        what: "To the next switching of the play",
+        action: Action::NextSwitching,
+        presses: &[(NONE, Key::N)],
+    },
+    Shortcut {
+        keys: "B",
+        what: "Back to the switching before",
+        action: Action::PreviousSwitching,
+        presses: &[(NONE, Key::B)],
+    },
+    Shortcut {
+        keys: "R",
+        what: "Restart from x0",
+        action: Action::Restart,
+        presses: &[(NONE, Key::R)],
+    },
+    Shortcut {
+        keys: "Alt+R",
+        what: "Reset All: the lesson step as it opened, or the defaults",
+        action: Action::ResetAll,
+        presses: &[(ALT, Key::R)],
+    },
+    Shortcut {
+        keys: "Page Down or Right arrow",
+        what: "The lesson's next step (a presentation clicker's button)",
+        action: Action::NextStep,
+        presses: &[(NONE, Key::PageDown), (NONE, Key::ArrowRight)],
+    },
+    Shortcut {
+        keys: "Page Up or Left arrow",
+        what: "The lesson's step before",
+        action: Action::PreviousStep,
+        presses: &[(NONE, Key::PageUp), (NONE, Key::ArrowLeft)],
+    },
+    Shortcut {
+        keys: "1, 2, 3",
+        what: "Slow, normal or fast motion",
+        action: Action::Pace(Pace::Normal),
+        presses: &[],
+    },
+    Shortcut {
+        keys: "P",
+        what: "Projector look on or off",
+        action: Action::Projector,
+        presses: &[(NONE, Key::P)],
+    },
+    Shortcut {
+        keys: "F",
+        what: "Full screen on or off",
+        action: Action::Fullscreen,
+        presses: &[(NONE, Key::F)],
+    },
+    Shortcut {
+        keys: "?",
+        what: "This list of shortcuts",
+        action: Action::Help,
+        presses: &[(NONE, Key::Questionmark), (SHIFT, Key::Slash)],
+    },
+    Shortcut {
+        keys: "Esc",
+        what: "Close this list or the scenes window",
+        action: Action::Close,
+        presses: &[(NONE, Key::Escape)],
+    },
+];
+
+/// The paces' keys.
+const PACES: [(Key, Pace); 3] = [
+    (Key::Num1, Pace::Slow),
+    (Key::Num2, Pace::Normal),
+    (Key::Num3, Pace::Fast),
+];
+
+/// The shortcuts pressed this frame (none while a text field or another widget has the
+/// keyboard: a focused slider keeps its arrow keys).
+pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
+    let typing = ctx.egui_wants_keyboard_input() || ctx.memory(|m| m.focused().is_some());
+    let mut out = Vec::new();
+    ctx.input_mut(|i| {
+        // egui ignores extra Shift and Alt when it matches a key: Alt+R is taken before R.
+        for with_modifiers in [true, false] {
+            for s in &SHORTCUTS {
+                // Esc closes the overlay even from a focused widget.
+                if typing && s.action != Action::Close {
+                    continue;
+                }
+                let hit = s
+                    .presses
+                    .iter()
+                    .filter(|(m, _)| (*m != NONE) == with_modifiers)
+                    .any(|&(m, k)| i.consume_key(m, k));
+                if hit && !out.contains(&s.action) {
+                    out.push(s.action);
+                }
+            }
+        }
+        if !typing {
+            for (k, p) in PACES {
+                if i.consume_key(NONE, k) {
+                    out.push(Action::Pace(p));
+                }
+            }
+        }
+    });
+    out
+}
+
+/// The overlay listing the shortcuts (while `open`).
+pub fn help_window(ctx: &egui::Context, open: &mut bool) {
+    egui::Window::new("Keyboard shortcuts")
+        .open(open)
+        .collapsible(false)
+        .resizable(false)
+        .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+        .show(ctx, |ui| {
+            egui::Grid::new("shortcuts")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    for s in &SHORTCUTS {
+                        ui.label(egui::RichText::new(s.keys).strong());
+                        ui.label(s.what);
+                        ui.end_row();
+                    }
+                });
+        });
+}

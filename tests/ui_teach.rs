@@ -1,7 +1,7 @@
 //! Contract (issue 13), through kittest: every lesson step renders with every glyph it
 //! needs; a question hides the run until it is answered and then shows the verdict with
 //! the prediction drawn; the projector look and the scale change the look; Reset All
-//! restores the step; the shortcuts work; the lecture scenes window adds, imports (a
+//! restores the step; the shortcuts work; the lecture scenes dialog adds, imports (a
 //! dropped file) and refuses a bad file without losing anything.
 
 // Native only: it drives the UI through kittest.
@@ -89,6 +89,12 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
             let at = format!("{} step {}", l.id, i + 1);
             h.get_by_label(&scene.title);
             h.get_by_label(&format!("Step {} of {}", i + 1, l.scenes.len()));
+            let want = Link::parse(&scene.link, &Link::default()).unwrap().settings;
+            assert_eq!(
+                *h.state().session().settings(),
+                want,
+                "{at}: drawing the step changed its scenario"
+            );
             let Some(q) = &scene.question else {
                 assert!(h.query_by_label("Predict first").is_none(), "{at}");
                 continue;
@@ -253,6 +259,16 @@ fn reset_all_and_the_shortcuts() {
     h.step();
     h.step();
     assert!(h.query_by_label("Keyboard shortcuts").is_none());
+    // On a phone the list fits the screen's width, and its Close button closes it.
+    let mut phone = app(PHONE);
+    phone.key_press(egui::Key::Questionmark);
+    phone.step();
+    phone.step();
+    phone.try_snapshot("help_dialog_phone").unwrap();
+    phone.get_by_label("Close").click();
+    phone.step();
+    phone.step();
+    assert!(phone.query_by_label("Keyboard shortcuts").is_none());
     let before = h.state().session().prefs().speed;
     h.key_press(egui::Key::Num3);
     h.step();
@@ -294,10 +310,10 @@ fn drop_file(h: &mut Harness<'static, App>, name: &str, text: &str) {
     h.step();
 }
 
-/// Contract: the scenes window adds the current view as a scene; a dropped scene file
+/// Contract: the scenes dialog adds the current view as a scene; a dropped scene file
 /// replaces the lecture; a bad one is refused by name and changes nothing.
 #[test]
-fn the_scenes_window_adds_and_imports() {
+fn the_scenes_dialog_adds_and_imports() {
     let mut h = app(WIDE);
     h.get_by_label("Lessons").click();
     h.step();
@@ -315,6 +331,7 @@ fn the_scenes_window_adds_and_imports() {
     h.step();
     assert_eq!(h.state().session().lecture().scenes.len(), 1);
     h.get_by_label("1. Growth");
+    h.try_snapshot("scenes_dialog_wide").unwrap();
     let file = lessons::find("backlash").unwrap().to_json();
     drop_file(&mut h, "backlash.json", &file);
     h.get_by_label_contains("Imported 4 scenes from backlash.json");

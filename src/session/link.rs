@@ -3,8 +3,9 @@
 //! them) and the view it is shown in (the tab and the analysis view).
 //!
 //! Keys: `order h v x0 start manual k t zeta method dt rk4 duration` for the settings,
-//! `tab`, `view` and `axes` for the view. Every number is written in Rust's shortest round-trip
-//! form, so a link read back gives exactly the same settings.
+//! `tab`, `view`, `axes` and `mode` (`live` or `instant`) for the view. Every number is
+//! written in Rust's shortest round-trip form, so a link read back gives exactly the same
+//! settings.
 //!
 //! Two readings:
 //! - [`Settings::from_query`] is strict: the first unknown key, duplicate, bad value or
@@ -15,7 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::prefs::PhaseAxes;
+use super::prefs::{PhaseAxes, ViewMode};
 use super::settings::{Integrator, Settings, StartBacklash};
 use crate::sim::{Order, Rk4Backlash, SimError};
 
@@ -73,6 +74,9 @@ const VIEW_KEYS: [(&str, AnalysisView); 4] = [
     ("sweeps", AnalysisView::Sweeps),
     ("describing", AnalysisView::Describing),
 ];
+
+/// The link values of the view modes (`mode=`).
+const MODE_KEYS: [(&str, ViewMode); 2] = [("live", ViewMode::Live), ("instant", ViewMode::Instant)];
 
 /// The value of `key` in a link table.
 fn from_key<T: Copy>(table: &[(&str, T)], key: &str) -> Option<T> {
@@ -281,6 +285,8 @@ pub struct Link {
     pub view: AnalysisView,
     /// The phase views' axes.
     pub axes: PhaseAxes,
+    /// Live or instant.
+    pub mode: ViewMode,
 }
 
 /// A link as the app opened it: what could be read, and what could not.
@@ -323,6 +329,10 @@ impl Link {
         if self.axes != PhaseAxes::Paper {
             link.push_str("&axes=");
             link.push_str(key_of(&AXES_KEYS, self.axes));
+        }
+        if self.mode != ViewMode::Live {
+            link.push_str("&mode=");
+            link.push_str(key_of(&MODE_KEYS, self.mode));
         }
         link
     }
@@ -370,6 +380,10 @@ impl Link {
                 "view" => match from_key(&VIEW_KEYS, &value) {
                     Some(v) => link.view = v,
                     None => refused.push(bad("paper, map, sweeps or describing")),
+                },
+                "mode" => match from_key(&MODE_KEYS, &value) {
+                    Some(m) => link.mode = m,
+                    None => refused.push(bad("live or instant")),
                 },
                 k if SETTING_KEYS.contains(&k) => {
                     let mut probe = base.settings;
@@ -480,5 +494,31 @@ mod tests {
             (Tab::Analysis, AnalysisView::Map, 1e-5)
         );
         assert_eq!(Link::parse(&l.to_fragment(), &base), Ok(l));
+    }
+
+    /// Contract: `mode=instant` opens the instant view and is written back; the live view
+    /// (the default) is not written; another value is refused by name.
+    #[test]
+    fn the_mode_is_a_link_key() {
+        let base = Link::default();
+        let l = Link::parse("order=3&mode=instant", &base).expect("a good link");
+        assert_eq!(l.mode, ViewMode::Instant);
+        assert!(
+            l.to_fragment().ends_with("&mode=instant"),
+            "{}",
+            l.to_fragment()
+        );
+        assert_eq!(Link::parse(&l.to_fragment(), &base), Ok(l));
+        let live = Link::parse("order=3&mode=live", &base).expect("a good link");
+        assert_eq!(live.mode, ViewMode::Live);
+        assert!(!live.to_fragment().contains("mode"));
+        let o = Link::open("order=3&mode=fast", &base);
+        assert_eq!(o.link.mode, ViewMode::Live);
+        assert!(
+            o.notice()
+                .is_some_and(|n| n.contains("“mode” has the value “fast”")),
+            "{:?}",
+            o.notice()
+        );
     }
 }

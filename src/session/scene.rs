@@ -73,8 +73,7 @@ pub enum Pace {
 }
 
 /// What a question asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ask {
     /// The run's fate: dies out, settles on a cycle, or grows.
     Fate,
@@ -113,13 +112,73 @@ impl Quantity {
 }
 
 /// A question of a scene: the words, and what it asks for.
+///
+/// In a file it is one flat object: `{"prompt": …, "kind": "fate" | "number" |
+/// "boundary"}`, with `"quantity": …` for a number.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "QuestionFile", into = "QuestionFile")]
 pub struct Question {
     /// The question as the student reads it.
     pub prompt: String,
     /// What is asked for.
-    #[serde(flatten)]
     pub ask: Ask,
+}
+
+/// The kinds of [`Ask`], as a file names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum AskKind {
+    Fate,
+    Number,
+    Boundary,
+}
+
+/// A [`Question`] as written in a file. (A flattened, internally tagged [`Ask`] would say
+/// the same, but serde reads that through a buffer of every field, which cost the page
+/// 20 KB of wasm.)
+#[derive(Serialize, Deserialize)]
+struct QuestionFile {
+    prompt: String,
+    kind: AskKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    quantity: Option<Quantity>,
+}
+
+impl TryFrom<QuestionFile> for Question {
+    type Error = String;
+
+    fn try_from(f: QuestionFile) -> Result<Self, String> {
+        let ask = match (f.kind, f.quantity) {
+            (AskKind::Fate, None) => Ask::Fate,
+            (AskKind::Boundary, None) => Ask::Boundary,
+            (AskKind::Number, Some(quantity)) => Ask::Number { quantity },
+            (AskKind::Number, None) => {
+                return Err("a question of kind “number” needs a “quantity”".into());
+            }
+            (_, Some(_)) => {
+                return Err("only a question of kind “number” has a “quantity”".into());
+            }
+        };
+        Ok(Self {
+            prompt: f.prompt,
+            ask,
+        })
+    }
+}
+
+impl From<Question> for QuestionFile {
+    fn from(q: Question) -> Self {
+        let (kind, quantity) = match q.ask {
+            Ask::Fate => (AskKind::Fate, None),
+            Ask::Boundary => (AskKind::Boundary, None),
+            Ask::Number { quantity } => (AskKind::Number, Some(quantity)),
+        };
+        Self {
+            prompt: q.prompt,
+            kind,
+            quantity,
+        }
+    }
 }
 
 /// One scene: a scenario and view, with words.
@@ -408,6 +467,41 @@ mod tests {
             zoom: 1.0,
         });
         assert_eq!(bad_camera.validate(), Err(SceneError::Camera(1)));
+        // A question's kind and quantity must agree.
+        let mut asking = Sequence::new("a", "t", vec![scene("")]);
+        asking.scenes[0].question = Some(Question {
+            prompt: "How far?".into(),
+            ask: Ask::Number {
+                quantity: Quantity::CriticalX0,
+            },
+        });
+        let good = asking.to_json();
+        assert!(good.contains(r#""kind": "number""#), "{good}");
+        assert!(good.contains(r#""quantity": "critical_x0""#), "{good}");
+        assert_eq!(Sequence::from_json(&good).unwrap(), asking);
+        for (from, to, says) in [
+            (
+                r#""kind": "number""#,
+                r#""kind": "fate""#,
+                "only a question of kind",
+            ),
+            (
+                r#""quantity": "critical_x0""#,
+                r#""q": 1"#,
+                "needs a “quantity”",
+            ),
+            (
+                r#""kind": "number""#,
+                r#""kind": "guess""#,
+                "unknown variant",
+            ),
+        ] {
+            let e = Sequence::from_json(&good.replace(from, to)).unwrap_err();
+            assert!(
+                matches!(&e, SceneError::Json { message, .. } if message.contains(says)),
+                "{to}: {e}"
+            );
+        }
     }
 
     /// Contract: a damaged code is an error, not a panic, whatever the damage.

@@ -155,6 +155,7 @@ impl Session {
                 tab: self.prefs.tab,
                 view: self.analysis.view,
                 axes: self.prefs.phase.axes,
+                mode: self.prefs.mode,
             }
         };
         let opened = Link::open(&rest, &base);
@@ -172,6 +173,7 @@ impl Session {
             tab: self.prefs.tab,
             view: self.analysis.view,
             axes: self.prefs.phase.axes,
+            mode: self.prefs.mode,
         }
     }
 
@@ -181,6 +183,7 @@ impl Session {
         self.prefs.tab = link.tab;
         self.analysis.view = link.view;
         self.prefs.phase.axes = link.axes;
+        self.prefs.mode = link.mode;
         self.apply_settings(true);
     }
 

@@ -20,9 +20,9 @@ const NARROW: f32 = 700.0;
 /// The hydroservo app: the session and what the UI keeps of its own.
 pub struct App {
     session: Session,
-    /// What the bars open and close (the control panel, the scenes window, the overlay).
+    /// What the bars open and close (the control panel, the scenes dialog, the overlay).
     toggles: Toggles,
-    /// The lecture scenes window's own state.
+    /// The lecture scenes dialog's own state.
     scenes: ScenesUi,
     /// The look applied (the projector look and the scale).
     look: theme::Look,
@@ -209,8 +209,9 @@ impl App {
 }
 
 impl eframe::App for App {
-    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+    fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
         self.telemetry.frame_started();
+        self.telemetry.frame_cost(frame.info().cpu_usage);
         for action in keys::pressed(ctx) {
             self.shortcut(ctx, action);
         }

@@ -16,7 +16,7 @@ use crate::session::{Prefs, Session, Status, Tab, ViewMode};
 pub struct Toggles {
     /// The control panel.
     pub controls: bool,
-    /// The lecture scenes window.
+    /// The lecture scenes dialog.
     pub scenes: bool,
     /// The keyboard shortcuts overlay.
     pub help: bool,
@@ -54,20 +54,18 @@ pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
         ui.separator();
         teach::lessons_menu(ui, session, &mut toggles.scenes);
         if folded {
-            ui.menu_button("More", |ui| {
+            menu(ui, "More", &mut |ui| {
                 pace_buttons(ui, session);
                 speed_controls(ui, session);
                 ui.separator();
                 look_controls(ui, session);
             })
-            .response
             .on_hover_text("The speed, keep running, and the look");
         } else {
             pace_buttons(ui, session);
             speed_controls(ui, session);
             ui.separator();
-            ui.menu_button("Look", |ui| look_controls(ui, session))
-                .response
+            menu(ui, "Look", &mut |ui| look_controls(ui, session))
                 .on_hover_text("Light or dark, the projector look, the scale, full screen");
         }
         if ui
@@ -78,6 +76,12 @@ pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
             toggles.help = !toggles.help;
         }
     });
+}
+
+/// A menu button: one instance of egui's generic `menu_button` for every menu of the bar
+/// (each instance is about 20 KB of WebAssembly).
+pub fn menu(ui: &mut Ui, label: &str, add: &mut dyn FnMut(&mut Ui)) -> egui::Response {
+    ui.menu_button(label, |ui| add(ui)).response
 }
 
 /// The projector look, the scale of text and lines, the theme and full screen.

@@ -8,7 +8,8 @@
 //! module's bindings, which index.html names `hydroservo`).
 //!
 //! It is read-only: nothing in it changes the app, and keeping it costs a few
-//! microseconds a frame. It is documented in the README ("Test hook").
+//! microseconds a frame. It also gives what the last 120 frames cost (eframe's CPU time of
+//! a frame: the app's logic, layout and painting). It is documented in the README ("Test hook").
 
 use std::collections::BTreeMap;
 
@@ -65,6 +66,45 @@ pub struct Report {
     pub scale: f32,
     /// The run is hidden until the step's question is answered.
     pub outcome_hidden: bool,
+    /// `"live"` or `"instant"`.
+    pub mode: &'static str,
+    /// eframe's CPU time of the last frames (its logic and paint), once there are any.
+    pub frame_ms: Option<FrameTimes>,
+}
+
+/// Frame CPU times (ms) over the last [`FRAME_WINDOW`] frames.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FrameTimes {
+    /// How many frames the figures are of.
+    pub frames: usize,
+    /// The median.
+    pub median: f64,
+    /// The 95th percentile (nearest rank).
+    pub p95: f64,
+    /// The longest.
+    pub max: f64,
+}
+
+/// How many frames [`FrameTimes`] looks back on.
+pub const FRAME_WINDOW: usize = 120;
+
+impl FrameTimes {
+    /// The figures of `ms` (frame times in ms), or `None` if it is empty.
+    pub fn of(ms: impl IntoIterator<Item = f64>) -> Option<Self> {
+        let mut v: Vec<f64> = ms.into_iter().filter(|t| t.is_finite()).collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        // Nearest rank: the smallest value with at least q of the values at or below it.
+        let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
+        Some(Self {
+            frames: v.len(),
+            median: rank(0.5),
+            p95: rank(0.95),
+            max: v[v.len() - 1],
+        })
+    }
 }
 
 /// A lesson: its link id, title and number of steps.
@@ -264,9 +304,9 @@ pub fn widgets(ctx: &egui::Context) -> BTreeMap<String, Rect> {
     ctx.data(|d| d.get_temp(rects_id()).unwrap_or_default())
 }
 
-/// How many frames the app has drawn, and when the first was laid out and painted (ms
-/// after the page's navigation; web only).
-#[derive(Debug, Clone, Copy, Default)]
+/// How many frames the app has drawn, when the first was laid out and painted (ms after
+/// the page's navigation; web only), and what the last frames cost.
+#[derive(Debug, Clone, Default)]
 pub struct Telemetry {
     /// Frames drawn so far.
     pub frames: u64,
@@ -274,9 +314,21 @@ pub struct Telemetry {
     pub first_frame_ms: Option<f64>,
     /// When the second frame started (the first has been painted by then).
     pub first_paint_ms: Option<f64>,
+    /// The CPU times (ms) of the last [`FRAME_WINDOW`] frames, oldest first.
+    pub frame_ms: std::collections::VecDeque<f64>,
 }
 
 impl Telemetry {
+    /// Notes the CPU time of the frame before (eframe's `frame.info().cpu_usage`, s).
+    pub fn frame_cost(&mut self, cpu_s: Option<f32>) {
+        if let Some(s) = cpu_s.filter(|s| s.is_finite() && *s >= 0.0) {
+            if self.frame_ms.len() == FRAME_WINDOW {
+                self.frame_ms.pop_front();
+            }
+            self.frame_ms.push_back(f64::from(s) * 1e3);
+        }
+    }
+
     /// Notes the start of a frame (the first frame is painted once the second starts).
     pub fn frame_started(&mut self) {
         if self.frames == 1 && self.first_paint_ms.is_none() {
@@ -363,6 +415,11 @@ impl Report {
             projector: session.prefs().projector,
             scale: session.prefs().scale,
             outcome_hidden: session.outcome_hidden(),
+            mode: match session.prefs().mode {
+                crate::session::ViewMode::Live => "live",
+                crate::session::ViewMode::Instant => "instant",
+            },
+            frame_ms: FrameTimes::of(telemetry.frame_ms.iter().copied()),
         }
     }
 }
@@ -390,4 +447,30 @@ pub fn report_json() -> String {
             .unwrap_or_else(|e| format!("{{\"frames\":0,\"error\":{:?}}}", e.to_string())),
         None => "{\"frames\":0}".to_owned(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: the figures are nearest-rank percentiles of the finite times, and the
+    /// telemetry keeps only the last [`FRAME_WINDOW`] frames.
+    #[test]
+    fn frame_times_are_ranks_of_the_last_frames() {
+        assert_eq!(FrameTimes::of([]), None);
+        assert_eq!(FrameTimes::of([f64::NAN]), None);
+        let t = FrameTimes::of((1..=100).rev().map(f64::from).chain([f64::INFINITY])).unwrap();
+        assert_eq!((t.frames, t.median, t.p95, t.max), (100, 50.0, 95.0, 100.0));
+        let one = FrameTimes::of([2.5]).unwrap();
+        assert_eq!((one.median, one.p95, one.max), (2.5, 2.5, 2.5));
+        let mut tel = Telemetry::default();
+        tel.frame_cost(None);
+        tel.frame_cost(Some(f32::NAN));
+        assert!(tel.frame_ms.is_empty());
+        for i in 0..FRAME_WINDOW + 30 {
+            tel.frame_cost(Some(i as f32 * 1e-3));
+        }
+        assert_eq!(tel.frame_ms.len(), FRAME_WINDOW);
+        assert!((tel.frame_ms[0] - 30.0).abs() < 1e-3, "{}", tel.frame_ms[0]);
+    }
 }

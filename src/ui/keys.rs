@@ -128,7 +128,7 @@ pub const SHORTCUTS: [Shortcut; 13] = [
     },
     Shortcut {
         keys: "Esc",
-        what: "Close this list or the scenes window",
+        what: "Close this list or the scenes dialog",
         action: Action::Close,
         presses: &[(NONE, Key::Escape)],
     },
@@ -177,21 +177,25 @@ pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
 
 /// The overlay listing the shortcuts (while `open`).
 pub fn help_window(ctx: &egui::Context, open: &mut bool) {
-    egui::Window::new("Keyboard shortcuts")
-        .open(open)
-        .collapsible(false)
-        .resizable(false)
-        .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
-        .show(ctx, |ui| {
-            egui::Grid::new("shortcuts")
-                .num_columns(2)
-                .striped(true)
-                .show(ui, |ui| {
-                    for s in &SHORTCUTS {
-                        ui.label(egui::RichText::new(s.keys).strong());
-                        ui.label(s.what);
-                        ui.end_row();
-                    }
-                });
-        });
+    super::dialog::show(ctx, "Keyboard shortcuts", open, 560.0, |ui| {
+        if ui.available_width() < 440.0 {
+            // A phone: the keys above what they do, wrapped to the screen.
+            for s in &SHORTCUTS {
+                ui.label(egui::RichText::new(s.keys).strong());
+                ui.indent(s.keys, |ui| ui.label(s.what));
+                ui.add_space(2.0);
+            }
+            return;
+        }
+        egui::Grid::new("shortcuts")
+            .num_columns(2)
+            .striped(true)
+            .show(ui, |ui| {
+                for s in &SHORTCUTS {
+                    ui.label(egui::RichText::new(s.keys).strong());
+                    ui.label(s.what);
+                    ui.end_row();
+                }
+            });
+    });
 }

@@ -12,7 +12,7 @@
 //! - [`motion`]: the hysteresis loop, the return map, the event log and the caption.
 //! - [`analysis`]: the Paper tab, stability map, sweeps and describing function.
 //! - [`teach`]: the lessons' picker and panel, and the question card; [`scenes`]: the
-//!   lecturer's scenes window; [`keys`]: keyboard shortcuts and their overlay.
+//!   lecturer's scenes dialog; [`keys`]: keyboard shortcuts and their overlay.
 //! - [`export`]: saving exported files (a file natively, a download in the browser).
 //! - [`theme`]: fonts, theme and the series' colours.
 //! - [`web`]: what only the browser has (the address bar, its clock, downloads).
@@ -24,6 +24,7 @@ pub mod axis;
 pub mod bars;
 pub mod clip;
 pub mod controls;
+pub mod dialog;
 pub mod export;
 pub mod hook;
 pub mod keys;

@@ -1,4 +1,4 @@
-//! The lecturer's scenes window: save the current view as a scene with a caption, reorder
+//! The lecturer's scenes dialog: save the current view as a scene with a caption, reorder
 //! and delete scenes, present them, export and import them as a file (or drop one on the
 //! window), and copy one link that opens them all.
 
@@ -68,14 +68,12 @@ pub fn take_dropped(ctx: &egui::Context, session: &mut Session, state: &mut Scen
     }
 }
 
-/// The window (while open).
+/// The lecture scenes dialog (while open).
 pub fn window(ctx: &egui::Context, session: &mut Session, state: &mut ScenesUi, note: &Note) {
     let mut open = state.open;
-    egui::Window::new("Lecture scenes")
-        .open(&mut open)
-        .default_width(420.0)
-        .vscroll(true)
-        .show(ctx, |ui| body(ui, session, state, note));
+    super::dialog::show(ctx, "Lecture scenes", &mut open, 460.0, |ui| {
+        body(ui, session, state, note);
+    });
     state.open = open;
 }
 

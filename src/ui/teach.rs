@@ -14,7 +14,7 @@ pub const BESIDE: f32 = 1100.0;
 /// The Lessons menu: each lesson (its summary as the tooltip) from its first step; and,
 /// in a sequence, leaving it.
 pub fn lessons_menu(ui: &mut Ui, session: &mut Session, show_scenes: &mut bool) {
-    ui.menu_button("Lessons", |ui| {
+    super::bars::menu(ui, "Lessons", &mut |ui| {
         for l in session.lessons() {
             if ui.button(&l.title).on_hover_text(&l.summary).clicked() {
                 let id = l.id.clone();
@@ -36,7 +36,6 @@ pub fn lessons_menu(ui: &mut Ui, session: &mut Session, show_scenes: &mut bool) 
             ui.close();
         }
     })
-    .response
     .on_hover_text("Lessons that follow the paper's story, step by step");
 }
 
@@ -211,9 +210,13 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
         Ask::Boundary => {
             let s = *session.settings();
             let mut x0 = s.x0 * 1e6;
-            ui.add(egui::Slider::new(&mut x0, 0.0..=super::controls::x0_span(s.h)).text("x0 (µm)"))
-                .on_hover_text("Where you think decay turns into growth");
-            if (x0 * 1e-6 - s.x0).abs() > 0.0 {
+            let span = super::controls::x0_span(s.h);
+            let moved = ui
+                .add(egui::Slider::new(&mut x0, 0.0..=span).text("x0 (µm)"))
+                .on_hover_text("Where you think decay turns into growth")
+                .changed();
+            // Only a move sets x0 (µm and back is not exact in floating point).
+            if moved {
                 session.set_settings(crate::session::Settings { x0: x0 * 1e-6, ..s });
             }
             let s = *session.settings();

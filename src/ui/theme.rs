@@ -41,16 +41,21 @@ pub fn theme_choice(ui: &mut egui::Ui) {
     }
 }
 
-/// The app's fonts: egui's Ubuntu Light for all text, monospace included, and egui's
-/// icons. egui's monospace font (Hack, 309 KB) is left out to keep the page's wasm under
-/// its 4 MB budget; the app shows no code, and Ubuntu Light has every glyph the UI uses
-/// (the UI tests fail on a missing glyph).
+/// The app's one text face: egui's Ubuntu Light without the scripts and tables the app has
+/// no use for (270 KB instead of 362 KB; `scripts/subset-font.sh` makes it and says what
+/// it keeps, `tests/fonts.rs` checks it glyph for glyph against the original).
+pub const TEXT_FONT: &[u8] = include_bytes!("../../assets/fonts/UbuntuLight-hydroservo.ttf");
+
+/// The app's fonts: [`TEXT_FONT`] for all text, monospace included, and egui's icons.
+/// egui's monospace font (Hack, 309 KB) is left out to keep the page's wasm under its
+/// 4 MB budget; the app shows no code, and the text face has every glyph the UI uses (the
+/// UI tests fail on a missing glyph).
 pub fn fonts() -> egui::FontDefinitions {
     use egui::epaint::text::{FontData, FontTweak};
     let mut fonts = egui::FontDefinitions::empty();
     fonts.font_data.insert(
         "Ubuntu-Light".into(),
-        std::sync::Arc::new(FontData::from_static(epaint_default_fonts::UBUNTU_LIGHT)),
+        std::sync::Arc::new(FontData::from_static(TEXT_FONT)),
     );
     fonts.font_data.insert(
         "egui-icons".into(),

@@ -277,6 +277,38 @@ def view_drag(browser, server):
         check(abs(dpitch) > 0.01, f"pitch moved {dpitch}")
 
 
+def instant_drag_frame_times(browser, server):
+    """Figures, not a pass/fail on time (issue 14): eframe's frame CPU time while the v
+    slider is dragged to and fro between about 0.6 % and 1.4 % in the instant view, for a
+    short run and a long one."""
+    for duration in ("0.2", "2"):
+        link = f"order=3&h=2e-5&v=0.01&x0=1e-4&duration={duration}&mode=instant"
+        with Page(browser, server.url(link)) as p:
+            r = p.wait(lambda q: q.get("frame_ms") is not None, "frame times")
+            check(r["mode"] == "instant", f"mode {r['mode']} from {link}")
+            rect = r["widgets"]["Air volume ratio v (%)"]
+            y = (rect[1] + rect[3]) / 2
+            # The rail is 100 points wide from the slider's left edge, 0 to 5 %.
+            lo, hi = rect[0] + 12, rect[0] + 28
+            m = p.page.mouse
+            m.move(lo, y)
+            p.next_frames()
+            m.down()
+            frames0 = p.report()["frames"]
+            for i in range(160):
+                f = abs((i % 40) / 20 - 1)  # a triangle wave: 1 → 0 → 1, four times
+                m.move(lo + f * (hi - lo), y)
+                p.next_frames()
+            r2 = p.report()
+            m.up()
+            check(r2["frames"] - frames0 >= 120, f"only {r2['frames'] - frames0} frames drawn")
+            samples = r2["run"]["samples"]
+            figures[f"instant_drag_{duration}s"] = {"samples": samples, **r2["frame_ms"]}
+            print(f"    instant drag, {duration} s run ({samples} samples): frame ms "
+                  f"median {r2['frame_ms']['median']:.1f}, p95 {r2['frame_ms']['p95']:.1f}, "
+                  f"max {r2['frame_ms']['max']:.1f}", flush=True)
+
+
 @test("critical_values_equal_the_cli")
 def critical_equal(browser, server):
     with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
@@ -364,6 +396,89 @@ def recovers(browser, server):
         check(not p.errors, f"console errors: {p.errors}")
 
 
+LESSON_FILES = sorted((Path(__file__).resolve().parents[2] / "assets" / "lessons").glob("*.json"))
+# Screenshots of every lesson step, to look at (not compared): target/e2e-lessons/.
+SHOTS = Path(__file__).resolve().parents[2] / "target" / "e2e-lessons"
+
+
+def blank(png):
+    """Whether a screenshot looks blank (few colours, little spread)."""
+    shot = Image.open(io.BytesIO(png)).convert("RGB")
+    colours = len(shot.getcolors(1 << 24) or [])
+    return colours < 100 or sum(ImageStat.Stat(shot).stddev) / 3 < 8, shot
+
+
+@test("every_lesson_step_opens_from_its_link")
+def lesson_steps(browser, server):
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    lessons = [json.loads(f.read_text()) for f in LESSON_FILES]
+    check(len(lessons) >= 4, f"{len(lessons)} lessons")
+    opened = 0
+    for lesson in lessons:
+        for n, scene in enumerate(lesson["scenes"], start=1):
+            link = f"lesson={lesson['id']}&step={n}"
+            with Page(browser, server.url(link)) as p:
+                r = p.wait(lambda q: q.get("lesson") and q["lesson"]["step"] == n
+                           and q["frames"] >= 2, f"{link} to open")
+                check(r["lesson"]["id"] == lesson["id"], f"{link}: {r['lesson']}")
+                check(r["lesson"]["step_title"] == scene["title"], f"{link}: {r['lesson']}")
+                check(r["lesson"]["steps"] == len(lesson["scenes"]), f"{link}: {r['lesson']}")
+                check(r["link"] == link, f"{link}: the page's link is {r['link']}")
+                check(r["outcome_hidden"] == ("question" in scene), f"{link}: outcome_hidden")
+                check(r["notice"] is None, f"{link}: notice {r['notice']}")
+                time.sleep(0.3)
+                png = p.page.screenshot()
+                is_blank, _ = blank(png)
+                check(not is_blank, f"{link}: the page looks blank")
+                (SHOTS / f"{lesson['id']}-{n}.png").write_bytes(png)
+                check(not p.errors, f"{link}: console errors {p.errors}")
+                opened += 1
+    figures["lesson_steps"] = opened
+    print(f"    {opened} steps opened; screenshots in {SHOTS}")
+
+
+@test("projector_look_from_a_link")
+def projector(browser, server):
+    with Page(browser, server.url("lesson=paper&step=7&projector=1")) as p:
+        r = p.wait(lambda q: q.get("lesson") and q["frames"] >= 3, "the projector look")
+        check(r["projector"] is True, f"projector {r['projector']}")
+        check(r["link"].endswith("&projector=1"), r["link"])
+        time.sleep(0.5)
+        png = p.page.screenshot()
+        (SHOTS / "projector-paper-7.png").write_bytes(png)
+        shot = Image.open(io.BytesIO(png)).convert("L")
+        white = sum(1 for v in getattr(shot, "get_flattened_data", shot.getdata)() if v >= 250) / (shot.width * shot.height)
+        print(f"    projector look: {white:.0%} of the page white")
+        check(white >= 0.5, f"only {white:.0%} of the page is white in the projector look")
+        check(not p.errors, f"console errors {p.errors}")
+
+
+@test("a_question_is_answered_in_the_page")
+def question(browser, server):
+    with Page(browser, server.url("lesson=third-order&step=2")) as p:
+        r = p.wait(lambda q: q.get("lesson") and q["frames"] >= 2, "the question")
+        check(r["outcome_hidden"], "the run is shown before the answer")
+        card = r["widgets"]["Question"]
+        shot = p.page.screenshot()
+        (SHOTS / "question-third-order-2.png").write_bytes(shot)
+        # The three fate buttons sit under the prompt, in the card's middle column: the
+        # first ("dies out") is the right answer at v = 1 % (below v*), which the CLI says.
+        out = cli("critical", "--v", "0.01", "--h", "2e-5")
+        check("every x0 decays" in out, out)
+        x = (card[0] + card[2]) / 2
+        hit = None
+        for y in range(int(card[1]) + 150, int(card[1]) + 450, 6):
+            p.page.mouse.click(x, y)
+            p.next_frames()
+            q = p.report()
+            if not q["outcome_hidden"]:
+                hit = q
+                break
+        check(hit is not None, "no answer button was found in the card")
+        check(hit["lesson"]["right"] is True, f"the first answer was judged {hit['lesson']}")
+        check(not p.errors, f"console errors {p.errors}")
+
+
 @test("works_offline_after_the_first_visit")
 def offline(browser, server):
     with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
@@ -403,8 +518,9 @@ def main():
         try:
             for t in [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
                       slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
-                      events_equal, recovers]:
+                      events_equal, recovers, lesson_steps, projector, question]:
                 t(browser, server)
+            instant_drag_frame_times(browser, server)
             offline(browser, server)  # last: it stops the server
         finally:
             browser.close()

@@ -350,3 +350,24 @@ fn reset_all_restores_the_defaults() {
     assert!(s.pinned().is_empty());
     assert!(s.prefs().projector);
 }
+
+/// Contract: the scene file shown in the README reads as it is, and opens its scene with
+/// its question.
+#[test]
+fn the_readme_example_reads() {
+    let readme = include_str!("../README.md");
+    let start = readme
+        .find("```json\n")
+        .expect("the README shows a scene file");
+    let body = &readme[start + 8..];
+    let example = &body[..body.find("```").expect("the block ends")];
+    let seq = Sequence::from_json(example).unwrap_or_else(|e| panic!("{e}\n{example}"));
+    assert_eq!(seq.scenes.len(), 1);
+    let q = seq.scenes[0].question.as_ref().expect("a question");
+    assert_eq!(q.ask, Ask::Fate);
+    let mut s = Session::new(Settings::default());
+    let want = Link::parse(&seq.scenes[0].link, &Link::default()).unwrap();
+    s.follow(seq, Source::Shared, 0);
+    assert_eq!(*s.settings(), want.settings);
+    assert!(s.outcome_hidden(), "a fate question hides the run");
+}

@@ -342,6 +342,30 @@ fn a_link_keeps_the_keys_it_can_read() {
     assert_eq!(s.notice(), None);
 }
 
+/// Contract (issue 14): `mode=instant` opens the instant view, which computes the run at
+/// once; the session's link says so; like the tab, a link that does not name the mode
+/// leaves it as it is, and `mode=live` returns to the live view.
+#[test]
+fn a_link_opens_the_instant_view() {
+    use hydroservo::session::{Session, ViewMode};
+    let mut s = Session::new(Settings::default());
+    s.open_link("order=3&h=2e-5&v=0.02&x0=1e-4&duration=0.002&mode=instant");
+    assert_eq!(s.prefs().mode, ViewMode::Instant);
+    assert!(s.link().contains("&mode=instant"), "{}", s.link());
+    for _ in 0..20 {
+        s.frame(1.0 / 60.0);
+    }
+    assert!(
+        s.run().finished(),
+        "the instant view computes the whole run"
+    );
+    s.open_link("order=3&h=2e-5&v=0.02&x0=2e-4");
+    assert_eq!(s.prefs().mode, ViewMode::Instant);
+    s.open_link("order=3&h=2e-5&v=0.02&x0=2e-4&mode=live");
+    assert_eq!(s.prefs().mode, ViewMode::Live);
+    assert!(!s.link().contains("mode"), "{}", s.link());
+}
+
 /// Contract (issue 17): the critical x0 read out is the one of the run's own family of
 /// starts: for starts centred in the play (x_k(0) = x0) it is that family's, not the
 /// family "from below"; runs of the centred family 1 % above and below it grow and decay.

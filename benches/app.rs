@@ -80,6 +80,30 @@ fn frames(c: &mut Criterion) {
         });
         assert!(h.state().session().settings().h > 0.0);
     }
+    // Issue 14: the v slider dragged to and fro in the instant view, a new run each
+    // frame, for a 0.2 s run (8 200 samples) and a 2 s one (82 000).
+    for (duration, samples) in [(0.2, "8 200"), (2.0, "82 000")] {
+        let mut h = harness(ViewMode::Instant);
+        let base = Settings::from_query(
+            &format!("order=3&h=2e-5&v=0.01&x0=1e-4&duration={duration}"),
+            &Settings::default(),
+        )
+        .unwrap();
+        h.state_mut().session_mut().set_settings(base);
+        h.step();
+        let mut i = 0u32;
+        g.bench_function(format!("instant drag of v, {samples} samples"), |b| {
+            b.iter(|| {
+                i = i.wrapping_add(1);
+                let v = 0.006 + 0.0002 * f64::from(i % 40);
+                h.state_mut()
+                    .session_mut()
+                    .set_settings(Settings { v, ..base });
+                frame(&mut h);
+            });
+        });
+        assert!(h.state().session().run().samples().len() > 1000);
+    }
     let mut h = harness(ViewMode::Live);
     g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
     assert!(h.state().session().run().time() > 0.0);

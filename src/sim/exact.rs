@@ -34,10 +34,16 @@ struct ModeTable {
     up: usize,
     phi: Vec<Matrix3<f64>>,
     gamma: Vec<Vector3<f64>>,
+    /// δ_i = base·2^(up − i): exact powers of two times the base, kept rather than
+    /// recomputed (a `powi` per level per step was a third of a long run's time).
+    deltas: Vec<f64>,
 }
 
 impl ModeTable {
-    #[allow(clippy::cast_possible_wrap, reason = "j < LEVELS, a small constant")]
+    #[allow(
+        clippy::cast_possible_wrap,
+        reason = "levels are below up + LEVELS, a small constant"
+    )]
     fn new(a: &Matrix3<f64>, forcing_row: usize, base: f64, up: usize) -> Self {
         let mut m = Matrix4::<f64>::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(a);
@@ -62,11 +68,15 @@ impl ModeTable {
             phi.insert(0, p * p);
             gamma.insert(0, p * g + g);
         }
+        let deltas = (0..phi.len())
+            .map(|i| base * 2.0_f64.powi(up as i32 - i as i32))
+            .collect();
         Self {
             base,
             up,
             phi,
             gamma,
+            deltas,
         }
     }
 
@@ -76,12 +86,8 @@ impl ModeTable {
     }
 
     #[inline]
-    #[allow(
-        clippy::cast_possible_wrap,
-        reason = "levels are below up + LEVELS, small"
-    )]
     fn delta(&self, level: usize) -> f64 {
-        self.base * 2.0_f64.powi(self.up as i32 - level as i32)
+        self.deltas[level]
     }
 
     #[inline]

@@ -342,6 +342,60 @@ fn a_link_keeps_the_keys_it_can_read() {
     assert_eq!(s.notice(), None);
 }
 
+/// Contract (issue 14): the readouts but the fate depend on neither x0, the integrator nor
+/// the duration, so the session keeps them across a drag of x0: computed from the
+/// settings themselves they are those of the plant key, and the session's readouts after
+/// each change equal a fresh computation, errors included.
+#[test]
+fn the_readouts_of_the_plant_do_not_depend_on_x0() {
+    use hydroservo::session::{Readouts, Session};
+    let bases = [
+        "order=3&h=2e-5&v=0.02",
+        "order=3&h=2e-5&v=0.012&start=centred",
+        "order=2&h=1e-5&manual=1&k=20140&t=1e-3",
+        "order=3&h=0&v=0.02",
+    ];
+    let variants = [
+        "x0=1e-4",
+        "x0=1.2e-4&duration=0.05",
+        "x0=3e-5&method=rk4&dt=3e-5",
+        "x0=-2e-4",
+    ];
+    let mut session = Session::new(Settings::default());
+    let (mut compared, mut errors) = (0, 0);
+    for base in bases {
+        for variant in variants {
+            let query = format!("{base}&{variant}");
+            let good = Settings::from_query(&query, &Settings::default()).unwrap();
+            // And two invalid ones: the error must be the settings' own.
+            let bad_x0 = Settings {
+                x0: f64::NAN,
+                ..good
+            };
+            let bad_duration = Settings {
+                duration: -1.0,
+                ..good
+            };
+            for s in [good, bad_x0, bad_duration] {
+                let fresh = Readouts::compute(&s);
+                let direct = Readouts::of_plant(&s).and_then(|r| r.with_fate(&s));
+                // Compared as printed: an error may hold a NaN, which equals nothing.
+                let fresh_text = format!("{fresh:?}");
+                assert_eq!(fresh_text, format!("{direct:?}"), "{query}");
+                session.set_settings(s);
+                let kept = format!("{:?}", session.readouts());
+                assert_eq!(kept, fresh_text, "{query} through the session");
+                compared += 1;
+                errors += usize::from(fresh.is_err());
+            }
+        }
+    }
+    assert!(
+        compared >= 40 && errors >= 24,
+        "{compared} compared, {errors} errors"
+    );
+}
+
 /// Contract (issue 14): `mode=instant` opens the instant view, which computes the run at
 /// once; the session's link says so; like the tab, a link that does not name the mode
 /// leaves it as it is, and `mode=live` returns to the live view.

@@ -59,6 +59,31 @@ fn line(label: &str, value: String, explain: impl Into<String>) -> Line {
 impl Readouts {
     /// Computes the readouts; an invalid setting gives the error naming it.
     pub fn compute(settings: &Settings) -> Result<Self, SimError> {
+        Self::of_plant(&Self::plant_key(settings))
+            .or_else(|_| Self::of_plant(settings))?
+            .with_fate(settings)
+    }
+
+    /// The settings the readouts other than the fate depend on: `settings` with x0 = 0 and
+    /// the integrator and the duration set to the defaults. (They are properties of the
+    /// loop, computed with the exact method: a drag of x0 or a change of the integrator
+    /// needs only the fate again.) Should these settings be invalid where `settings` are
+    /// not, [`Self::of_plant`] of `settings` themselves gives the same readouts.
+    pub fn plant_key(settings: &Settings) -> Settings {
+        let d = Settings::default();
+        Settings {
+            x0: 0.0,
+            integrator: d.integrator,
+            dt: d.dt,
+            rk4_backlash: d.rk4_backlash,
+            duration: d.duration,
+            ..*settings
+        }
+    }
+
+    /// Every readout but the fate (`fate` is `None`, and so is its line): what depends
+    /// only on [`Self::plant_key`] of the settings.
+    pub fn of_plant(settings: &Settings) -> Result<Self, SimError> {
         let scenario = settings.validated().and_then(|s| s.scenario())?;
         let plant = scenario.plant;
         let h = settings.h;
@@ -79,8 +104,6 @@ impl Readouts {
             }
             lines.push(line("Hurwitz margin", format!("{m:+.5}"), explain));
         }
-        let fate = (h > 0.0).then(|| analysis::classify(&scenario, Method::Exact));
-        lines.push(fate_line(fate.as_ref()));
         if h > 0.0 {
             match plant.order {
                 Order::Second => {
@@ -105,11 +128,23 @@ impl Readouts {
             plant,
             hurwitz_margin,
             hurwitz_boundary,
-            fate,
+            fate: None,
             cycle,
             critical,
             lines,
         })
+    }
+
+    /// These readouts (of [`Self::plant_key`] of `settings`) with the fate of the run
+    /// from `settings`' own x0 (the exact method), its line after the Hurwitz margin's.
+    /// An invalid setting gives the error naming it.
+    pub fn with_fate(mut self, settings: &Settings) -> Result<Self, SimError> {
+        let scenario = settings.validated().and_then(|s| s.scenario())?;
+        let fate = (settings.h > 0.0).then(|| analysis::classify(&scenario, Method::Exact));
+        let at = usize::from(self.hurwitz_margin.is_some());
+        self.lines.insert(at, fate_line(fate.as_ref()));
+        self.fate = fate;
+        Ok(self)
     }
 }
 

@@ -54,6 +54,8 @@ pub struct Session {
     pub(super) prefs: Prefs,
     pub(super) run: Run,
     pub(super) readouts: Keyed<Settings, Result<Readouts, SimError>>,
+    /// The readouts but the fate, per [`Readouts::plant_key`] of the settings.
+    pub(super) plant_readouts: Keyed<Settings, Result<Readouts, SimError>>,
     pub(super) pinned: PinnedRuns,
     /// Names of the traces hidden in the phase views (toggled from the 3D legend).
     pub(super) hidden: BTreeSet<String>,
@@ -91,6 +93,7 @@ impl Session {
             prefs: Prefs::default(),
             run,
             readouts: Keyed::default(),
+            plant_readouts: Keyed::default(),
             pinned: PinnedRuns::default(),
             hidden: BTreeSet::new(),
             analysis: Analysis::default(),
@@ -375,8 +378,15 @@ impl Session {
     /// The readouts for the current settings, computed on first use after a change.
     pub fn readouts(&mut self) -> &Result<Readouts, SimError> {
         let settings = self.settings;
-        self.readouts
-            .get_or_compute(settings, || Readouts::compute(&settings))
+        let plant = &mut self.plant_readouts;
+        self.readouts.get_or_compute(settings, || {
+            let key = Readouts::plant_key(&settings);
+            plant
+                .get_or_compute(key, || Readouts::of_plant(&key))
+                .clone()
+                .or_else(|_| Readouts::of_plant(&settings))
+                .and_then(|r| r.with_fate(&settings))
+        })
     }
 
     /// The analysis views' state.

@@ -432,9 +432,29 @@ def lesson_steps(browser, server):
                 check(not is_blank, f"{link}: the page looks blank")
                 (SHOTS / f"{lesson['id']}-{n}.png").write_bytes(png)
                 check(not p.errors, f"{link}: console errors {p.errors}")
-                opened += 1
+            # The same step in the projector look, as a lecturer would show it.
+            with Page(browser, server.url(f"{link}&projector=1")) as p:
+                r = p.wait(lambda q: q.get("lesson") and q["lesson"]["step"] == n
+                           and q["frames"] >= 2, f"{link}&projector=1 to open")
+                check(r["projector"] is True, f"{link}&projector=1: projector {r['projector']}")
+                time.sleep(0.3)
+                png = p.page.screenshot()
+                is_blank, _ = blank(png)
+                check(not is_blank, f"{link}&projector=1: the page looks blank")
+                white = white_fraction(png)
+                check(white >= 0.5, f"{link}&projector=1: only {white:.0%} of the page white")
+                (SHOTS / f"{lesson['id']}-{n}-projector.png").write_bytes(png)
+                check(not p.errors, f"{link}&projector=1: console errors {p.errors}")
+            opened += 1
     figures["lesson_steps"] = opened
-    print(f"    {opened} steps opened; screenshots in {SHOTS}")
+    print(f"    {opened} steps opened, each also in the projector look; screenshots in {SHOTS}")
+
+
+def white_fraction(png):
+    """The part of a screenshot that is white (grey level 250 or more)."""
+    shot = Image.open(io.BytesIO(png)).convert("L")
+    levels = getattr(shot, "get_flattened_data", shot.getdata)()
+    return sum(1 for v in levels if v >= 250) / (shot.width * shot.height)
 
 
 @test("projector_look_from_a_link")
@@ -446,8 +466,7 @@ def projector(browser, server):
         time.sleep(0.5)
         png = p.page.screenshot()
         (SHOTS / "projector-paper-7.png").write_bytes(png)
-        shot = Image.open(io.BytesIO(png)).convert("L")
-        white = sum(1 for v in getattr(shot, "get_flattened_data", shot.getdata)() if v >= 250) / (shot.width * shot.height)
+        white = white_fraction(png)
         print(f"    projector look: {white:.0%} of the page white")
         check(white >= 0.5, f"only {white:.0%} of the page is white in the projector look")
         check(not p.errors, f"console errors {p.errors}")

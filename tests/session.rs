@@ -366,7 +366,7 @@ fn the_readouts_of_the_plant_do_not_depend_on_x0() {
     for base in bases {
         for variant in variants {
             let query = format!("{base}&{variant}");
-            let good = Settings::from_query(&query, &Settings::default()).unwrap();
+            let good = Settings::from_query(&query, &Settings::default()).expect("a good query");
             // And two invalid ones: the error must be the settings' own.
             let bad_x0 = Settings {
                 x0: f64::NAN,

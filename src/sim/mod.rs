@@ -14,6 +14,7 @@
 //! - [`analysis`]: limit cycles, critical initial displacement, critical amplitude.
 //! - [`describing`]: the describing-function (harmonic balance) prediction.
 //! - [`sweep`]: the same analyses over ranges of h, v and K·T.
+//! - [`fit`]: identification of h, v (or K, T, ζ) and x0 from a measured response.
 //! - [`paper`]: the paper's printed tables as data, and their reproduction.
 
 pub mod analysis;
@@ -21,6 +22,7 @@ pub mod describing;
 mod engine;
 mod error;
 pub mod exact;
+pub mod fit;
 pub mod model;
 pub mod paper;
 pub mod params;

@@ -1,0 +1,224 @@
+//! The fitted model: a parameter vector (in the coordinates the search works in) to a
+//! scenario, and the scenario's exact response at the measured times.
+
+use super::{FitError, FitModel, Key};
+use crate::sim::simulate::Simulation;
+use crate::sim::{InitialBacklash, Method, Plant, Scenario, SimError, SimOptions};
+
+/// How the search's coordinates map to the model's parameters. Lengths are divided by
+/// the record's scale (its largest |x|) so that every coordinate is of order one:
+/// h, K, T, ζ by their logarithms (positive by construction; a relative step), x0
+/// linearly, v by √v (so that v = 0, pure oil, is reachable).
+#[derive(Debug, Clone)]
+pub(super) struct Layout {
+    pub model: FitModel,
+    pub keys: &'static [Key],
+    pub side: InitialBacklash,
+    /// Length scale (m): the record's largest |x|.
+    pub scale: f64,
+}
+
+/// Most air ratio the search may reach (the formulas hold below 1).
+const V_MAX: f64 = 0.95;
+
+impl Layout {
+    pub fn new(model: FitModel, side: InitialBacklash, scale: f64) -> Self {
+        let keys: &'static [Key] = match model {
+            FitModel::ThirdByAir(_) => &[Key::H, Key::V, Key::X0],
+            FitModel::ThirdByHand => &[Key::H, Key::K, Key::T, Key::Zeta, Key::X0],
+            FitModel::SecondByHand => &[Key::H, Key::K, Key::T, Key::X0],
+        };
+        Self {
+            model,
+            keys,
+            side,
+            scale,
+        }
+    }
+
+    /// The coordinate of a parameter's value (SI).
+    pub fn coordinate(&self, key: Key, value: f64) -> f64 {
+        match key {
+            Key::H => (value.max(1e-12 * self.scale) / self.scale).ln(),
+            Key::X0 => value / self.scale,
+            Key::K | Key::T | Key::Zeta => value.max(f64::MIN_POSITIVE).ln(),
+            Key::V => value.max(0.0).sqrt(),
+        }
+    }
+
+    /// A parameter's value (SI) at its coordinate.
+    pub fn value(&self, key: Key, c: f64) -> f64 {
+        match key {
+            Key::H => self.scale * c.exp(),
+            Key::X0 => self.scale * c,
+            Key::K | Key::T | Key::Zeta => c.exp(),
+            Key::V => (c * c).min(V_MAX),
+        }
+    }
+
+    /// d value / d coordinate, for the standard deviations (delta method).
+    pub fn derivative(&self, key: Key, c: f64) -> f64 {
+        match key {
+            Key::H => self.scale * c.exp(),
+            Key::X0 => self.scale,
+            Key::K | Key::T | Key::Zeta => c.exp(),
+            Key::V => 2.0 * c.abs(),
+        }
+    }
+
+    fn get(&self, p: &[f64], key: Key) -> f64 {
+        let i = self
+            .keys
+            .iter()
+            .position(|&k| k == key)
+            .unwrap_or(usize::MAX);
+        p.get(i).map_or(f64::NAN, |&c| self.value(key, c))
+    }
+
+    /// The scenario at coordinates `p`, and the air ratio when it is fitted.
+    pub fn scenario(&self, p: &[f64]) -> Result<(Scenario, Option<f64>), SimError> {
+        let h = self.get(p, Key::H);
+        let x0 = self.get(p, Key::X0);
+        let (plant, v) = match &self.model {
+            FitModel::ThirdByAir(phys) => {
+                let v = self.get(p, Key::V);
+                (phys.third_order(v)?, Some(v))
+            }
+            FitModel::ThirdByHand => (
+                Plant::third(
+                    self.get(p, Key::K),
+                    self.get(p, Key::T),
+                    self.get(p, Key::Zeta),
+                )?,
+                None,
+            ),
+            FitModel::SecondByHand => (
+                Plant::second(self.get(p, Key::K), self.get(p, Key::T))?,
+                None,
+            ),
+        };
+        let scenario = Scenario {
+            plant,
+            backlash: h,
+            x0,
+            initial_backlash: self.side,
+        }
+        .validated()?;
+        Ok((scenario, v))
+    }
+}
+
+/// The times of a record, from its first sample (s), and whether they are evenly spaced
+/// (then the model is sampled on its own output grid, the cheapest way).
+#[derive(Debug, Clone)]
+pub(super) struct Times {
+    /// t − t[0] (s).
+    pub t: Vec<f64>,
+    /// The spacing when the times are even to 1e-6 of it.
+    pub even: Option<f64>,
+}
+
+impl Times {
+    pub fn new(t: &[f64]) -> Self {
+        let t0 = t[0];
+        let t: Vec<f64> = t.iter().map(|&ti| ti - t0).collect();
+        let n = t.len();
+        let dt = t[n - 1] / (n - 1) as f64;
+        let even = t
+            .iter()
+            .enumerate()
+            .all(|(i, &ti)| (ti - i as f64 * dt).abs() <= 1e-6 * dt)
+            .then_some(dt);
+        Self { t, even }
+    }
+
+    /// The first `len` times.
+    pub fn prefix(&self, len: usize) -> Self {
+        Self {
+            t: self.t[..len.min(self.t.len())].to_vec(),
+            even: self.even,
+        }
+    }
+
+    /// Every `stride`-th time (the first kept).
+    pub fn every(&self, stride: usize) -> Self {
+        Self {
+            t: self.t.iter().copied().step_by(stride).collect(),
+            even: self.even.map(|dt| dt * stride as f64),
+        }
+    }
+}
+
+/// What a model run gives at the measured times.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Response {
+    /// x at each time (m); after a divergence, the divergence limit.
+    pub x: Vec<f64>,
+    /// Closures of the play (Gap → Up or Down) in the run.
+    pub closures: usize,
+    /// The run diverged.
+    pub diverged: bool,
+}
+
+/// The exact response of `scenario` at `times` (from t = 0, the release).
+pub(super) fn respond(scenario: &Scenario, times: &Times) -> Result<Response, FitError> {
+    let n = times.t.len();
+    let end = times.t[n - 1];
+    let interval = times.even.unwrap_or(end.max(f64::MIN_POSITIVE));
+    let options = SimOptions {
+        duration: end,
+        sample_interval: interval,
+        method: Method::Exact,
+        divergence_factor: 1e3,
+        max_samples: n + 1,
+        max_events: 0,
+    };
+    let mut sim = Simulation::new(*scenario, &options).map_err(FitError::Model)?;
+    let mut out = Response {
+        x: Vec::with_capacity(n),
+        ..Response::default()
+    };
+    let mut closures = 0;
+    let mut on_event = |e: crate::sim::Event| {
+        if matches!(e.kind, crate::sim::EventKind::Closure { .. }) {
+            closures += 1;
+        }
+    };
+    let stop = if times.even.is_some() {
+        // The output grid is the record's: a little past the end, so that rounding does
+        // not lose the last sample.
+        let xs = &mut out.x;
+        let stop = sim.advance_to(
+            end + 0.5 * interval,
+            &mut |s| {
+                if xs.len() < n {
+                    xs.push(s.x);
+                }
+            },
+            &mut on_event,
+        );
+        stop
+    } else {
+        let mut stop = None;
+        for &t in &times.t {
+            stop = sim.advance_to(t, &mut |_| {}, &mut on_event);
+            if stop.is_some() {
+                break;
+            }
+            out.x.push(sim.current().x);
+        }
+        stop
+    };
+    out.closures = closures;
+    if stop.is_some() {
+        out.diverged = true;
+        let limit = sim.divergence_limit();
+        let last = out.x.last().copied().unwrap_or(limit);
+        out.x.resize(n, limit.copysign(last));
+    }
+    if out.x.len() < n {
+        let last = sim.current().x;
+        out.x.resize(n, last);
+    }
+    Ok(out)
+}

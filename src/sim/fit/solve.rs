@@ -1,0 +1,540 @@
+//! The fit's three steps (screen, polish, judge) as a resumable [`Fitter`].
+
+use std::cell::Cell;
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::storage::Owned;
+use nalgebra::{DMatrix, DVector, Dyn};
+
+use super::model::{Layout, Response, Times, respond};
+use super::start::{self, Features, Start};
+use super::{Estimate, Fit, FitError, FitModel, FitOptions, Key, MIN_SAMPLES, Measured};
+use crate::sim::{InitialBacklash, Scenario};
+
+/// Starts screened per [`Fitter::step`].
+const SCREEN_BATCH: usize = 8;
+
+/// The screening subsample's size: every k-th sample so that about this many remain.
+const COARSE_SAMPLES: usize = 300;
+
+/// Residual evaluations a polish may make, per parameter + 1 (Levenberg–Marquardt's
+/// patience).
+const PATIENCE: usize = 40;
+
+/// A singular value of the Jacobian below this fraction of the largest is a direction
+/// the record does not determine (the finite differences resolve about 1e-6).
+const NULL_DIRECTION: f64 = 1e-5;
+
+/// Where a fit is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// Costing the starts: done of total.
+    Screening(usize, usize),
+    /// Polishing the best starts: done of total.
+    Polishing(usize, usize),
+    /// Finished: call [`Fitter::finish`].
+    Done,
+}
+
+impl Progress {
+    /// The fraction done, 0–1 (screening counts as the first fifth).
+    pub fn fraction(self) -> f64 {
+        match self {
+            Self::Screening(d, n) => 0.2 * d as f64 / n.max(1) as f64,
+            Self::Polishing(d, n) => 0.2 + 0.8 * d as f64 / n.max(1) as f64,
+            Self::Done => 1.0,
+        }
+    }
+}
+
+/// A polished start.
+struct Polished {
+    cost: f64,
+    p: Vec<f64>,
+    iterations: usize,
+}
+
+/// A fit in progress: [`Fitter::step`] until it returns [`Progress::Done`], then
+/// [`Fitter::finish`]. Each step is a bounded piece of work (eight screened starts or one
+/// polish), so that a UI can run the fit across frames and cancel it by dropping it.
+pub struct Fitter {
+    layout: Layout,
+    times: Times,
+    x: Vec<f64>,
+    coarse: Times,
+    coarse_x: Vec<f64>,
+    /// The record's lengths (samples) the polish fits in turn, the whole record last.
+    stages: Vec<usize>,
+    features: Features,
+    starts: Vec<Start>,
+    screened: Vec<(f64, usize)>,
+    chosen: Vec<usize>,
+    polished: Vec<Polished>,
+    polish_count: usize,
+    runs: usize,
+}
+
+/// Residuals (model − record) / scale at coordinates `p`; a scenario the model refuses
+/// (a parameter out of its range) gets a large constant residual, so that the search
+/// steps back from it rather than stopping.
+fn residuals(
+    layout: &Layout,
+    times: &Times,
+    x: &[f64],
+    p: &[f64],
+) -> (DVector<f64>, Option<Response>) {
+    let far = || DVector::from_element(x.len(), 10.0);
+    let Ok((scenario, _)) = layout.scenario(p) else {
+        return (far(), None);
+    };
+    match respond(&scenario, times) {
+        Ok(resp) => {
+            let r = DVector::from_iterator(
+                x.len(),
+                resp.x.iter().zip(x).map(|(m, d)| (m - d) / layout.scale),
+            );
+            (r, Some(resp))
+        }
+        Err(_) => (far(), None),
+    }
+}
+
+fn cost(r: &DVector<f64>) -> f64 {
+    r.norm_squared()
+}
+
+/// The least-squares problem Levenberg–Marquardt solves.
+struct Problem<'a> {
+    layout: &'a Layout,
+    times: &'a Times,
+    x: &'a [f64],
+    p: DVector<f64>,
+    r: DVector<f64>,
+    runs: Cell<usize>,
+}
+
+impl Problem<'_> {
+    fn step(&self, j: usize) -> f64 {
+        1e-6 * self.p[j].abs().max(1.0)
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, p: &DVector<f64>) {
+        self.p.copy_from(p);
+        self.r = residuals(self.layout, self.times, self.x, p.as_slice()).0;
+        self.runs.set(self.runs.get() + 1);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.p.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(self.r.clone())
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let n = self.p.len();
+        let mut jac = DMatrix::zeros(self.x.len(), n);
+        for j in 0..n {
+            let mut q = self.p.clone();
+            let d = self.step(j);
+            q[j] += d;
+            let rq = residuals(self.layout, self.times, self.x, q.as_slice()).0;
+            jac.set_column(j, &((rq - &self.r) / d));
+        }
+        self.runs.set(self.runs.get() + n);
+        Some(jac)
+    }
+}
+
+impl Fitter {
+    /// Prepares a fit of `data` (checks the options, reads the record's features and
+    /// lays out the starts). Fails when the record shows no motion to fit.
+    pub fn new(data: &Measured, options: &FitOptions) -> Result<Self, FitError> {
+        if matches!(options.initial_backlash, InitialBacklash::Output(_)) {
+            return Err(FitError::Options(
+                "the initial backlash must be from below, from above or centred: a given \
+                 x_k(0) would not follow the fitted x0"
+                    .into(),
+            ));
+        }
+        if !(1..=20).contains(&options.polished) {
+            return Err(FitError::Options(format!(
+                "{} starts to polish: 1 to 20",
+                options.polished
+            )));
+        }
+        if let FitModel::ThirdByAir(phys) = options.model {
+            phys.validated().map_err(FitError::Model)?;
+        }
+        let times = Times::new(&data.t);
+        let features = Features::of(&times.t, &data.x);
+        let lo = data.x.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = data.x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let range = hi - lo;
+        if range <= 0.0 || range <= 3.0 * features.noise {
+            return Err(FitError::NoFit(format!(
+                "the record does not move: x stays within {range:.3e} m of itself (noise \
+                 {:.1e} m), so it says nothing about h, K, T or ζ",
+                features.noise
+            )));
+        }
+        let layout = Layout::new(options.model, options.initial_backlash, features.scale);
+        // An oscillation's phase over many periods makes the cost ripple in the frequency:
+        // the starts are costed over the first three periods, and each polish fits the
+        // first three periods, then twice as much, and so on to the whole record, each
+        // stage from the last one's optimum.
+        let n = data.len();
+        let first = features.period.map_or(n, |p| {
+            times
+                .t
+                .partition_point(|&t| t <= 3.0 * p)
+                .clamp(MIN_SAMPLES.min(n), n)
+        });
+        let mut stages = vec![first];
+        while stages[stages.len() - 1] < n {
+            let next = (2 * stages[stages.len() - 1]).min(n);
+            stages.push(if n - next < next / 4 { n } else { next });
+        }
+        let prefix = times.prefix(first);
+        let stride = first.div_ceil(COARSE_SAMPLES).max(1);
+        let coarse = prefix.every(stride);
+        let coarse_x = data.x[..first].iter().copied().step_by(stride).collect();
+        let starts = start::starts(&layout, &features);
+        Ok(Self {
+            layout,
+            times,
+            x: data.x.clone(),
+            coarse,
+            coarse_x,
+            stages,
+            features,
+            starts,
+            screened: Vec::new(),
+            chosen: Vec::new(),
+            polished: Vec::new(),
+            polish_count: options.polished,
+            runs: 0,
+        })
+    }
+
+    /// What the record showed before the fit.
+    pub fn features(&self) -> &Features {
+        &self.features
+    }
+
+    /// Where the fit is.
+    pub fn progress(&self) -> Progress {
+        if self.screened.len() < self.starts.len() {
+            Progress::Screening(self.screened.len(), self.starts.len())
+        } else if self.polished.len() < self.chosen.len() {
+            Progress::Polishing(self.polished.len(), self.chosen.len())
+        } else {
+            Progress::Done
+        }
+    }
+
+    /// Does one piece of the fit and says where it is after it.
+    pub fn step(&mut self) -> Progress {
+        if self.screened.len() < self.starts.len() {
+            let from = self.screened.len();
+            let to = (from + SCREEN_BATCH).min(self.starts.len());
+            for i in from..to {
+                let (r, _) = residuals(
+                    &self.layout,
+                    &self.coarse,
+                    &self.coarse_x,
+                    &self.starts[i].p,
+                );
+                self.runs += 1;
+                self.screened.push((cost(&r), i));
+            }
+            if self.screened.len() == self.starts.len() {
+                self.choose();
+            }
+        } else if self.polished.len() < self.chosen.len() {
+            let start = self.starts[self.chosen[self.polished.len()]].clone();
+            let polished = self.polish(&start.p);
+            if std::env::var_os("HS_FIT_DEBUG").is_some() {
+                let vals: Vec<String> = self
+                    .layout
+                    .keys
+                    .iter()
+                    .zip(&start.p)
+                    .map(|(k, c)| format!("{}={:.4e}", k.name(), self.layout.value(*k, *c)))
+                    .collect();
+                let vals2: Vec<String> = self
+                    .layout
+                    .keys
+                    .iter()
+                    .zip(&polished.p)
+                    .map(|(k, c)| format!("{}={:.4e}", k.name(), self.layout.value(*k, *c)))
+                    .collect();
+                let sc = self
+                    .screened
+                    .iter()
+                    .find(|s| s.1 == self.chosen[self.polished.len()])
+                    .map(|s| s.0);
+                eprintln!(
+                    "start {:?} screen {:?} -> {:?} cost {:.3e} it {}",
+                    vals, sc, vals2, polished.cost, polished.iterations
+                );
+            }
+            self.polished.push(polished);
+        }
+        self.progress()
+    }
+
+    /// The starts to polish: the cheapest, at most two of one family, so that the polish
+    /// also tries the other basins.
+    fn choose(&mut self) {
+        let mut order = self.screened.clone();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut per_family = std::collections::HashMap::new();
+        for (_, i) in order {
+            let count = per_family.entry(self.starts[i].family).or_insert(0);
+            if *count < 2 {
+                *count += 1;
+                self.chosen.push(i);
+            }
+            if self.chosen.len() == self.polish_count {
+                break;
+            }
+        }
+    }
+
+    fn polish(&mut self, p0: &[f64]) -> Polished {
+        let mut p = DVector::from_column_slice(p0);
+        let mut iterations = 0;
+        let mut r = DVector::zeros(0);
+        for &len in &self.stages {
+            let times = self.times.prefix(len);
+            let x = &self.x[..len];
+            let problem = Problem {
+                layout: &self.layout,
+                times: &times,
+                x,
+                r: residuals(&self.layout, &times, x, p.as_slice()).0,
+                p,
+                runs: Cell::new(1),
+            };
+            let (problem, report) = LevenbergMarquardt::new()
+                .with_patience(PATIENCE)
+                .minimize(problem);
+            self.runs += problem.runs.get();
+            iterations += report.number_of_evaluations;
+            p = problem.p;
+            r = problem.r;
+        }
+        Polished {
+            cost: cost(&r),
+            p: p.as_slice().to_vec(),
+            iterations,
+        }
+    }
+
+    /// Runs the fit to its end.
+    pub fn run(mut self) -> Result<Fit, FitError> {
+        while self.step() != Progress::Done {}
+        self.finish()
+    }
+
+    /// The result: the best polish, judged. Call after [`Progress::Done`] (before, it
+    /// finishes the remaining steps first).
+    pub fn finish(mut self) -> Result<Fit, FitError> {
+        while self.progress() != Progress::Done {
+            self.step();
+        }
+        let best = self
+            .polished
+            .iter()
+            .filter(|p| p.cost.is_finite())
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .ok_or_else(|| FitError::NoFit("no start could be polished".into()))?;
+        let (scenario, air_ratio) = self.layout.scenario(&best.p).map_err(|e| {
+            FitError::NoFit(format!("every start ended outside the model's range: {e}"))
+        })?;
+        let (r, resp) = residuals(&self.layout, &self.times, &self.x, &best.p);
+        let resp =
+            resp.ok_or_else(|| FitError::NoFit("the best fit cannot be simulated".into()))?;
+        self.runs += 1;
+        let (estimates, runs) = judge(&self.layout, &self.times, &self.x, &best.p, &r, &resp);
+        self.runs += runs;
+        let fitted = resp.x.clone();
+        let residuals: Vec<f64> = self.x.iter().zip(&fitted).map(|(d, m)| d - m).collect();
+        let rms = (residuals.iter().map(|e| e * e).sum::<f64>() / residuals.len() as f64).sqrt();
+        let notes = notes(&self.features, rms, &scenario, air_ratio, &resp);
+        Ok(Fit {
+            scenario,
+            air_ratio,
+            estimates,
+            rms,
+            noise: self.features.noise,
+            iterations: best.iterations,
+            evaluations: self.runs,
+            starts: (self.starts.len(), self.polished.len()),
+            fitted,
+            residuals,
+            notes,
+        })
+    }
+}
+
+/// The deviations at the optimum, and the parameters the record does not determine.
+/// Returns the estimates and the model runs made.
+fn judge(
+    layout: &Layout,
+    times: &Times,
+    x: &[f64],
+    p: &[f64],
+    r: &DVector<f64>,
+    resp: &Response,
+) -> (Vec<Estimate>, usize) {
+    let n = p.len();
+    let m = x.len();
+    // Central differences: the Jacobian's accuracy sets the deviations'.
+    let mut jac = DMatrix::zeros(m, n);
+    for j in 0..n {
+        let d = 1e-5 * p[j].abs().max(1.0);
+        let mut plus = p.to_vec();
+        let mut minus = p.to_vec();
+        plus[j] += d;
+        minus[j] -= d;
+        let rp = residuals(layout, times, x, &plus).0;
+        let rm = residuals(layout, times, x, &minus).0;
+        jac.set_column(j, &((rp - rm) / (2.0 * d)));
+    }
+    let dof = m.saturating_sub(n).max(1);
+    let s2 = r.norm_squared() / dof as f64;
+    let svd = jac.svd(false, true);
+    let smax = svd.singular_values.max();
+    let vt = svd.v_t.unwrap_or_else(|| DMatrix::identity(n, n));
+    let mut null_of = vec![false; n];
+    let mut cov = DMatrix::zeros(n, n);
+    for k in 0..svd.singular_values.len() {
+        let s = svd.singular_values[k];
+        let row = vt.row(k);
+        if s <= NULL_DIRECTION * smax || s == 0.0 {
+            for j in 0..n {
+                if row[j].abs() > 0.1 {
+                    null_of[j] = true;
+                }
+            }
+        } else {
+            cov += row.transpose() * row * (s2 / (s * s));
+        }
+    }
+    let together: Vec<&str> = layout
+        .keys
+        .iter()
+        .zip(&null_of)
+        .filter(|(_, n)| **n)
+        .map(|(k, _)| k.name())
+        .collect();
+    let estimates = layout
+        .keys
+        .iter()
+        .enumerate()
+        .map(|(j, &key)| {
+            let value = layout.value(key, p[j]);
+            let std = layout.derivative(key, p[j]).abs() * cov[(j, j)].sqrt();
+            let undetermined = if null_of[j] {
+                Some(if resp.closures == 0 && key != Key::X0 {
+                    format!(
+                        "the record never closes the play (no switching of the backlash), so \
+                         {} move the response only together",
+                        together.join(" and ")
+                    )
+                } else {
+                    format!(
+                        "{} move the response only together: the record does not tell them apart",
+                        together.join(" and ")
+                    )
+                })
+            } else if !std.is_finite() || std > value.abs() && key != Key::X0 {
+                Some(format!(
+                    "its deviation ({std:.2e}) is larger than the value: the record hardly \
+                     depends on it"
+                ))
+            } else {
+                None
+            };
+            Estimate {
+                key,
+                value,
+                std: undetermined.is_none().then_some(std),
+                undetermined,
+            }
+        })
+        .collect();
+    (estimates, 2 * n)
+}
+
+fn notes(
+    f: &Features,
+    rms: f64,
+    scenario: &Scenario,
+    air_ratio: Option<f64>,
+    resp: &Response,
+) -> Vec<String> {
+    let mut notes = Vec::new();
+    let floor = f.noise.max(1e-6 * f.scale);
+    if rms > 3.0 * floor {
+        notes.push(format!(
+            "the residual RMS ({rms:.3e} m) is {:.0} times the noise the record shows \
+             ({:.1e} m): the model does not explain all of the record (another initial \
+             state of the backlash, an offset of the sensor, the other order?)",
+            rms / floor,
+            f.noise
+        ));
+    }
+    if resp.diverged {
+        notes.push("the fitted run diverges within the record".into());
+    }
+    if let Some(v) = air_ratio {
+        if v <= 1e-6 {
+            notes.push(
+                "v is at its bound 0 (pure oil): its deviation is the linearisation's at the \
+                 bound"
+                    .into(),
+            );
+        }
+        if v >= 0.95 {
+            notes.push("v is at the search's bound 0.95".into());
+        }
+    }
+    if scenario.backlash <= 1e-9 * f.scale {
+        notes.push("h is at zero: the record shows no play".into());
+    }
+    notes
+}
+
+/// Fits a measured response (see the [module documentation](super)).
+///
+/// ```
+/// # use hydroservo::sim::fit::{fit, FitModel, FitOptions, Key, Measured};
+/// # use hydroservo::sim::{simulate, PhysicalParams, Scenario, SimOptions};
+/// let plant = PhysicalParams::default().third_order(0.012).unwrap();
+/// let run = simulate(
+///     &Scenario::new(plant, 20e-6, 100e-6),
+///     &SimOptions { duration: 0.03, sample_interval: 5e-5, ..SimOptions::default() },
+/// )
+/// .unwrap();
+/// let data = Measured::new(
+///     run.samples.iter().map(|s| s.t).collect(),
+///     run.samples.iter().map(|s| s.x).collect(),
+/// )
+/// .unwrap();
+/// let result = fit(&data, &FitOptions::default()).unwrap();
+/// let h = result.estimate(Key::H).unwrap().value;
+/// assert!((h / 20e-6 - 1.0).abs() < 1e-4, "h = {h}");
+/// ```
+pub fn fit(data: &Measured, options: &FitOptions) -> Result<Fit, FitError> {
+    Fitter::new(data, options)?.run()
+}

@@ -3,7 +3,8 @@
 //! - RK4 and exact steps per second on the third-order model (v = 2 %);
 //! - one `critical` computation at v = 2 % to 1e-9 relative;
 //! - one second-order limit-cycle computation;
-//! - the analysis views: the whole Paper tab, the K·T fit, a 50-value stability map.
+//! - the analysis views: the whole Paper tab, the K·T fit, a 50-value stability map;
+//! - identification: a fit to 1,500 samples for each parameter set.
 
 #![allow(clippy::unwrap_used)] // Benchmark inputs are fixed and valid.
 #![allow(missing_docs)] // criterion_group! generates undocumented functions.
@@ -131,9 +132,61 @@ fn studies(c: &mut Criterion) {
     g.finish();
 }
 
+/// Identification: a fit to 1,500 noisy samples (30 ms, σ = 0.3 µm) for each parameter
+/// set, from the record alone (screening, polishing, deviations).
+fn identification(c: &mut Criterion) {
+    use hydroservo::sim::PhysicalParams;
+    use hydroservo::sim::fit::{FitModel, FitOptions, Measured, fit};
+    let record = |scenario: &Scenario, duration: f64| {
+        let n = 1500;
+        let opts = SimOptions {
+            duration,
+            sample_interval: duration / f64::from(n - 1),
+            ..SimOptions::default()
+        };
+        let run = simulate(scenario, &opts).unwrap();
+        // A fixed pseudo-random noise (a sine of a large argument is spread enough).
+        let x = run
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.x + 0.3e-6 * (1e4 * (i as f64 + 0.5)).sin())
+            .collect();
+        Measured::new(run.samples.iter().map(|s| s.t).collect(), x).unwrap()
+    };
+    let third = Scenario::new(
+        PhysicalParams::default().third_order(0.012).unwrap(),
+        20e-6,
+        100e-6,
+    );
+    let hand = Scenario::new(Plant::third(1100.0, 4.5e-4, 0.28).unwrap(), 12e-6, 80e-6);
+    let second = Scenario::new(Plant::second(900.0, 0.02).unwrap(), 5e-6, 60e-6);
+    let mut g = c.benchmark_group("fit, 1 500 samples");
+    for (name, scenario, duration, model) in [
+        (
+            "third order by v",
+            third,
+            0.03,
+            FitModel::ThirdByAir(PhysicalParams::default()),
+        ),
+        ("third order by hand", hand, 0.03, FitModel::ThirdByHand),
+        ("second order by hand", second, 0.3, FitModel::SecondByHand),
+    ] {
+        let data = record(&scenario, duration);
+        let options = FitOptions {
+            model,
+            ..FitOptions::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| fit(black_box(&data), &options).unwrap());
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
-    targets = steps, analyses, studies
+    targets = steps, analyses, studies, identification
 }
 criterion_main!(benches);

@@ -8,9 +8,7 @@
 //! so instead of inventing a value.
 
 use hydroservo::sim::fit::{Fit, FitModel, FitOptions, Key, Measured, fit};
-use hydroservo::sim::{
-    InitialBacklash, Method, PhysicalParams, Plant, Rk4Backlash, Scenario, SimOptions, simulate,
-};
+use hydroservo::sim::{Method, PhysicalParams, Plant, Rk4Backlash, Scenario, SimOptions, simulate};
 
 /// A small deterministic generator (xorshift64*) and Box–Muller: Gaussian noise that is
 /// the same on every machine.
@@ -178,4 +176,201 @@ fn by_hand() {
         4.0,
         "second by hand",
     );
+}
+
+/// The deviations are calibrated: over sixteen seeds the scatter of each estimate about the
+/// truth agrees with the mean reported σ (their ratio within 0.5–2; with sixteen seeds the
+/// sample deviation itself is uncertain by about a quarter).
+#[test]
+fn deviations_agree_with_the_scatter() {
+    let (v, h, x0) = (0.012, 20e-6, 100e-6);
+    let scenario = Scenario::new(third(v), h, x0);
+    let truth = [(Key::H, h), (Key::V, v), (Key::X0, x0)];
+    let mut errors = vec![Vec::new(); 3];
+    let mut sigmas = vec![Vec::new(); 3];
+    for seed in 10..26 {
+        let data = record(&scenario, Method::Exact, 0.03, 600, 1e-6, seed);
+        let f = fit(&data, &FitOptions::default()).expect("fits");
+        for (i, &(key, t)) in truth.iter().enumerate() {
+            errors[i].push(value(&f, key) - t);
+            sigmas[i].push(sigma(&f, key));
+        }
+    }
+    for (i, &(key, _)) in truth.iter().enumerate() {
+        let scatter =
+            (errors[i].iter().map(|e| e * e).sum::<f64>() / errors[i].len() as f64).sqrt();
+        let reported = sigmas[i].iter().sum::<f64>() / sigmas[i].len() as f64;
+        println!(
+            "{}: scatter {scatter:.3e}, mean σ {reported:.3e}",
+            key.name()
+        );
+        let ratio = scatter / reported;
+        assert!(
+            (0.5..2.0).contains(&ratio),
+            "{}: scatter/σ = {ratio}",
+            key.name()
+        );
+    }
+}
+
+/// A record made by the paper's RK4 (step T2/40, the backlash clamped per step) is a
+/// slightly different model: the exact fit still lands within 1 % of the truth.
+#[test]
+fn a_record_made_by_rk4_is_fitted_close() {
+    let (v, h, x0) = (0.015, 10e-6, 40e-6);
+    let plant = third(v);
+    let method = Method::Rk4 {
+        dt: plant.time_constant / 40.0,
+        backlash: Rk4Backlash::Clamp,
+    };
+    let data = record(&Scenario::new(plant, h, x0), method, 0.03, 1000, 0.1e-6, 4);
+    let f = fit(&data, &FitOptions::default()).expect("fits");
+    for (key, t) in [(Key::H, h), (Key::V, v), (Key::X0, x0)] {
+        let e = value(&f, key);
+        println!("rk4: {} = {e:.6e} (truth {t:.6e})", key.name());
+        assert!(
+            (e / t - 1.0).abs() < 0.01,
+            "{}: {e} against {t}",
+            key.name()
+        );
+    }
+}
+
+/// The app's own export of a run (`t (ms)`, `x (um)`, …) reads and fits back to the
+/// settings that made it, for the air-ratio set and for a second-order loop by hand.
+#[test]
+fn the_apps_run_export_fits_back() {
+    use hydroservo::session::table::Table;
+    use hydroservo::session::{Run, Settings, StartBacklash};
+    let cases = [
+        (
+            Settings {
+                v: 0.013,
+                h: 12e-6,
+                x0: 70e-6,
+                duration: 0.03,
+                ..Settings::default()
+            },
+            FitModel::ThirdByAir(PhysicalParams::default()),
+        ),
+        (
+            Settings {
+                order: hydroservo::sim::Order::Second,
+                manual_plant: true,
+                gain: 400.0,
+                time_constant: 0.01,
+                h: 8e-6,
+                x0: -50e-6,
+                start: StartBacklash::FromAbove,
+                duration: 0.2,
+                ..Settings::default()
+            },
+            FitModel::SecondByHand,
+        ),
+    ];
+    for (settings, model) in cases {
+        let mut run = Run::new(settings);
+        run.run_to_end();
+        let csv = Table::of_samples(run.samples()).to_csv();
+        let data = Measured::from_csv(&csv).expect("the export reads");
+        let options = FitOptions {
+            model,
+            initial_backlash: settings.initial_backlash(),
+            ..FitOptions::default()
+        };
+        let f = fit(&data, &options).expect("fits");
+        let scenario = settings.scenario().expect("valid");
+        for (key, t) in [
+            (Key::H, scenario.backlash),
+            (Key::X0, scenario.x0),
+            (Key::K, scenario.plant.gain),
+            (Key::T, scenario.plant.time_constant),
+            (Key::V, settings.v),
+        ] {
+            if let Some(e) = f.estimate(key) {
+                println!(
+                    "export: {} = {:.9e} (settings {t:.9e})",
+                    key.name(),
+                    e.value
+                );
+                assert!(
+                    (e.value / t - 1.0).abs() < 1e-6,
+                    "{}: {} against {t}",
+                    key.name(),
+                    e.value
+                );
+            }
+        }
+    }
+}
+
+/// A record that never closes the play (the first 1.2 ms of a release with a wide play)
+/// shows K only through K·(x0 − h): the fit names h and K as undetermined instead of
+/// giving values with small σ.
+#[test]
+fn a_record_inside_the_play_names_what_it_cannot_tell() {
+    let plant = Plant::third(1000.0, 5e-4, 0.3).expect("plant");
+    let data = record(
+        &Scenario::new(plant, 50e-6, 100e-6),
+        Method::Exact,
+        1.2e-3,
+        200,
+        0.0,
+        5,
+    );
+    let options = FitOptions {
+        model: FitModel::ThirdByHand,
+        ..FitOptions::default()
+    };
+    let f = fit(&data, &options).expect("a fit with reasons");
+    for key in [Key::H, Key::K] {
+        let e = f.estimate(key).expect("fitted");
+        let why = e
+            .undetermined
+            .as_deref()
+            .unwrap_or_else(|| panic!("{} determined: {e:?}", key.name()));
+        println!("{}: {why}", key.name());
+        assert!(why.contains("never closes the play"), "{why}");
+        assert!(e.std.is_none());
+    }
+}
+
+/// Uneven times are fitted at the times given; a flat record is refused with the reason.
+#[test]
+fn uneven_times_and_a_flat_record() {
+    let (v, h, x0) = (0.012, 20e-6, 100e-6);
+    let run = simulate(
+        &Scenario::new(third(v), h, x0),
+        &SimOptions {
+            duration: 0.03,
+            sample_interval: 1e-5,
+            ..SimOptions::default()
+        },
+    )
+    .expect("simulates");
+    // Every sample whose index is not a multiple of 3 or 7: uneven gaps.
+    let kept: Vec<_> = run
+        .samples
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % 3 != 1 && i % 7 != 2)
+        .map(|(_, s)| *s)
+        .collect();
+    let data = Measured::new(
+        kept.iter().map(|s| s.t).collect(),
+        kept.iter().map(|s| s.x).collect(),
+    )
+    .expect("valid");
+    let f = fit(&data, &FitOptions::default()).expect("fits");
+    for (key, t) in [(Key::H, h), (Key::V, v), (Key::X0, x0)] {
+        assert!(
+            (value(&f, key) / t - 1.0).abs() < 1e-6,
+            "{}: {}",
+            key.name(),
+            value(&f, key)
+        );
+    }
+    let flat = Measured::new((0..50).map(f64::from).collect(), vec![3e-5; 50]).expect("valid");
+    let err = fit(&flat, &FitOptions::default()).expect_err("nothing to fit");
+    assert!(err.to_string().contains("does not move"), "{err}");
 }

@@ -188,7 +188,7 @@ pub(super) fn respond(scenario: &Scenario, times: &Times) -> Result<Response, Fi
         // The output grid is the record's: a little past the end, so that rounding does
         // not lose the last sample.
         let xs = &mut out.x;
-        let stop = sim.advance_to(
+        sim.advance_to(
             end + 0.5 * interval,
             &mut |s| {
                 if xs.len() < n {
@@ -196,8 +196,7 @@ pub(super) fn respond(scenario: &Scenario, times: &Times) -> Result<Response, Fi
                 }
             },
             &mut on_event,
-        );
-        stop
+        )
     } else {
         let mut stop = None;
         for &t in &times.t {

@@ -47,12 +47,26 @@ impl Progress {
     }
 }
 
-/// A polished start.
-struct Polished {
-    cost: f64,
+/// A start on its way through the polish.
+#[derive(Debug, Clone)]
+struct Candidate {
     p: Vec<f64>,
+    /// Its cost at the last stage it was polished on (the screening's before).
+    cost: f64,
+    /// Levenberg–Marquardt's residual evaluations on it so far.
     iterations: usize,
 }
+
+/// Levenberg–Marquardt's relative tolerances (cost, step, gradient) on a part of the
+/// record and on the whole of it.
+const STAGE_TOL: f64 = 1e-6;
+const FINAL_TOL: f64 = 1e-10;
+
+/// After a stage, a candidate whose cost is this many times the best one's is left.
+const ABANDON: f64 = 10.0;
+
+/// How many candidates are polished on the whole record.
+const FINALS: usize = 2;
 
 /// A fit in progress: [`Fitter::step`] until it returns [`Progress::Done`], then
 /// [`Fitter::finish`]. Each step is a bounded piece of work (eight screened starts or one
@@ -68,10 +82,18 @@ pub struct Fitter {
     features: Features,
     starts: Vec<Start>,
     screened: Vec<(f64, usize)>,
-    chosen: Vec<usize>,
-    polished: Vec<Polished>,
+    /// The stage being polished on (0 until the screening is done).
+    stage: usize,
+    /// The candidates of this stage, and those already polished on it.
+    round: Vec<Candidate>,
+    done: Vec<Candidate>,
+    /// Polishes made, and an estimate of how many there will be in all.
+    polishes: usize,
     polish_count: usize,
+    /// Starts chosen for the polish.
+    chosen: usize,
     runs: usize,
+    finished: bool,
 }
 
 /// Residuals (model − record) / scale at coordinates `p`; a scenario the model refuses
@@ -207,6 +229,13 @@ impl Fitter {
         let coarse = prefix.every(stride);
         let coarse_x = data.x[..first].iter().copied().step_by(stride).collect();
         let starts = start::starts(&layout, &features);
+        if starts.is_empty() {
+            return Err(FitError::NoFit(
+                "the record's oscillation gives no third-order element with positive K, T and ζ \
+                 to start from"
+                    .into(),
+            ));
+        }
         Ok(Self {
             layout,
             times,
@@ -217,10 +246,14 @@ impl Fitter {
             features,
             starts,
             screened: Vec::new(),
-            chosen: Vec::new(),
-            polished: Vec::new(),
+            stage: 0,
+            round: Vec::new(),
+            done: Vec::new(),
+            polishes: 0,
             polish_count: options.polished,
+            chosen: 0,
             runs: 0,
+            finished: false,
         })
     }
 
@@ -233,10 +266,19 @@ impl Fitter {
     pub fn progress(&self) -> Progress {
         if self.screened.len() < self.starts.len() {
             Progress::Screening(self.screened.len(), self.starts.len())
-        } else if self.polished.len() < self.chosen.len() {
-            Progress::Polishing(self.polished.len(), self.chosen.len())
-        } else {
+        } else if self.finished {
             Progress::Done
+        } else {
+            // Each stage polishes about half the candidates of the one before.
+            let mut left = self.round.len() - self.done.len();
+            let mut n = self.round.len();
+            for _ in self.stage + 1..self.stages.len() {
+                n = n
+                    .div_ceil(2)
+                    .min(if n == 1 { 1 } else { FINALS.max(n / 2) });
+                left += n;
+            }
+            Progress::Polishing(self.polishes, self.polishes + left)
         }
     }
 
@@ -256,86 +298,111 @@ impl Fitter {
                 self.screened.push((cost(&r), i));
             }
             if self.screened.len() == self.starts.len() {
-                self.choose();
+                self.round = self.choose();
+                self.chosen = self.round.len();
             }
-        } else if self.polished.len() < self.chosen.len() {
-            let start = self.starts[self.chosen[self.polished.len()]].clone();
-            let polished = self.polish(&start.p);
-            if std::env::var_os("HS_FIT_DEBUG").is_some() {
-                let vals: Vec<String> = self
-                    .layout
-                    .keys
-                    .iter()
-                    .zip(&start.p)
-                    .map(|(k, c)| format!("{}={:.4e}", k.name(), self.layout.value(*k, *c)))
-                    .collect();
-                let vals2: Vec<String> = self
-                    .layout
-                    .keys
-                    .iter()
-                    .zip(&polished.p)
-                    .map(|(k, c)| format!("{}={:.4e}", k.name(), self.layout.value(*k, *c)))
-                    .collect();
-                let sc = self
-                    .screened
-                    .iter()
-                    .find(|s| s.1 == self.chosen[self.polished.len()])
-                    .map(|s| s.0);
-                eprintln!(
-                    "start {:?} screen {:?} -> {:?} cost {:.3e} it {}",
-                    vals, sc, vals2, polished.cost, polished.iterations
-                );
+        } else if !self.finished {
+            let c = self.round[self.done.len()].clone();
+            let len = self.stages[self.stage];
+            let polished = self.polish(&c, len);
+            self.done.push(polished);
+            self.polishes += 1;
+            if self.done.len() == self.round.len() {
+                self.next_stage();
             }
-            self.polished.push(polished);
         }
         self.progress()
     }
 
     /// The starts to polish: the cheapest, at most two of one family, so that the polish
     /// also tries the other basins.
-    fn choose(&mut self) {
+    fn choose(&self) -> Vec<Candidate> {
         let mut order = self.screened.clone();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut per_family = std::collections::HashMap::new();
-        for (_, i) in order {
+        let mut chosen = Vec::new();
+        for (c, i) in order {
             let count = per_family.entry(self.starts[i].family).or_insert(0);
             if *count < 2 {
                 *count += 1;
-                self.chosen.push(i);
+                chosen.push(Candidate {
+                    p: self.starts[i].p.clone(),
+                    cost: c,
+                    iterations: 0,
+                });
             }
-            if self.chosen.len() == self.polish_count {
+            if chosen.len() == self.polish_count {
                 break;
             }
         }
+        chosen
     }
 
-    fn polish(&mut self, p0: &[f64]) -> Polished {
-        let mut p = DVector::from_column_slice(p0);
-        let mut iterations = 0;
-        let mut r = DVector::zeros(0);
-        for &len in &self.stages {
-            let times = self.times.prefix(len);
-            let x = &self.x[..len];
-            let problem = Problem {
-                layout: &self.layout,
-                times: &times,
-                x,
-                r: residuals(&self.layout, &times, x, p.as_slice()).0,
-                p,
-                runs: Cell::new(1),
-            };
-            let (problem, report) = LevenbergMarquardt::new()
-                .with_patience(PATIENCE)
-                .minimize(problem);
-            self.runs += problem.runs.get();
-            iterations += report.number_of_evaluations;
-            p = problem.p;
-            r = problem.r;
+    /// After a stage: the candidates that go on are the cheaper half of those that ended
+    /// apart (candidates that found the same optimum go on once), none more than
+    /// [`ABANDON`] times the best, and at most [`FINALS`] onto the whole record.
+    fn next_stage(&mut self) {
+        let mut done = std::mem::take(&mut self.done);
+        done.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        self.stage += 1;
+        if self.stage == self.stages.len() {
+            self.round = done;
+            self.finished = true;
+            return;
         }
-        Polished {
-            cost: cost(&r),
-            p: p.as_slice().to_vec(),
-            iterations,
+        let best = done[0].cost;
+        let mut next: Vec<Candidate> = Vec::new();
+        let keep = if self.stage + 1 == self.stages.len() {
+            FINALS
+        } else {
+            done.len().div_ceil(2)
+        };
+        for c in done {
+            let same = next.iter().any(|k| {
+                k.p.iter()
+                    .zip(&c.p)
+                    .all(|(a, b)| (a - b).abs() <= 1e-4 * a.abs().max(1.0))
+            });
+            if !same && c.cost.is_finite() && c.cost <= ABANDON * best && next.len() < keep {
+                next.push(c);
+            }
+        }
+        if next.is_empty() {
+            self.finished = true;
+        }
+        self.round = next;
+    }
+
+    /// Levenberg–Marquardt from a candidate over the first `len` samples.
+    fn polish(&mut self, c: &Candidate, len: usize) -> Candidate {
+        let times = self.times.prefix(len);
+        let x = &self.x[..len];
+        let problem = Problem {
+            layout: &self.layout,
+            times: &times,
+            x,
+            r: residuals(&self.layout, &times, x, &c.p).0,
+            p: DVector::from_column_slice(&c.p),
+            runs: Cell::new(1),
+        };
+        // The intermediate stages only lead the way to the next one: a loose tolerance.
+        // The whole record's is tight, far below any deviation.
+        let tol = if len == self.x.len() {
+            FINAL_TOL
+        } else {
+            STAGE_TOL
+        };
+        let (problem, report) = LevenbergMarquardt::new()
+            .with_patience(PATIENCE)
+            .with_ftol(tol)
+            .with_xtol(tol)
+            .with_gtol(tol)
+            .minimize(problem);
+        self.runs += problem.runs.get();
+        Candidate {
+            cost: cost(&problem.r),
+            p: problem.p.as_slice().to_vec(),
+            iterations: c.iterations + report.number_of_evaluations,
         }
     }
 
@@ -352,7 +419,7 @@ impl Fitter {
             self.step();
         }
         let best = self
-            .polished
+            .round
             .iter()
             .filter(|p| p.cost.is_finite())
             .min_by(|a, b| a.cost.total_cmp(&b.cost))
@@ -378,7 +445,7 @@ impl Fitter {
             noise: self.features.noise,
             iterations: best.iterations,
             evaluations: self.runs,
-            starts: (self.starts.len(), self.polished.len()),
+            starts: (self.starts.len(), self.chosen),
             fitted,
             residuals,
             notes,

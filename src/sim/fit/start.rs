@@ -22,7 +22,7 @@ pub struct Features {
     pub x0: f64,
     /// The largest |x| (m).
     pub scale: f64,
-    /// Standard deviation of the measurement noise (m), from the second differences.
+    /// Standard deviation of the measurement noise (m), from the fourth differences.
     pub noise: f64,
     /// Zero crossings found (with a band against noise).
     pub crossings: usize,
@@ -40,17 +40,19 @@ impl Features {
     pub fn of(t: &[f64], x: &[f64]) -> Self {
         let n = x.len();
         let scale = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let mut d2: Vec<f64> = x
-            .windows(3)
-            .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+        // Fourth differences: a smooth response sampled finely contributes (ω·dt)⁴ of its
+        // amplitude, white noise √70 times its σ; the median ignores the few samples
+        // around a switching's kink.
+        let mut d4: Vec<f64> = x
+            .windows(5)
+            .map(|w| (w[4] - 4.0 * w[3] + 6.0 * w[2] - 4.0 * w[1] + w[0]).abs())
             .collect();
-        let mid = d2.len() / 2;
-        let noise = if d2.is_empty() {
+        let mid = d4.len() / 2;
+        let noise = if d4.is_empty() {
             0.0
         } else {
-            // Median of |second difference| / 0.6745 is its σ for Gaussian noise, and
-            // that is √6 times the noise's.
-            *d2.select_nth_unstable_by(mid, f64::total_cmp).1 / 0.6745 / 6.0_f64.sqrt()
+            // Median of |d| / 0.6745 is the σ of Gaussian d.
+            *d4.select_nth_unstable_by(mid, f64::total_cmp).1 / 0.6745 / 70.0_f64.sqrt()
         };
         let band = (3.0 * noise).max(0.02 * scale);
         // Crossings of zero (the reference) with a band: the sign is +1 above +band,

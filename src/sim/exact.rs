@@ -155,6 +155,13 @@ impl ExactPropagator {
         }
     }
 
+    /// The same tables for a loop that differs at most in its backlash h (the tables
+    /// hold only the linear element's maps, which h does not enter).
+    pub(crate) fn for_loop(&self, lp: Loop) -> Option<Self> {
+        let same = Loop { h: lp.h, ..self.lp } == lp;
+        same.then(|| Self { lp, ..self.clone() })
+    }
+
     fn table(&self, memory: Memory) -> &ModeTable {
         match memory {
             Memory::Gap(_) => &self.gap,

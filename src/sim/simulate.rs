@@ -251,6 +251,27 @@ enum Runner {
     Rk4(Box<Rk4Engine>),
 }
 
+/// The exact method's tables of the last linear element run through
+/// [`Simulation::with_tables`]: runs that differ only in h or x0 share them.
+#[derive(Debug, Clone, Default)]
+pub struct Tables {
+    kept: Option<(f64, ExactPropagator)>,
+}
+
+impl Tables {
+    fn get(&mut self, lp: Loop, dtau: f64) -> ExactPropagator {
+        if let Some((d, prop)) = &self.kept
+            && d.to_bits() == dtau.to_bits()
+            && let Some(p) = prop.for_loop(lp)
+        {
+            return p;
+        }
+        let prop = ExactPropagator::new(lp, Some(dtau));
+        self.kept = Some((dtau, prop.clone()));
+        prop
+    }
+}
+
 /// A run in progress. Advance it with [`Simulation::advance_to`].
 pub struct Simulation {
     scenario: Scenario,
@@ -269,13 +290,26 @@ impl Simulation {
     /// Validates the scenario and options and prepares the run at t = 0. The sample at
     /// t = 0 is emitted by the first [`Self::advance_to`].
     pub fn new(scenario: Scenario, options: &SimOptions) -> Result<Self, SimError> {
-        Self::start(scenario, options, None)
+        Self::start(scenario, options, None, None)
+    }
+
+    /// As [`Self::new`], keeping the exact method's tables in `tables` and reusing those
+    /// kept there when the linear element and the output interval are the same (only h
+    /// or x0 changed): the tables are most of the cost of a short run. Bit-identical to
+    /// [`Self::new`].
+    pub fn with_tables(
+        scenario: Scenario,
+        options: &SimOptions,
+        tables: &mut Tables,
+    ) -> Result<Self, SimError> {
+        Self::start(scenario, options, None, Some(tables))
     }
 
     fn start(
         scenario: Scenario,
         options: &SimOptions,
         from: Option<&Sample>,
+        tables: Option<&mut Tables>,
     ) -> Result<Self, SimError> {
         let scenario = scenario.validated()?;
         let t_scale = scenario.plant.time_constant;
@@ -289,7 +323,10 @@ impl Simulation {
         let (runner, dtau_out) = match options.method {
             Method::Exact => {
                 let dtau = options.sample_interval / t_scale;
-                let prop = Box::new(ExactPropagator::new(lp, Some(dtau)));
+                let prop = Box::new(match tables {
+                    Some(kept) => kept.get(lp, dtau),
+                    None => ExactPropagator::new(lp, Some(dtau)),
+                });
                 (
                     Runner::Exact {
                         prop,
@@ -343,7 +380,7 @@ impl Simulation {
                 "|value| ≤ 1e7 (SI)",
             )?;
         }
-        Self::start(scenario, options, Some(state))
+        Self::start(scenario, options, Some(state), None)
     }
 
     /// The scenario being run.

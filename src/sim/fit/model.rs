@@ -2,8 +2,9 @@
 //! scenario, and the scenario's exact response at the measured times.
 
 use super::{FitError, FitModel, Key};
-use crate::sim::simulate::Simulation;
+use crate::sim::simulate::{Simulation, Tables};
 use crate::sim::{InitialBacklash, Method, Plant, Scenario, SimError, SimOptions};
+use std::cell::RefCell;
 
 /// How the search's coordinates map to the model's parameters. Lengths are divided by
 /// the record's scale (its largest |x|) so that every coordinate is of order one:
@@ -16,13 +17,23 @@ pub(super) struct Layout {
     pub side: InitialBacklash,
     /// Length scale (m): the record's largest |x|.
     pub scale: f64,
+    /// The record's mean sample spacing (s).
+    pub spacing: f64,
+    /// The exact method's tables of the last element run: the runs of one start that
+    /// change only h or x0 (screening over h, two of the Jacobian's columns) share them.
+    pub tables: RefCell<Tables>,
 }
+
+/// The fastest mode a fitted loop may have, in samples of the record: 1/|λ|max ≥
+/// spacing / 50. A loop faster than that is beyond what the record shows, and its exact
+/// run would take a step per fifty-th of a sample: the search steps back from it.
+const FASTEST_PER_SAMPLE: f64 = 50.0;
 
 /// Most air ratio the search may reach (the formulas hold below 1).
 const V_MAX: f64 = 0.95;
 
 impl Layout {
-    pub fn new(model: FitModel, side: InitialBacklash, scale: f64) -> Self {
+    pub fn new(model: FitModel, side: InitialBacklash, scale: f64, spacing: f64) -> Self {
         let keys: &'static [Key] = match model {
             FitModel::ThirdByAir(_) => &[Key::H, Key::V, Key::X0],
             FitModel::ThirdByHand => &[Key::H, Key::K, Key::T, Key::Zeta, Key::X0],
@@ -33,6 +44,8 @@ impl Layout {
             keys,
             side,
             scale,
+            spacing,
+            tables: RefCell::new(Tables::default()),
         }
     }
 
@@ -97,6 +110,20 @@ impl Layout {
                 None,
             ),
         };
+        // Fujiwara's bound on the closed loop's roots in τ = t/T: for s³ + 2ζs² + s + K·T
+        // it is 2·max(2ζ, 1, (K·T/2)^⅓); for s² + s + K·T, 2·max(1, √(K·T)).
+        let kt = plant.kt();
+        let fastest = match plant.order {
+            crate::sim::Order::Third => 2.0 * (2.0 * plant.zeta).max(1.0).max((0.5 * kt).cbrt()),
+            crate::sim::Order::Second => 2.0 * kt.sqrt().max(1.0),
+        } / plant.time_constant;
+        if fastest * self.spacing > FASTEST_PER_SAMPLE {
+            return Err(SimError::Invalid(format!(
+                "a loop with modes at {fastest:.3e} 1/s is faster than a record sampled every \
+                 {:.3e} s can show",
+                self.spacing
+            )));
+        }
         let scenario = Scenario {
             plant,
             backlash: h,
@@ -161,7 +188,11 @@ pub(super) struct Response {
 }
 
 /// The exact response of `scenario` at `times` (from t = 0, the release).
-pub(super) fn respond(scenario: &Scenario, times: &Times) -> Result<Response, FitError> {
+pub(super) fn respond(
+    scenario: &Scenario,
+    times: &Times,
+    tables: &RefCell<Tables>,
+) -> Result<Response, FitError> {
     let n = times.t.len();
     let end = times.t[n - 1];
     let interval = times.even.unwrap_or(end.max(f64::MIN_POSITIVE));
@@ -173,7 +204,8 @@ pub(super) fn respond(scenario: &Scenario, times: &Times) -> Result<Response, Fi
         max_samples: n + 1,
         max_events: 0,
     };
-    let mut sim = Simulation::new(*scenario, &options).map_err(FitError::Model)?;
+    let mut sim = Simulation::with_tables(*scenario, &options, &mut tables.borrow_mut())
+        .map_err(FitError::Model)?;
     let mut out = Response {
         x: Vec::with_capacity(n),
         ..Response::default()

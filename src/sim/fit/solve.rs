@@ -25,6 +25,10 @@ const PATIENCE: usize = 40;
 /// the record does not determine (the finite differences resolve about 1e-6).
 const NULL_DIRECTION: f64 = 1e-5;
 
+/// A parameter with a component above this in a direction the record does not determine
+/// is undetermined.
+const NULL_COMPONENT: f64 = 1e-3;
+
 /// Where a fit is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Progress {
@@ -109,7 +113,7 @@ fn residuals(
     let Ok((scenario, _)) = layout.scenario(p) else {
         return (far(), None);
     };
-    match respond(&scenario, times) {
+    match respond(&scenario, times, &layout.tables) {
         Ok(resp) => {
             let r = DVector::from_iterator(
                 x.len(),
@@ -207,7 +211,13 @@ impl Fitter {
                 features.noise
             )));
         }
-        let layout = Layout::new(options.model, options.initial_backlash, features.scale);
+        let spacing = data.duration() / (data.len() - 1) as f64;
+        let layout = Layout::new(
+            options.model,
+            options.initial_backlash,
+            features.scale,
+            spacing,
+        );
         // An oscillation's phase over many periods makes the cost ripple in the frequency:
         // the starts are costed over the first three periods, and each polish fits the
         // first three periods, then twice as much, and so on to the whole record, each
@@ -488,8 +498,11 @@ fn judge(
         let s = svd.singular_values[k];
         let row = vt.row(k);
         if s <= NULL_DIRECTION * smax || s == 0.0 {
+            // Any parameter this direction moves is undetermined: a combination of it
+            // with the others leaves the response as it is. (The finite differences
+            // leave components of about 1e-6 on the others.)
             for j in 0..n {
-                if row[j].abs() > 0.1 {
+                if row[j].abs() > NULL_COMPONENT {
                     null_of[j] = true;
                 }
             }

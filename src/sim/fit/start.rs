@@ -185,24 +185,40 @@ fn members(model: &FitModel, f: &Features) -> Vec<Member> {
     // The envelope's rate, kept within what an oscillation can show.
     let sigma = (-f.growth).clamp(-0.5 * omega, 0.5 * omega);
     match model {
-        FitModel::ThirdByAir(phys) => air_members(phys, omega, sigma)
-            .into_iter()
-            .map(|v| Member::Air { v })
-            .collect(),
+        // The crossings need not be the linear loop's oscillation: a loop whose linear
+        // part is overdamped still reverses, at the pace the play sets. So each set also
+        // has a coarse grid around the record's time scale 1/ω, beside the family the
+        // poles give.
+        FitModel::ThirdByAir(phys) => {
+            let mut vs = air_members(phys, omega, sigma);
+            vs.extend(std::iter::once(0.0).chain(geometric(5e-4, 0.3, 14)));
+            vs.sort_by(f64::total_cmp);
+            vs.dedup_by(|a, b| (*a - *b).abs() <= 1e-3 * b.abs());
+            vs.into_iter().map(|v| Member::Air { v }).collect()
+        }
         FitModel::ThirdByHand => {
             let rho = sigma.hypot(omega);
             // The backlash's delay lowers the frequency a little: a second family at a
             // higher ω.
-            [1.0, 1.1]
+            let poles = [1.0, 1.1]
                 .into_iter()
-                .flat_map(|w| geometric(0.05, 40.0, 16).map(move |c| (w, c)))
+                .flat_map(|w| geometric(0.05, 40.0, 12).map(move |c| (w, c)))
                 .filter_map(|(w, c)| third_from_poles(sigma, w * omega, -c * rho))
-                .map(|(k, t, zeta)| Member::Hand { k, t, zeta })
-                .collect()
+                .map(|(k, t, zeta)| Member::Hand { k, t, zeta });
+            let coarse = geometric(0.3, 3.0, 3).flat_map(move |kw| {
+                geometric(0.01, 1.0, 3).flat_map(move |tw| {
+                    [0.15, 0.6].into_iter().map(move |zeta| Member::Hand {
+                        k: kw * omega,
+                        t: tw / omega,
+                        zeta,
+                    })
+                })
+            });
+            poles.chain(coarse).collect()
         }
         FitModel::SecondByHand => {
             // Ts² + s + K: ω² = K/T − 1/(4T²); with q = K·T, T = √(q − ¼)/ω.
-            [1.0, 1.1]
+            let poles = [1.0, 1.1]
                 .into_iter()
                 .flat_map(|w| geometric(0.5, 1e5, 16).map(move |q| (w, q)))
                 .map(|(w, q): (f64, f64)| {
@@ -212,8 +228,15 @@ fn members(model: &FitModel, f: &Features) -> Vec<Member> {
                         t,
                         zeta: 0.0,
                     }
+                });
+            let coarse = geometric(0.3, 3.0, 3).flat_map(move |kw| {
+                geometric(0.01, 1.0, 3).map(move |tw| Member::Hand {
+                    k: kw * omega,
+                    t: tw / omega,
+                    zeta: 0.0,
                 })
-                .collect()
+            });
+            poles.chain(coarse).collect()
         }
     }
 }

@@ -323,6 +323,7 @@ proptest! {
             Err(CliError::Usage(m) | CliError::Input(m)) => prop_assert!(!m.trim().is_empty(), "{args:?}"),
             Err(e @ CliError::Row { .. }) => prop_assert!(!e.to_string().trim().is_empty(), "{args:?}"),
             Err(CliError::Sim(e)) => prop_assert!(!e.to_string().trim().is_empty(), "{args:?}"),
+            Err(CliError::Fit(e)) => prop_assert!(!e.to_string().trim().is_empty(), "{args:?}"),
         }
     }
 }

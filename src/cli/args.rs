@@ -55,6 +55,37 @@ pub(super) enum Command {
     /// v, x0_c/h and the critical x0 (µm) at each h.
     #[command(allow_negative_numbers = true)]
     Map(MapArgs),
+    /// Identification: fit h, v (or K, T, ζ) and x0 to a measured response x(t) read from
+    /// a CSV file with a header (t, x in s and m, or unit-suffixed names such as t_s,
+    /// x_m, "t (ms)", "x (um)"; the app's run export and `simulate`'s output read as they
+    /// are). The release is the file's first sample, from rest.
+    #[command(allow_negative_numbers = true)]
+    Fit(FitArgs),
+}
+
+// `fit`.
+#[derive(Args)]
+pub(super) struct FitArgs {
+    /// The measured response (CSV).
+    #[arg(long)]
+    pub data: std::path::PathBuf,
+    /// 2 (incompressible) or 3 (compressible).
+    #[arg(long, default_value_t = 3)]
+    pub order: u8,
+    /// Fit K, T (and ζ, third order) directly instead of v through the physical data.
+    /// The second order is always fitted by hand.
+    #[arg(long)]
+    pub by_hand: bool,
+    /// The backlash's state at the release.
+    #[arg(long, value_enum, default_value_t = InitialArg::Below)]
+    pub initial: InitialArg,
+    /// How many of the screened starts are polished (1–20).
+    #[arg(long, default_value_t = 5)]
+    pub starts: usize,
+    #[command(flatten)]
+    pub phys: PhysArgs,
+    #[arg(long)]
+    pub json: bool,
 }
 
 // `params`.
@@ -351,6 +382,8 @@ pub(super) enum Format {
 pub(super) enum InitialArg {
     Below,
     Above,
+    /// The play centred on x0 (x_k = x0).
+    Centred,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -380,6 +413,7 @@ impl From<InitialArg> for InitialBacklash {
         match i {
             InitialArg::Below => Self::FromBelow,
             InitialArg::Above => Self::FromAbove,
+            InitialArg::Centred => Self::Centred,
         }
     }
 }

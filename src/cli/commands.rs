@@ -164,3 +164,26 @@ fn finished<R>(mut job: Sweep<R>) -> Result<Sweep<R>, CliError> {
     }
     Ok(job)
 }
+
+/// `fit`: the measured response read from its file and fitted.
+pub(super) fn fit(a: &super::args::FitArgs) -> Result<crate::sim::fit::Fit, CliError> {
+    use crate::sim::fit::{self, FitModel, FitOptions, Measured};
+    let bytes = std::fs::read(&a.data)
+        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", a.data.display())))?;
+    let data = Measured::from_bytes(&bytes)
+        .map_err(|e| CliError::Input(format!("{}: {e}", a.data.display())))?;
+    let model = match (a.order, a.by_hand) {
+        (2, _) => FitModel::SecondByHand,
+        (3, true) => FitModel::ThirdByHand,
+        (3, false) => FitModel::ThirdByAir(a.phys.params()?),
+        (n, _) => {
+            return Err(CliError::Input(format!("--order {n}: expected 2 or 3")));
+        }
+    };
+    let options = FitOptions {
+        model,
+        initial_backlash: a.initial.into(),
+        polished: a.starts,
+    };
+    Ok(fit::fit(&data, &options)?)
+}

@@ -37,6 +37,9 @@ pub enum CliError {
     /// The command was refused or failed in the core.
     #[error("{0}")]
     Sim(#[from] SimError),
+    /// A fit was refused or failed (the file, the data, the model).
+    #[error("{0}")]
+    Fit(#[from] crate::sim::fit::FitError),
     /// One row of a sweep failed.
     #[error("at {at}: {source}")]
     Row {
@@ -106,6 +109,10 @@ fn execute(command: &Command) -> Result<Printed, CliError> {
         Command::Reproduce(a) => output::reproductions(&commands::reproduce(a)?, a.json).into(),
         Command::Sweep(a) => commands::sweep(a)?.to_csv().into(),
         Command::Map(a) => commands::map(a)?.to_csv().into(),
+        Command::Fit(a) => {
+            let fit = commands::fit(a)?;
+            output::fit(&fit, a.json).into()
+        }
     })
 }
 

@@ -221,3 +221,95 @@ pub(super) fn reproductions(tables: &[Reproduction], json: bool) -> String {
     }
     out
 }
+
+/// `fit`: the estimates with their deviations, the residual, the iterations; as JSON the
+/// keys h, x0, K, T, zeta, v (null when fitted by hand), rms, std (the one-sigma
+/// deviation of each fitted key, null when undetermined), undetermined (the reason, per
+/// key), iterations, evaluations and notes, SI units.
+pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
+    use crate::sim::fit::Key;
+    let plant = &f.scenario.plant;
+    if json {
+        let std: serde_json::Map<String, serde_json::Value> = f
+            .estimates
+            .iter()
+            .map(|e| (e.key.name().to_owned(), json!(e.std)))
+            .collect();
+        let undetermined: serde_json::Map<String, serde_json::Value> = f
+            .estimates
+            .iter()
+            .filter_map(|e| {
+                e.undetermined
+                    .as_ref()
+                    .map(|why| (e.key.name().to_owned(), json!(why)))
+            })
+            .collect();
+        return pretty(&json!({
+            "order": plant.order.number(),
+            "h": f.scenario.backlash,
+            "x0": f.scenario.x0,
+            "K": plant.gain,
+            "T": plant.time_constant,
+            "zeta": (plant.order == crate::sim::Order::Third).then_some(plant.zeta),
+            "v": f.air_ratio,
+            "rms": f.rms,
+            "noise": f.noise,
+            "std": std,
+            "undetermined": undetermined,
+            "iterations": f.iterations,
+            "evaluations": f.evaluations,
+            "starts": { "screened": f.starts.0, "polished": f.starts.1 },
+            "notes": f.notes,
+        }));
+    }
+    let mut out = String::new();
+    out.push_str("                estimate    ± 1 sigma  unit\n");
+    for e in &f.estimates {
+        let sigma = e.std.map_or("-".to_owned(), |s| format!("{s:.3e}"));
+        writeln!(
+            out,
+            "{:<6} {:>16.9e} {:>12}  {}",
+            e.key.name(),
+            e.value,
+            sigma,
+            e.key.unit()
+        )
+        .ok();
+    }
+    // The element's values that follow from v (by v) or were not fitted.
+    for (key, value) in [
+        (Key::K, plant.gain),
+        (Key::T, plant.time_constant),
+        (Key::Zeta, plant.zeta),
+    ] {
+        if f.estimate(key).is_none()
+            && (key != Key::Zeta || plant.order == crate::sim::Order::Third)
+        {
+            writeln!(
+                out,
+                "{:<6} {:>16.9e} {:>12}  {} (from v)",
+                key.name(),
+                value,
+                "",
+                key.unit()
+            )
+            .ok();
+        }
+    }
+    writeln!(
+        out,
+        "residual RMS {:.3e} m (noise in the record about {:.1e} m); {} residual evaluations in \
+         the winning polish, {} model runs in all, {} starts screened, {} polished",
+        f.rms, f.noise, f.iterations, f.evaluations, f.starts.0, f.starts.1
+    )
+    .ok();
+    for e in &f.estimates {
+        if let Some(why) = &e.undetermined {
+            writeln!(out, "{} not determined: {why}", e.key.name()).ok();
+        }
+    }
+    for n in &f.notes {
+        writeln!(out, "note: {n}").ok();
+    }
+    out
+}

@@ -257,6 +257,16 @@ fn cell(
 }
 
 impl Measured {
+    /// Reads a measured response from the bytes of a CSV file: as [`Self::from_csv`],
+    /// after checking that the bytes are UTF-8 text.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, DataError> {
+        let text = std::str::from_utf8(bytes).map_err(|e| DataError::Format {
+            line: 1 + bytes[..e.valid_up_to()].split(|&b| b == b'\n').count() - 1,
+            reason: "not UTF-8 text (is it a CSV file?)".into(),
+        })?;
+        Self::from_csv(text)
+    }
+
     /// Reads a measured response from CSV text (see the module's documentation).
     ///
     /// ```
@@ -455,6 +465,14 @@ mod tests {
             (format!("t,x\n{}7\n", good(5)), "line 7: 1 fields"),
             (format!("t,x\n{}", good(5)), "5 samples"),
         ];
+        let mut bytes = format!("t,x\n{}", good(30)).into_bytes();
+        bytes[20] = 0xFF;
+        let err = Measured::from_bytes(&bytes).expect_err("not UTF-8");
+        assert!(
+            err.to_string()
+                .starts_with("line 7: not readable as CSV: not UTF-8"),
+            "{err}"
+        );
         for (text, expected) in cases {
             let err = Measured::from_csv(&text).expect_err(&text);
             assert!(

@@ -8,8 +8,10 @@ use std::cell::RefCell;
 
 /// How the search's coordinates map to the model's parameters. Lengths are divided by
 /// the record's scale (its largest |x|) so that every coordinate is of order one:
-/// h, K, T, ζ by their logarithms (positive by construction; a relative step), x0
-/// linearly, v by √v (so that v = 0, pure oil, is reachable).
+/// K, T, ζ by their logarithms (positive by construction; a relative step), x0 linearly,
+/// h by |c| and v by c² (so that h = 0 and v = 0, pure oil, are reachable: by a
+/// logarithm, a play that shrinks towards zero loses its gradient with it and never
+/// comes back, which trapped the search at h = 0).
 #[derive(Debug, Clone)]
 pub(super) struct Layout {
     pub model: FitModel,
@@ -52,8 +54,7 @@ impl Layout {
     /// The coordinate of a parameter's value (SI).
     pub fn coordinate(&self, key: Key, value: f64) -> f64 {
         match key {
-            Key::H => (value.max(1e-12 * self.scale) / self.scale).ln(),
-            Key::X0 => value / self.scale,
+            Key::H | Key::X0 => value / self.scale,
             Key::K | Key::T | Key::Zeta => value.max(f64::MIN_POSITIVE).ln(),
             Key::V => value.max(0.0).sqrt(),
         }
@@ -62,7 +63,7 @@ impl Layout {
     /// A parameter's value (SI) at its coordinate.
     pub fn value(&self, key: Key, c: f64) -> f64 {
         match key {
-            Key::H => self.scale * c.exp(),
+            Key::H => self.scale * c.abs(),
             Key::X0 => self.scale * c,
             Key::K | Key::T | Key::Zeta => c.exp(),
             Key::V => (c * c).min(V_MAX),
@@ -72,8 +73,7 @@ impl Layout {
     /// d value / d coordinate, for the standard deviations (delta method).
     pub fn derivative(&self, key: Key, c: f64) -> f64 {
         match key {
-            Key::H => self.scale * c.exp(),
-            Key::X0 => self.scale,
+            Key::H | Key::X0 => self.scale,
             Key::K | Key::T | Key::Zeta => c.exp(),
             Key::V => 2.0 * c.abs(),
         }

@@ -11,6 +11,10 @@ use super::start::{self, Features, Start};
 use super::{Estimate, Fit, FitError, FitModel, FitOptions, Key, MIN_SAMPLES, Measured};
 use crate::sim::{InitialBacklash, Scenario};
 
+/// The first window of the polish, and the screening's, in periods of the record's
+/// oscillation.
+const FIRST_PERIODS: f64 = 1.5;
+
 /// Starts screened per [`Fitter::step`].
 const SCREEN_BATCH: usize = 8;
 
@@ -226,7 +230,7 @@ impl Fitter {
         let first = features.period.map_or(n, |p| {
             times
                 .t
-                .partition_point(|&t| t <= 3.0 * p)
+                .partition_point(|&t| t <= FIRST_PERIODS * p)
                 .clamp(MIN_SAMPLES.min(n), n)
         });
         let mut stages = vec![first];

@@ -16,7 +16,7 @@ use super::model::Layout;
 use super::{FitModel, Key};
 
 /// What the record shows before any fit.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Features {
     /// The first sample (m): the release position x0.
     pub x0: f64,
@@ -33,6 +33,8 @@ pub struct Features {
     pub growth: f64,
     /// The oscillation's period (s), when the record crosses zero at least twice.
     pub period: Option<f64>,
+    /// |x0| and then the largest |x| of each half-cycle between crossings (m).
+    pub peaks: Vec<f64>,
 }
 
 impl Features {
@@ -130,6 +132,28 @@ impl Features {
             omega,
             growth,
             period,
+            peaks,
+        }
+    }
+
+    /// The envelope's growth rate (1/s) if the play is `h`: the linear part sees the
+    /// excursion beyond the play, so the first ratios are of (peak − h), taken while the
+    /// peaks are above 1.5·h; the raw rate when there are none.
+    pub fn growth_with(&self, h: f64) -> f64 {
+        let Some(period) = self.period else {
+            return self.growth;
+        };
+        let ratios: Vec<f64> = self
+            .peaks
+            .windows(2)
+            .take_while(|w| w[1] > 1.5 * h)
+            .take(3)
+            .map(|w| ((w[1] - h) / (w[0] - h)).ln() / (0.5 * period))
+            .collect();
+        if ratios.is_empty() {
+            self.growth
+        } else {
+            ratios.iter().sum::<f64>() / ratios.len() as f64
         }
     }
 }
@@ -180,10 +204,10 @@ enum Member {
     Air { v: f64 },
 }
 
-fn members(model: &FitModel, f: &Features) -> Vec<Member> {
+fn members(model: &FitModel, f: &Features, h: f64) -> Vec<Member> {
     let omega = f.omega;
-    // The envelope's rate, kept within what an oscillation can show.
-    let sigma = (-f.growth).clamp(-0.5 * omega, 0.5 * omega);
+    // The envelope's rate with this play, kept within what an oscillation can show.
+    let sigma = (-f.growth_with(h)).clamp(-0.5 * omega, 0.5 * omega);
     match model {
         // The crossings need not be the linear loop's oscillation: a loop whose linear
         // part is overdamped still reverses, at the pace the play sets. So each set also
@@ -214,7 +238,18 @@ fn members(model: &FitModel, f: &Features) -> Vec<Member> {
                     })
                 })
             });
-            poles.chain(coarse).collect()
+            // And the elements Table 1's formulas give for the paper's servo over v: the
+            // kind of loop this model is for.
+            let phys = crate::sim::PhysicalParams::default();
+            let table1 = std::iter::once(0.0)
+                .chain(geometric(5e-4, 0.3, 14))
+                .filter_map(move |v| phys.third_order(v).ok())
+                .map(|p| Member::Hand {
+                    k: p.gain,
+                    t: p.time_constant,
+                    zeta: p.zeta,
+                });
+            poles.chain(coarse).chain(table1).collect()
         }
         FitModel::SecondByHand => {
             // Ts² + s + K: ω² = K/T − 1/(4T²); with q = K·T, T = √(q − ¼)/ω.
@@ -293,8 +328,8 @@ fn air_members(phys: &crate::sim::PhysicalParams, omega: f64, sigma: f64) -> Vec
 pub(super) fn starts(layout: &Layout, f: &Features) -> Vec<Start> {
     let hs: Vec<f64> = geometric(2e-3 * f.scale, 0.7 * f.scale, 8).collect();
     let mut out = Vec::new();
-    for (family, m) in members(&layout.model, f).into_iter().enumerate() {
-        for &h in &hs {
+    for &h in &hs {
+        for (family, m) in members(&layout.model, f, h).into_iter().enumerate() {
             let p = layout
                 .keys
                 .iter()

@@ -239,3 +239,46 @@ fn bad_input_fails_clearly() {
         assert!(out.status.success(), "{sub} --help");
     }
 }
+
+/// `fit` reads `simulate`'s own CSV and gives back the parameters that made it, with the
+/// documented keys in SI units; by hand the element itself; bad files fail with the file
+/// and the line named.
+#[test]
+fn fit_reads_a_simulated_run_back() {
+    let dir = std::env::temp_dir().join(format!("hydroservo-cli-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = cli(&[
+        "simulate", "--v", "0.013", "--h", "15e-6", "--x0", "80e-6", "--t-end", "0.03", "--sample",
+        "2e-5",
+    ]);
+    assert!(run.status.success());
+    let file = dir.join("run.csv");
+    std::fs::write(&file, &run.stdout).unwrap();
+    let path = file.to_str().unwrap();
+    let v = json(&["fit", "--data", path, "--json"]);
+    for (key, truth) in [("h", 15e-6), ("x0", 80e-6), ("v", 0.013)] {
+        let got = v[key].as_f64().unwrap();
+        assert!((got / truth - 1.0).abs() < 1e-6, "{key}: {got}");
+        assert!(v["std"][key].as_f64().is_some(), "std.{key}: {v}");
+    }
+    assert!(v["rms"].as_f64().unwrap() < 1e-12, "{v}");
+    assert!(v["K"].as_f64().is_some() && v["T"].as_f64().is_some() && v["zeta"].as_f64().is_some());
+    assert!(v["iterations"].as_u64().unwrap() > 0);
+    let hand = json(&["fit", "--data", path, "--by-hand", "--json"]);
+    assert!(hand["v"].is_null(), "{hand}");
+    let plant = json(&["params", "--v", "0.013", "--json"]);
+    let k = plant["K"].as_f64().unwrap();
+    assert!((hand["K"].as_f64().unwrap() / k - 1.0).abs() < 1e-5, "{hand} against {plant}");
+    let text = String::from_utf8(cli(&["fit", "--data", path]).stdout).unwrap();
+    assert!(text.contains("± 1 sigma") && text.contains("residual RMS"), "{text}");
+
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t_s,x_m\n0,1e-4\n1e-4,abc\n").unwrap();
+    let err = fails(&["fit", "--data", bad.to_str().unwrap()]);
+    assert!(err.contains("bad.csv: line 3: the displacement \"abc\" is not a number"), "{err}");
+    let err = fails(&["fit", "--data", dir.join("absent.csv").to_str().unwrap()]);
+    assert!(err.contains("cannot read"), "{err}");
+    let err = fails(&["fit", "--data", path, "--order", "4"]);
+    assert!(err.contains("--order 4"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -374,3 +374,47 @@ fn uneven_times_and_a_flat_record() {
     let err = fit(&flat, &FitOptions::default()).expect_err("nothing to fit");
     assert!(err.to_string().contains("does not move"), "{err}");
 }
+
+mod any_input {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        /// Contract: any text is read or refused with a message; never a panic.
+        #[test]
+        fn any_text_is_read_or_refused(text in "(t|x|time|t_s|x \\(um\\)|,|;|\\n|[0-9]|\\.|e|-|NaN|inf|#| )*") {
+            match Measured::from_csv(&text) {
+                Ok(m) => prop_assert!(m.len() >= hydroservo::sim::fit::MIN_SAMPLES),
+                Err(e) => prop_assert!(!e.to_string().trim().is_empty()),
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Contract: any valid record, however little it looks like the model, gives a fit
+        /// with finite numbers or an error with a reason; never a panic or a NaN.
+        #[test]
+        fn any_record_is_fitted_or_refused(
+            xs in proptest::collection::vec(-1e-3..1e-3f64, 20..80),
+            dt in 1e-6..1e-2f64,
+            order in 0..3usize,
+        ) {
+            let data = Measured::new((0..xs.len()).map(|i| i as f64 * dt).collect(), xs).expect("valid");
+            let model = [FitModel::ThirdByAir(PhysicalParams::default()), FitModel::ThirdByHand, FitModel::SecondByHand][order];
+            match fit(&data, &FitOptions { model, ..FitOptions::default() }) {
+                Ok(f) => {
+                    prop_assert!(f.rms.is_finite());
+                    for e in &f.estimates {
+                        prop_assert!(e.value.is_finite(), "{e:?}");
+                        prop_assert!(e.std.is_none_or(f64::is_finite), "{e:?}");
+                    }
+                }
+                Err(e) => prop_assert!(!e.to_string().trim().is_empty()),
+            }
+        }
+    }
+}

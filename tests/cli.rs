@@ -268,14 +268,23 @@ fn fit_reads_a_simulated_run_back() {
     assert!(hand["v"].is_null(), "{hand}");
     let plant = json(&["params", "--v", "0.013", "--json"]);
     let k = plant["K"].as_f64().unwrap();
-    assert!((hand["K"].as_f64().unwrap() / k - 1.0).abs() < 1e-5, "{hand} against {plant}");
+    assert!(
+        (hand["K"].as_f64().unwrap() / k - 1.0).abs() < 1e-5,
+        "{hand} against {plant}"
+    );
     let text = String::from_utf8(cli(&["fit", "--data", path]).stdout).unwrap();
-    assert!(text.contains("± 1 sigma") && text.contains("residual RMS"), "{text}");
+    assert!(
+        text.contains("± 1 sigma") && text.contains("residual RMS"),
+        "{text}"
+    );
 
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "t_s,x_m\n0,1e-4\n1e-4,abc\n").unwrap();
     let err = fails(&["fit", "--data", bad.to_str().unwrap()]);
-    assert!(err.contains("bad.csv: line 3: the displacement \"abc\" is not a number"), "{err}");
+    assert!(
+        err.contains("bad.csv: line 3: the displacement \"abc\" is not a number"),
+        "{err}"
+    );
     let err = fails(&["fit", "--data", dir.join("absent.csv").to_str().unwrap()]);
     assert!(err.contains("cannot read"), "{err}");
     let err = fails(&["fit", "--data", path, "--order", "4"]);

@@ -32,6 +32,8 @@ pub struct Analysis {
     pub view: AnalysisView,
     /// Third-order values at v = 2 % for the Paper tab.
     pub values: PaperValues,
+    /// The Fit to data view: the record and the fit.
+    pub fit: super::fit::FitView,
     paper: Keyed<(PhysicalParams, PaperValues), PaperJob>,
     v_sweep: Keyed<(PhysicalParams, InitialBacklash), Result<VJob, SimError>>,
     kt_sweep: Keyed<(), KtJob>,
@@ -99,6 +101,7 @@ impl Analysis {
                 step(Ok(self.kt_job()), budget) || v_left
             }
             AnalysisView::Describing => step(self.df_job(s), budget),
+            AnalysisView::Fit => self.fit.advance(budget),
         }
     }
 }

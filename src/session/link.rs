@@ -51,6 +51,8 @@ pub enum AnalysisView {
     Sweeps,
     /// The Nyquist curve and −1/N(A).
     Describing,
+    /// Identification: h, v (or K, T, ζ) and x0 fitted to a measured response.
+    Fit,
 }
 
 /// The link values of the tabs (`tab=`).
@@ -68,11 +70,12 @@ const AXES_KEYS: [(&str, PhaseAxes); 2] =
     [("paper", PhaseAxes::Paper), ("literal", PhaseAxes::Literal)];
 
 /// The link values of the analysis views (`view=`).
-const VIEW_KEYS: [(&str, AnalysisView); 4] = [
+const VIEW_KEYS: [(&str, AnalysisView); 5] = [
     ("paper", AnalysisView::Paper),
     ("map", AnalysisView::Map),
     ("sweeps", AnalysisView::Sweeps),
     ("describing", AnalysisView::Describing),
+    ("fit", AnalysisView::Fit),
 ];
 
 /// The link values of the view modes (`mode=`).

@@ -18,6 +18,7 @@
 
 pub mod analysis;
 pub mod decimate;
+pub mod fit;
 pub mod keyed;
 pub mod lessons;
 pub mod link;

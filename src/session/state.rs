@@ -399,6 +399,19 @@ impl Session {
         self.analysis.view
     }
 
+    /// Reads a measured response (a file's name and bytes) into the Fit to data view and
+    /// shows that view; a file that cannot be read is refused there with the line and the
+    /// reason, and the record loaded before stays.
+    pub fn load_record(
+        &mut self,
+        name: &str,
+        bytes: &[u8],
+    ) -> Result<usize, crate::sim::fit::DataError> {
+        self.prefs.tab = Tab::Analysis;
+        self.analysis.view = super::link::AnalysisView::Fit;
+        self.analysis.fit.load(name, bytes)
+    }
+
     /// Loads a scenario chosen in an analysis view (a click on the stability map) and
     /// shows it in the simulation view.
     pub fn load_from_analysis(&mut self, settings: Settings) {

@@ -249,6 +249,7 @@ impl eframe::App for App {
         }
         egui::CentralPanel::default().show(ui, |ui| self.central(ui));
         let ctx = ui.ctx().clone();
+        analysis::fit::take_files(&ctx, &mut self.session);
         scenes::take_dropped(&ctx, &mut self.session, &mut self.scenes);
         self.scenes.open |= std::mem::take(&mut self.toggles.scenes);
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);

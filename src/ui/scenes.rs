@@ -44,6 +44,10 @@ pub fn take_dropped(ctx: &egui::Context, session: &mut Session, state: &mut Scen
             || "the file".to_owned(),
             |n| n.to_string_lossy().into_owned(),
         );
+        // A measured response is the Fit to data view's.
+        if crate::ui::analysis::fit::is_record(&name) {
+            continue;
+        }
         #[cfg(not(target_arch = "wasm32"))]
         state.read.lock().push((name, f.bytes()));
         #[cfg(target_arch = "wasm32")]

@@ -131,3 +131,40 @@ pub fn toggle_fullscreen(ctx: &egui::Context) {
         ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(!full));
     }
 }
+
+/// Opens the browser's file chooser for one file matching `accept` (an `accept`
+/// attribute: extensions and MIME types); once the user has chosen one and the browser has
+/// read it, calls `done` with its name and bytes. Nothing happens if the user cancels.
+#[cfg(target_arch = "wasm32")]
+pub fn choose_file(accept: &str, done: impl FnOnce(String, Result<Vec<u8>, String>) + 'static) {
+    use wasm_bindgen::JsCast as _;
+    let Some(doc) = web_sys::window().and_then(|w| w.document()) else {
+        return;
+    };
+    let Some(input) = doc
+        .create_element("input")
+        .ok()
+        .and_then(|e| e.dyn_into::<web_sys::HtmlInputElement>().ok())
+    else {
+        return;
+    };
+    input.set_type("file");
+    input.set_accept(accept);
+    let chosen = input.clone();
+    // Called once, when a file is chosen; a cancelled chooser never calls it.
+    let on_change = wasm_bindgen::closure::Closure::once_into_js(move || {
+        let Some(file) = chosen.files().and_then(|l| l.get(0)) else {
+            return;
+        };
+        let name = file.name();
+        wasm_bindgen_futures::spawn_local(async move {
+            let bytes = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
+                .await
+                .map(|buf| js_sys::Uint8Array::new(&buf).to_vec())
+                .map_err(|e| format!("{e:?}"));
+            done(name, bytes);
+        });
+    });
+    input.set_onchange(Some(on_change.unchecked_ref()));
+    input.click();
+}

@@ -1,6 +1,7 @@
 //! The Analysis tab: the paper's tables and figures computed from the model ([`paper`]),
 //! the stability map ([`map`]), the sweeps with the describing-function prediction
-//! ([`sweeps`]) and the Nyquist picture ([`describing`]). The computations are the
+//! ([`sweeps`]), the Nyquist picture ([`describing`]) and the fit to a measured response
+//! ([`fit`]). The computations are the
 //! session's ([`crate::session::analysis`]), advanced a few milliseconds per frame; each
 //! view here only draws what is done so far, and forwards a cancel, a click and the CSV
 //! exports.
@@ -21,6 +22,7 @@ use crate::session::table::Table;
 use crate::session::{AnalysisView, Session, Settings};
 
 pub mod describing;
+pub mod fit;
 pub mod map;
 pub mod paper;
 pub mod sweeps;
@@ -60,6 +62,11 @@ pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Action> {
                 "Describing function",
                 "Nyquist curve of the linear element with the −1/N(A) locus of the backlash",
             ),
+            (
+                AnalysisView::Fit,
+                "Fit to data",
+                "Fit h, v (or K, T, ζ) and x0 to a measured response read from a CSV file",
+            ),
         ] {
             ui.selectable_value(&mut a.view, v, label).on_hover_text(tip);
         }
@@ -85,6 +92,7 @@ pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Action> {
                 AnalysisView::Map => action = map::ui(ui, a, &settings, note),
                 AnalysisView::Sweeps => sweeps::ui(ui, a, &settings, note),
                 AnalysisView::Describing => describing::ui(ui, a, &settings),
+                AnalysisView::Fit => action = fit::ui(ui, a, &settings),
             }
         });
     action.or(png)
@@ -97,6 +105,7 @@ fn file_stem(v: AnalysisView) -> &'static str {
         AnalysisView::Map => "stability-map",
         AnalysisView::Sweeps => "sweeps",
         AnalysisView::Describing => "describing-function",
+        AnalysisView::Fit => "fit",
     }
 }
 

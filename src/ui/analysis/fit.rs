@@ -1,0 +1,338 @@
+//! The Fit to data view: open a measured response (a CSV file: the native file dialog,
+//! the browser's file chooser, or a file dropped on the window), fit it, and see the
+//! measured and fitted x(t) with the residuals, the estimates with ± σ, and a button that
+//! loads the fitted scenario into the controls. The fit is the session's
+//! ([`crate::session::fit`]), advanced a frame's budget at a time.
+
+use std::sync::Arc;
+
+use egui::Ui;
+use egui::mutex::Mutex;
+
+use super::{Action, Figure, Series, error_label};
+use crate::session::analysis::Analysis;
+use crate::session::fit::{FitSet, FitView};
+use crate::session::{Session, Settings};
+use crate::sim::fit::{Fit, FitError, Key};
+use crate::ui::axis::Axes;
+use crate::ui::theme::SERIES;
+
+/// Files read and waiting to be loaded: (name, bytes or why they could not be read). The
+/// browser reads a chosen or dropped file asynchronously, so the file arrives in a later
+/// frame; natively it is read at once.
+type Inbox = Arc<Mutex<Vec<(String, Result<Vec<u8>, String>)>>>;
+
+fn inbox(ctx: &egui::Context) -> Inbox {
+    ctx.data_mut(|d| {
+        d.get_temp_mut_or_default::<Inbox>(egui::Id::unique("hydroservo::fit::inbox"))
+            .clone()
+    })
+}
+
+/// Whether a dropped file is a record for this view (by its name).
+pub fn is_record(name: &str) -> bool {
+    let n = name.to_ascii_lowercase();
+    n.ends_with(".csv") || n.ends_with(".txt") || n.ends_with(".tsv")
+}
+
+/// Loads the records dropped on the window or chosen in the browser's file chooser, and
+/// shows the view. Called every frame by the app.
+pub fn take_files(ctx: &egui::Context, session: &mut Session) {
+    let inbox = inbox(ctx);
+    for f in ctx.input(|i| i.raw.dropped_files.clone()) {
+        let name = f.path().file_name().map_or_else(
+            || "the file".to_owned(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        if !is_record(&name) {
+            continue;
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        inbox.lock().push((name, f.bytes()));
+        #[cfg(target_arch = "wasm32")]
+        {
+            let (inbox, ctx) = (inbox.clone(), ctx.clone());
+            wasm_bindgen_futures::spawn_local(async move {
+                let bytes = f.bytes_async().await;
+                inbox.lock().push((name, bytes));
+                ctx.request_repaint();
+            });
+        }
+    }
+    let arrived: Vec<_> = std::mem::take(&mut *inbox.lock());
+    for (name, bytes) in arrived {
+        match bytes {
+            Ok(b) => {
+                // A refused file is said in the view (`FitView::refused`).
+                let _ = session.load_record(&name, &b);
+            }
+            Err(e) => {
+                let _ = session.load_record(&name, &[]);
+                log::warn!("{name} could not be read: {e}");
+            }
+        }
+    }
+}
+
+/// Opens the platform's file chooser; the file chosen arrives through the inbox.
+fn choose_file(ctx: &egui::Context) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let picked = rfd::FileDialog::new()
+            .set_title("Open a measured response")
+            .add_filter("CSV", &["csv", "txt", "tsv"])
+            .pick_file();
+        if let Some(path) = picked {
+            let name = path.file_name().map_or_else(
+                || "the file".to_owned(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+            let bytes = std::fs::read(&path).map_err(|e| e.to_string());
+            inbox(ctx).lock().push((name, bytes));
+        }
+    }
+    #[cfg(target_arch = "wasm32")]
+    crate::ui::web::choose_file(".csv,.txt,.tsv,text/csv,text/plain", {
+        let (inbox, ctx) = (inbox(ctx), ctx.clone());
+        move |name, bytes| {
+            inbox.lock().push((name, bytes));
+            ctx.request_repaint();
+        }
+    });
+}
+
+/// Draws the view; returns a scenario to load into the controls.
+pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> {
+    let f = &mut a.fit;
+    ui.label(
+        "Fit the loop to a measured response: a CSV file with a header naming a time and a \
+         displacement column (t, x in s and m, or with units: t (ms), x (um), t_s, x_m; \
+         the app's own run export reads as it is). The release is the file's first \
+         sample, from rest, with the initial backlash of the controls.",
+    );
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Open CSV…")
+            .on_hover_text("Choose a file of a measured response (or drop it on the window)")
+            .clicked()
+        {
+            choose_file(ui.ctx());
+        }
+        ui.label("or drop a .csv file on the window.");
+    });
+    if let Some(why) = f.refused() {
+        error_label(ui, &why);
+    }
+    let Some(loaded) = f.loaded() else {
+        return None;
+    };
+    ui.label(format!(
+        "{}: {} samples over {:.4} ms, x from {:.3} to {:.3} µm.",
+        loaded.name,
+        loaded.data.len(),
+        loaded.data.duration() * 1e3,
+        loaded.data.x.iter().copied().fold(f64::INFINITY, f64::min) * 1e6,
+        loaded
+            .data
+            .x
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            * 1e6,
+    ));
+    controls(ui, f, settings);
+    let mut action = None;
+    match f.result() {
+        None => {}
+        Some(Err(FitError::Cancelled)) => {
+            ui.label("The fit was cancelled.");
+        }
+        Some(Err(e)) => error_label(ui, &format!("No fit: {e}")),
+        Some(Ok(fit)) => {
+            estimates(ui, fit);
+            if let Some(s) = f.fitted_settings() {
+                match s {
+                    Ok(s) => {
+                        if ui
+                            .button("Load into the controls")
+                            .on_hover_text(
+                                "Set h, x0 and v (or K, T, ζ) to the fitted values and run",
+                            )
+                            .clicked()
+                        {
+                            action = Some(Action::Load(s));
+                        }
+                    }
+                    Err(e) => {
+                        error_label(ui, &format!("The fitted scenario cannot be loaded: {e}"))
+                    }
+                }
+            }
+            plots(ui, f, fit);
+        }
+    }
+    if f.result().is_none() && !f.running() {
+        plot_record(ui, f);
+    }
+    action
+}
+
+/// The parameter set, the Fit button, and the progress with a cancel.
+fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Fit:");
+        for set in [FitSet::ByAir, FitSet::ThirdByHand, FitSet::SecondByHand] {
+            ui.add_enabled_ui(!f.running(), |ui| {
+                ui.selectable_value(&mut f.set, set, set.label());
+            });
+        }
+        ui.separator();
+        if f.running() {
+            ui.add(
+                egui::ProgressBar::new(f.progress() as f32)
+                    .desired_width(180.0)
+                    .text(format!("fitting: {:.0} %", 100.0 * f.progress())),
+            );
+            if ui.button("Cancel").on_hover_text("Stop the fit").clicked() {
+                f.cancel();
+            }
+        } else if ui
+            .button("Fit")
+            .on_hover_text(
+                "Least squares over the exact simulation, from starts read off the record",
+            )
+            .clicked()
+        {
+            f.start(settings);
+        }
+    });
+}
+
+/// A value in the units the view shows.
+fn shown(key: Key, v: f64) -> (f64, &'static str) {
+    match key {
+        Key::H | Key::X0 => (v * 1e6, "µm"),
+        Key::T => (v * 1e3, "ms"),
+        Key::V => (v * 100.0, "%"),
+        Key::K => (v, "1/s"),
+        Key::Zeta => (v, ""),
+    }
+}
+
+fn estimates(ui: &mut Ui, fit: &Fit) {
+    egui::Grid::new("fit estimates")
+        .num_columns(3)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("parameter");
+            ui.strong("estimate");
+            ui.strong("± 1 σ");
+            ui.end_row();
+            for e in &fit.estimates {
+                let (value, unit) = shown(e.key, e.value);
+                ui.label(e.key.name());
+                ui.label(format!("{value:.6} {unit}"));
+                match (&e.std, &e.undetermined) {
+                    (Some(s), _) => ui.label(format!("{:.2e} {unit}", shown(e.key, *s).0)),
+                    (None, Some(why)) => ui
+                        .colored_label(ui.visuals().warn_fg_color, "not determined")
+                        .on_hover_text(why.as_str()),
+                    (None, None) => ui.label("–"),
+                };
+                ui.end_row();
+            }
+            let plant = fit.scenario.plant;
+            if fit.air_ratio.is_some() {
+                for (key, v) in [
+                    (Key::K, plant.gain),
+                    (Key::T, plant.time_constant),
+                    (Key::Zeta, plant.zeta),
+                ] {
+                    let (value, unit) = shown(key, v);
+                    ui.label(key.name());
+                    ui.label(format!("{value:.6} {unit}"));
+                    ui.label("from v");
+                    ui.end_row();
+                }
+            }
+        });
+    ui.label(format!(
+        "Residual RMS {} µm (the record's noise, read from it alone: about {} µm); {} \
+         evaluations in the winning polish, {} runs of the model, {} starts screened, {} \
+         polished.",
+        micro(fit.rms),
+        micro(fit.noise),
+        fit.iterations,
+        fit.evaluations,
+        fit.starts.0,
+        fit.starts.1
+    ));
+    for e in &fit.estimates {
+        if let Some(why) = &e.undetermined {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("{} not determined: {why}", e.key.name()),
+            );
+        }
+    }
+    for n in &fit.notes {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("Note: {n}"));
+    }
+}
+
+/// A length in µm: four decimals, or in scientific notation below a nanometre.
+fn micro(m: f64) -> String {
+    let um = m * 1e6;
+    if um != 0.0 && um.abs() < 1e-3 {
+        format!("{um:.2e}")
+    } else {
+        format!("{um:.4}")
+    }
+}
+
+/// (t from the first sample in ms, y in µm) for a plot.
+fn points(t: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
+    t.iter()
+        .zip(y)
+        .map(|(ti, yi)| [(ti - t[0]) * 1e3, yi * 1e6])
+        .collect()
+}
+
+fn plot_record(ui: &mut Ui, f: &FitView) {
+    let Some(l) = f.loaded() else { return };
+    Figure::new("fit record", Axes::linear("t (ms)", "x (µm)"), 260.0)
+        .with(Series::line(
+            "measured",
+            points(&l.data.t, &l.data.x),
+            SERIES[0],
+        ))
+        .show(ui);
+}
+
+fn plots(ui: &mut Ui, f: &FitView, fit: &Fit) {
+    let Some(l) = f.loaded() else { return };
+    let t = &l.data.t;
+    let measured = points(t, &l.data.x);
+    let fitted = points(t, &fit.fitted);
+    let residual = points(t, &fit.residuals);
+    let link = egui::Id::unique("hydroservo::fit::plots");
+    // A few samples as dots; a dense record as a line, the fit dashed over it.
+    let measured = if measured.len() <= 200 {
+        Series::dots("measured", measured, SERIES[0])
+    } else {
+        Series::line("measured", measured, SERIES[0])
+    };
+    Figure::new("fit overlay", Axes::linear("t (ms)", "x (µm)"), 240.0)
+        .with(measured)
+        .with(Series::dashed("fitted", fitted, SERIES[1]))
+        .linked(link)
+        .show(ui);
+    Figure::new(
+        "fit residuals",
+        Axes::linear("t (ms)", "measured − fitted (µm)"),
+        120.0,
+    )
+    .with(Series::line("residual", residual, SERIES[2]))
+    .linked(link)
+    .show(ui);
+}

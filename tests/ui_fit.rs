@@ -1,0 +1,163 @@
+//! Contract (issue 16): the Fit to data view loads a record (as a dropped or chosen file
+//! arrives), fits it from the Fit button to the end across frames, shows the estimates
+//! with ± σ, the measured and fitted x(t) and the residuals, and its "Load into the
+//! controls" button sets the controls to the fitted scenario; a bad file is refused with
+//! its line named and the record before it stays. Looks as committed in
+//! `tests/snapshots/fit_wide.png` (wgpu on Mesa's software renderer).
+
+// Native only: it drives the UI through kittest.
+#![cfg(not(target_arch = "wasm32"))]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use hydroservo::App;
+use hydroservo::session::table::Table;
+use hydroservo::session::{AnalysisView, Run, Settings, Tab};
+
+/// The record the app itself exports for these settings (its "run.csv").
+fn export(settings: Settings) -> Vec<u8> {
+    let mut run = Run::new(settings);
+    run.run_to_end();
+    Table::of_samples(run.samples()).to_csv().into_bytes()
+}
+
+fn app(wgpu: bool) -> Harness<'static, App> {
+    let b = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_step_dt(1.0 / 60.0)
+        .with_theme(egui::Theme::Light);
+    let b = if wgpu { b.wgpu() } else { b };
+    let mut h = b.build_eframe(|cc| App::new(cc));
+    h.step();
+    h
+}
+
+#[test]
+fn a_record_is_fitted_and_loaded_into_the_controls() {
+    let truth = Settings {
+        v: 0.014,
+        h: 12e-6,
+        x0: 75e-6,
+        duration: 0.03,
+        ..Settings::default()
+    };
+    let mut h = app(true);
+    let n = h
+        .state_mut()
+        .session_mut()
+        .load_record("run.csv", &export(truth))
+        .expect("the export reads");
+    h.step();
+    assert_eq!(h.state().session().prefs().tab, Tab::Analysis);
+    assert_eq!(h.state().session().analysis_view(), AnalysisView::Fit);
+    h.get_by_label_contains(&format!("run.csv: {n} samples"));
+
+    // A bad file is refused, named with its line; the record stays.
+    let refused = h
+        .state_mut()
+        .session_mut()
+        .load_record("bad.csv", b"t_s,x_m\n0,1e-4\n1e-4,oops\n");
+    assert!(refused.is_err());
+    h.step();
+    h.get_by_label_contains(
+        "bad.csv was not loaded: line 3: the displacement \"oops\" is not a number",
+    );
+    h.get_by_label_contains(&format!("run.csv: {n} samples"));
+
+    h.get_by_label("Fit").click();
+    let mut frames = 0;
+    while h
+        .state_mut()
+        .session_mut()
+        .analysis()
+        .fit
+        .result()
+        .is_none()
+    {
+        h.step();
+        frames += 1;
+        assert!(frames < 600, "the fit did not end in 600 frames");
+    }
+    for _ in 0..3 {
+        h.step();
+    }
+    println!("fitted in {frames} frames");
+    h.get_by_label("± 1 σ");
+    h.get_by_label_contains("Residual RMS");
+    assert!(h.query_by_label("not determined").is_none());
+    h.snapshot("fit_wide");
+
+    h.get_by_label("Load into the controls").click();
+    h.step();
+    let s = *h.state().session().settings();
+    for (name, got, want) in [
+        ("h", s.h, truth.h),
+        ("x0", s.x0, truth.x0),
+        ("v", s.v, truth.v),
+    ] {
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "{name}: {got} against {want}"
+        );
+    }
+    assert!(!s.manual_plant);
+    assert!(
+        (s.duration - truth.duration).abs() < 1e-9,
+        "duration {}",
+        s.duration
+    );
+}
+
+/// By hand, the second order: the loaded settings are the fitted K and T, by hand.
+#[test]
+fn a_second_order_fit_loads_k_and_t_by_hand() {
+    let truth = Settings {
+        order: hydroservo::sim::Order::Second,
+        manual_plant: true,
+        gain: 300.0,
+        time_constant: 0.008,
+        h: 6e-6,
+        x0: 40e-6,
+        duration: 0.25,
+        ..Settings::default()
+    };
+    let mut h = app(false);
+    h.state_mut()
+        .session_mut()
+        .load_record("second.csv", &export(truth))
+        .expect("reads");
+    h.step();
+    h.get_by_label("second order: K, T").click();
+    h.step();
+    h.get_by_label("Fit").click();
+    let mut frames = 0;
+    while h
+        .state_mut()
+        .session_mut()
+        .analysis()
+        .fit
+        .result()
+        .is_none()
+    {
+        h.step();
+        frames += 1;
+        assert!(frames < 600, "the fit did not end");
+    }
+    h.step();
+    h.get_by_label("Load into the controls").click();
+    h.step();
+    let s = *h.state().session().settings();
+    assert!(s.manual_plant);
+    assert_eq!(s.order, hydroservo::sim::Order::Second);
+    for (name, got, want) in [
+        ("K", s.gain, 300.0),
+        ("T", s.time_constant, 0.008),
+        ("h", s.h, 6e-6),
+    ] {
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "{name}: {got} against {want}"
+        );
+    }
+}

@@ -102,8 +102,9 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
         );
     }
     assert!(!s.manual_plant);
+    // As long as the record: its last sample, within a sample interval of the run's end.
     assert!(
-        (s.duration - truth.duration).abs() < 1e-9,
+        (s.duration - truth.duration).abs() < 1e-4,
         "duration {}",
         s.duration
     );

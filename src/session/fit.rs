@@ -182,18 +182,15 @@ impl FitView {
             duration,
             ..base
         };
-        match fit.air_ratio {
-            Some(v) => {
-                s.manual_plant = false;
-                s.v = v;
-            }
-            None => {
-                s.manual_plant = true;
-                s.gain = plant.gain;
-                s.time_constant = plant.time_constant;
-                if plant.order == Order::Third {
-                    s.zeta = plant.zeta;
-                }
+        if let Some(v) = fit.air_ratio {
+            s.manual_plant = false;
+            s.v = v;
+        } else {
+            s.manual_plant = true;
+            s.gain = plant.gain;
+            s.time_constant = plant.time_constant;
+            if plant.order == Order::Third {
+                s.zeta = plant.zeta;
             }
         }
         Some(s.validated())

@@ -36,9 +36,13 @@ ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-gpu
         "--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
         "--disable-component-update", "--disable-sync"]
 VIEWPORT = {"width": 1280, "height": 800}
-# The issue's budgets (issue 6).
+# The issue's budgets (issue 6). The wasm budget was 4,000,000 bytes until the
+# identification (issue 16: the fit core, the least-squares solver, the CSV reader and the
+# Fit to data view) added about 180 KB (3,938,329 -> 4,116,984 bytes; putting the solver's
+# and the CSV reader's crates at opt-level z changed nothing, their code being generic and
+# built in this crate): 4,200,000 now, a deliberate step for a capability, not a drift.
 FIRST_FRAME_BUDGET_MS = 1500.0
-WASM_BUDGET_BYTES = 4_000_000
+WASM_BUDGET_BYTES = 4_200_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
 

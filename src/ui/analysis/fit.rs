@@ -31,8 +31,11 @@ fn inbox(ctx: &egui::Context) -> Inbox {
 
 /// Whether a dropped file is a record for this view (by its name).
 pub fn is_record(name: &str) -> bool {
-    let n = name.to_ascii_lowercase();
-    n.ends_with(".csv") || n.ends_with(".txt") || n.ends_with(".tsv")
+    std::path::Path::new(name).extension().is_some_and(|e| {
+        ["csv", "txt", "tsv"]
+            .iter()
+            .any(|x| e.eq_ignore_ascii_case(x))
+    })
 }
 
 /// Loads the records dropped on the window or chosen in the browser's file chooser, and
@@ -123,9 +126,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> 
     if let Some(why) = f.refused() {
         error_label(ui, &why);
     }
-    let Some(loaded) = f.loaded() else {
-        return None;
-    };
+    let loaded = f.loaded()?;
     ui.label(format!(
         "{}: {} samples over {:.4} ms, x from {:.3} to {:.3} µm.",
         loaded.name,
@@ -164,7 +165,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> 
                         }
                     }
                     Err(e) => {
-                        error_label(ui, &format!("The fitted scenario cannot be loaded: {e}"))
+                        error_label(ui, &format!("The fitted scenario cannot be loaded: {e}"));
                     }
                 }
             }
@@ -329,8 +330,8 @@ fn plots(ui: &mut Ui, f: &FitView, fit: &Fit) {
         .show(ui);
     Figure::new(
         "fit residuals",
-        Axes::linear("t (ms)", "measured − fitted (µm)"),
-        120.0,
+        Axes::linear("t (ms)", "residual (µm)"),
+        140.0,
     )
     .with(Series::line("residual", residual, SERIES[2]))
     .linked(link)

@@ -70,6 +70,53 @@ pub struct Report {
     pub mode: &'static str,
     /// eframe's CPU time of the last frames (its logic and paint), once there are any.
     pub frame_ms: Option<FrameTimes>,
+    /// The Fit to data view: the record loaded, the fit's progress and result.
+    pub fit: FitReport,
+}
+
+/// The Fit to data view's state (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct FitReport {
+    /// The record's file name and samples, once one is loaded.
+    pub record: Option<(String, usize)>,
+    /// Why the last file was refused.
+    pub refused: Option<String>,
+    /// A fit is running.
+    pub running: bool,
+    /// The fraction done.
+    pub progress: f64,
+    /// The fitted values by key (h, v, K, T, zeta, x0), once a fit has ended.
+    pub estimates: BTreeMap<String, f64>,
+    /// The residual RMS (m).
+    pub rms: Option<f64>,
+    /// Why the fit failed.
+    pub error: Option<String>,
+}
+
+impl FitReport {
+    fn of(f: &crate::session::fit::FitView) -> Self {
+        let (estimates, rms, error) = match f.result() {
+            Some(Ok(fit)) => (
+                fit.estimates
+                    .iter()
+                    .map(|e| (e.key.name().to_owned(), e.value))
+                    .collect(),
+                Some(fit.rms),
+                None,
+            ),
+            Some(Err(e)) => (BTreeMap::new(), None, Some(e.to_string())),
+            None => (BTreeMap::new(), None, None),
+        };
+        Self {
+            record: f.loaded().map(|l| (l.name.clone(), l.data.len())),
+            refused: f.refused().map(str::to_owned),
+            running: f.running(),
+            progress: f.progress(),
+            estimates,
+            rms,
+            error,
+        }
+    }
 }
 
 /// Frame CPU times (ms) over the last [`FRAME_WINDOW`] frames.
@@ -420,6 +467,7 @@ impl Report {
                 crate::session::ViewMode::Instant => "instant",
             },
             frame_ms: FrameTimes::of(telemetry.frame_ms.iter().copied()),
+            fit: FitReport::of(&session.analysis().fit),
         }
     }
 }

@@ -18,6 +18,7 @@ import json
 import math
 import socketserver
 import subprocess
+import tempfile
 import sys
 import threading
 import time
@@ -133,6 +134,17 @@ class Page:
             f = i / steps
             m.move(start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))
             self.next_frames()
+        m.up()
+        self.next_frames()
+
+    def press(self, pos):
+        """A click at a hand's pace: the pointer arrives, is pressed and released, each in
+        its own frames (an egui button takes a press only where the pointer already is)."""
+        m = self.page.mouse
+        m.move(*pos)
+        self.next_frames()
+        m.down()
+        self.next_frames()
         m.up()
         self.next_frames()
 
@@ -502,6 +514,51 @@ def question(browser, server):
         check(not p.errors, f"console errors {p.errors}")
 
 
+@test("a_record_is_fitted_in_the_page")
+def fit_in_page(browser, server):
+    """Issue 16 in the page: a record opened through the browser's file chooser (the
+    "Open CSV" button) and then one dropped on the canvas, each read; the fit run across
+    frames gives what the CLI's fit gives on the same file (same Rust code, natively and
+    in wasm); "Load into the controls" sets the scenario; a bad file is refused by line."""
+    tmp = Path(tempfile.mkdtemp(prefix="hydroservo-fit-"))
+    record = tmp / "record.csv"
+    record.write_text(cli("simulate", "--v", "0.013", "--h", "15e-6", "--x0", "8e-5",
+                          "--t-end", "0.03", "--sample", "2e-5"))
+    expected = json.loads(cli("fit", "--data", str(record), "--json"))
+    with Page(browser, server.url("tab=analysis&view=fit")) as p:
+        r = p.wait(lambda q: "Open CSV" in q["widgets"], "the Open CSV button")
+        with p.page.expect_file_chooser() as chooser:
+            p.press(centre(r["widgets"]["Open CSV"]))
+        chooser.value.set_files(str(record))
+        r = p.wait(lambda q: q["fit"]["record"] and "Fit" in q["widgets"], "the record read")
+        rows = len(record.read_text().strip().splitlines()) - 1
+        check(r["fit"]["record"][1] == rows, f"samples {r['fit']['record']}, file {rows}")
+        p.press(centre(r["widgets"]["Fit"]))
+        r = p.wait(lambda q: q["fit"]["estimates"] or q["fit"]["error"], "the fit", timeout=60)
+        check(r["fit"]["error"] is None, r["fit"]["error"])
+        for key in ["h", "v", "x0"]:
+            got, want = r["fit"]["estimates"][key], expected[key]
+            check(rel(got, want) < 1e-6, f"{key}: page {got}, CLI {want}")
+        figures["fit_frame_ms"] = r.get("frame_ms")
+        r = p.wait(lambda q: "Load into the controls" in q["widgets"], "the load button")
+        p.press(centre(r["widgets"]["Load into the controls"]))
+        r = p.wait(lambda q: rel(q["scenario"]["h"], expected["h"]) < 1e-9, "the fitted scenario")
+        check(rel(r["scenario"]["v"], expected["v"]) < 1e-9, f"scenario {r['scenario']}")
+        # A bad file dropped on the canvas: refused with its line, the record stays.
+        p.page.evaluate("""() => {
+            const dt = new DataTransfer();
+            dt.items.add(new File(["t_s,x_m\\n0,1e-4\\n1e-4,oops\\n"], "bad.csv", {type: "text/csv"}));
+            const canvas = document.querySelector("canvas");
+            for (const type of ["dragenter", "dragover", "drop"]) {
+                canvas.dispatchEvent(new DragEvent(type, {dataTransfer: dt, bubbles: true, cancelable: true}));
+            }
+        }""")
+        r = p.wait(lambda q: q["fit"]["refused"], "the dropped file refused")
+        check("line 3" in r["fit"]["refused"], r["fit"]["refused"])
+        check(r["fit"]["record"][0] == "record.csv", f"record {r['fit']['record']}")
+        check(not p.errors, f"console errors {p.errors}")
+
+
 @test("works_offline_after_the_first_visit")
 def offline(browser, server):
     with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
@@ -541,7 +598,8 @@ def main():
         try:
             for t in [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
                       slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
-                      events_equal, recovers, lesson_steps, projector, question]:
+                      events_equal, recovers, lesson_steps, projector, question,
+                      fit_in_page]:
                 t(browser, server)
             instant_drag_frame_times(browser, server)
             offline(browser, server)  # last: it stops the server

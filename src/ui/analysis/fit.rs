@@ -114,11 +114,11 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> 
          sample, from rest, with the initial backlash of the controls.",
     );
     ui.horizontal_wrapped(|ui| {
-        if ui
+        let open = ui
             .button("Open CSV…")
-            .on_hover_text("Choose a file of a measured response (or drop it on the window)")
-            .clicked()
-        {
+            .on_hover_text("Choose a file of a measured response (or drop it on the window)");
+        crate::ui::hook::note_rect(ui.ctx(), "Open CSV", open.rect);
+        if open.clicked() {
             choose_file(ui.ctx());
         }
         ui.label("or drop a .csv file on the window.");
@@ -154,13 +154,11 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> 
             if let Some(s) = f.fitted_settings() {
                 match s {
                     Ok(s) => {
-                        if ui
-                            .button("Load into the controls")
-                            .on_hover_text(
-                                "Set h, x0 and v (or K, T, ζ) to the fitted values and run",
-                            )
-                            .clicked()
-                        {
+                        let load = ui.button("Load into the controls").on_hover_text(
+                            "Set h, x0 and v (or K, T, ζ) to the fitted values and run",
+                        );
+                        crate::ui::hook::note_rect(ui.ctx(), "Load into the controls", load.rect);
+                        if load.clicked() {
                             action = Some(Action::Load(s));
                         }
                     }
@@ -197,14 +195,14 @@ fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
             if ui.button("Cancel").on_hover_text("Stop the fit").clicked() {
                 f.cancel();
             }
-        } else if ui
-            .button("Fit")
-            .on_hover_text(
+        } else {
+            let fit = ui.button("Fit").on_hover_text(
                 "Least squares over the exact simulation, from starts read off the record",
-            )
-            .clicked()
-        {
-            f.start(settings);
+            );
+            crate::ui::hook::note_rect(ui.ctx(), "Fit", fit.rect);
+            if fit.clicked() {
+                f.start(settings);
+            }
         }
     });
 }

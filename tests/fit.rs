@@ -418,3 +418,43 @@ mod any_input {
         }
     }
 }
+
+/// A step of the fit is bounded work whatever the record's length: no step runs the model
+/// more often than `most_runs_per_step` (so that the app can run a fit across frames).
+#[test]
+fn every_step_is_bounded() {
+    use hydroservo::sim::fit::{Fitter, Progress};
+    let scenario = Scenario::new(third(0.014), 10e-6, 60e-6);
+    let data = record(&scenario, Method::Exact, 0.06, 4000, 0.2e-6, 7);
+    for model in [
+        FitModel::ThirdByAir(PhysicalParams::default()),
+        FitModel::ThirdByHand,
+    ] {
+        let mut f = Fitter::new(
+            &data,
+            &FitOptions {
+                model,
+                ..FitOptions::default()
+            },
+        )
+        .expect("starts");
+        let bound = f.most_runs_per_step();
+        let mut steps = 0;
+        loop {
+            let before = f.runs();
+            let p = f.step();
+            let used = f.runs() - before;
+            assert!(
+                used <= bound,
+                "a step ran the model {used} times (bound {bound})"
+            );
+            steps += 1;
+            if p == Progress::Done {
+                break;
+            }
+        }
+        println!("{steps} steps, at most {bound} runs each");
+        let fit = f.finish().expect("fits");
+        assert!(fit.rms < 0.3e-6, "rms {}", fit.rms);
+    }
+}

@@ -52,6 +52,10 @@ pub struct FitView {
     result: Option<Result<Fit, FitError>>,
     /// The settings the fit started from (physical data, initial backlash).
     base: Option<Settings>,
+    /// The longest single step of the last fit, its finishing included (s).
+    longest_step: f64,
+    /// The time the last fit's preparation took (s).
+    preparing: f64,
 }
 
 impl FitView {
@@ -105,7 +109,11 @@ impl FitView {
         };
         self.base = Some(*settings);
         self.progress = 0.0;
-        match Fitter::new(&loaded.data, &options) {
+        self.longest_step = 0.0;
+        let start = web_time::Instant::now();
+        let job = Fitter::new(&loaded.data, &options);
+        self.preparing = start.elapsed().as_secs_f64();
+        match job {
             Ok(job) => {
                 self.job = Some(job);
                 self.result = None;
@@ -136,17 +144,21 @@ impl FitView {
 
     /// Advances the fit by about the budget's time; whether there is more to do.
     pub fn advance(&mut self, budget: Budget) -> bool {
-        let Some(job) = &mut self.job else {
-            return false;
-        };
         let start = web_time::Instant::now();
         loop {
+            let Some(job) = &mut self.job else {
+                return false;
+            };
+            let step = web_time::Instant::now();
             let p = job.step();
+            if p == Progress::Done
+                && let Some(job) = self.job.take()
+            {
+                self.result = Some(job.finish());
+            }
+            self.longest_step = self.longest_step.max(step.elapsed().as_secs_f64());
             self.progress = p.fraction();
             if p == Progress::Done {
-                if let Some(job) = self.job.take() {
-                    self.result = Some(job.finish());
-                }
                 return false;
             }
             if budget
@@ -156,6 +168,12 @@ impl FitView {
                 return true;
             }
         }
+    }
+
+    /// The longest single step of the last fit (its finishing included) and the time
+    /// its preparation took (s): what one frame of the fit may cost at most.
+    pub fn step_times(&self) -> (f64, f64) {
+        (self.longest_step, self.preparing)
     }
 
     /// The last fit's result.

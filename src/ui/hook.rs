@@ -91,6 +91,10 @@ pub struct FitReport {
     pub rms: Option<f64>,
     /// Why the fit failed.
     pub error: Option<String>,
+    /// The longest single step of the last fit (ms).
+    pub longest_step_ms: f64,
+    /// The time the last fit's preparation took (ms).
+    pub preparing_ms: f64,
 }
 
 impl FitReport {
@@ -115,6 +119,8 @@ impl FitReport {
             estimates,
             rms,
             error,
+            longest_step_ms: 1e3 * f.step_times().0,
+            preparing_ms: 1e3 * f.step_times().1,
         }
     }
 }

@@ -540,6 +540,8 @@ def fit_in_page(browser, server):
             got, want = r["fit"]["estimates"][key], expected[key]
             check(rel(got, want) < 1e-6, f"{key}: page {got}, CLI {want}")
         figures["fit_frame_ms"] = r.get("frame_ms")
+        figures["fit_longest_step_ms"] = r["fit"]["longest_step_ms"]
+        figures["fit_preparing_ms"] = r["fit"]["preparing_ms"]
         r = p.wait(lambda q: "Load into the controls" in q["widgets"], "the load button")
         p.press(centre(r["widgets"]["Load into the controls"]))
         r = p.wait(lambda q: rel(q["scenario"]["h"], expected["h"]) < 1e-9, "the fitted scenario")

@@ -29,7 +29,8 @@
 //! The deviations are local, linearised values: they are right when the noise is small
 //! against the response and the optimum is not at a switching's edge.
 //!
-//! [`Fitter`] runs these steps a piece at a time (for a progress bar and a cancel);
+//! [`Fitter`] runs these steps a piece at a time (a few runs of the model each, for a
+//! progress bar and a cancel; the solver resumes where it stopped);
 //! [`fit`] runs them to the end.
 
 mod data;

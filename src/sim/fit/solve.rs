@@ -2,7 +2,7 @@
 
 use std::cell::Cell;
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn};
 
@@ -21,9 +21,13 @@ const SCREEN_BATCH: usize = 8;
 /// The screening subsample's size: every k-th sample so that about this many remain.
 const COARSE_SAMPLES: usize = 300;
 
-/// Residual evaluations a polish may make, per parameter + 1 (Levenberg–Marquardt's
-/// patience).
+/// Residual evaluations a polish may make on one stage, per parameter + 1
+/// (Levenberg–Marquardt's patience).
 const PATIENCE: usize = 40;
+
+/// The same, per step of the fit: a step is then a few runs of the model, however long
+/// the record (the solver resumes from where it stopped).
+const STEP_PATIENCE: usize = 2;
 
 /// A singular value of the Jacobian below this fraction of the largest is a direction
 /// the record does not determine (the finite differences resolve about 1e-6).
@@ -77,8 +81,9 @@ const ABANDON: f64 = 10.0;
 const FINALS: usize = 2;
 
 /// A fit in progress: [`Fitter::step`] until it returns [`Progress::Done`], then
-/// [`Fitter::finish`]. Each step is a bounded piece of work (eight screened starts or one
-/// polish), so that a UI can run the fit across frames and cancel it by dropping it.
+/// [`Fitter::finish`]. Each step is a bounded piece of work (eight screened starts, or a few
+/// Levenberg–Marquardt evaluations of one candidate: a few runs of the model), so that a
+/// UI can run the fit across frames and cancel it by dropping it.
 pub struct Fitter {
     layout: Layout,
     times: Times,
@@ -95,6 +100,8 @@ pub struct Fitter {
     /// The candidates of this stage, and those already polished on it.
     round: Vec<Candidate>,
     done: Vec<Candidate>,
+    /// The candidate being polished, with the evaluations it has spent on this stage.
+    current: Option<(Candidate, usize)>,
     /// Polishes made, and an estimate of how many there will be in all.
     polishes: usize,
     polish_count: usize,
@@ -263,12 +270,26 @@ impl Fitter {
             stage: 0,
             round: Vec::new(),
             done: Vec::new(),
+            current: None,
             polishes: 0,
             polish_count: options.polished,
             chosen: 0,
             runs: 0,
             finished: false,
         })
+    }
+
+    /// The runs of the model made so far.
+    pub fn runs(&self) -> usize {
+        self.runs
+    }
+
+    /// The most runs of the model one [`Self::step`] makes: eight screened starts, or
+    /// Levenberg–Marquardt's 2·(n + 1) evaluations, each after a Jacobian
+    /// of n runs.
+    pub fn most_runs_per_step(&self) -> usize {
+        let n = self.layout.keys.len();
+        SCREEN_BATCH.max(STEP_PATIENCE * (n + 1) * (n + 1) + 1)
     }
 
     /// What the record showed before the fit.
@@ -316,13 +337,25 @@ impl Fitter {
                 self.chosen = self.round.len();
             }
         } else if !self.finished {
-            let c = self.round[self.done.len()].clone();
+            // A polish goes a few Levenberg–Marquardt evaluations per step, so that no
+            // step is long; the candidate is done on this stage when the solver stops of
+            // itself or has spent the stage's patience.
+            let (c, spent) = self
+                .current
+                .take()
+                .unwrap_or_else(|| (self.round[self.done.len()].clone(), 0));
             let len = self.stages[self.stage];
-            let polished = self.polish(&c, len);
-            self.done.push(polished);
-            self.polishes += 1;
-            if self.done.len() == self.round.len() {
-                self.next_stage();
+            let (polished, used, stopped) = self.polish(&c, len);
+            let spent = spent + used;
+            let n = self.layout.keys.len();
+            if stopped || spent >= PATIENCE * (n + 1) {
+                self.done.push(polished);
+                self.polishes += 1;
+                if self.done.len() == self.round.len() {
+                    self.next_stage();
+                }
+            } else {
+                self.current = Some((polished, spent));
             }
         }
         self.progress()
@@ -387,8 +420,11 @@ impl Fitter {
         self.round = next;
     }
 
-    /// Levenberg–Marquardt from a candidate over the first `len` samples.
-    fn polish(&mut self, c: &Candidate, len: usize) -> Candidate {
+    /// Levenberg–Marquardt from a candidate over the first `len` samples, for at most
+    /// [`STEP_PATIENCE`]·(n + 1) residual evaluations: the candidate after it, the
+    /// evaluations used, and whether the solver stopped of itself (converged or could go
+    /// no further) rather than for the step's patience.
+    fn polish(&mut self, c: &Candidate, len: usize) -> (Candidate, usize, bool) {
         let times = self.times.prefix(len);
         let x = &self.x[..len];
         let problem = Problem {
@@ -407,17 +443,22 @@ impl Fitter {
             STAGE_TOL
         };
         let (problem, report) = LevenbergMarquardt::new()
-            .with_patience(PATIENCE)
+            .with_patience(STEP_PATIENCE)
             .with_ftol(tol)
             .with_xtol(tol)
             .with_gtol(tol)
             .minimize(problem);
         self.runs += problem.runs.get();
-        Candidate {
-            cost: cost(&problem.r),
-            p: problem.p.as_slice().to_vec(),
-            iterations: c.iterations + report.number_of_evaluations,
-        }
+        let stopped = report.termination != TerminationReason::LostPatience;
+        (
+            Candidate {
+                cost: cost(&problem.r),
+                p: problem.p.as_slice().to_vec(),
+                iterations: c.iterations + report.number_of_evaluations,
+            },
+            report.number_of_evaluations,
+            stopped,
+        )
     }
 
     /// Runs the fit to its end.

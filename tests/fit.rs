@@ -458,3 +458,51 @@ fn every_step_is_bounded() {
         assert!(fit.rms < 0.3e-6, "rms {}", fit.rms);
     }
 }
+
+/// The app's Fit to data state: a fit started, advanced a little and cancelled says so
+/// and runs no more; started again it ends with the estimates; a refused file keeps the
+/// record loaded before.
+#[test]
+fn the_view_state_cancels_and_refits() {
+    use hydroservo::session::Settings;
+    use hydroservo::session::fit::FitView;
+    use hydroservo::session::studies::Budget;
+    use hydroservo::sim::fit::FitError;
+    let settings = Settings {
+        v: 0.012,
+        h: 20e-6,
+        x0: 100e-6,
+        ..Settings::default()
+    };
+    let data = record(
+        &settings.scenario().expect("valid"),
+        Method::Exact,
+        0.03,
+        1200,
+        0.0,
+        8,
+    );
+    let mut view = FitView::default();
+    assert_eq!(view.load("a.csv", data.to_csv().as_bytes()), Ok(1200));
+    view.start(&settings);
+    assert!(view.running());
+    assert!(view.advance(Budget::items(1)), "more to do after one step");
+    view.cancel();
+    assert!(!view.running());
+    assert!(matches!(view.result(), Some(Err(FitError::Cancelled))));
+    assert!(
+        !view.advance(Budget::items(1)),
+        "a cancelled fit does not go on"
+    );
+    assert!(view.load("b.csv", b"t,x\n0,1\n").is_err());
+    assert_eq!(view.loaded().map(|l| l.name.as_str()), Some("a.csv"));
+    view.start(&settings);
+    while view.advance(Budget::items(1)) {}
+    let fit = view.result().expect("ended").as_ref().expect("fitted");
+    assert!((fit.estimate(Key::H).expect("h").value / 20e-6 - 1.0).abs() < 1e-6);
+    let loaded = view
+        .fitted_settings()
+        .expect("a fit")
+        .expect("valid settings");
+    assert!((loaded.v / 0.012 - 1.0).abs() < 1e-6 && !loaded.manual_plant);
+}

@@ -465,12 +465,13 @@ mod tests {
             (format!("t,x\n{}7\n", good(5)), "line 7: 1 fields"),
             (format!("t,x\n{}", good(5)), "5 samples"),
         ];
+        // Byte 20 is the first of "4,4", the sixth line (the header is the first).
         let mut bytes = format!("t,x\n{}", good(30)).into_bytes();
         bytes[20] = 0xFF;
         let err = Measured::from_bytes(&bytes).expect_err("not UTF-8");
         assert!(
             err.to_string()
-                .starts_with("line 7: not readable as CSV: not UTF-8"),
+                .starts_with("line 6: not readable as CSV: not UTF-8"),
             "{err}"
         );
         for (text, expected) in cases {

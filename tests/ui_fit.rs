@@ -14,12 +14,24 @@ use egui_kittest::kittest::Queryable as _;
 use hydroservo::App;
 use hydroservo::session::table::Table;
 use hydroservo::session::{AnalysisView, Run, Settings, Tab};
+use hydroservo::sim::fit::Measured;
 
 /// The record the app itself exports for these settings (its "run.csv").
 fn export(settings: Settings) -> Vec<u8> {
     let mut run = Run::new(settings);
     run.run_to_end();
     Table::of_samples(run.samples()).to_csv().into_bytes()
+}
+
+/// The same record with a fixed measurement noise of 0.2 µm (a sine of a large argument
+/// is spread enough), as a sensor would give it: the residuals shown are then the noise,
+/// not the rounding of an exact fit.
+fn noisy(settings: Settings) -> Vec<u8> {
+    let mut data = Measured::from_bytes(&export(settings)).expect("the export reads");
+    for (i, x) in data.x.iter_mut().enumerate() {
+        *x += 0.2e-6 * (1e4 * (i as f64 + 0.5)).sin();
+    }
+    data.to_csv().into_bytes()
 }
 
 fn app(wgpu: bool) -> Harness<'static, App> {
@@ -46,8 +58,8 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
     let n = h
         .state_mut()
         .session_mut()
-        .load_record("run.csv", &export(truth))
-        .expect("the export reads");
+        .load_record("run.csv", &noisy(truth))
+        .expect("the record reads");
     h.step();
     assert_eq!(h.state().session().prefs().tab, Tab::Analysis);
     assert_eq!(h.state().session().analysis_view(), AnalysisView::Fit);
@@ -79,6 +91,9 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
         frames += 1;
         assert!(frames < 600, "the fit did not end in 600 frames");
     }
+    // The live run behind the view advances with the frames, whose number the fit's
+    // time budget sets: run it to its end, so that the picture does not depend on it.
+    h.state_mut().session_mut().run_mut().run_to_end();
     for _ in 0..3 {
         h.step();
     }
@@ -90,15 +105,26 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
 
     h.get_by_label("Load into the controls").click();
     h.step();
+    // The controls hold the fitted values themselves; the noise moves those from the
+    // truth by far less than a percent.
+    let fitted = h
+        .state_mut()
+        .session_mut()
+        .analysis()
+        .fit
+        .fitted_settings()
+        .expect("a fit")
+        .expect("valid");
     let s = *h.state().session().settings();
-    for (name, got, want) in [
-        ("h", s.h, truth.h),
-        ("x0", s.x0, truth.x0),
-        ("v", s.v, truth.v),
+    for (name, got, want, truth) in [
+        ("h", s.h, fitted.h, truth.h),
+        ("x0", s.x0, fitted.x0, truth.x0),
+        ("v", s.v, fitted.v, truth.v),
     ] {
+        assert_eq!(got, want, "{name}");
         assert!(
-            (got / want - 1.0).abs() < 1e-6,
-            "{name}: {got} against {want}"
+            (got / truth - 1.0).abs() < 1e-2,
+            "{name}: {got} against {truth}"
         );
     }
     assert!(!s.manual_plant);

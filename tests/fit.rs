@@ -63,6 +63,16 @@ fn sigma(f: &Fit, key: Key) -> f64 {
     f.estimate(key).and_then(|e| e.std).expect("determined")
 }
 
+/// Fits `data` and prints the fit's notes, RMS and counts.
+fn fit_and_say(data: &Measured, options: &FitOptions) -> Fit {
+    let f = fit(data, options).expect("fits");
+    println!(
+        "{:?} rms {:.3e} iterations {} evaluations {}",
+        f.notes, f.rms, f.iterations, f.evaluations
+    );
+    f
+}
+
 /// Checks every fitted parameter of `f` against `truth` within `k` σ, and prints them.
 fn within(f: &Fit, truth: &[(Key, f64)], k: f64, what: &str) {
     for &(key, t) in truth {
@@ -97,11 +107,7 @@ fn third_order_by_air_ratio() {
     for (v, h, x0, duration) in [(0.012, 20e-6, 100e-6, 0.03), (0.02, 15e-6, 95e-6, 0.03)] {
         let scenario = Scenario::new(third(v), h, x0);
         let data = record(&scenario, Method::Exact, duration, 1500, 0.3e-6, 1);
-        let f = fit(&data, &FitOptions::default()).expect("fits");
-        println!(
-            "{:?} rms {:.3e} iterations {} evaluations {}",
-            f.notes, f.rms, f.iterations, f.evaluations
-        );
+        let f = fit_and_say(&data, &FitOptions::default());
         within(
             &f,
             &[(Key::H, h), (Key::V, v), (Key::X0, x0)],
@@ -133,11 +139,7 @@ fn by_hand() {
         model: FitModel::ThirdByHand,
         ..FitOptions::default()
     };
-    let f = fit(&data, &options).expect("fits");
-    println!(
-        "{:?} rms {:.3e} iterations {} evaluations {}",
-        f.notes, f.rms, f.iterations, f.evaluations
-    );
+    let f = fit_and_say(&data, &options);
     within(
         &f,
         &[
@@ -165,11 +167,7 @@ fn by_hand() {
         model: FitModel::SecondByHand,
         ..FitOptions::default()
     };
-    let f = fit(&data, &options).expect("fits");
-    println!(
-        "{:?} rms {:.3e} iterations {} evaluations {}",
-        f.notes, f.rms, f.iterations, f.evaluations
-    );
+    let f = fit_and_say(&data, &options);
     within(
         &f,
         &[(Key::H, h), (Key::K, 900.0), (Key::T, 0.02), (Key::X0, x0)],

@@ -45,6 +45,25 @@ fn app(wgpu: bool) -> Harness<'static, App> {
     h
 }
 
+/// Presses Fit and steps frames until the fit has a result; returns the frames taken.
+fn fit_to_the_end(h: &mut Harness<'static, App>) -> usize {
+    h.get_by_label("Fit").click();
+    let mut frames = 0;
+    while h
+        .state_mut()
+        .session_mut()
+        .analysis()
+        .fit
+        .result()
+        .is_none()
+    {
+        h.step();
+        frames += 1;
+        assert!(frames < 600, "the fit did not end in 600 frames");
+    }
+    frames
+}
+
 #[test]
 fn a_record_is_fitted_and_loaded_into_the_controls() {
     let truth = Settings {
@@ -77,20 +96,7 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
     );
     h.get_by_label_contains(&format!("run.csv: {n} samples"));
 
-    h.get_by_label("Fit").click();
-    let mut frames = 0;
-    while h
-        .state_mut()
-        .session_mut()
-        .analysis()
-        .fit
-        .result()
-        .is_none()
-    {
-        h.step();
-        frames += 1;
-        assert!(frames < 600, "the fit did not end in 600 frames");
-    }
+    let frames = fit_to_the_end(&mut h);
     // The live run behind the view advances with the frames, whose number the fit's
     // time budget sets: run it to its end, so that the picture does not depend on it.
     h.state_mut().session_mut().run_mut().run_to_end();
@@ -157,20 +163,7 @@ fn a_second_order_fit_loads_k_and_t_by_hand() {
     h.step();
     h.get_by_label("second order: K, T").click();
     h.step();
-    h.get_by_label("Fit").click();
-    let mut frames = 0;
-    while h
-        .state_mut()
-        .session_mut()
-        .analysis()
-        .fit
-        .result()
-        .is_none()
-    {
-        h.step();
-        frames += 1;
-        assert!(frames < 600, "the fit did not end");
-    }
+    fit_to_the_end(&mut h);
     h.step();
     h.get_by_label("Load into the controls").click();
     h.step();

@@ -102,12 +102,19 @@ fn tables_5_and_6_within_the_papers_scatter() {
     }
 }
 
-/// x0_c/h by plain bisection on the public classification (no early decisions), h = 10 µm.
-fn plain_x0c(plant: &Plant, init: InitialBacklash, lo: f64, hi: f64, tol: f64) -> f64 {
+/// x0_c/h by plain bisection on the public classification (no early decisions, no
+/// steering by the saddle), h = 10 µm.
+fn plain_x0c(
+    plant: &Plant,
+    init: InitialBacklash,
+    method: Method,
+    (lo, hi): (f64, f64),
+    tol: f64,
+) -> f64 {
     let fate = |x0: f64| {
         let mut s = Scenario::new(*plant, 1e-5, x0 * 1e-5);
         s.initial_backlash = init;
-        analysis::classify(&s, Method::Exact).unwrap()
+        analysis::classify(&s, method).unwrap()
     };
     assert_ne!(fate(lo), Fate::Diverged);
     assert_eq!(fate(hi), Fate::Diverged);
@@ -123,30 +130,38 @@ fn plain_x0c(plant: &Plant, init: InitialBacklash, lo: f64, hi: f64, tol: f64) -
     0.5 * (lo + hi)
 }
 
+/// Contract: the critical x0 that `critical` finds (early decisions near the saddle, and
+/// a search steered by the runs' approaches to it) is the boundary that plain bisection on
+/// the fates of whole runs finds, for every initial backlash, and loops from just past the
+/// Hurwitz boundary (v = 1.5328 %) to strongly unstable ones. (The exact integrator: with
+/// RK4 the early decisions use the saddle of the half-cycle map, whose steps restart at
+/// each reversal, and a whole run's fixed grid puts its boundary 3–5e-7 away at
+/// dt = T/270, before and after the steering; `rk4_agrees_with_exact_on_the_critical_values`
+/// bounds that.)
 #[test]
 fn early_classification_agrees_with_the_definition() {
     let phys = PhysicalParams::default();
-    for (v, init) in [
-        (0.016, InitialBacklash::FromBelow),
-        (0.02, InitialBacklash::FromAbove),
-        (0.035, InitialBacklash::FromBelow),
-        (0.05, InitialBacklash::FromBelow),
+    for (v, init, method) in [
+        (0.016, InitialBacklash::FromBelow, Method::Exact),
+        (0.02, InitialBacklash::FromAbove, Method::Exact),
+        (0.035, InitialBacklash::FromBelow, Method::Exact),
+        (0.05, InitialBacklash::FromBelow, Method::Exact),
+        (0.0158, InitialBacklash::FromAbove, Method::Exact),
+        (0.025, InitialBacklash::Centred, Method::Exact),
+        (0.045, InitialBacklash::FromAbove, Method::Exact),
     ] {
         let plant = phys.third_order(v).unwrap();
-        let fast = analysis::critical(&plant, 1.0, init, Method::Exact, 1e-9)
-            .unwrap()
-            .x0_critical
-            .unwrap();
-        let report = analysis::critical(&plant, 1.0, init, Method::Exact, 1e-9).unwrap();
+        let report = analysis::critical(&plant, 1.0, init, method, 1e-9).unwrap();
         assert!(
             report.diverges_below.is_none(),
             "v = {v}: {}",
             report.reason
         );
-        let plain = plain_x0c(&plant, init, 0.5 * fast, 2.0 * fast, 1e-8);
+        let fast = report.x0_critical.unwrap();
+        let plain = plain_x0c(&plant, init, method, (0.5 * fast, 2.0 * fast), 1e-8);
         assert!(
             rel(fast, plain) < 2e-8,
-            "v = {v}: fast {fast} plain {plain}"
+            "v = {v}, {init:?}, {method:?}: fast {fast} plain {plain}"
         );
     }
 }

@@ -4,6 +4,7 @@
 
 use nalgebra::{Matrix2, Vector2};
 
+use super::Trace;
 use super::{
     CONVERGED_FACTOR, CriticalReport, DIVERGED_FACTOR, Fate, Flow, HalfCycle, MAX_REVERSALS,
     PeriodicOrbit, SCAN_BELOW, Saddle,
@@ -147,9 +148,10 @@ pub fn critical(
     }
     let saddle = orbit.as_ref().and_then(|o| o.saddle(&flow));
     let fate = |x0: f64| flow.classify(x0, init, saddle.as_ref());
+    let traced = |x0: f64, trace: &mut Trace| flow.follow(x0, init, saddle.as_ref(), Some(trace));
     let start = orbit.as_ref().map_or(4.0, |o| o.p.x);
-    let (lo, hi) = match bisect_divergence(&fate, start, rel_tol) {
-        Ok(bracket) => bracket,
+    let x0c = match bracket_divergence(&traced, start, rel_tol) {
+        Ok(x0c) => x0c,
         Err(unbracketed) => {
             let (x0_critical, reason) = match unbracketed {
                 Unbracketed::NoneDiverged => (None, "no run diverged up to x0 = 1e9·h"),
@@ -164,7 +166,6 @@ pub fn critical(
             });
         }
     };
-    let x0c = 0.5 * (lo + hi);
     // Is the converging set all of (0, x0_c)? Scan it.
     let diverges_below = (1..=SCAN_BELOW)
         .map(|i| x0c * f64::from(i) / f64::from(SCAN_BELOW + 1))
@@ -197,45 +198,125 @@ enum Unbracketed {
     AllDiverge,
 }
 
-/// The bracket [lo, hi] of the critical x0 (h = 1), to `rel_tol`: from `start` doubled
-/// until a run diverges, halved until one does not, then bisected.
-fn bisect_divergence(
-    fate: &impl Fn(f64) -> Fate,
+/// How many reversals past its closest approach to the saddle a steering run is followed
+/// before it is cut short: a far-off run that diverges takes about a hundred reversals to
+/// reach 1e3·h, and only its approach steers.
+const STEER_BUDGET: usize = 4;
+
+/// The critical x0 (h = 1), to `rel_tol`: inside a bracket [lo, hi] where lo's run does
+/// not diverge, hi's does, and hi − lo ≤ `rel_tol`·lo; the secant's root in it when the
+/// saddle steers, else its midpoint. `fate(x0, trace)` follows the run
+/// from x0 and records its approaches to the saddle orbit in `trace` (none without a
+/// saddle), or cuts it short (`None`) when the trace's budget is spent.
+///
+/// The plain search is bisection's: `start` doubled until a run diverges, halved until
+/// one does not, then the midpoint. Where the two runs that came closest to the saddle
+/// have traces, the next x0 is instead where the unstable coordinate u at their common
+/// closest approach crosses zero (a secant: near x0_c, u is linear in x0, so this
+/// converges superlinearly), run on a budget and kept tol/2 inside a known bracket so
+/// that the last steps close it. The midpoint comes back whenever two steps did not
+/// halve the bracket, and after three steered runs in a row were cut short. About 10
+/// runs instead of bisection's 30 for 1e-9, and no far-off run followed to its end.
+fn bracket_divergence(
+    fate: &impl Fn(f64, &mut Trace) -> Option<Fate>,
     start: f64,
     rel_tol: f64,
-) -> Result<(f64, f64), Unbracketed> {
-    // Bracket: diverging above, converging below.
-    let mut hi = start;
-    let mut n = 0;
-    while fate(hi) != Fate::Diverged {
-        hi *= 2.0;
-        n += 1;
-        if n > 30 {
-            return Err(Unbracketed::NoneDiverged);
-        }
-    }
-    let mut lo = hi;
-    n = 0;
+) -> Result<f64, Unbracketed> {
+    // The largest x0 known not to diverge below hi, the smallest known to diverge.
+    let (mut lo, mut hi): (Option<f64>, Option<f64>) = (None, None);
+    let mut near: Vec<(f64, Trace)> = Vec::with_capacity(3);
+    let mut widths = [f64::INFINITY; 3];
+    let (mut doublings, mut halvings, mut steered, mut cut_streak) = (0, 0, 0, 0);
+    let mut last_cut = None;
     loop {
-        lo *= 0.5;
-        n += 1;
-        if fate(lo) != Fate::Diverged {
-            break;
+        let bracket = lo.zip(hi);
+        if let Some((l, h)) = bracket
+            && h - l <= rel_tol * l
+        {
+            // The secant's root is far closer than the bracket's midpoint once it steers.
+            let best = steer(&near).filter(|s| (l..=h).contains(s));
+            return Ok(best.unwrap_or(0.5 * (l + h)));
         }
-        if n > 60 {
-            return Err(Unbracketed::AllDiverge);
-        }
-    }
-    hi = hi.min(lo * 2.0);
-    while (hi - lo) > rel_tol * lo {
-        let mid = 0.5 * (lo + hi);
-        if fate(mid) == Fate::Diverged {
-            hi = mid;
+        let stalled = bracket.is_some_and(|(l, h)| h - l > 0.5 * widths[0]);
+        let proposal = steer(&near).filter(|&s| {
+            !stalled
+                && cut_streak < 3
+                && steered < 100
+                && s > 0.0
+                && lo.is_none_or(|l| s > l)
+                && hi.is_none_or(|h| s < h)
+        });
+        let x = match (proposal, lo, hi) {
+            (Some(s), Some(l), Some(h)) => s.clamp(l + 0.5 * rel_tol * l, h - 0.5 * rel_tol * l),
+            (Some(s), _, _) => s,
+            (None, Some(l), Some(h)) => 0.5 * (l + h),
+            (None, Some(l), None) => 2.0 * l,
+            (None, None, Some(h)) => 0.5 * h,
+            (None, None, None) => start,
+        };
+        // A doubling or halving is tried on a budget first (its trace may steer), and
+        // followed to its fate when it comes up again.
+        let budget = if proposal.is_some() {
+            steered += 1;
+            Some(STEER_BUDGET)
+        } else if bracket.is_none() && last_cut != Some(x) && !near.is_empty() {
+            Some(STEER_BUDGET)
         } else {
-            lo = mid;
+            None
+        };
+        if proposal.is_none() && last_cut != Some(x) {
+            match (lo, hi) {
+                (Some(_), None) => doublings += 1,
+                (None, Some(_)) => halvings += 1,
+                _ => {}
+            }
+            if doublings > 30 {
+                return Err(Unbracketed::NoneDiverged);
+            }
+            if halvings > 60 {
+                return Err(Unbracketed::AllDiverge);
+            }
         }
+        if let Some((l, h)) = bracket {
+            widths = [widths[1], widths[2], h - l];
+        }
+        let mut trace = Trace::with_budget(budget);
+        match fate(x, &mut trace) {
+            Some(Fate::Diverged) => {
+                hi = Some(x);
+                cut_streak = 0;
+            }
+            Some(_) => {
+                lo = Some(x);
+                cut_streak = 0;
+            }
+            None => {
+                cut_streak += 1;
+                last_cut = Some(x);
+            }
+        }
+        keep_nearest(&mut near, x, trace);
     }
-    Ok((lo, hi))
+}
+
+/// Keeps in `near` the two runs that came closest to the saddle.
+fn keep_nearest(near: &mut Vec<(f64, Trace)>, x: f64, trace: Trace) {
+    let depth = |t: &Trace| t.closest.map_or(f64::INFINITY, |c| c.1);
+    near.push((x, trace));
+    near.sort_by(|a, b| depth(&a.1).total_cmp(&depth(&b.1)));
+    near.truncate(2);
+}
+
+/// The x0 where the unstable coordinate u crosses zero, by the secant through the two
+/// runs in `near` at their common closest approach to the saddle, or None.
+fn steer(near: &[(f64, Trace)]) -> Option<f64> {
+    let [(x_a, a), (x_b, b)] = near else {
+        return None;
+    };
+    let j = a.closest?.0.min(b.closest?.0);
+    let (u_a, u_b) = (a.approaches[j].u, b.approaches[j].u);
+    let s = x_a - u_a * (x_b - x_a) / (u_b - u_a);
+    s.is_finite().then_some(s)
 }
 
 /// A fixed point of P in units of h = 1 and τ.

@@ -260,11 +260,36 @@ struct Saddle {
     plus_fate: Fate,
 }
 
+/// Where a run is at one of its reversals, seen from the saddle orbit (scaled section
+/// coordinates): `u`, its component along the unstable direction (positive on the side
+/// of `plus_fate`), and `r`, its distance.
+#[derive(Debug, Clone, Copy)]
+struct Approach {
+    u: f64,
+    r: f64,
+}
+
 impl Flow {
     /// Follows the run from x0 (h = 1) until its fate is known. With a saddle, a run that
-    /// has come within 1e-4 of the orbit is decided by the side of its stable manifold it
+    /// has come within 1e-2 of the orbit is decided by the side of its stable manifold it
     /// is on, once that side is clear of the linearisation error.
     fn classify(&self, x0: f64, init: InitialBacklash, saddle: Option<&Saddle>) -> Fate {
+        self.follow(x0, init, saddle, None)
+            .unwrap_or(Fate::Undecided)
+    }
+
+    /// [`Flow::classify`], and with a saddle and a `trace`, the run's approaches to the
+    /// saddle at each of its reversals appended to the trace, which is what steers the
+    /// search of [`critical`]: such a run is followed past its closest approach before
+    /// it is decided early, and with a budget it is cut short (`None`) that many
+    /// reversals after its closest approach.
+    fn follow(
+        &self,
+        x0: f64,
+        init: InitialBacklash,
+        saddle: Option<&Saddle>,
+        mut trace: Option<&mut Trace>,
+    ) -> Option<Fate> {
         let plant_free = Scenario {
             plant: Plant {
                 order: self.lp.order,
@@ -283,7 +308,11 @@ impl Flow {
         let lp = self.lp;
         let x_limit = DIVERGED_FACTOR;
         let mut tau_end = 0.0;
+        let mut cut = false;
         while fate.is_none() {
+            if cut {
+                return None;
+            }
             tau_end += HALF_CYCLE_HORIZON;
             let halt = engine.advance(tau_end, x_limit, &mut |e| {
                 if let RawKind::Reversal { from } = e.kind {
@@ -298,9 +327,23 @@ impl Flow {
                         let d = (p - sd.fixed).component_div(&sd.scale);
                         let u = sd.left.dot(&d);
                         let r = d.norm();
+                        // A traced run is followed past its closest approach, which
+                        // is what steers the search for x0_c.
+                        let leaving = match trace.as_deref_mut() {
+                            Some(t) => {
+                                let leaving = t.approaches.last().is_none_or(|l| r >= l.r);
+                                t.push(Approach { u, r });
+                                if t.spent() {
+                                    cut = true;
+                                    return ControlFlow::Break(());
+                                }
+                                leaving
+                            }
+                            None => true,
+                        };
                         // The linearisation error is O(r²): once the unstable component
                         // is well above it, its sign is the side of the stable manifold.
-                        if r < EARLY_RADIUS && u.abs() > EARLY_MARGIN * r * r {
+                        if leaving && r < EARLY_RADIUS && u.abs() > EARLY_MARGIN * r * r {
                             fate = Some(if u > 0.0 {
                                 sd.plus_fate
                             } else {
@@ -324,7 +367,42 @@ impl Flow {
                 _ => {}
             }
         }
-        fate.unwrap_or(Fate::Undecided)
+        fate
+    }
+}
+
+/// A run's approaches to the saddle orbit, one per reversal, and how many reversals past
+/// the closest one it may go on (`None`: to its fate).
+#[derive(Debug, Default)]
+struct Trace {
+    approaches: Vec<Approach>,
+    budget: Option<usize>,
+    /// The reversal where the run came closest to the saddle, and its distance.
+    closest: Option<(usize, f64)>,
+}
+
+impl Trace {
+    /// A trace for a run cut short `budget` reversals past its closest approach.
+    fn with_budget(budget: Option<usize>) -> Self {
+        Self {
+            budget,
+            ..Self::default()
+        }
+    }
+
+    fn push(&mut self, a: Approach) {
+        if self.closest.is_none_or(|(_, r)| a.r < r) {
+            self.closest = Some((self.approaches.len(), a.r));
+        }
+        self.approaches.push(a);
+    }
+
+    /// Has the run used up its budget past the closest approach?
+    fn spent(&self) -> bool {
+        match (self.budget, self.closest) {
+            (Some(b), Some((i, _))) => self.approaches.len() - 1 - i > b,
+            _ => false,
+        }
     }
 }
 

@@ -80,8 +80,8 @@ fn frames(c: &mut Criterion) {
         });
         assert!(h.state().session().settings().h > 0.0);
     }
-    // Issue 14: the v slider dragged to and fro in the instant view, a new run each
-    // frame, for a 0.2 s run (8 200 samples) and a 2 s one (82 000).
+    // Issue 14: the v slider dragged to and fro in the instant view with the pointer, a
+    // new run each frame, for a 0.2 s run (8 200 samples) and a 2 s one (82 000).
     for (duration, samples) in [(0.2, "8 200"), (2.0, "82 000")] {
         let mut h = harness(ViewMode::Instant);
         let base = Settings::from_query(
@@ -91,18 +91,27 @@ fn frames(c: &mut Criterion) {
         .unwrap();
         h.state_mut().session_mut().set_settings(base);
         h.step();
+        let at = press_v_slider(&mut h);
         let mut i = 0u32;
         g.bench_function(format!("instant drag of v, {samples} samples"), |b| {
             b.iter(|| {
                 i = i.wrapping_add(1);
-                let v = 0.006 + 0.0002 * f64::from(i % 40);
-                h.state_mut()
-                    .session_mut()
-                    .set_settings(Settings { v, ..base });
+                h.event(egui::Event::PointerMoved(at(
+                    0.006 + 0.0002 * f64::from(i % 40)
+                )));
                 frame(&mut h);
             });
         });
-        assert!(h.state().session().run().samples().len() > 1000);
+        let v = h.state().session().settings().v;
+        assert!((0.005..0.0150).contains(&v), "the drag set v = {v}");
+        assert!(
+            h.state().session().run().coarse(),
+            "a drag draws coarse runs"
+        );
+        release(&mut h);
+        h.step();
+        h.step();
+        assert!(h.state().session().run().samples().len() > 8000);
     }
     let mut h = harness(ViewMode::Live);
     g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
@@ -128,6 +137,45 @@ fn frames(c: &mut Criterion) {
     });
     assert!(!h.state().session().run().finished());
     g.finish();
+}
+
+/// Presses the pointer on the v slider and keeps it down: returns where the pointer goes
+/// for a given v (the slider is linear; its mapping is read from two positions).
+fn press_v_slider(h: &mut Harness<'_, App>) -> impl Fn(f64) -> egui::Pos2 + use<> {
+    let rect = h
+        .get_by_role_and_label(Role::Slider, "Air volume ratio v (%)")
+        .rect();
+    let y = rect.center().y;
+    let x1 = rect.left() + 0.2 * rect.width();
+    let x2 = rect.left() + 0.3 * rect.width();
+    h.event(egui::Event::PointerMoved(egui::pos2(x1, y)));
+    h.event(egui::Event::PointerButton {
+        pos: egui::pos2(x1, y),
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+    let v1 = h.state().session().settings().v;
+    h.event(egui::Event::PointerMoved(egui::pos2(x2, y)));
+    h.step();
+    let v2 = h.state().session().settings().v;
+    assert!(v2 > v1, "the pointer drags the v slider: {v1} then {v2}");
+    move |v| {
+        let x = f64::from(x1) + (v - v1) * f64::from(x2 - x1) / (v2 - v1);
+        egui::pos2(x as f32, y)
+    }
+}
+
+/// Lets the pointer's button go.
+fn release(h: &mut Harness<'_, App>) {
+    let pos = h.ctx.input(|i| i.pointer.latest_pos()).unwrap_or_default();
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
 }
 
 /// 100 000 samples of a spiral in phase space, 200 turns: ẍ changes sign 400 times.

@@ -420,6 +420,77 @@ fn a_link_opens_the_instant_view() {
     assert!(!s.link().contains("mode"), "{}", s.link());
 }
 
+/// Contract (issue 14): in the instant view a slider drag's runs are coarse, at most
+/// `COARSE_SAMPLES` samples, and they are the same motion (each coarse sample is the whole
+/// run's at that time, to 1e-9 of the amplitude); when the drag ends the last settings'
+/// run is computed in full, as without a drag. The live view never runs coarse.
+#[test]
+fn a_drag_in_the_instant_view_draws_coarse_then_whole() {
+    use hydroservo::session::live::COARSE_SAMPLES;
+    use hydroservo::session::{Session, ViewMode};
+    let mut s = Session::new(Settings::default());
+    s.open_link("order=3&h=2e-5&v=0.01&x0=1e-4&duration=2&mode=instant");
+    assert_eq!(s.prefs().mode, ViewMode::Instant);
+    s.frame(1.0 / 60.0);
+    let whole_before = s.run().samples().len();
+    assert!(whole_before > 80_000, "{whole_before} samples");
+    s.set_dragging(true);
+    for v in [0.011, 0.012, 0.013] {
+        s.set_settings(Settings { v, ..*s.settings() });
+        s.frame(1.0 / 60.0);
+        assert!(s.run().coarse(), "v = {v}");
+        assert!(s.run().finished(), "a coarse run is computed in its frame");
+        let n = s.run().samples().len();
+        assert!(
+            n as f64 <= COARSE_SAMPLES + 1.0 && n > 1000,
+            "{n} coarse samples"
+        );
+    }
+    let coarse: Vec<_> = s.run().samples().to_vec();
+    s.set_dragging(false);
+    assert!(!s.run().coarse());
+    assert!(s.run().finished(), "the whole run follows at once");
+    let whole = s.run().samples();
+    assert!(whole.len() > 80_000, "{} samples", whole.len());
+    let expected = simulate(
+        &s.settings().run_setup().expect("valid").0,
+        &s.settings().run_setup().expect("valid").1,
+    )
+    .expect("runs");
+    assert_eq!(whole.len(), expected.samples.len());
+    assert!(whole.iter().zip(&expected.samples).all(|(a, b)| a.x == b.x));
+    let amplitude = whole.iter().map(|p| p.x.abs()).fold(0.0, f64::max);
+    let mut matched = 0;
+    for c in &coarse {
+        let i = whole.partition_point(|p| p.t < c.t - 1e-12);
+        let w = whole[i];
+        assert!(
+            (w.t - c.t).abs() < 1e-9 * c.t.max(1e-3),
+            "t {} vs {}",
+            w.t,
+            c.t
+        );
+        assert!(
+            (w.x - c.x).abs() < 1e-9 * amplitude,
+            "x({}) = {} coarse, {} whole",
+            c.t,
+            c.x,
+            w.x
+        );
+        matched += 1;
+    }
+    assert_eq!(matched, coarse.len());
+    // The live view runs whole whatever the pointer does.
+    s.open_link("order=3&h=2e-5&v=0.01&x0=1e-4&duration=2&mode=live");
+    s.set_dragging(true);
+    s.set_settings(Settings {
+        v: 0.012,
+        ..*s.settings()
+    });
+    assert!(!s.run().coarse());
+    s.set_dragging(false);
+}
+
 /// Contract (issue 17): the critical x0 read out is the one of the run's own family of
 /// starts: for starts centred in the play (x_k(0) = x0) it is that family's, not the
 /// family "from below"; runs of the centred family 1 % above and below it grow and decay.

@@ -61,6 +61,11 @@ pub(super) enum Command {
     /// are). The release is the file's first sample, from rest.
     #[command(allow_negative_numbers = true)]
     Fit(FitArgs),
+    /// The core's speed: the median time of critical, a limit cycle, RK4 steps and a
+    /// 20-period exact run, timed as the web page times them (its `speed()`), so that the
+    /// two divide into a wasm/native ratio. Build with --release for figures that mean
+    /// anything.
+    Speed(SpeedArgs),
 }
 
 // `fit`.
@@ -211,6 +216,17 @@ pub(super) struct SweepArgs {
     pub initial: InitialArg,
     #[command(flatten)]
     pub phys: PhysArgs,
+}
+
+// `speed`.
+#[derive(Args)]
+pub(super) struct SpeedArgs {
+    /// Seconds spent on each case (at least five runs each).
+    #[arg(long, default_value_t = 1.0)]
+    pub budget: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 // `map`.

@@ -187,3 +187,18 @@ pub(super) fn fit(a: &super::args::FitArgs) -> Result<crate::sim::fit::Fit, CliE
     };
     Ok(fit::fit(&data, &options)?)
 }
+
+/// `speed`: the core's cases timed by the process's clock.
+pub(super) fn speed(
+    a: &super::args::SpeedArgs,
+) -> Result<Vec<crate::sim::speed::Figure>, CliError> {
+    if !(a.budget.is_finite() && (0.0..=600.0).contains(&a.budget)) {
+        return Err(CliError::Input(format!(
+            "--budget {}: expected 0 to 600 seconds",
+            a.budget
+        )));
+    }
+    let start = std::time::Instant::now();
+    let now = || start.elapsed().as_secs_f64();
+    Ok(crate::sim::speed::measure(&now, a.budget)?)
+}

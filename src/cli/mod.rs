@@ -113,6 +113,7 @@ fn execute(command: &Command) -> Result<Printed, CliError> {
             let fit = commands::fit(a)?;
             output::fit(&fit, a.json).into()
         }
+        Command::Speed(a) => output::speed(&commands::speed(a)?, a.json).into(),
     })
 }
 

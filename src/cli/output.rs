@@ -313,3 +313,25 @@ pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
     }
     out
 }
+
+/// `speed`: a line per case (median time, runs, and the rate where counted), or JSON.
+pub(super) fn speed(figures: &[crate::sim::speed::Figure], json: bool) -> String {
+    if json {
+        return pretty(&json!(figures));
+    }
+    let mut out = String::new();
+    for f in figures {
+        let _ = write!(
+            out,
+            "{:<26} {:>12.1} µs  ({} runs)",
+            f.name,
+            f.seconds * 1e6,
+            f.runs
+        );
+        if let Some(rate) = f.per_second {
+            let _ = write!(out, "  {rate:.3e} per second");
+        }
+        out.push('\n');
+    }
+    out
+}

@@ -16,6 +16,12 @@ pub const MAX_RK4_STEPS_PER_CALL: f64 = 200_000.0;
 /// Most output samples one call of [`Run::advance_by`] produces (exact method).
 pub const MAX_SAMPLES_PER_CALL: f64 = 50_000.0;
 
+/// Most samples of a coarse run ([`Run::restart_coarse`]): what the instant view computes
+/// in a frame while a slider is dragged, about a millisecond of exact integration. The
+/// samples are the same trajectory's, fewer of them (the exact method places every
+/// switching and reversal exactly whatever the output interval).
+pub const COARSE_SAMPLES: f64 = 8_000.0;
+
 /// Where a run stands.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Status {
@@ -62,6 +68,8 @@ pub struct Run {
     playing: bool,
     lagging: bool,
     generation: u64,
+    /// Sampled more sparsely than the settings ask ([`Run::restart_coarse`]).
+    coarse: bool,
 }
 
 impl Run {
@@ -76,20 +84,51 @@ impl Run {
             playing: true,
             lagging: false,
             generation: 0,
+            coarse: false,
         };
         run.restart(settings);
         run
     }
 
-    fn start(settings: &Settings) -> Result<Simulation, SimError> {
-        let (scenario, options) = settings.run_setup()?;
-        Simulation::new(scenario, &options)
+    /// The simulation of `settings`, with at most `max_samples` output samples if given
+    /// (the output interval made a whole multiple of the settings' own), and whether that
+    /// thinned it.
+    fn start(
+        settings: &Settings,
+        max_samples: Option<f64>,
+    ) -> (Result<Simulation, SimError>, bool) {
+        let (scenario, mut options) = match settings.run_setup() {
+            Ok(setup) => setup,
+            Err(e) => return (Err(e), false),
+        };
+        let samples = options.duration / options.sample_interval;
+        let coarse = max_samples.is_some_and(|n| samples > n);
+        if let Some(n) = max_samples.filter(|_| coarse) {
+            options.sample_interval *= (samples / n).ceil();
+        }
+        (Simulation::new(scenario, &options), coarse)
     }
 
     /// Starts again from the initial state of `settings` (x0 at rest).
     pub fn restart(&mut self, settings: Settings) {
+        self.restart_with(settings, None);
+    }
+
+    /// [`Self::restart`] with at most [`COARSE_SAMPLES`] samples: the same motion, drawn
+    /// from fewer points, for the frames of a slider drag. [`Self::coarse`] says so until
+    /// the next restart.
+    pub fn restart_coarse(&mut self, settings: Settings) {
+        self.restart_with(settings, Some(COARSE_SAMPLES));
+    }
+
+    /// Whether the run is sampled more sparsely than its settings ask.
+    pub fn coarse(&self) -> bool {
+        self.coarse
+    }
+
+    fn restart_with(&mut self, settings: Settings, max_samples: Option<f64>) {
         self.settings = settings;
-        self.sim = Self::start(&settings);
+        (self.sim, self.coarse) = Self::start(&settings, max_samples);
         self.t_offset = 0.0;
         self.samples.clear();
         self.events.clear();
@@ -115,6 +154,7 @@ impl Run {
             .and_then(|(sc, opt)| Simulation::resume(sc, &opt, &now));
         self.settings = settings;
         self.generation += 1;
+        self.coarse = false;
         match resumed {
             Ok(sim) => {
                 self.t_offset = now.t;

@@ -239,6 +239,11 @@ impl Ghosts {
         self.runs.is_empty()
     }
 
+    /// Whether a slider drag is in progress (as last set).
+    pub fn dragging(&self) -> bool {
+        self.dragging
+    }
+
     /// Whether a slider is being dragged now; a new drag forgets the last one's ghosts.
     pub fn set_dragging(&mut self, dragging: bool) {
         if dragging && !self.dragging && !self.runs.is_empty() {

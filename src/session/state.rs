@@ -267,9 +267,15 @@ impl Session {
     }
 
     /// Whether a slider is being dragged (the UI says, each frame): a new drag starts a new
-    /// family of ghosts.
+    /// family of ghosts, and in the instant view the runs of a drag are coarse
+    /// ([`Run::restart_coarse`]) until it ends, when the last is computed in full.
     pub fn set_dragging(&mut self, dragging: bool) {
         self.ghosts.set_dragging(dragging);
+        // The drag is over: the coarse run of its last frame is computed in full.
+        if !dragging && self.run.coarse() {
+            self.run.restart(self.settings);
+            self.run.advance_calls(INSTANT_CALLS_PER_FRAME);
+        }
     }
 
     /// Pauses and advances the run to its next event (exactly, with the exact method),
@@ -522,7 +528,13 @@ impl Session {
         let playing = self.run.playing();
         match self.prefs.mode {
             ViewMode::Instant => {
-                self.run.restart(self.settings);
+                // While a slider is dragged, each frame's new run is drawn from at most
+                // COARSE_SAMPLES points; the whole run follows when the drag ends.
+                if self.ghosts.dragging() {
+                    self.run.restart_coarse(self.settings);
+                } else {
+                    self.run.restart(self.settings);
+                }
                 self.run.advance_calls(INSTANT_CALLS_PER_FRAME);
             }
             ViewMode::Live => {

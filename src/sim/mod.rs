@@ -16,6 +16,7 @@
 //! - [`sweep`]: the same analyses over ranges of h, v and K·T.
 //! - [`fit`]: identification of h, v (or K, T, ζ) and x0 from a measured response.
 //! - [`paper`]: the paper's printed tables as data, and their reproduction.
+//! - [`speed`]: the core's speed figures, timed alike natively and in WebAssembly.
 
 pub mod analysis;
 pub mod describing;
@@ -29,6 +30,7 @@ pub mod params;
 pub mod rk4;
 pub mod roots;
 pub mod simulate;
+pub mod speed;
 pub mod sweep;
 
 pub use error::SimError;

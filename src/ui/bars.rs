@@ -138,10 +138,14 @@ fn pace_buttons(ui: &mut Ui, session: &mut Session) {
 /// Live or instant.
 fn mode_switch(ui: &mut Ui, session: &mut Session) {
     let mut mode = session.prefs().mode;
-    ui.selectable_value(&mut mode, ViewMode::Live, "Live")
+    let live = ui
+        .selectable_value(&mut mode, ViewMode::Live, "Live")
         .on_hover_text("Simulated time advances as the page runs, slowed down by the speed factor");
-    ui.selectable_value(&mut mode, ViewMode::Instant, "Instant")
+    super::hook::note_rect(ui.ctx(), "mode Live", live.rect);
+    let instant = ui
+        .selectable_value(&mut mode, ViewMode::Instant, "Instant")
         .on_hover_text("The whole run is computed at once whenever a setting changes");
+    super::hook::note_rect(ui.ctx(), "mode Instant", instant.rect);
     if mode != session.prefs().mode {
         session.set_prefs(Prefs {
             mode,
@@ -260,7 +264,8 @@ pub fn tab_bar(ui: &mut Ui, session: &mut Session) {
                 "The paper's tables and figures from the model, the stability map, sweeps and the describing function",
             ),
         ] {
-            ui.selectable_value(&mut tab, t, label).on_hover_text(tip);
+            let r = ui.selectable_value(&mut tab, t, label).on_hover_text(tip);
+            super::hook::note_rect(ui.ctx(), &format!("tab {label}"), r.rect);
         }
         session.set_tab(tab);
     });

@@ -229,22 +229,23 @@ fn integration_editor(ui: &mut Ui, s: &mut Settings) {
 fn preset_menu(ui: &mut Ui, s: &mut Settings) {
     let all = presets::all();
     let current = all.iter().find(|p| p.settings == *s).map(|p| p.name);
-    ComboBox::from_label("Preset")
+    let combo = ComboBox::from_label("Preset")
         .selected_text(current.unwrap_or("(custom)"))
         .width(220.0)
         .show_ui(ui, |ui| {
             for p in &all {
-                if ui
+                let item = ui
                     .selectable_label(current == Some(p.name), p.name)
-                    .on_hover_text(p.description)
-                    .clicked()
-                {
+                    .on_hover_text(p.description);
+                super::hook::note_rect(ui.ctx(), &format!("preset {}", p.name), item.rect);
+                if item.clicked() {
                     *s = p.settings;
                 }
             }
         })
         .response
         .on_hover_text("The paper's cases, named after their figures and tables");
+    super::hook::note_rect(ui.ctx(), "Preset", combo.rect);
     if let Some(p) = all.iter().find(|p| p.settings == *s) {
         ui.label(egui::RichText::new(p.description).small().weak());
     }

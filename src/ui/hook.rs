@@ -72,6 +72,9 @@ pub struct Report {
     pub frame_ms: Option<FrameTimes>,
     /// The Fit to data view: the record loaded, the fit's progress and result.
     pub fit: FitReport,
+    /// The size of the WebAssembly memory (bytes): its high-water mark, since a wasm
+    /// memory only grows. `None` natively.
+    pub wasm_memory_bytes: Option<u64>,
 }
 
 /// The Fit to data view's state (SI units).
@@ -474,8 +477,25 @@ impl Report {
             },
             frame_ms: FrameTimes::of(telemetry.frame_ms.iter().copied()),
             fit: FitReport::of(&session.analysis().fit),
+            wasm_memory_bytes: wasm_memory_bytes(),
         }
     }
+}
+
+/// The WebAssembly memory's size (bytes), on the web.
+#[cfg(target_arch = "wasm32")]
+#[expect(
+    clippy::unnecessary_wraps,
+    reason = "None natively, where there is no wasm memory"
+)]
+fn wasm_memory_bytes() -> Option<u64> {
+    Some(core::arch::wasm32::memory_size(0) as u64 * 65_536)
+}
+
+/// The WebAssembly memory's size (bytes): there is none natively.
+#[cfg(not(target_arch = "wasm32"))]
+fn wasm_memory_bytes() -> Option<u64> {
+    None
 }
 
 #[cfg(target_arch = "wasm32")]
@@ -501,6 +521,25 @@ pub fn report_json() -> String {
             .unwrap_or_else(|e| format!("{{\"frames\":0,\"error\":{:?}}}", e.to_string())),
         None => "{\"frames\":0}".to_owned(),
     })
+}
+
+/// `window.hydroservo.speed(budget)`: the core's speed cases ([`crate::sim::speed`]) timed
+/// by the page's clock, `budget` seconds each (at most 60), as JSON: a list of figures,
+/// or `{"error": ...}`. It blocks the page while it runs.
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen::prelude::wasm_bindgen(js_name = speed)]
+pub fn speed_json(budget: f64) -> String {
+    let now = || super::web::now_ms().unwrap_or(0.0) / 1e3;
+    let budget = if budget.is_finite() {
+        budget.clamp(0.0, 60.0)
+    } else {
+        0.0
+    };
+    match crate::sim::speed::measure(&now, budget) {
+        Ok(figures) => serde_json::to_string(&figures)
+            .unwrap_or_else(|e| format!("{{\"error\":{:?}}}", e.to_string())),
+        Err(e) => format!("{{\"error\":{:?}}}", e.to_string()),
+    }
 }
 
 #[cfg(test)]

@@ -16,6 +16,8 @@ import http.server
 import io
 import json
 import math
+import os
+import random
 import socketserver
 import subprocess
 import tempfile
@@ -83,6 +85,12 @@ def check(cond, message):
 
 def rel(a, b):
     return abs(a - b) / abs(b) if b != 0 else abs(a)
+
+
+def cli_at(program, *args):
+    out = subprocess.run([program, *args], capture_output=True, text=True, timeout=300)
+    check(out.returncode == 0, f"{program} {' '.join(args)}: {out.stderr}")
+    return out.stdout
 
 
 def cli(*args):
@@ -178,6 +186,7 @@ def test(name):
                 results.append(False)
                 print(f"test e2e::{name} ... FAILED\n    {e}", flush=True)
                 traceback.print_exc(limit=3)
+        run.test_name = name
         return run
     return wrap
 
@@ -318,11 +327,138 @@ def instant_drag_frame_times(browser, server):
             r2 = p.report()
             m.up()
             check(r2["frames"] - frames0 >= 120, f"only {r2['frames'] - frames0} frames drawn")
-            samples = r2["run"]["samples"]
-            figures[f"instant_drag_{duration}s"] = {"samples": samples, **r2["frame_ms"]}
-            print(f"    instant drag, {duration} s run ({samples} samples): frame ms "
-                  f"median {r2['frame_ms']['median']:.1f}, p95 {r2['frame_ms']['p95']:.1f}, "
-                  f"max {r2['frame_ms']['max']:.1f}", flush=True)
+            drawn = r2["run"]["samples"]
+            # The drag's runs are coarse; the whole run follows when the button is let go.
+            r3 = p.wait(lambda q: q["run"]["finished"] and q["run"]["samples"] > drawn,
+                        "the whole run after the drag")
+            samples = r3["run"]["samples"]
+            figures[f"instant_drag_{duration}s"] = {"samples": samples, "drawn": drawn,
+                                                   **r2["frame_ms"]}
+            print(f"    instant drag, {duration} s run ({samples} samples, {drawn} drawn while "
+                  f"dragged): frame ms median {r2['frame_ms']['median']:.1f}, "
+                  f"p95 {r2['frame_ms']['p95']:.1f}, max {r2['frame_ms']['max']:.1f}", flush=True)
+
+
+# How long the session of random use lasts (s): five minutes in the tests; scripts/soak.sh
+# sets an hour.
+SESSION_SECONDS = float(os.environ.get("HYDROSERVO_SESSION_SECONDS", "300"))
+SLIDERS = ["Backlash h (µm)", "Air volume ratio v (%)", "Initial displacement x0 (µm)"]
+TABS = ["Time + phase", "Time plots", "Phase space", "Projections", "Motion", "Analysis"]
+
+
+@test("memory_is_bounded_over_a_session")
+def session_memory(browser, server):
+    """Issue 14: a session of use for SESSION_SECONDS: a tour of every preset in every
+    tab, then random slider drags, presets, tabs, modes, play/pause and restart. The wasm
+    memory, whose size is its high-water mark, grows by less than 5 % after the first
+    minute, and nothing is logged as an error. The memory's curve is printed, every 10 s."""
+    rng = random.Random(14)
+    with Page(browser, server.url("order=3&h=2e-5&v=0.01&x0=1e-4")) as p:
+        p.started()
+        start = time.monotonic()
+        # A tour first, so that the first minute meets every view and every preset's run
+        # computed whole (the instant view): what the memory holds at its largest.
+        w = p.report()["widgets"]
+        p.press(centre(w["mode Instant"]))
+        p.press(centre(w["Preset"]))
+        presets = sorted(k for k in p.report()["widgets"] if k.startswith("preset "))
+        p.page.keyboard.press("Escape")
+        p.next_frames()
+        check(len(presets) >= 3, f"presets {presets}")
+        for tab in TABS:
+            p.press(centre(p.report()["widgets"]["tab " + tab]))
+        for name in presets:
+            p.press(centre(p.report()["widgets"]["Preset"]))
+            p.press(centre(p.report()["widgets"][name]))
+            for tab in ["Time + phase", "Projections", "Motion"]:
+                p.press(centre(p.report()["widgets"]["tab " + tab]))
+        toured = time.monotonic() - start
+        curve = [(round(toured), p.report()["wasm_memory_bytes"])]
+        actions = {}
+        next_sample = toured + 10.0
+        while True:
+            t = time.monotonic() - start
+            if t >= next_sample or t >= SESSION_SECONDS:
+                r = p.report()
+                curve.append((round(t), r["wasm_memory_bytes"]))
+                next_sample += 10.0
+                if t >= SESSION_SECONDS:
+                    break
+            w = p.report()["widgets"]
+            action = rng.choice(["slider", "slider", "slider", "tab", "mode", "preset", "key"])
+            actions[action] = actions.get(action, 0) + 1
+            if action == "slider":
+                rect = w[rng.choice(SLIDERS)]
+                y = (rect[1] + rect[3]) / 2
+                # The rail is 100 points wide from the slider's left edge.
+                a, b = rect[0] + 2 + 96 * rng.random(), rect[0] + 2 + 96 * rng.random()
+                p.drag((a, y), (b, y), steps=rng.randint(3, 12))
+            elif action == "tab":
+                p.press(centre(w["tab " + rng.choice(TABS)]))
+            elif action == "mode":
+                p.press(centre(w["mode " + rng.choice(["Live", "Instant"])]))
+            elif action == "preset":
+                p.press(centre(w["Preset"]))
+                items = [k for k in p.report()["widgets"] if k.startswith("preset ")]
+                check(items, "the preset menu lists the presets")
+                p.press(centre(p.report()["widgets"][rng.choice(items)]))
+            else:
+                p.page.keyboard.press(rng.choice(["Space", "r"]))
+                p.next_frames()
+            for _ in range(rng.randint(1, 8)):
+                p.next_frames()
+            if os.environ.get("HYDROSERVO_SESSION_LOG"):
+                q = p.report()
+                print(f"      {t:6.1f} s {action:7} tab {q['tab']:12} mode {q['mode']:8} "
+                      f"samples {q['run']['samples']:7} memory {q['wasm_memory_bytes'] / 2**20:6.1f} MB "
+                      f"{q['link'][:80]}", flush=True)
+        check(not p.errors, f"errors in the page: {p.errors[:3]}")
+        after = [m for t, m in curve if t >= max(60, toured)]
+        check(len(after) >= 2, f"the session lasted {curve[-1][0]} s, the tour {toured:.0f} s")
+        growth = max(after) / after[0] - 1
+        mb = [(t, round(m / 2**20, 1)) for t, m in curve]
+        figures["session_memory_mb"] = mb
+        figures["session_actions"] = actions
+        print(f"    session of {curve[-1][0]} s (a tour of {toured:.0f} s, then {actions}): "
+              f"wasm memory (MB) {mb}; growth after the first minute {100 * growth:.1f} %",
+              flush=True)
+        check(growth < 0.05, f"the wasm memory grew by {100 * growth:.1f} % after the first "
+                             f"minute: {mb}")
+
+
+@test("core_speed_in_the_page")
+def core_speed(browser, server):
+    """Figures, not a pass/fail on time (issue 14): the core's speed cases
+    (hydroservo::sim::speed) timed by the page's clock in the release build, beside the
+    native figures of a release CLI when there is one (scripts/speed.sh builds it; the
+    debug CLI's would mean nothing), with their ratio."""
+    with Page(browser, server.url("order=3&h=2e-5&v=0.01&x0=1e-4")) as p:
+        p.started()
+        text = p.page.evaluate("() => window.hydroservo.speed(1.0)")
+        wasm = json.loads(text)
+        check(isinstance(wasm, list) and len(wasm) == 4, f"the page's speed(): {text[:300]}")
+        for f in wasm:
+            check(math.isfinite(f["seconds"]) and f["seconds"] > 0 and f["runs"] >= 5, f"{f}")
+    native_cli = os.environ.get("HYDROSERVO_NATIVE_CLI", "target/release/hydroservo-cli")
+    native = {}
+    if Path(native_cli).exists():
+        native = {f["name"]: f for f in json.loads(cli_at(native_cli, "speed", "--json"))}
+        check(set(native) == {f["name"] for f in wasm}, f"cases {sorted(native)}")
+    rows = []
+    for f in wasm:
+        n = native.get(f["name"])
+        row = {"wasm_us": round(f["seconds"] * 1e6, 1)}
+        line = f"    {f['name']:<26} wasm {f['seconds'] * 1e6:10.1f} µs"
+        if n:
+            row["native_us"] = round(n["seconds"] * 1e6, 1)
+            row["ratio"] = round(f["seconds"] / n["seconds"], 2)
+            line += f"   native {n['seconds'] * 1e6:10.1f} µs   wasm/native {row['ratio']:.2f}"
+        rows.append((f["name"], row))
+        print(line, flush=True)
+    if not native:
+        print(f"    (no native figures: {native_cli} is not built; scripts/speed.sh builds it)",
+              flush=True)
+    figures["core_speed"] = dict(rows)
 
 
 @test("critical_values_equal_the_cli")
@@ -598,13 +734,17 @@ def main():
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
         try:
-            for t in [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
-                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
-                      events_equal, recovers, lesson_steps, projector, question,
-                      fit_in_page]:
-                t(browser, server)
-            instant_drag_frame_times(browser, server)
-            offline(browser, server)  # last: it stops the server
+            tests = [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
+                     slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
+                     events_equal, recovers, lesson_steps, projector, question,
+                     fit_in_page, instant_drag_frame_times, core_speed, session_memory,
+                     offline]  # offline last: it stops the server
+            # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts
+            # speed.sh and soak.sh run one each).
+            only = [n for n in os.environ.get("HYDROSERVO_E2E_ONLY", "").split(",") if n]
+            for t in tests:
+                if not only or getattr(t, "test_name", t.__name__) in only:
+                    t(browser, server)
         finally:
             browser.close()
             with contextlib.suppress(Exception):

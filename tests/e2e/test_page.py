@@ -348,16 +348,17 @@ TABS = ["Time + phase", "Time plots", "Phase space", "Projections", "Motion", "A
 
 @test("memory_is_bounded_over_a_session")
 def session_memory(browser, server):
-    """Issue 14: a session of use for SESSION_SECONDS: a tour of every preset in every
-    tab, then random slider drags, presets, tabs, modes, play/pause and restart. The wasm
-    memory, whose size is its high-water mark, grows by less than 5 % after the first
-    minute, and nothing is logged as an error. The memory's curve is printed, every 10 s."""
+    """Issue 14: a session of use for SESSION_SECONDS: a tour of every tab, then one
+    random script of slider drags, presets, tabs, modes and restarts, played again and
+    again. The wasm memory's size is its high-water
+    mark, and a frame of a heavy drawing raises it once; played again, the same script
+    must not raise it further: after the first minute's cycles it grows by less than 5 %,
+    and nothing is logged as an error. The memory's curve is printed, every 10 s."""
     rng = random.Random(14)
+    log = os.environ.get("HYDROSERVO_SESSION_LOG")
     with Page(browser, server.url("order=3&h=2e-5&v=0.01&x0=1e-4")) as p:
         p.started()
         start = time.monotonic()
-        # A tour first, so that the first minute meets every view and every preset's run
-        # computed whole (the instant view): what the memory holds at its largest.
         w = p.report()["widgets"]
         p.press(centre(w["mode Instant"]))
         p.press(centre(w["Preset"]))
@@ -367,63 +368,67 @@ def session_memory(browser, server):
         check(len(presets) >= 3, f"presets {presets}")
         for tab in TABS:
             p.press(centre(p.report()["widgets"]["tab " + tab]))
-        for name in presets:
-            p.press(centre(p.report()["widgets"]["Preset"]))
-            p.press(centre(p.report()["widgets"][name]))
-            for tab in ["Time + phase", "Projections", "Motion"]:
-                p.press(centre(p.report()["widgets"]["tab " + tab]))
-        toured = time.monotonic() - start
-        curve = [(round(toured), p.report()["wasm_memory_bytes"])]
-        actions = {}
-        next_sample = toured + 10.0
-        while True:
-            t = time.monotonic() - start
-            if t >= next_sample or t >= SESSION_SECONDS:
-                r = p.report()
-                curve.append((round(t), r["wasm_memory_bytes"]))
-                next_sample += 10.0
-                if t >= SESSION_SECONDS:
-                    break
-            w = p.report()["widgets"]
-            action = rng.choice(["slider", "slider", "slider", "tab", "mode", "preset", "key"])
-            actions[action] = actions.get(action, 0) + 1
-            if action == "slider":
-                rect = w[rng.choice(SLIDERS)]
-                y = (rect[1] + rect[3]) / 2
-                # The rail is 100 points wide from the slider's left edge.
-                a, b = rect[0] + 2 + 96 * rng.random(), rect[0] + 2 + 96 * rng.random()
-                p.drag((a, y), (b, y), steps=rng.randint(3, 12))
-            elif action == "tab":
-                p.press(centre(w["tab " + rng.choice(TABS)]))
-            elif action == "mode":
-                p.press(centre(w["mode " + rng.choice(["Live", "Instant"])]))
-            elif action == "preset":
-                p.press(centre(w["Preset"]))
-                items = [k for k in p.report()["widgets"] if k.startswith("preset ")]
-                check(items, "the preset menu lists the presets")
-                p.press(centre(p.report()["widgets"][rng.choice(items)]))
+        script = []
+        for _ in range(16):
+            kind = rng.choice(["slider", "slider", "slider", "tab", "mode", "preset", "key"])
+            if kind == "slider":
+                step = (kind, rng.choice(SLIDERS), rng.random(), rng.random(), rng.randint(3, 12))
+            elif kind == "tab":
+                step = (kind, rng.choice(TABS))
+            elif kind == "mode":
+                step = (kind, rng.choice(["Live", "Instant"]))
+            elif kind == "preset":
+                step = (kind, rng.choice(presets))
             else:
-                p.page.keyboard.press(rng.choice(["Space", "r"]))
-                p.next_frames()
-            for _ in range(rng.randint(1, 8)):
-                p.next_frames()
-            if os.environ.get("HYDROSERVO_SESSION_LOG"):
-                q = p.report()
-                print(f"      {t:6.1f} s {action:7} tab {q['tab']:12} mode {q['mode']:8} "
-                      f"samples {q['run']['samples']:7} memory {q['wasm_memory_bytes'] / 2**20:6.1f} MB "
-                      f"{q['link'][:80]}", flush=True)
+                step = (kind, "r")
+            script.append((step, rng.randint(1, 8)))
+        curve = [(round(time.monotonic() - start), p.report()["wasm_memory_bytes"])]
+        cycles = []  # (end time, memory) of each pass of the script
+        next_sample = curve[0][0] + 10.0
+        while not cycles or cycles[-1][0] < SESSION_SECONDS:
+            for step, frames in script:
+                w = p.report()["widgets"]
+                kind = step[0]
+                if kind == "slider":
+                    rect = w[step[1]]
+                    y = (rect[1] + rect[3]) / 2
+                    # The rail is 100 points wide from the slider's left edge.
+                    a, b = rect[0] + 2 + 96 * step[2], rect[0] + 2 + 96 * step[3]
+                    p.drag((a, y), (b, y), steps=step[4])
+                elif kind in ("tab", "mode"):
+                    p.press(centre(w[f"{kind} {step[1]}"]))
+                elif kind == "preset":
+                    p.press(centre(w["Preset"]))
+                    p.press(centre(p.report()["widgets"][step[1]]))
+                else:
+                    p.page.keyboard.press(step[1])
+                for _ in range(frames):
+                    p.next_frames()
+                t = time.monotonic() - start
+                if t >= next_sample:
+                    curve.append((round(t), p.report()["wasm_memory_bytes"]))
+                    next_sample += 10.0
+                if log:
+                    q = p.report()
+                    print(f"      {t:6.1f} s {kind:7} tab {q['tab']:12} mode {q['mode']:8} "
+                          f"samples {q['run']['samples']:7} "
+                          f"memory {q['wasm_memory_bytes'] / 2**20:6.1f} MB {q['link'][:80]}",
+                          flush=True)
+            cycles.append((time.monotonic() - start, p.report()["wasm_memory_bytes"]))
         check(not p.errors, f"errors in the page: {p.errors[:3]}")
-        after = [m for t, m in curve if t >= max(60, toured)]
-        check(len(after) >= 2, f"the session lasted {curve[-1][0]} s, the tour {toured:.0f} s")
-        growth = max(after) / after[0] - 1
+        check(len(cycles) >= 3, f"{len(cycles)} passes of the script in {SESSION_SECONDS} s")
+        # The memory after the passes that end in the first minute (at least one pass).
+        first = [m for t, m in cycles if t <= 60] or [cycles[0][1]]
+        growth = cycles[-1][1] / first[-1] - 1
         mb = [(t, round(m / 2**20, 1)) for t, m in curve]
         figures["session_memory_mb"] = mb
-        figures["session_actions"] = actions
-        print(f"    session of {curve[-1][0]} s (a tour of {toured:.0f} s, then {actions}): "
-              f"wasm memory (MB) {mb}; growth after the first minute {100 * growth:.1f} %",
-              flush=True)
+        figures["session_cycles"] = [(round(t), round(m / 2**20, 1)) for t, m in cycles]
+        print(f"    session of {round(cycles[-1][0])} s, {len(cycles)} passes of a "
+              f"{len(script)}-step script: wasm memory (MB) {mb}; after each pass "
+              f"{figures['session_cycles']}; growth after the first minute "
+              f"{100 * growth:.1f} %", flush=True)
         check(growth < 0.05, f"the wasm memory grew by {100 * growth:.1f} % after the first "
-                             f"minute: {mb}")
+                             f"minute: {figures['session_cycles']}")
 
 
 @test("core_speed_in_the_page")

@@ -385,7 +385,9 @@ def session_memory(browser, server):
         curve = [(round(time.monotonic() - start), p.report()["wasm_memory_bytes"])]
         cycles = []  # (end time, memory) of each pass of the script
         next_sample = curve[0][0] + 10.0
-        while not cycles or cycles[-1][0] < SESSION_SECONDS:
+        # Passes go on while another fits in SESSION_SECONDS (from the page's start).
+        while not cycles or 2 * cycles[-1][0] - (cycles[-2][0] if len(cycles) > 1 else
+                                                 curve[0][0]) <= SESSION_SECONDS:
             for step, frames in script:
                 w = p.report()["widgets"]
                 kind = step[0]

@@ -214,7 +214,7 @@ const STEER_BUDGET: usize = 4;
 /// have traces, the next x0 is instead where the unstable coordinate u at their common
 /// closest approach crosses zero (a secant: near x0_c, u is linear in x0, so this
 /// converges superlinearly), run on a budget and kept tol/2 inside a known bracket so
-/// that the last steps close it. The midpoint comes back whenever two steps did not
+/// that the last steps close it. The midpoint comes back whenever three steps did not
 /// halve the bracket, and after three steered runs in a row were cut short. About 10
 /// runs instead of bisection's 30 for 1e-9, and no far-off run followed to its end.
 fn bracket_divergence(

@@ -203,6 +203,9 @@ pub const GHOST_SAMPLES: usize = 4000;
 /// A run replaced while a slider was dragged, kept to be drawn faintly beside the new one.
 #[derive(Debug, Clone)]
 pub struct Ghost {
+    /// Which ghost of the session it is (the ghosts' own count, from 0): a drawing made
+    /// of a ghost stays right while the ghost is kept.
+    pub id: u64,
     /// Its settings.
     pub settings: Settings,
     /// Its samples, thinned to at most [`GHOST_SAMPLES`].
@@ -216,6 +219,8 @@ pub struct Ghosts {
     dragging: bool,
     /// Changes whenever the ghosts do (for the caches of their drawings).
     generation: u64,
+    /// The id of the next ghost.
+    next_id: u64,
 }
 
 impl Ghosts {
@@ -260,12 +265,14 @@ impl Ghosts {
         }
         let stride = run.samples().len().div_ceil(GHOST_SAMPLES).max(1);
         self.runs.push_back(Ghost {
+            id: self.next_id,
             settings: *run.settings(),
             samples: run.samples().iter().step_by(stride).copied().collect(),
         });
         while self.runs.len() > MAX_GHOSTS {
             self.runs.pop_front();
         }
+        self.next_id += 1;
         self.generation += 1;
     }
 

@@ -34,8 +34,8 @@ pub struct App {
     /// The outcome of the last export, shown in the status bar.
     export_note: Note,
     telemetry: Telemetry,
-    /// The link last written to the address bar (web).
-    last_link: String,
+    /// When the address bar follows the link (web).
+    link_writer: web::LinkWriter,
 }
 
 impl App {
@@ -70,7 +70,7 @@ impl App {
             plot_cache: plots::Cache::default(),
             export_note: Note::default(),
             telemetry: Telemetry::default(),
-            last_link: String::new(),
+            link_writer: web::LinkWriter::default(),
         }
     }
 
@@ -196,13 +196,18 @@ impl App {
         }
     }
 
-    /// Keeps the page's address bar on the current link (web).
-    fn sync_link(&mut self) {
-        if cfg!(target_arch = "wasm32") {
-            let link = self.session.link();
-            if link != self.last_link {
-                web::set_page_link(&link);
-                self.last_link = link;
+    /// Keeps the page's address bar on the current link (web), at a bounded rate
+    /// ([`web::LinkWriter`]).
+    fn sync_link(&mut self, ctx: &egui::Context) {
+        let Some(now) = web::now_ms() else {
+            return;
+        };
+        let dragging = ctx.dragged_id().is_some();
+        match self.link_writer.next(self.session.link(), now, dragging) {
+            web::LinkWrite::Nothing => {}
+            web::LinkWrite::Now(link) => web::set_page_link(&link),
+            web::LinkWrite::After(ms) => {
+                ctx.request_repaint_after(std::time::Duration::from_secs_f64(ms / 1e3));
             }
         }
     }
@@ -254,11 +259,13 @@ impl eframe::App for App {
         self.scenes.open |= std::mem::take(&mut self.toggles.scenes);
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
         keys::help_window(&ctx, &mut self.toggles.help);
-        self.sync_link();
+        self.sync_link(ui.ctx());
         self.telemetry.frame_laid_out();
         if cfg!(target_arch = "wasm32") {
+            let start = web::now_ms();
             let report = self.report(ui.ctx());
             hook::publish(report);
+            self.telemetry.report_built(start, web::now_ms());
         }
     }
 

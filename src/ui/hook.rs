@@ -70,6 +70,12 @@ pub struct Report {
     pub mode: &'static str,
     /// eframe's CPU time of the last frames (its logic and paint), once there are any.
     pub frame_ms: Option<FrameTimes>,
+    /// The app's own part of those frames (web, ms): its logic and layout, from the start
+    /// of its `logic` to the end of its `ui`, before eframe tessellates and paints and
+    /// before this report is built.
+    pub app_ms: Option<FrameTimes>,
+    /// What building this report cost, each frame (web, ms).
+    pub hook_ms: Option<FrameTimes>,
     /// The Fit to data view: the record loaded, the fit's progress and result.
     pub fit: FitReport,
     /// The size of the WebAssembly memory (bytes): its high-water mark, since a wasm
@@ -372,23 +378,48 @@ pub struct Telemetry {
     pub first_paint_ms: Option<f64>,
     /// The CPU times (ms) of the last [`FRAME_WINDOW`] frames, oldest first.
     pub frame_ms: std::collections::VecDeque<f64>,
+    /// The app's own times (ms) of the last frames: logic and layout.
+    pub app_ms: std::collections::VecDeque<f64>,
+    /// What building the report cost (ms), over the last frames.
+    pub hook_ms: std::collections::VecDeque<f64>,
+    /// When this frame's logic started (ms after navigation; web).
+    started: Option<f64>,
+}
+
+/// Appends `ms` to `window`, keeping the last [`FRAME_WINDOW`].
+fn keep_last(window: &mut std::collections::VecDeque<f64>, ms: f64) {
+    if window.len() == FRAME_WINDOW {
+        window.pop_front();
+    }
+    window.push_back(ms);
+}
+
+/// The ms from `start` to `end`, when both are known and in order.
+fn span(start: Option<f64>, end: Option<f64>) -> Option<f64> {
+    start
+        .zip(end)
+        .map(|(a, b)| b - a)
+        .filter(|d| d.is_finite() && *d >= 0.0)
 }
 
 impl Telemetry {
     /// Notes the CPU time of the frame before (eframe's `frame.info().cpu_usage`, s).
     pub fn frame_cost(&mut self, cpu_s: Option<f32>) {
         if let Some(s) = cpu_s.filter(|s| s.is_finite() && *s >= 0.0) {
-            if self.frame_ms.len() == FRAME_WINDOW {
-                self.frame_ms.pop_front();
-            }
-            self.frame_ms.push_back(f64::from(s) * 1e3);
+            keep_last(&mut self.frame_ms, f64::from(s) * 1e3);
         }
     }
 
     /// Notes the start of a frame (the first frame is painted once the second starts).
     pub fn frame_started(&mut self) {
+        self.frame_started_at(super::web::now_ms());
+    }
+
+    /// Notes the start of a frame at `now` (ms after navigation, if known).
+    pub fn frame_started_at(&mut self, now: Option<f64>) {
+        self.started = now;
         if self.frames == 1 && self.first_paint_ms.is_none() {
-            self.first_paint_ms = super::web::now_ms();
+            self.first_paint_ms = now;
             if let Some(ms) = self.first_paint_ms {
                 log::info!("hydroservo: first frame painted {ms:.0} ms after navigation");
             }
@@ -397,9 +428,24 @@ impl Telemetry {
 
     /// Notes the end of a frame's layout.
     pub fn frame_laid_out(&mut self) {
+        self.frame_laid_out_at(super::web::now_ms());
+    }
+
+    /// Notes the end of a frame's layout at `now` (ms after navigation, if known).
+    pub fn frame_laid_out_at(&mut self, now: Option<f64>) {
         self.frames += 1;
         if self.frames == 1 {
-            self.first_frame_ms = super::web::now_ms();
+            self.first_frame_ms = now;
+        }
+        if let Some(ms) = span(self.started, now) {
+            keep_last(&mut self.app_ms, ms);
+        }
+    }
+
+    /// Notes what building the report cost, from `start` to `end` (ms, if known).
+    pub fn report_built(&mut self, start: Option<f64>, end: Option<f64>) {
+        if let Some(ms) = span(start, end) {
+            keep_last(&mut self.hook_ms, ms);
         }
     }
 }
@@ -476,6 +522,8 @@ impl Report {
                 crate::session::ViewMode::Instant => "instant",
             },
             frame_ms: FrameTimes::of(telemetry.frame_ms.iter().copied()),
+            app_ms: FrameTimes::of(telemetry.app_ms.iter().copied()),
+            hook_ms: FrameTimes::of(telemetry.hook_ms.iter().copied()),
             fit: FitReport::of(&session.analysis().fit),
             wasm_memory_bytes: wasm_memory_bytes(),
         }
@@ -565,5 +613,33 @@ mod tests {
         }
         assert_eq!(tel.frame_ms.len(), FRAME_WINDOW);
         assert!((tel.frame_ms[0] - 30.0).abs() < 1e-3, "{}", tel.frame_ms[0]);
+    }
+
+    /// Contract: the app's part of a frame runs from its start to its layout's end, the
+    /// hook's from the report's start to its end; an unknown clock or a clock that went
+    /// back notes nothing.
+    #[test]
+    fn the_parts_of_a_frame_are_spans_of_its_clock() {
+        let mut tel = Telemetry::default();
+        tel.frame_started_at(Some(100.0));
+        tel.frame_laid_out_at(Some(103.5));
+        tel.report_built(Some(103.5), Some(103.75));
+        assert_eq!(tel.frames, 1);
+        assert_eq!(tel.first_frame_ms, Some(103.5));
+        assert_eq!(Vec::from(tel.app_ms.clone()), [3.5]);
+        assert_eq!(Vec::from(tel.hook_ms.clone()), [0.25]);
+        tel.frame_started_at(Some(200.0));
+        assert_eq!(tel.first_paint_ms, Some(200.0));
+        tel.frame_laid_out_at(Some(199.0));
+        tel.report_built(None, Some(1.0));
+        tel.frame_started_at(None);
+        tel.frame_laid_out_at(Some(300.0));
+        assert_eq!((tel.frames, tel.app_ms.len(), tel.hook_ms.len()), (3, 1, 1));
+        for i in 0..FRAME_WINDOW + 5 {
+            tel.frame_started_at(Some(0.0));
+            tel.frame_laid_out_at(Some(i as f64));
+        }
+        assert_eq!(tel.app_ms.len(), FRAME_WINDOW);
+        assert_eq!(tel.app_ms[0], 5.0);
     }
 }

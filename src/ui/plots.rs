@@ -45,7 +45,7 @@ pub struct View<'a> {
 /// The run's generation and length, and the window's bounds (bits) and buckets.
 type SeriesKey = (u64, usize, u64, u64, usize);
 
-/// The ghosts' generation and the window's bounds (bits) and buckets.
+/// A ghost's id and the window's bounds (bits) and buckets.
 type GhostKey = (u64, u64, u64, usize);
 
 /// A series ready for egui_plot.
@@ -56,8 +56,10 @@ type Series = Vec<PlotPoint>;
 #[derive(Default)]
 pub struct Cache {
     series: Keyed<SeriesKey, [Series; 4]>,
-    /// Each ghost's x, ẋ, ẍ series.
-    ghosts: Keyed<GhostKey, Vec<[Series; 3]>>,
+    /// Each ghost's x, ẋ, ẍ series, and the keys they were made for (a ghost keeps its
+    /// series while the others come and go).
+    ghosts: Vec<[Series; 3]>,
+    ghost_keys: Vec<GhostKey>,
 }
 
 /// `samples` over run time `[lo, hi]` (s) as the series `f` (display units), thinned to
@@ -105,20 +107,39 @@ impl Cache {
             ]
         });
         let few = (buckets / 4).max(50);
-        let key = (ghosts.generation(), lo.to_bits(), hi.to_bits(), few);
-        let ghosts = self.ghosts.get_or_compute(key, || {
-            ghosts
+        let keys: Vec<GhostKey> = ghosts
+            .runs()
+            .map(|g| (g.id, lo.to_bits(), hi.to_bits(), few))
+            .collect();
+        if keys != self.ghost_keys {
+            let mut kept: Vec<_> = self
+                .ghost_keys
+                .drain(..)
+                .zip(self.ghosts.drain(..))
+                .map(Some)
+                .collect();
+            self.ghosts = ghosts
                 .runs()
-                .map(|g| {
-                    [
-                        series_of(&g.samples, lo, hi, few, |s| s.x * X_SCALE),
-                        series_of(&g.samples, lo, hi, few, |s| s.v * V_SCALE),
-                        series_of(&g.samples, lo, hi, few, |s| s.a),
-                    ]
+                .zip(&keys)
+                .map(|(g, key)| {
+                    kept.iter_mut()
+                        .find(|k| k.as_ref().is_some_and(|(k, _)| k == key))
+                        .and_then(Option::take)
+                        .map_or_else(
+                            || {
+                                [
+                                    series_of(&g.samples, lo, hi, few, |s| s.x * X_SCALE),
+                                    series_of(&g.samples, lo, hi, few, |s| s.v * V_SCALE),
+                                    series_of(&g.samples, lo, hi, few, |s| s.a),
+                                ]
+                            },
+                            |(_, series)| series,
+                        )
                 })
-                .collect()
-        });
-        (series, ghosts)
+                .collect();
+            self.ghost_keys = keys;
+        }
+        (series, &self.ghosts)
     }
 }
 
@@ -468,5 +489,54 @@ fn hover_label(unit: &'static str) -> impl Fn(&egui_plot::HoverPosition<'_>) -> 
             format!("{name}\n")
         };
         Some(format!("{head}t = {:.4} ms\n{:.4} {unit}", p.x, p.y))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::session::{Run, Settings};
+
+    /// Contract: the ghosts' series the cache lends are those of the ghosts kept now, in
+    /// their order, whichever came and went since (each as a fresh cache makes them), and a
+    /// ghost that stays keeps its series, not made again (the same buffer).
+    #[test]
+    fn ghost_series_follow_the_ghosts() {
+        let base = Settings::from_query(
+            "order=3&h=2e-5&v=0.01&x0=1e-4&duration=0.05",
+            &Settings::default(),
+        )
+        .unwrap();
+        let mut run = Run::new(base);
+        run.run_to_end();
+        let mut ghosts = Ghosts::default();
+        ghosts.set_dragging(true);
+        let mut cache = Cache::default();
+        let window = (0.0, 0.05);
+        let mut buffers: Vec<*const PlotPoint> = Vec::new();
+        for i in 0..12 {
+            ghosts.replaced(&run);
+            let s = Settings {
+                v: 0.006 + 0.0005 * f64::from(i),
+                ..base
+            };
+            run.restart(s);
+            run.run_to_end();
+            let (_, kept) = cache.frame(&run, &ghosts, window, 200);
+            let now: Vec<*const PlotPoint> = kept.iter().map(|g| g[0].as_ptr()).collect();
+            let kept: Vec<[Series; 3]> = kept.to_vec();
+            let mut fresh = Cache::default();
+            let (_, fresh) = fresh.frame(&run, &ghosts, window, 200);
+            assert_eq!(kept.len(), ghosts.len());
+            assert!(
+                kept == fresh,
+                "after ghost {i}, the kept series differ from fresh ones"
+            );
+            // The oldest is dropped once there are MAX_GHOSTS; the others stay, moved up.
+            let dropped = buffers.len() + 1 - now.len();
+            assert_eq!(now[..now.len() - 1], buffers[dropped..], "after ghost {i}");
+            buffers = now;
+        }
+        assert_eq!(ghosts.len(), crate::session::motion::MAX_GHOSTS);
     }
 }

@@ -48,6 +48,53 @@ pub fn set_page_link(link: &str) {
     let _ = link;
 }
 
+/// Least time between two writes of the address bar (ms). Chrome ignores
+/// `history.replaceState` beyond 200 calls in 10 s, and each call costs the frame up to a
+/// few ms, so a slider held by the keyboard must not write on every change.
+pub const LINK_INTERVAL_MS: f64 = 100.0;
+
+/// When the address bar is to follow the app's link: not while a drag goes on (its end
+/// writes the link it left), and at most once per [`LINK_INTERVAL_MS`]; a link held back
+/// is written once the interval has passed.
+#[derive(Debug, Clone, Default)]
+pub struct LinkWriter {
+    /// The link last written.
+    written: String,
+    /// When it was written (ms).
+    at: Option<f64>,
+}
+
+/// What to do with the address bar this frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinkWrite {
+    /// Nothing: it shows the link, or a drag is on.
+    Nothing,
+    /// Write this link now.
+    Now(String),
+    /// Not yet: ask for a frame in this many ms.
+    After(f64),
+}
+
+impl LinkWriter {
+    /// What to do at `now` (ms) with `link`, the app's link this frame, while `dragging`
+    /// or not. A `Now` is taken as written.
+    pub fn next(&mut self, link: String, now: f64, dragging: bool) -> LinkWrite {
+        if link == self.written || dragging {
+            return LinkWrite::Nothing;
+        }
+        match self.at {
+            Some(at) if now - at < LINK_INTERVAL_MS && now >= at => {
+                LinkWrite::After(LINK_INTERVAL_MS - (now - at))
+            }
+            _ => {
+                self.written.clone_from(&link);
+                self.at = Some(now);
+                LinkWrite::Now(link)
+            }
+        }
+    }
+}
+
 /// Milliseconds since the page's navigation started (web), `None` natively.
 pub fn now_ms() -> Option<f64> {
     #[cfg(target_arch = "wasm32")]
@@ -167,4 +214,32 @@ pub fn choose_file(accept: &str, done: impl FnOnce(String, Result<Vec<u8>, Strin
     });
     input.set_onchange(Some(on_change.unchecked_ref()));
     input.click();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: the first link is written at once; a change within the interval waits
+    /// for its end; nothing is written during a drag, and its last link right after; an
+    /// unchanged link is never written again; a clock that went back writes.
+    #[test]
+    fn the_address_bar_is_written_at_a_bounded_rate() {
+        let mut w = LinkWriter::default();
+        let link = |s: &str| s.to_owned();
+        assert_eq!(w.next(link("a"), 1000.0, false), LinkWrite::Now(link("a")));
+        assert_eq!(w.next(link("a"), 1001.0, false), LinkWrite::Nothing);
+        assert_eq!(w.next(link("b"), 1040.0, false), LinkWrite::After(60.0));
+        assert_eq!(w.next(link("b"), 1100.0, false), LinkWrite::Now(link("b")));
+        for (i, l) in ["c", "d", "e"].into_iter().enumerate() {
+            let now = 1300.0 + 200.0 * i as f64;
+            assert_eq!(
+                w.next(link(l), now, true),
+                LinkWrite::Nothing,
+                "dragging {l}"
+            );
+        }
+        assert_eq!(w.next(link("e"), 1800.0, false), LinkWrite::Now(link("e")));
+        assert_eq!(w.next(link("f"), 10.0, false), LinkWrite::Now(link("f")));
+    }
 }

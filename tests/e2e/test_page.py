@@ -302,6 +302,13 @@ def view_drag(browser, server):
         check(abs(dpitch) > 0.01, f"pitch moved {dpitch}")
 
 
+def ms_text(t):
+    """Frame times {median, p95, max} (ms) as text."""
+    if not t:
+        return "none"
+    return f"median {t['median']:.1f}, p95 {t['p95']:.1f}, max {t['max']:.1f}"
+
+
 def instant_drag_frame_times(browser, server):
     """Figures, not a pass/fail on time (issue 14): eframe's frame CPU time while the v
     slider is dragged to and fro between about 0.6 % and 1.4 % in the instant view, for a
@@ -332,11 +339,15 @@ def instant_drag_frame_times(browser, server):
             r3 = p.wait(lambda q: q["run"]["finished"] and q["run"]["samples"] > drawn,
                         "the whole run after the drag")
             samples = r3["run"]["samples"]
+            # The address bar is not written during the drag, and follows once it ends.
+            p.wait(lambda q: p.page.evaluate("() => location.hash").lstrip("#") == q["link"],
+                   "the address bar on the link after the drag")
             figures[f"instant_drag_{duration}s"] = {"samples": samples, "drawn": drawn,
-                                                   **r2["frame_ms"]}
+                                                   **r2["frame_ms"], "app": r2["app_ms"],
+                                                   "hook": r2["hook_ms"]}
             print(f"    instant drag, {duration} s run ({samples} samples, {drawn} drawn while "
-                  f"dragged): frame ms median {r2['frame_ms']['median']:.1f}, "
-                  f"p95 {r2['frame_ms']['p95']:.1f}, max {r2['frame_ms']['max']:.1f}", flush=True)
+                  f"dragged): frame ms {ms_text(r2['frame_ms'])}; the app's part "
+                  f"{ms_text(r2['app_ms'])}; the report's {ms_text(r2['hook_ms'])}", flush=True)
 
 
 # How long the session of random use lasts (s): five minutes in the tests; scripts/soak.sh

@@ -108,7 +108,64 @@ impl PhaseCache {
         }
         slot.as_mut()
     }
+
+    /// Moves each kept entry to the index of the trace it holds (or a prefix of), so that
+    /// traces that shift place (the ghosts of a drag, whose oldest is dropped as a new one
+    /// comes) keep their thinning; entries no trace holds are dropped.
+    pub(super) fn align<'s>(&mut self, traces: impl IntoIterator<Item = &'s [Sample]>) {
+        let mut old = std::mem::take(&mut self.entries);
+        self.entries = traces
+            .into_iter()
+            .map(|samples| {
+                old.iter()
+                    .position(|e| e.as_ref().is_some_and(|e| e.holds_prefix_of(samples)))
+                    .and_then(|j| old[j].take())
+            })
+            .collect();
+    }
 }
 
 /// The cache as kept in egui's memory, per view.
 pub(super) type SharedCache = std::sync::Arc<egui::mutex::Mutex<PhaseCache>>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(x0: f64, n: usize) -> Vec<Sample> {
+        (0..n)
+            .map(|i| Sample {
+                t: i as f64 * 1e-3,
+                x: x0 * (1.0 - i as f64 / n as f64),
+                v: -x0,
+                a: 0.0,
+                xk: 0.0,
+                mode: crate::sim::Mode::Gap,
+            })
+            .collect()
+    }
+
+    /// Contract: after `align`, entry `i` is the one kept for trace `i` (with its
+    /// thinning) when there was one, and none for a new trace; entries of traces gone
+    /// are dropped.
+    #[test]
+    fn aligned_entries_follow_their_traces() {
+        let point: PointOf<'_> = &|s: &Sample| [s.x, s.v, s.a];
+        let [a, b, c, d] = [1.0, 2.0, 3.0, 4.0].map(|x0| trace(x0, 50));
+        let mut cache = PhaseCache::default();
+        for (i, t) in [&a, &b, &c].into_iter().enumerate() {
+            let e = cache.entry(i, t, point).unwrap();
+            e.thinned(t, [0.01; 3], |s| point(s));
+        }
+        cache.align([b.as_slice(), c.as_slice(), d.as_slice()]);
+        assert_eq!(cache.entries.len(), 3);
+        for (i, t) in [&b, &c].into_iter().enumerate() {
+            let e = cache.entries[i].as_ref().unwrap();
+            assert!(e.holds_prefix_of(t) && e.counted == t.len(), "entry {i}");
+            assert!(e.thinned.is_some(), "entry {i} lost its thinning");
+        }
+        assert!(cache.entries[2].is_none());
+        cache.align([a.as_slice()]);
+        assert!(cache.entries[0].is_none(), "a's entry was dropped before");
+    }
+}

@@ -61,7 +61,7 @@ impl Projector {
 /// A projected, screen-decimated piece ready to paint: the polylines that cover new
 /// pixels, and the kept points with their sample positions (for hover).
 pub(super) struct ScreenPiece {
-    dashed: bool,
+    pub dashed: bool,
     runs: Vec<Vec<Pos2>>,
     /// The kept points on screen with their sample positions.
     pub kept: Vec<(Pos2, f64)>,

@@ -65,6 +65,12 @@ impl<'a> Scene<'a> {
 /// Dragging closer than this (points) to the cursor's marker moves it along the run.
 const GRAB: f32 = 12.0;
 
+/// The screen cell (points) the ghosts are thinned to: twice the traces' [`CELL`], since
+/// a ghost is a faint line of context. They are drawn solid, without the traces' dashes
+/// where ẍ < 0: both halve what a ghost costs to draw (a frame of a slider drag draws
+/// eight).
+const GHOST_CELL: f32 = 2.0 * CELL;
+
 /// Draws the 3D view in the space left in `ui`, handling drag (rotate, or scrub when it
 /// starts at the cursor's marker), scroll or pinch (zoom) and double-click (back to
 /// isometric). Clicking a legend entry reports it, so that the caller can hide or show
@@ -331,16 +337,17 @@ fn paint_shadows(shapes: &mut Vec<Shape>, f: &Frame<'_>, pieces: &[&Piece], colo
 }
 
 /// The ghosts, thin and fading with age (the oldest faintest), thinned as the traces are
-/// (their own cache: a ghost does not change, so it is thinned once).
+/// (their own cache: a ghost does not change, so it is thinned once, and keeps its
+/// thinning as it moves down the list).
 fn paint_ghosts(
     shapes: &mut Vec<Shape>,
     f: &Frame<'_>,
     cache: &mut PhaseCache,
     ghosts: &[Trace<'_>],
 ) {
-    let q_norm = f64::from(CELL) / (3f64.sqrt() * f64::from(f.scale) * f.options.camera.zoom);
+    let q_norm = f64::from(GHOST_CELL) / (3f64.sqrt() * f64::from(f.scale) * f.options.camera.zoom);
     let want = [0, 1, 2].map(|k| q_norm * f.bounds.half_extent(k));
-    cache.entries.truncate(ghosts.len());
+    cache.align(ghosts.iter().map(|g| g.samples));
     let n = ghosts.len();
     for (i, g) in ghosts.iter().enumerate() {
         let alpha = 0.12 + 0.38 * (i + 1) as f32 / n as f32;
@@ -351,9 +358,10 @@ fn paint_ghosts(
         };
         let thinned = entry.thinned(g.samples, want, point);
         let tail = thinned.tail();
-        let mut cov = Coverage::new(f.rect, CELL);
+        let mut cov = Coverage::new(f.rect, GHOST_CELL);
         for piece in thinned.runs().iter().chain(tail.as_ref()) {
-            let sp = project_piece(piece, f.pr, &mut cov, None);
+            let mut sp = project_piece(piece, f.pr, &mut cov, None);
+            sp.dashed = false;
             paint_piece(shapes, &sp, stroke, f.rect);
         }
     }

@@ -68,6 +68,9 @@ fn views() -> Vec<(&'static str, &'static str, Tab, AnalysisView)> {
     vec![
         ("time_third", third, Tab::Time, AnalysisView::Paper),
         ("time_second", second, Tab::Time, AnalysisView::Paper),
+        // On a phone the time plots stacked over the 3D view are too short for three
+        // labels: two, never a lone "0".
+        ("both_second", second, Tab::Both, AnalysisView::Paper),
         ("projections", third, Tab::Projections, AnalysisView::Paper),
         ("paper", third, Tab::Analysis, AnalysisView::Paper),
         ("map", third, Tab::Analysis, AnalysisView::Map),

@@ -193,7 +193,8 @@ fn multiples(lo: f64, hi: f64, step: f64) -> RangeInclusive<i64> {
 /// The ticks of a linear axis of `pixels` points showing [lo, hi]: labelled ticks at the
 /// multiples of the smallest 1-2-5 step whose labels sit comfortably apart; if that leaves
 /// fewer than three, the largest step (2.5 allowed) that gives three labels that still do
-/// not touch; minor ticks between them.
+/// not touch; on an axis too short for three, the two outermost labels of the coarsest
+/// step that has two standing clear; minor ticks between them.
 pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetrics) -> Vec<Tick> {
     if !(lo.is_finite() && hi.is_finite() && hi > lo && pixels > 0.0) {
         return Vec::new();
@@ -246,7 +247,29 @@ pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetri
         .find(|(_, fallback, n, _, ok)| !fallback && *ok && *n >= 3);
     let three = || assessed.iter().rfind(|(_, _, n, fits, _)| *fits && *n >= 3);
     let any_fit = || assessed.iter().find(|(_, _, _, fits, _)| *fits);
-    let Some(&(step, ..)) = comfortable.or_else(three).or_else(any_fit) else {
+    // On an axis too short for three, the two outermost labels of the coarsest step that
+    // has two whose ends stand clear of each other (a scale to read, not a lone "0"); the
+    // ticks between them are drawn unlabelled.
+    let ends = || {
+        candidates.iter().rev().find_map(|&(step, _)| {
+            if (hi - lo) / step > 100.0 {
+                return None;
+            }
+            let labels = shown(step);
+            let (first, last) = (labels.first()?, labels.last()?);
+            let apart = ((last.0 - first.0) as f64 * step * per) as f32;
+            let pair = [first.1.clone(), last.1.clone()];
+            (labels.len() >= 2 && apart >= m.min_spacing(&pair, dir))
+                .then_some((step, first.0, last.0))
+        })
+    };
+    let picked = comfortable.or_else(three).map(|&(step, ..)| (step, None));
+    let picked = picked.or_else(|| {
+        ends()
+            .map(|(step, a, b)| (step, Some((a, b))))
+            .or_else(|| any_fit().map(|&(step, ..)| (step, None)))
+    });
+    let Some((step, only)) = picked else {
         return Vec::new();
     };
     let mantissa = step / 10f64.powi(step.log10().floor() as i32);
@@ -262,10 +285,15 @@ pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetri
         .zip(linear_labels(ks, step))
         .map(|(k, label)| {
             let value = k as f64 * step;
-            let label = if inside(value, &label) {
+            let label = if inside(value, &label) && only.is_none_or(|(a, b)| k == a || k == b) {
                 label
             } else {
                 String::new()
+            };
+            // The two labelled ends of a short axis are each other's neighbours.
+            let step = match only {
+                Some((a, b)) if !label.is_empty() => (b - a) as f64 * step,
+                _ => step,
             };
             Tick { value, label, step }
         })
@@ -767,6 +795,43 @@ mod tests {
                             tk.value >= lo - 1e-9 * (hi - lo) && tk.value <= hi + 1e-9 * (hi - lo)
                         );
                     }
+                }
+            }
+        }
+    }
+
+    /// Contract: an axis too short for three labels (a phone's plots stacked under the 3D
+    /// view, 30 to 99 points) still gets two that do not touch, of which one at least is
+    /// not 0, on the axis.
+    #[test]
+    fn a_short_axis_has_two_labels() {
+        let m = metrics();
+        for (lo, hi) in [
+            (-8.1e5, 8.1e5),
+            (-1.3e8, 1.2e8),
+            (-6.2e3, 6.0e3),
+            (0.0, 8.3e7),
+            (-0.4, 0.7),
+            (3.2e-7, 9.1e-7),
+        ] {
+            for pixels in [30.0f32, 38.0, 45.0, 60.0, 80.0, 99.0] {
+                let dir = Direction::Vertical;
+                let t = linear_ticks(lo, hi, pixels, dir, &m);
+                let labelled: Vec<&Tick> = t.iter().filter(|t| t.is_major()).collect();
+                let what = || {
+                    format!(
+                        "[{lo}, {hi}] on {pixels} pt: {:?}",
+                        labelled.iter().map(|t| &t.label).collect::<Vec<_>>()
+                    )
+                };
+                assert!(labelled.len() >= 2, "{}", what());
+                assert!(labelled.iter().any(|t| t.value != 0.0), "{}", what());
+                let spans = placed(&t, lo, hi, pixels, dir, m);
+                for (a, b) in &spans {
+                    assert!(*a >= -0.5 && *b <= pixels + 0.5, "{} off the axis", what());
+                }
+                for w in spans.windows(2) {
+                    assert!(w[1].0 >= w[0].1, "{}: labels touch {w:?}", what());
                 }
             }
         }

@@ -312,7 +312,7 @@ def ms_text(t):
 def instant_drag_frame_times(browser, server):
     """Figures, not a pass/fail on time (issue 14): eframe's frame CPU time while the v
     slider is dragged to and fro between about 0.6 % and 1.4 % in the instant view, for a
-    short run and a long one."""
+    short run and a long one, beside the same pointer path hovered without a drag."""
     for duration in ("0.2", "2"):
         link = f"order=3&h=2e-5&v=0.01&x0=1e-4&duration={duration}&mode=instant"
         with Page(browser, server.url(link)) as p:
@@ -323,14 +323,22 @@ def instant_drag_frame_times(browser, server):
             # The rail is 100 points wide from the slider's left edge, 0 to 5 %.
             lo, hi = rect[0] + 12, rect[0] + 28
             m = p.page.mouse
+
+            def to_and_fro():
+                for i in range(160):
+                    f = abs((i % 40) / 20 - 1)  # a triangle wave: 1 → 0 → 1, four times
+                    m.move(lo + f * (hi - lo), y)
+                    p.next_frames()
+
+            # The same pointer path without the button: the page's frames when nothing is
+            # recomputed, the floor the drag's figures stand on.
+            to_and_fro()
+            hover = p.report()["frame_ms"]
             m.move(lo, y)
             p.next_frames()
             m.down()
             frames0 = p.report()["frames"]
-            for i in range(160):
-                f = abs((i % 40) / 20 - 1)  # a triangle wave: 1 → 0 → 1, four times
-                m.move(lo + f * (hi - lo), y)
-                p.next_frames()
+            to_and_fro()
             r2 = p.report()
             m.up()
             check(r2["frames"] - frames0 >= 120, f"only {r2['frames'] - frames0} frames drawn")
@@ -344,10 +352,11 @@ def instant_drag_frame_times(browser, server):
                    "the address bar on the link after the drag")
             figures[f"instant_drag_{duration}s"] = {"samples": samples, "drawn": drawn,
                                                    **r2["frame_ms"], "app": r2["app_ms"],
-                                                   "hook": r2["hook_ms"]}
+                                                   "hook": r2["hook_ms"], "hover": hover}
             print(f"    instant drag, {duration} s run ({samples} samples, {drawn} drawn while "
                   f"dragged): frame ms {ms_text(r2['frame_ms'])}; the app's part "
-                  f"{ms_text(r2['app_ms'])}; the report's {ms_text(r2['hook_ms'])}", flush=True)
+                  f"{ms_text(r2['app_ms'])}; the report's {ms_text(r2['hook_ms'])}; the same "
+                  f"path hovered, not dragged: frame ms {ms_text(hover)}", flush=True)
 
 
 # How long the session of random use lasts (s): five minutes in the tests; scripts/soak.sh

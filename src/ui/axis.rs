@@ -272,13 +272,6 @@ pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetri
     let Some((step, only)) = picked else {
         return Vec::new();
     };
-    let mantissa = step / 10f64.powi(step.log10().floor() as i32);
-    let minor = step
-        / if (mantissa - 2.0).abs() < 1e-9 {
-            4.0
-        } else {
-            5.0
-        };
     let ks = multiples(lo, hi, step);
     let mut out: Vec<Tick> = ks
         .clone()
@@ -298,19 +291,32 @@ pub fn linear_ticks(lo: f64, hi: f64, pixels: f32, dir: Direction, m: &TextMetri
             Tick { value, label, step }
         })
         .collect();
-    if (minor * per) as f32 >= MINOR_MIN {
-        let per_major = (step / minor).round() as i64;
-        out.extend(
-            multiples(lo, hi, minor)
-                .filter(|k| k % per_major != 0)
-                .map(|k| Tick {
-                    value: k as f64 * minor,
-                    label: String::new(),
-                    step: minor,
-                }),
-        );
-    }
+    out.extend(minor_ticks(lo, hi, step, per));
     out
+}
+
+/// The minor ticks of labelled ticks `step` apart on [lo, hi] at `per` points per unit:
+/// a quarter of a 2 step, a fifth of others, if they stand [`MINOR_MIN`] apart.
+fn minor_ticks(lo: f64, hi: f64, step: f64, per: f64) -> Vec<Tick> {
+    let mantissa = step / 10f64.powi(step.log10().floor() as i32);
+    let minor = step
+        / if (mantissa - 2.0).abs() < 1e-9 {
+            4.0
+        } else {
+            5.0
+        };
+    if ((minor * per) as f32) < MINOR_MIN {
+        return Vec::new();
+    }
+    let per_major = (step / minor).round() as i64;
+    multiples(lo, hi, minor)
+        .filter(|k| k % per_major != 0)
+        .map(|k| Tick {
+            value: k as f64 * minor,
+            label: String::new(),
+            step: minor,
+        })
+        .collect()
 }
 
 /// The labels of the multiples `ks` of `step`: as many decimals as the step needs, a

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Where a frame's time goes in the page (issue 14): builds the release page without
+# wasm-opt and with the wasm's function names kept (into target/dist-profile), then
+# profiles an instant-view drag of the v slider in headless Chromium and prints the
+# functions that took the time. DURATION (s, default 2) is the run's length.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/web-tools.sh
+source scripts/browser-tools.sh
+sed 's/data-wasm-opt="z"/data-wasm-opt="0" data-keep-debug="true"/' index.html > index.profile.html
+trap 'rm -f index.profile.html' EXIT
+trunk build --release=true --dist target/dist-profile index.profile.html
+"$E2E_PYTHON" scripts/profile_drag.py target/dist-profile "${DURATION:-2}"

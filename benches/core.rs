@@ -1,8 +1,9 @@
 //! Speed of the simulation core: `cargo bench --bench core`.
 //!
 //! - RK4 and exact steps per second on the third-order model (v = 2 %);
-//! - one `critical` computation at v = 2 % to 1e-9 relative;
-//! - one second-order limit-cycle computation;
+//! - one `critical` computation at v = 2 % to 1e-9 relative, one second-order
+//!   limit-cycle computation, twenty periods of an exact run (with the RK4 steps, the
+//!   cases of `hydroservo::sim::speed`, which the page and the CLI time too);
 //! - the analysis views: the whole Paper tab, the K·T fit, a 50-value stability map;
 //! - identification: a fit to 1,500 samples for each parameter set.
 
@@ -13,7 +14,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hydroservo::sim::{
-    InitialBacklash, Method, Plant, Rk4Backlash, Scenario, SimOptions, analysis, simulate,
+    InitialBacklash, Method, Plant, Rk4Backlash, Scenario, SimOptions, analysis, simulate, speed,
 };
 
 fn plant() -> Plant {
@@ -28,18 +29,9 @@ fn steps(c: &mut Criterion) {
     let dt = p.time_constant / 20.0;
     let mut g = c.benchmark_group("integrate");
     g.throughput(Throughput::Elements(n_steps));
-    g.bench_function("rk4 steps (T/20)", |b| {
-        let opts = SimOptions {
-            duration: dt * n_steps as f64,
-            sample_interval: dt * 1000.0,
-            method: Method::Rk4 {
-                dt,
-                backlash: Rk4Backlash::Clamp,
-            },
-            ..SimOptions::default()
-        };
-        b.iter(|| simulate(black_box(&scenario), &opts).unwrap());
-    });
+    let rk4 = speed_case("rk4 steps (T/20)");
+    assert_eq!(rk4.work, Some(n_steps as u32));
+    g.bench_function(rk4.name, |b| b.iter(|| rk4.run().unwrap()));
     // A run that keeps oscillating: the linear loop (h = 0) just inside the Hurwitz
     // boundary, reversing every ~70 steps, so events are as frequent as in a live run.
     let sustained = Scenario::new(
@@ -75,24 +67,25 @@ fn steps(c: &mut Criterion) {
     g.finish();
 }
 
+/// One of the core's speed cases (`hydroservo::sim::speed`), which the page and the CLI
+/// time too: the same workload here and there.
+fn speed_case(name: &str) -> speed::Case {
+    speed::cases()
+        .unwrap()
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap()
+}
+
 fn analyses(c: &mut Criterion) {
-    let p = plant();
-    c.bench_function("critical v=2% tol 1e-9", |b| {
-        b.iter(|| {
-            analysis::critical(
-                black_box(&p),
-                20e-6,
-                InitialBacklash::FromBelow,
-                Method::Exact,
-                1e-9,
-            )
-            .unwrap()
-        });
-    });
-    let p2 = Plant::second(20.14 / 1e-3, 1e-3).unwrap();
-    c.bench_function("limit cycle K·T=20.14", |b| {
-        b.iter(|| analysis::limit_cycle(black_box(&p2), 10e-6, Method::Exact).unwrap());
-    });
+    for name in [
+        "critical v=2% tol 1e-9",
+        "limit cycle K·T=20.14",
+        "exact run, 20 periods",
+    ] {
+        let case = speed_case(name);
+        c.bench_function(case.name, |b| b.iter(|| case.run().unwrap()));
+    }
     let p3 = Plant::second(1492.0 / 1e-3, 1e-3).unwrap();
     c.bench_function("limit cycle K·T=1492", |b| {
         b.iter(|| analysis::limit_cycle(black_box(&p3), 10e-6, Method::Exact).unwrap());

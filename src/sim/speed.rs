@@ -3,9 +3,9 @@
 //! clock, so that the two sets of figures divide into a wasm/native ratio (the browser
 //! tests print it; `scripts/speed.sh` builds the native side in release).
 //!
-//! The criterion benchmarks (`benches/core.rs`) are the native reference with their
-//! statistics; these are the same workloads timed by a plain median, which a browser can
-//! run.
+//! The criterion benchmarks (`benches/core.rs`) run the same [`cases`] as the native
+//! reference with their statistics; here they are timed by a plain median, which a
+//! browser can run.
 
 use serde::Serialize;
 
@@ -31,19 +31,28 @@ fn plant() -> Result<Plant, SimError> {
 }
 
 /// A case: its name, the work it counts per run (if any), and the run.
-type Case = (
-    &'static str,
-    Option<f64>,
-    Box<dyn Fn() -> Result<(), SimError>>,
-);
+pub struct Case {
+    /// Its name (the criterion benchmark's too).
+    pub name: &'static str,
+    /// The work one run counts (RK4 steps), if it counts any.
+    pub work: Option<u32>,
+    run: Box<dyn Fn() -> Result<(), SimError>>,
+}
+
+impl Case {
+    /// Runs the case once.
+    pub fn run(&self) -> Result<(), SimError> {
+        (self.run)()
+    }
+}
 
 /// The RK4 steps of the case `rk4 steps (T/20)`.
 const RK4_STEPS: u32 = 200_000;
 
-/// Runs each case repeatedly for about `budget` seconds of `now` (a clock in seconds) and
-/// returns per case the median over batches of a run's time. An error is a case that
-/// failed to run.
-pub fn measure(now: &dyn Fn() -> f64, budget: f64) -> Result<Vec<Figure>, SimError> {
+/// The cases, ready to run: `critical v=2% tol 1e-9`, `limit cycle K·T=20.14`,
+/// `rk4 steps (T/20)` (200 000 steps) and `exact run, 20 periods`. The criterion
+/// benchmarks (`benches/core.rs`) run these same cases.
+pub fn cases() -> Result<Vec<Case>, SimError> {
     let p = plant()?;
     let second = Plant::second(20.14 / 1e-3, 1e-3)?;
     let dt = p.time_constant / 20.0;
@@ -65,38 +74,44 @@ pub fn measure(now: &dyn Fn() -> f64, budget: f64) -> Result<Vec<Figure>, SimErr
         method: Method::Exact,
         ..SimOptions::default()
     };
-    let cases: [Case; 4] = [
-        (
-            "critical v=2% tol 1e-9",
-            None,
-            Box::new(move || {
+    Ok(vec![
+        Case {
+            name: "critical v=2% tol 1e-9",
+            work: None,
+            run: Box::new(move || {
                 analysis::critical(&p, 20e-6, InitialBacklash::FromBelow, Method::Exact, 1e-9)
                     .map(drop)
             }),
-        ),
-        (
-            "limit cycle K·T=20.14",
-            None,
-            Box::new(move || analysis::limit_cycle(&second, 10e-6, Method::Exact).map(drop)),
-        ),
-        (
-            "rk4 steps (T/20)",
-            Some(f64::from(RK4_STEPS)),
-            Box::new(move || simulate(&below, &rk4).map(drop)),
-        ),
-        (
-            "exact run, 20 periods",
-            None,
-            Box::new(move || simulate(&below, &periods).map(drop)),
-        ),
-    ];
-    cases
+        },
+        Case {
+            name: "limit cycle K·T=20.14",
+            work: None,
+            run: Box::new(move || analysis::limit_cycle(&second, 10e-6, Method::Exact).map(drop)),
+        },
+        Case {
+            name: "rk4 steps (T/20)",
+            work: Some(RK4_STEPS),
+            run: Box::new(move || simulate(&below, &rk4).map(drop)),
+        },
+        Case {
+            name: "exact run, 20 periods",
+            work: None,
+            run: Box::new(move || simulate(&below, &periods).map(drop)),
+        },
+    ])
+}
+
+/// Runs each of [`cases`] repeatedly for about `budget` seconds of `now` (a clock in
+/// seconds) and returns per case the median over batches of a run's time. An error is a
+/// case that failed to run.
+pub fn measure(now: &dyn Fn() -> f64, budget: f64) -> Result<Vec<Figure>, SimError> {
+    cases()?
         .iter()
-        .map(|(name, work, case)| {
+        .map(|case| {
             // Runs are timed in batches of about 10 ms, since a browser's clock ticks
             // coarsely (every 0.1 ms without cross-origin isolation).
             let t0 = now();
-            case()?;
+            case.run()?;
             let once = now() - t0;
             let batch = (BATCH / once.max(1e-7)).ceil().clamp(1.0, 10_000.0) as usize;
             let mut times = Vec::new();
@@ -105,17 +120,19 @@ pub fn measure(now: &dyn Fn() -> f64, budget: f64) -> Result<Vec<Figure>, SimErr
             while times.len() < 5 || (now() - start < budget && times.len() < 1000) {
                 let t0 = now();
                 for _ in 0..batch {
-                    case()?;
+                    case.run()?;
                 }
                 times.push((now() - t0) / batch as f64);
             }
             times.sort_by(f64::total_cmp);
             let seconds = times[times.len() / 2];
             Ok(Figure {
-                name,
+                name: case.name,
                 seconds,
                 runs: times.len() * batch,
-                per_second: work.map(|w| w / seconds.max(f64::MIN_POSITIVE)),
+                per_second: case
+                    .work
+                    .map(|w| f64::from(w) / seconds.max(f64::MIN_POSITIVE)),
             })
         })
         .collect()

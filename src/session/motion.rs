@@ -203,8 +203,8 @@ pub const GHOST_SAMPLES: usize = 4000;
 /// A run replaced while a slider was dragged, kept to be drawn faintly beside the new one.
 #[derive(Debug, Clone)]
 pub struct Ghost {
-    /// Which ghost of the session it is (the ghosts' own count, from 0): a drawing made
-    /// of a ghost stays right while the ghost is kept.
+    /// Which ghost it is (unique in the process): a drawing made of a ghost stays right
+    /// while the ghost is kept.
     pub id: u64,
     /// Its settings.
     pub settings: Settings,
@@ -219,9 +219,11 @@ pub struct Ghosts {
     dragging: bool,
     /// Changes whenever the ghosts do (for the caches of their drawings).
     generation: u64,
-    /// The id of the next ghost.
-    next_id: u64,
 }
+
+/// The id of the next ghost, counted over the process (every session's ghosts): a cache
+/// that outlives a session never takes a new ghost for an old one.
+static NEXT_GHOST: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl Ghosts {
     /// The ghosts, oldest first.
@@ -265,14 +267,13 @@ impl Ghosts {
         }
         let stride = run.samples().len().div_ceil(GHOST_SAMPLES).max(1);
         self.runs.push_back(Ghost {
-            id: self.next_id,
+            id: NEXT_GHOST.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             settings: *run.settings(),
             samples: run.samples().iter().step_by(stride).copied().collect(),
         });
         while self.runs.len() > MAX_GHOSTS {
             self.runs.pop_front();
         }
-        self.next_id += 1;
         self.generation += 1;
     }
 

@@ -351,12 +351,12 @@ def instant_drag_frame_times(browser, server):
             p.wait(lambda q: p.page.evaluate("() => location.hash").lstrip("#") == q["link"],
                    "the address bar on the link after the drag")
             figures[f"instant_drag_{duration}s"] = {"samples": samples, "drawn": drawn,
-                                                   **r2["frame_ms"], "app": r2["app_ms"],
-                                                   "hook": r2["hook_ms"], "hover": hover}
+                                                   **r2["frame_ms"], "app": r2.get("app_ms"),
+                                                   "hook": r2.get("hook_ms"), "hover": hover}
             print(f"    instant drag, {duration} s run ({samples} samples, {drawn} drawn while "
                   f"dragged): frame ms {ms_text(r2['frame_ms'])}; the app's part "
-                  f"{ms_text(r2['app_ms'])}; the report's {ms_text(r2['hook_ms'])}; the same "
-                  f"path hovered, not dragged: frame ms {ms_text(hover)}", flush=True)
+                  f"{ms_text(r2.get('app_ms'))}; the report's {ms_text(r2.get('hook_ms'))}; "
+                  f"the same path hovered, not dragged: frame ms {ms_text(hover)}", flush=True)
 
 
 # How long the session of random use lasts (s): five minutes in the tests; scripts/soak.sh

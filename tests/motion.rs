@@ -13,7 +13,7 @@ wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 use hydroservo::session::motion::{growth_per_cycle, hysteresis_path, map_points, reversals};
 use hydroservo::session::{Run, Session, Settings};
 use hydroservo::sim::analysis::{self, return_map};
-use hydroservo::sim::{EventKind, InitialBacklash, Method, Order, simulate};
+use hydroservo::sim::{EventKind, InitialBacklash, Method, Mode, Order, simulate};
 
 /// The third-order default at a growing x0, and the second-order limit cycle at K·T = 20.14.
 fn third() -> Settings {
@@ -160,7 +160,7 @@ fn the_return_maps_fixed_point_is_the_cycle_or_the_orbit() {
     run.run_to_end();
     let pts = map_points(&reversals(run.events()), 1e-5);
     let flow_curve = return_map(&p2, Method::Exact).expect("map").curve;
-    for p in pts.iter().skip(1) {
+    for p in pts.iter().skip(1).map(|m| m.p) {
         let near = flow_curve
             .windows(2)
             .find(|w| w[0][0] <= p[0] && p[0] <= w[1][0]);
@@ -173,34 +173,98 @@ fn the_return_maps_fixed_point_is_the_cycle_or_the_orbit() {
 }
 
 /// Contract: the caption's growth per cycle is the ratio of the amplitudes of the last
-/// engaged reversal and of the one a cycle before, computed here from `simulate`'s
-/// events; it says "grows" for a growing run and "decays" for a decaying one.
+/// engaged reversal and of the latest one before it on the same side with one on the other
+/// side between them, computed here from `simulate`'s events; it says "grows" for a
+/// growing run and "decays" for a decaying one. The third-order loop near v* at a small x0
+/// turns inside the play and comes back to the same edge before it dies out (two maxima
+/// in a row): a ratio of every other reversal read that as growth (×1.65 beside "dies out
+/// inside the play"); the cycle is from minimum to minimum there. (That loop is below v*,
+/// so it has no critical x0 to be measured against.)
 #[test]
 fn the_caption_says_what_the_reversals_say() {
-    for (x0, word) in [(140e-6, "grows"), (80e-6, "decays")] {
-        let s = Settings { x0, ..third() };
+    let creeping = Settings {
+        v: 0.0132,
+        x0: 100e-6,
+        duration: 0.2,
+        ..Settings::default()
+    };
+    let cases = [
+        // (settings, the word, two reversals on one side in a row, above v*)
+        (
+            Settings {
+                x0: 140e-6,
+                ..third()
+            },
+            "grows",
+            false,
+            true,
+        ),
+        (
+            Settings {
+                x0: 80e-6,
+                ..third()
+            },
+            "decays",
+            false,
+            true,
+        ),
+        (creeping, "decays", true, false),
+    ];
+    for (s, word, creeps, unstable_linear) in cases {
         let (scenario, options) = s.run_setup().expect("valid");
         let whole = simulate(&scenario, &options).expect("runs");
-        let engaged: Vec<(f64, f64)> = whole
+        // (t, |x|, at a maximum) of the engaged reversals.
+        let engaged: Vec<(f64, f64, bool)> = whole
             .events
             .iter()
-            .filter(|e| matches!(e.kind, EventKind::Reversal { .. }))
-            .map(|e| (e.t, e.x.abs()))
+            .filter_map(|e| match e.kind {
+                EventKind::Reversal { from } => Some((e.t, e.x.abs(), from == Mode::Up)),
+                _ => None,
+            })
             .collect();
         let n = engaged.len();
         assert!(n >= 3, "{n} reversals");
-        let ratio = engaged[n - 1].1 / engaged[n - 3].1;
+        let same_side_in_a_row = engaged.windows(2).any(|w| w[0].2 == w[1].2);
+        assert_eq!(same_side_in_a_row, creeps, "{engaged:?}");
+        let last = engaged[n - 1];
+        let other = engaged[..n - 1]
+            .iter()
+            .rposition(|r| r.2 != last.2)
+            .expect("a reversal on the other side");
+        let before = engaged[..other]
+            .iter()
+            .rev()
+            .find(|r| r.2 == last.2)
+            .expect("a cycle before");
+        let ratio = last.1 / before.1;
         let mut session = Session::new(s);
         session.run_mut().run_to_end();
         let (g, period) = growth_per_cycle(&reversals(session.run().events())).expect("growth");
         assert!((g / ratio - 1.0).abs() < 1e-12, "{g} against {ratio}");
-        assert!((period - (engaged[n - 1].0 - engaged[n - 3].0)).abs() < 1e-15);
+        assert!((period - (last.0 - before.0)).abs() < 1e-15);
         let caption = session.caption().join(" ");
         assert!(
             caption.contains(&format!("{word} ×{g:.4} a cycle")),
             "{caption}"
         );
-        assert!(caption.contains("critical x0"), "{caption}");
+        // Above v* the fate is told against the critical x0; below it every run decays.
+        assert_eq!(
+            caption.contains("critical x0"),
+            unstable_linear,
+            "{caption}"
+        );
+        // The run's return map: half cycles only, from one side to the other.
+        let points = map_points(&reversals(session.run().events()), s.h);
+        let half_cycles = engaged.windows(2).filter(|w| w[0].2 != w[1].2).count();
+        assert_eq!(points.len(), half_cycles);
+        let follows: Vec<bool> = (1..n)
+            .filter(|&i| engaged[i - 1].2 != engaged[i].2)
+            .map(|i| i >= 2 && engaged[i - 2].2 != engaged[i - 1].2)
+            .collect();
+        assert_eq!(
+            points.iter().map(|m| m.follows).collect::<Vec<_>>(),
+            follows
+        );
     }
 }
 

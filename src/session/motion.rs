@@ -19,6 +19,8 @@ pub struct Reversal {
     pub t: f64,
     /// |x| there (m).
     pub amplitude: f64,
+    /// A maximum (engaged from below, the play opening downwards), not a minimum.
+    pub at_maximum: bool,
 }
 
 /// The engaged reversals among `events`, in time order (a reversal inside the play, where
@@ -26,34 +28,64 @@ pub struct Reversal {
 pub fn reversals(events: &[Event]) -> Vec<Reversal> {
     events
         .iter()
-        .filter(|e| matches!(e.kind, EventKind::Reversal { .. }))
-        .map(|e| Reversal {
-            t: e.t,
-            amplitude: e.x.abs(),
+        .filter_map(|e| match e.kind {
+            EventKind::Reversal { from } => Some(Reversal {
+                t: e.t,
+                amplitude: e.x.abs(),
+                at_maximum: from == Mode::Up,
+            }),
+            _ => None,
         })
         .collect()
 }
 
-/// The run's points of the return map: (A_n/h, A_n+1/h) for successive engaged reversals.
-pub fn map_points(reversals: &[Reversal], h: f64) -> Vec<[f64; 2]> {
+/// A point of the run's return map: a half cycle, from one engaged reversal to the next,
+/// on the other side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapPoint {
+    /// When the half cycle ended (s).
+    pub t: f64,
+    /// (A_n/h, A_n+1/h).
+    pub p: [f64; 2],
+    /// It starts where the previous point ended (the cobweb goes on unbroken).
+    pub follows: bool,
+}
+
+/// The run's points of the return map: (A_n/h, A_n+1/h) for successive engaged reversals
+/// on opposite sides, the map's half cycle. Two reversals on the same side (x turned
+/// inside the play and came back to the edge it had left) are no half cycle and give no
+/// point, as they give none of the map's curve; the point after them does not follow on.
+pub fn map_points(reversals: &[Reversal], h: f64) -> Vec<MapPoint> {
     if h <= 0.0 {
         return Vec::new();
     }
-    reversals
-        .windows(2)
-        .map(|w| [w[0].amplitude / h, w[1].amplitude / h])
-        .collect()
+    let mut out = Vec::new();
+    let mut follows = false;
+    for w in reversals.windows(2) {
+        if w[0].at_maximum == w[1].at_maximum {
+            follows = false;
+            continue;
+        }
+        out.push(MapPoint {
+            t: w[1].t,
+            p: [w[0].amplitude / h, w[1].amplitude / h],
+            follows,
+        });
+        follows = true;
+    }
+    out
 }
 
 /// The growth of the oscillation over its last full cycle: the ratio of the amplitudes of
-/// the last engaged reversal and of the one a cycle (two reversals) before it, with that
-/// cycle's period (s).
+/// the last engaged reversal and of the latest one before it on the same side with a
+/// reversal on the other side between them (a cycle: two reversals when they alternate),
+/// with that cycle's period (s). None before a full cycle.
 pub fn growth_per_cycle(reversals: &[Reversal]) -> Option<(f64, f64)> {
-    let n = reversals.len();
-    if n < 3 {
-        return None;
-    }
-    let (a, b) = (reversals[n - 3], reversals[n - 1]);
+    let (b, earlier) = reversals.split_last()?;
+    let opposite = earlier.iter().rposition(|r| r.at_maximum != b.at_maximum)?;
+    let a = earlier[..opposite]
+        .iter()
+        .rfind(|r| r.at_maximum == b.at_maximum)?;
     (a.amplitude > 0.0).then(|| (b.amplitude / a.amplitude, b.t - a.t))
 }
 

@@ -186,11 +186,11 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     ui.strong("The return map: amplitude at reversal n + 1 against reversal n");
     let h = session.run().settings().h;
     let rev = reversals(session.run().events());
-    let points = map_points(&rev, h);
-    let cursor_point = session.cursor().and_then(|t| {
-        let i = rev.iter().rposition(|r| r.t <= t)?;
-        points.get(i.checked_sub(1)?).copied()
-    });
+    let steps = map_points(&rev, h);
+    let cursor_point = session
+        .cursor()
+        .and_then(|t| steps.iter().rfind(|m| m.t <= t).map(|m| m.p));
+    let points: Vec<[f64; 2]> = steps.iter().map(|m| m.p).collect();
     let map = match session.return_map() {
         Ok(m) => m.clone(),
         Err(e) => {
@@ -219,10 +219,16 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         .height(size.y)
         .data_aspect(1.0);
     let axes = Axes::linear("A_n / h", "A_n+1 / h");
-    let cobweb: Vec<[f64; 2]> = points
-        .iter()
-        .flat_map(|p| [[p[0], p[0]], [p[0], p[1]]])
-        .collect();
+    // The cobweb in unbroken pieces: up from the diagonal to each point, across to the
+    // diagonal at the next.
+    let mut cobweb: Vec<Vec<[f64; 2]>> = Vec::new();
+    for m in &steps {
+        let [a, b] = m.p;
+        match cobweb.last_mut() {
+            Some(piece) if m.follows => piece.extend([[a, a], [a, b]]),
+            _ => cobweb.push(vec![[a, a], [a, b]]),
+        }
+    }
     let response = axes.apply(ui, plot, size).show(ui, |pu| {
         let view = pu.plot_bounds();
         for part in clip::for_dashing(vec![[1.0, 1.0], [top, top]], &view, pu.auto_bounds()) {
@@ -237,11 +243,13 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
                 .color(SERIES[0])
                 .width(theme::line(pu.ctx(), 2.0)),
         );
-        pu.add(
-            Line::new("cobweb of this run", PlotPoints::from(cobweb))
-                .color(SERIES[2])
-                .width(1.0),
-        );
+        for piece in cobweb {
+            pu.add(
+                Line::new("cobweb of this run", PlotPoints::from(piece))
+                    .color(SERIES[2])
+                    .width(1.0),
+            );
+        }
         pu.add(
             Points::new("this run's reversals", PlotPoints::from(points.clone()))
                 .radius(3.0)

@@ -705,9 +705,22 @@ def fit_in_page(browser, server):
         figures["fit_frame_ms"] = r.get("frame_ms")
         figures["fit_longest_step_ms"] = r["fit"]["longest_step_ms"]
         figures["fit_preparing_ms"] = r["fit"]["preparing_ms"]
-        r = p.wait(lambda q: "Load into the controls" in q["widgets"], "the load button")
-        p.press(centre(r["widgets"]["Load into the controls"]))
-        r = p.wait(lambda q: rel(q["scenario"]["h"], expected["h"]) < 1e-9, "the fitted scenario")
+        # The button where it rests (the results' layout settles a frame after the fit),
+        # pressed again if the first press did not take: on a loaded machine a press
+        # that lasts past egui's 0.8 s limit on a click is no click.
+        for attempt in range(3):
+            r = p.wait(lambda q: "Load into the controls" in q["widgets"], "the load button")
+            p.next_frames()
+            r = p.report()
+            p.press(centre(r["widgets"]["Load into the controls"]))
+            try:
+                r = p.wait(lambda q: rel(q["scenario"]["h"], expected["h"]) < 1e-9,
+                           "the fitted scenario", timeout=10)
+                break
+            except AssertionError:
+                if attempt == 2:
+                    raise
+                print(f"    the load button's press {attempt + 1} did not take; pressed again")
         check(rel(r["scenario"]["v"], expected["v"]) < 1e-9, f"scenario {r['scenario']}")
         # A bad file dropped on the canvas: refused with its line, the record stays.
         p.page.evaluate("""() => {

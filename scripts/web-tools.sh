@@ -17,8 +17,12 @@ rustup target list --installed | grep -q wasm32-unknown-unknown \
     || rustup target add wasm32-unknown-unknown
 
 if ! trunk --version 2>/dev/null | grep -q "$TRUNK_VERSION"; then
-    echo "installing trunk $TRUNK_VERSION (about 10 minutes, once)" >&2
-    cargo install --locked "trunk@$TRUNK_VERSION"
+    echo "installing trunk $TRUNK_VERSION (about 5 minutes, once)" >&2
+    # Built without trunk's own fat LTO and single codegen unit, at opt-level 1: on this
+    # 2-core machine 4m43s instead of 6m50s, and the page it builds is byte for byte the
+    # same (trunk hashes, copies and runs the tools; its own speed does not show).
+    CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 \
+        CARGO_PROFILE_RELEASE_OPT_LEVEL=1 cargo install --locked "trunk@$TRUNK_VERSION"
 fi
 if ! wasm-bindgen --version 2>/dev/null | grep -q "$WASM_BINDGEN_VERSION"; then
     echo "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION (about 5 minutes, once)" >&2

@@ -705,13 +705,13 @@ def fit_in_page(browser, server):
         figures["fit_frame_ms"] = r.get("frame_ms")
         figures["fit_longest_step_ms"] = r["fit"]["longest_step_ms"]
         figures["fit_preparing_ms"] = r["fit"]["preparing_ms"]
-        # The button where it rests (the results' layout settles a frame after the fit),
-        # pressed again if the first press did not take: on a loaded machine a press
-        # that lasts past egui's 0.8 s limit on a click is no click.
+        # The button where it rests (read after the results' first frames), pressed again
+        # if a press did not take. Once on a loaded CI machine one press left the scenario
+        # unchanged; the cause is not known (perhaps a press held past egui's 0.8 s click
+        # limit), and the test says when it had to press again.
         for attempt in range(3):
-            r = p.wait(lambda q: "Load into the controls" in q["widgets"], "the load button")
             p.next_frames()
-            r = p.report()
+            r = p.wait(lambda q: "Load into the controls" in q["widgets"], "the load button")
             p.press(centre(r["widgets"]["Load into the controls"]))
             try:
                 r = p.wait(lambda q: rel(q["scenario"]["h"], expected["h"]) < 1e-9,

@@ -34,7 +34,7 @@ fn harness(mode: ViewMode) -> Harness<'static, App> {
     let prefs = Prefs {
         mode,
         // A long run, so that the live view never completes while it is measured.
-        ..*h.state().session().prefs()
+        ..*h.state().session().view().prefs()
     };
     h.state_mut().session_mut().set_prefs(prefs);
     let s = Settings {
@@ -78,7 +78,7 @@ fn frames(c: &mut Criterion) {
                 frame(&mut h);
             });
         });
-        assert!(h.state().session().settings().h > 0.0);
+        assert!(h.state().session().bench().settings().h > 0.0);
     }
     // Issue 14: the v slider dragged to and fro in the instant view with the pointer, a
     // new run each frame, for a 0.2 s run (8 200 samples) and a 2 s one (82 000).
@@ -102,20 +102,20 @@ fn frames(c: &mut Criterion) {
                 frame(&mut h);
             });
         });
-        let v = h.state().session().settings().v;
+        let v = h.state().session().bench().settings().v;
         assert!((0.005..0.0150).contains(&v), "the drag set v = {v}");
         assert!(
-            h.state().session().run().coarse(),
+            h.state().session().bench().run().coarse(),
             "a drag draws coarse runs"
         );
         release(&mut h);
         h.step();
         h.step();
-        assert!(h.state().session().run().samples().len() > 8000);
+        assert!(h.state().session().bench().run().samples().len() > 8000);
     }
     let mut h = harness(ViewMode::Live);
     g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
-    assert!(h.state().session().run().time() > 0.0);
+    assert!(h.state().session().bench().run().time() > 0.0);
 
     // The instant view computing the longest run at the smallest RK4 step (10 s at
     // 10 ns, 10⁹ steps) a bounded part per frame: the frame cost while it works. The run
@@ -129,13 +129,13 @@ fn frames(c: &mut Criterion) {
     h.state_mut().session_mut().set_settings(long);
     g.bench_function("instant view, 10 s at a 10 ns RK4 step", |b| {
         b.iter(|| {
-            if h.state().session().run().time() > 9.0 {
+            if h.state().session().bench().run().time() > 9.0 {
                 h.state_mut().session_mut().restart();
             }
             frame(&mut h);
         });
     });
-    assert!(!h.state().session().run().finished());
+    assert!(!h.state().session().bench().run().finished());
     g.finish();
 }
 
@@ -156,10 +156,10 @@ fn press_v_slider(h: &mut Harness<'_, App>) -> impl Fn(f64) -> egui::Pos2 + use<
         modifiers: egui::Modifiers::NONE,
     });
     h.step();
-    let v1 = h.state().session().settings().v;
+    let v1 = h.state().session().bench().settings().v;
     h.event(egui::Event::PointerMoved(egui::pos2(x2, y)));
     h.step();
-    let v2 = h.state().session().settings().v;
+    let v2 = h.state().session().bench().settings().v;
     assert!(v2 > v1, "the pointer drags the v slider: {v1} then {v2}");
     move |v| {
         let x = f64::from(x1) + (v - v1) * f64::from(x2 - x1) / (v2 - v1);
@@ -229,11 +229,11 @@ fn view_harness<'a>(
     mut opts: hydroservo::session::PhaseOptions,
     mut each_frame: impl FnMut(&mut hydroservo::session::PhaseOptions) + 'a,
 ) -> Harness<'a, ()> {
-    use hydroservo::ui::phase::{Scene, Trace, view_3d};
+    use hydroservo::ui::phase::{Curve, Drawing, view_3d};
     Harness::builder()
         .with_size(egui::vec2(800.0, 700.0))
         .build_ui(move |ui| {
-            let traces = [Trace {
+            let traces = [Curve {
                 plant: None,
                 name: "run",
                 color: egui::Color32::LIGHT_BLUE,
@@ -241,7 +241,11 @@ fn view_harness<'a>(
                 visible: true,
             }];
             each_frame(&mut opts);
-            view_3d(ui, &mut opts, &Scene::of(&traces, samples.last().copied()));
+            view_3d(
+                ui,
+                &mut opts,
+                &Drawing::of(&traces, samples.last().copied()),
+            );
         })
 }
 
@@ -303,10 +307,10 @@ fn explaining_views(c: &mut Criterion) {
     let mut session = Session::new(base);
     session.set_prefs(Prefs {
         mode: ViewMode::Instant,
-        ..*session.prefs()
+        ..*session.view().prefs()
     });
     // Eight ghosts: a drag through eight values of x0, each run computed whole.
-    session.set_dragging(true);
+    session.bench_mut().set_dragging(true);
     for i in 0..=8 {
         let s = Settings {
             x0: base.x0 * (0.9 + 0.01 * f64::from(i)),
@@ -314,16 +318,16 @@ fn explaining_views(c: &mut Criterion) {
             ..base
         };
         session.set_settings(s);
-        session.run_mut().run_to_end();
+        session.bench_mut().run_mut().run_to_end();
     }
-    session.set_dragging(false);
-    assert_eq!(session.ghosts().len(), 8);
-    let samples = session.run().samples().len();
+    session.bench_mut().set_dragging(false);
+    assert_eq!(session.bench().ghosts().len(), 8);
+    let samples = session.bench().run().samples().len();
     assert!(samples > 95_000, "{samples} samples");
-    let mut prefs = *session.prefs();
+    let mut prefs = *session.view().prefs();
     prefs.phase.surface = true;
     session.set_prefs(prefs);
-    session.set_cursor(Some(1.3));
+    session.bench_mut().set_cursor(Some(1.3));
     let mut g = c.benchmark_group("explaining views");
     for view in [
         "every view",
@@ -342,17 +346,17 @@ fn explaining_views(c: &mut Criterion) {
 
 /// The same session again (its run, ghosts and cursor), for another harness.
 fn session_clone(s: &hydroservo::session::Session) -> hydroservo::session::Session {
-    let mut copy = hydroservo::session::Session::new(*s.settings());
-    copy.set_prefs(*s.prefs());
-    copy.set_dragging(true);
-    for g in s.ghosts().runs() {
+    let mut copy = hydroservo::session::Session::new(*s.bench().settings());
+    copy.set_prefs(*s.view().prefs());
+    copy.bench_mut().set_dragging(true);
+    for g in s.bench().ghosts().runs() {
         copy.set_settings(g.settings);
-        copy.run_mut().run_to_end();
+        copy.bench_mut().run_mut().run_to_end();
     }
-    copy.set_settings(*s.settings());
-    copy.run_mut().run_to_end();
-    copy.set_dragging(false);
-    copy.set_cursor(s.cursor());
+    copy.set_settings(*s.bench().settings());
+    copy.bench_mut().run_mut().run_to_end();
+    copy.bench_mut().set_dragging(false);
+    copy.bench_mut().set_cursor(s.bench().cursor());
     copy
 }
 
@@ -388,7 +392,7 @@ impl ViewsState {
         use hydroservo::ui::{motion, phase, plots};
         // The camera turns a little every frame, so that the 3D view re-projects.
         self.turn += 1;
-        let mut prefs = *self.session.prefs();
+        let mut prefs = *self.session.view().prefs();
         prefs.phase.camera = prefs.phase.camera.dragged(f64::from(self.turn % 2), 0.0);
         self.session.set_prefs(prefs);
         let half = egui::vec2(790.0, 590.0);

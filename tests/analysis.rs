@@ -12,7 +12,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
 use hydroservo::session::Tab;
-use hydroservo::session::studies::{self, Budget, PaperPart, spaced};
+use hydroservo::session::progressive::Budget;
+use hydroservo::session::studies::{self, PaperPart, spaced};
 use hydroservo::session::table::Table;
 use hydroservo::session::{Prefs, ViewMode};
 use hydroservo::session::{Settings, StartBacklash};
@@ -190,7 +191,7 @@ fn harness() -> Harness<'static, App> {
     let prefs = Prefs {
         mode: ViewMode::Instant,
         tab: Tab::Analysis,
-        ..*h.state().session().prefs()
+        ..*h.state().session().view().prefs()
     };
     h.state_mut().session_mut().set_prefs(prefs);
     h.step();
@@ -255,9 +256,9 @@ fn clicking_the_map_loads_that_scenario() {
         h.step();
     }
     h.step();
-    let s = *h.state().session().settings();
+    let s = *h.state().session().bench().settings();
     assert_eq!(s.order, Order::Third);
-    assert_eq!(h.state().session().prefs().tab, Tab::Both);
+    assert_eq!(h.state().session().view().prefs().tab, Tab::Both);
     assert!(s.h > 0.0 && s.h != before.h, "h = {}", s.h);
     assert!(s.x0 >= 0.0 && s.x0 != before.x0, "x0 = {}", s.x0);
     assert!(
@@ -300,24 +301,27 @@ fn links_open_an_analysis_view() {
     let mut app = App::with_settings(Settings::default());
     app.session_mut()
         .open_link("#order=3&h=2e-5&tab=analysis&view=map");
-    assert_eq!(app.session().prefs().tab, Tab::Analysis);
-    assert_eq!(app.session().analysis_view(), View::Map);
-    assert_eq!(app.session().settings().h, 2e-5);
-    assert!(app.session().notice().is_none());
+    assert_eq!(app.session().view().prefs().tab, Tab::Analysis);
+    assert_eq!(app.session().view().analysis_view(), View::Map);
+    assert_eq!(app.session().bench().settings().h, 2e-5);
+    assert!(app.session().view().notice().is_none());
     let link = app.session().link();
     assert!(link.ends_with("&tab=analysis&view=map"), "{link}");
     let mut again = App::with_settings(Settings::default());
     again.session_mut().open_link(&link);
-    assert_eq!(*again.session().settings(), *app.session().settings());
-    assert_eq!(again.session().analysis_view(), View::Map);
+    assert_eq!(
+        *again.session().bench().settings(),
+        *app.session().bench().settings()
+    );
+    assert_eq!(again.session().view().analysis_view(), View::Map);
     let mut bad = App::with_settings(Settings::default());
     bad.session_mut().open_link("#h=2e-5&view=nowhere");
-    let notice = bad.session().notice().expect("a notice");
+    let notice = bad.session().view().notice().expect("a notice");
     assert!(
         notice.contains("view") && notice.contains("nowhere"),
         "{notice}"
     );
-    assert_eq!(*bad.session().settings(), Settings::default());
+    assert_eq!(*bad.session().bench().settings(), Settings::default());
 }
 
 /// Contract (issue 17): one spec of the studies' ranges serves the app and the CLI: the
@@ -327,7 +331,7 @@ fn links_open_an_analysis_view() {
 fn cli_defaults_are_the_apps_studies() {
     use hydroservo::session::studies::spec;
     let mut session = hydroservo::session::Session::new(Settings::default());
-    let a = session.analysis();
+    let a = session.view_mut().analysis_mut();
     let kt = a.kt_job();
     kt.run_to_end();
     let app_kt = Table::of_kt_sweep(kt.results()).to_csv();
@@ -357,8 +361,8 @@ fn describing_view_is_a_cached_progressive_job() {
     use hydroservo::session::studies::DfPart;
     use hydroservo::sim::{InitialBacklash, Method, analysis, describing};
     let mut session = hydroservo::session::Session::new(Settings::default());
-    let s = *session.settings();
-    let job = session.analysis().df_job(&s).unwrap();
+    let s = *session.bench().settings();
+    let job = session.view_mut().analysis_mut().df_job(&s).unwrap();
     assert_eq!(job.step(Budget::items(1)), 1);
     assert!(!job.finished(), "two parts: no frame waits for both");
     job.step(Budget::items(1));
@@ -378,5 +382,12 @@ fn describing_view_is_a_cached_progressive_job() {
     assert_eq!(exact.unwrap().ratio, orbit.amplitude);
     assert_eq!(predicted, describing::predict(&plant).unwrap());
     // Asked again for the same element, it is the same finished job.
-    assert!(session.analysis().df_job(&s).unwrap().finished());
+    assert!(
+        session
+            .view_mut()
+            .analysis_mut()
+            .df_job(&s)
+            .unwrap()
+            .finished()
+    );
 }

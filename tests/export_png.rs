@@ -35,7 +35,7 @@ fn png_buttons_save_the_view() {
     let prefs = Prefs {
         mode: ViewMode::Instant,
         tab: Tab::Analysis,
-        ..*h.state().session().prefs()
+        ..*h.state().session().view().prefs()
     };
     h.state_mut().session_mut().set_prefs(prefs);
     h.step();
@@ -73,7 +73,10 @@ fn png_buttons_save_the_view() {
     h.step();
     let text = std::fs::read_to_string(dir.join("run.csv")).expect("run.csv written");
     let table = hydroservo::session::table::Table::from_csv(&text).expect("reads back");
-    assert_eq!(table.rows.len(), h.state().session().run().samples().len());
+    assert_eq!(
+        table.rows.len(),
+        h.state().session().bench().run().samples().len()
+    );
     assert_eq!(table.headers[1], "x (um)");
     h.get_by_label("PNG of the plots").click();
     for _ in 0..4 {

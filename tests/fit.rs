@@ -464,7 +464,7 @@ fn every_step_is_bounded() {
 fn the_view_state_cancels_and_refits() {
     use hydroservo::session::Settings;
     use hydroservo::session::fit::FitView;
-    use hydroservo::session::studies::Budget;
+    use hydroservo::session::progressive::Budget;
     use hydroservo::sim::fit::FitError;
     let settings = Settings {
         v: 0.012,

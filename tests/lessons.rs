@@ -11,7 +11,7 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
 use hydroservo::session::scene::{Ask, Panels, Sequence};
-use hydroservo::session::teach::{Outcome, Prediction, Source, truth};
+use hydroservo::session::teach::{Answer, Outcome, Source, truth};
 use hydroservo::session::{Link, Readouts, Session, Settings, Tab, lessons};
 use hydroservo::sim::analysis::{self, Fate};
 use hydroservo::sim::{InitialBacklash, Method, Order, PhysicalParams, Plant};
@@ -45,21 +45,25 @@ fn every_step_sets_what_it_names() {
             assert!(s.open_lesson(&l.id, i));
             let want = Link::parse(&scene.link, &Link::default()).unwrap();
             let at = format!("{} step {}", l.id, i + 1);
-            assert_eq!(*s.settings(), want.settings, "{at}");
-            assert_eq!(s.prefs().tab, want.tab, "{at}");
+            assert_eq!(*s.bench().settings(), want.settings, "{at}");
+            assert_eq!(s.view().prefs().tab, want.tab, "{at}");
             if want.tab == Tab::Analysis {
-                assert_eq!(s.analysis_view(), want.view, "{at}");
+                assert_eq!(s.view().analysis_view(), want.view, "{at}");
             }
-            assert_eq!(s.panels(), scene.panels, "{at}");
+            assert_eq!(s.view().panels(), scene.panels, "{at}");
             assert_eq!(
-                s.pinned().len(),
+                s.bench().pinned().len(),
                 if scene.pin.is_some() { 3 } else { 0 },
                 "{at}"
             );
-            assert_eq!(s.outcome_hidden(), scene.question.is_some(), "{at}");
-            assert_eq!(s.run().playing(), scene.question.is_none(), "{at}");
-            assert!(s.notice().is_none(), "{at}: {:?}", s.notice());
-            let t = s.teaching().unwrap();
+            assert_eq!(
+                s.teaching().outcome_hidden(),
+                scene.question.is_some(),
+                "{at}"
+            );
+            assert_eq!(s.bench().run().playing(), scene.question.is_none(), "{at}");
+            assert!(s.view().notice().is_none(), "{at}: {:?}", s.view().notice());
+            let t = s.teaching().followed().unwrap();
             assert_eq!((t.step, t.steps()), (i, l.scenes.len()), "{at}");
         }
     }
@@ -78,26 +82,27 @@ fn every_question_is_answered_by_the_model() {
             let t = truth(q.ask, &settings, &r).unwrap_or_else(|e| panic!("{at}: {e}"));
             assert!(!t.why.is_empty(), "{at}");
             let wrong = match t.value {
-                Prediction::Fate(o) => {
-                    Prediction::Fate(*Outcome::ALL.iter().find(|&&x| x != o).unwrap())
-                }
-                Prediction::Number(v) => Prediction::Number(2.0 * v),
-                Prediction::Boundary(x) => Prediction::Boundary(2.0 * x),
+                Answer::Fate(o) => Answer::Fate(*Outcome::ALL.iter().find(|&&x| x != o).unwrap()),
+                Answer::Number(v) => Answer::Number(2.0 * v),
+                Answer::Boundary(x) => Answer::Boundary(2.0 * x),
             };
             for (p, right) in [(t.value, true), (wrong, false)] {
                 let mut s = Session::new(Settings::default());
                 s.open_lesson(&l.id, i);
-                if let Prediction::Boundary(x0) = p {
+                if let Answer::Boundary(x0) = p {
                     s.set_settings(Settings {
                         x0,
-                        ..*s.settings()
+                        ..*s.bench().settings()
                     });
                 }
-                assert!(s.outcome_hidden(), "{at}");
+                assert!(s.teaching().outcome_hidden(), "{at}");
                 s.predict(p);
-                let v = s.teaching().unwrap().verdict.clone().unwrap();
+                let v = s.teaching().followed().unwrap().verdict.clone().unwrap();
                 assert_eq!(v.right, right, "{at}: {}", v.line);
-                assert!(!s.outcome_hidden() && s.run().playing(), "{at}");
+                assert!(
+                    !s.teaching().outcome_hidden() && s.bench().run().playing(),
+                    "{at}"
+                );
             }
         }
     }
@@ -117,7 +122,7 @@ fn fate_answers_are_what_the_runs_do() {
             let at = format!("{} step {}", l.id, i + 1);
             let settings = Link::parse(&scene.link, &Link::default()).unwrap().settings;
             let r = Readouts::compute(&settings).unwrap();
-            let Prediction::Fate(o) = truth(Ask::Fate, &settings, &r).unwrap().value else {
+            let Answer::Fate(o) = truth(Ask::Fate, &settings, &r).unwrap().value else {
                 panic!("{at}");
             };
             let (scenario, opts) = settings.run_setup().unwrap();
@@ -242,11 +247,11 @@ fn fate_of(link: &str, order: Order) -> Fate {
 fn links_open_lesson_steps() {
     let mut s = Session::new(Settings::default());
     s.open_link("lesson=third-order&step=3");
-    assert_eq!(s.teaching().unwrap().step, 2);
+    assert_eq!(s.teaching().followed().unwrap().step, 2);
     assert_eq!(s.link(), "lesson=third-order&step=3");
-    assert!(s.notice().is_none());
+    assert!(s.view().notice().is_none());
     s.open_link("lesson=third-order&step=3&h=4e-5");
-    assert_eq!(s.settings().h, 4e-5);
+    assert_eq!(s.bench().settings().h, 4e-5);
     assert!(
         s.link()
             .starts_with("lesson=third-order&step=3&order=3&h=0.00004"),
@@ -255,28 +260,32 @@ fn links_open_lesson_steps() {
     );
     let mut back = Session::new(Settings::default());
     back.open_link(&s.link());
-    assert_eq!(back.settings(), s.settings());
-    assert_eq!(back.teaching().unwrap().step, 2);
+    assert_eq!(back.bench().settings(), s.bench().settings());
+    assert_eq!(back.teaching().followed().unwrap().step, 2);
     s.open_link("lesson=nope&h=3e-5");
-    assert!(s.teaching().is_none());
-    assert_eq!(s.settings().h, 3e-5);
+    assert!(s.teaching().followed().is_none());
+    assert_eq!(s.bench().settings().h, 3e-5);
     assert!(
-        s.notice().unwrap().contains("no lesson “nope”"),
+        s.view().notice().unwrap().contains("no lesson “nope”"),
         "{:?}",
-        s.notice()
+        s.view().notice()
     );
     s.open_link("lesson=backlash&step=99");
-    assert_eq!(s.teaching().unwrap().step, 3);
-    assert!(s.notice().unwrap().contains("past the last step"));
+    assert_eq!(s.teaching().followed().unwrap().step, 3);
+    assert!(s.view().notice().unwrap().contains("past the last step"));
     s.open_link("lesson=backlash&step=x");
-    assert_eq!(s.teaching().unwrap().step, 0);
-    assert!(s.notice().is_some());
+    assert_eq!(s.teaching().followed().unwrap().step, 0);
+    assert!(s.view().notice().is_some());
     s.open_link("scenes=damaged&tab=time");
-    assert!(s.teaching().is_none());
-    assert_eq!(s.prefs().tab, Tab::Time);
-    assert!(s.notice().unwrap().contains("damaged"), "{:?}", s.notice());
+    assert!(s.teaching().followed().is_none());
+    assert_eq!(s.view().prefs().tab, Tab::Time);
+    assert!(
+        s.view().notice().unwrap().contains("damaged"),
+        "{:?}",
+        s.view().notice()
+    );
     s.open_link("projector=1&h=2e-5");
-    assert!(s.prefs().projector);
+    assert!(s.view().prefs().projector);
     assert!(s.link().ends_with("&projector=1"));
 }
 
@@ -290,34 +299,35 @@ fn a_lecture_is_made_shared_and_presented() {
     assert!(s.add_scene("Growth", "Above x0_c."));
     s.open_link("order=2&h=1e-4&manual=1&k=1000&t=0.01&x0=5e-4&tab=motion");
     assert!(s.add_scene("Cycle", "K·T = 10."));
-    s.move_scene(1, true);
+    s.teaching_mut().lecture_mut().move_scene(1, true);
     let titles: Vec<&str> = s
+        .teaching()
         .lecture()
         .scenes
         .iter()
         .map(|c| c.title.as_str())
         .collect();
     assert_eq!(titles, ["Cycle", "Growth"]);
-    let file = s.export_lecture().unwrap();
+    let file = s.teaching().lecture().export().unwrap();
     let mut other = Session::new(Settings::default());
     assert_eq!(other.import_lecture(&file), Ok(2));
-    assert_eq!(other.lecture(), s.lecture());
+    assert_eq!(other.teaching().lecture(), s.teaching().lecture());
     assert!(other.import_lecture("{ not json").is_err());
     assert_eq!(
-        other.lecture(),
-        s.lecture(),
+        other.teaching().lecture(),
+        s.teaching().lecture(),
         "a bad file changed the lecture"
     );
     // One link opens the sequence at its first scene.
-    let link = s.lecture_link().unwrap();
+    let link = s.teaching().lecture().link().unwrap();
     let mut student = Session::new(Settings::default());
     student.open_link(&link);
-    let t = student.teaching().unwrap();
+    let t = student.teaching().followed().unwrap();
     assert_eq!((t.source.clone(), t.steps()), (Source::Shared, 2));
-    assert_eq!(student.prefs().tab, Tab::Motion);
-    assert_eq!(student.settings().order, Order::Second);
+    assert_eq!(student.view().prefs().tab, Tab::Motion);
+    assert_eq!(student.bench().settings().order, Order::Second);
     student.next_step();
-    assert_eq!(student.prefs().tab, Tab::Phase);
+    assert_eq!(student.view().prefs().tab, Tab::Phase);
     assert_eq!(
         student.link(),
         format!("{}&step=2", link.trim_end_matches("&step=1"))
@@ -326,13 +336,13 @@ fn a_lecture_is_made_shared_and_presented() {
     assert!(s.present_lecture());
     s.set_settings(Settings {
         h: 5e-5,
-        ..*s.settings()
+        ..*s.bench().settings()
     });
     s.reset_all();
-    assert_eq!(s.settings().h, 1e-4);
-    s.remove_scene(0);
-    assert_eq!(s.lecture().scenes.len(), 1);
-    let seq: Sequence = Sequence::from_json(&s.export_lecture().unwrap()).unwrap();
+    assert_eq!(s.bench().settings().h, 1e-4);
+    s.teaching_mut().lecture_mut().remove_scene(0);
+    assert_eq!(s.teaching().lecture().scenes.len(), 1);
+    let seq: Sequence = Sequence::from_json(&s.teaching().lecture().export().unwrap()).unwrap();
     assert_eq!(seq.scenes[0].title, "Growth");
     assert_eq!(seq.scenes[0].panels, Panels::default());
 }
@@ -343,12 +353,12 @@ fn a_lecture_is_made_shared_and_presented() {
 fn reset_all_restores_the_defaults() {
     let mut s = Session::new(Settings::default());
     s.open_link("order=2&h=1e-4&tab=motion&projector=1");
-    s.pin_current();
+    s.bench_mut().pin_current();
     s.reset_all();
-    assert_eq!(*s.settings(), Settings::default());
-    assert_eq!(s.prefs().tab, Tab::Both);
-    assert!(s.pinned().is_empty());
-    assert!(s.prefs().projector);
+    assert_eq!(*s.bench().settings(), Settings::default());
+    assert_eq!(s.view().prefs().tab, Tab::Both);
+    assert!(s.bench().pinned().is_empty());
+    assert!(s.view().prefs().projector);
 }
 
 /// Contract: the scene file shown in the README reads as it is, and opens its scene with
@@ -368,6 +378,9 @@ fn the_readme_example_reads() {
     let mut s = Session::new(Settings::default());
     let want = Link::parse(&seq.scenes[0].link, &Link::default()).unwrap();
     s.follow(seq, Source::Shared, 0);
-    assert_eq!(*s.settings(), want.settings);
-    assert!(s.outcome_hidden(), "a fate question hides the run");
+    assert_eq!(*s.bench().settings(), want.settings);
+    assert!(
+        s.teaching().outcome_hidden(),
+        "a fate question hides the run"
+    );
 }

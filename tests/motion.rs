@@ -60,7 +60,7 @@ fn stepping_lands_on_the_switchings() {
         let whole = simulate(&scenario, &options).expect("runs");
         let mut session = Session::new(s);
         for (i, expected) in whole.events.iter().take(12).enumerate() {
-            let e = session.step_to_next_event().expect("an event");
+            let e = session.bench_mut().step_to_next_event().expect("an event");
             assert_eq!(e.kind, expected.kind, "event {i}");
             let rel = (e.t - expected.t).abs() / expected.t;
             assert!(
@@ -69,26 +69,29 @@ fn stepping_lands_on_the_switchings() {
                 e.t,
                 expected.t
             );
-            let rel_now = (session.run().time() - e.t).abs() / e.t;
+            let rel_now = (session.bench().run().time() - e.t).abs() / e.t;
             assert!(
                 rel_now <= 1e-12,
                 "the run stands at the event: {}",
-                session.run().time()
+                session.bench().run().time()
             );
-            assert_eq!(session.cursor(), Some(e.t));
-            let last = session.run().current().expect("a sample");
+            assert_eq!(session.bench().cursor(), Some(e.t));
+            let last = session.bench().run().current().expect("a sample");
             assert!(
                 (last.x - e.x).abs() <= 1e-12 * e.x.abs().max(s.h),
                 "x at the event"
             );
         }
-        let back = session.step_to_previous_event().expect("an event before");
+        let back = session
+            .bench_mut()
+            .step_to_previous_event()
+            .expect("an event before");
         assert_eq!(
             back.t.to_bits(),
             whole.events[10].t.to_bits(),
             "the 11th event again"
         );
-        assert!(!session.run().playing());
+        assert!(!session.bench().run().playing());
     }
 }
 
@@ -238,11 +241,12 @@ fn the_caption_says_what_the_reversals_say() {
             .expect("a cycle before");
         let ratio = last.1 / before.1;
         let mut session = Session::new(s);
-        session.run_mut().run_to_end();
-        let (g, period) = growth_per_cycle(&reversals(session.run().events())).expect("growth");
+        session.bench_mut().run_mut().run_to_end();
+        let (g, period) =
+            growth_per_cycle(&reversals(session.bench().run().events())).expect("growth");
         assert!((g / ratio - 1.0).abs() < 1e-12, "{g} against {ratio}");
         assert!((period - (last.0 - before.0)).abs() < 1e-15);
-        let caption = session.caption().join(" ");
+        let caption = session.bench_mut().caption().join(" ");
         assert!(
             caption.contains(&format!("{word} ×{g:.4} a cycle")),
             "{caption}"
@@ -254,7 +258,7 @@ fn the_caption_says_what_the_reversals_say() {
             "{caption}"
         );
         // The run's return map: half cycles only, from one side to the other.
-        let points = map_points(&reversals(session.run().events()), s.h);
+        let points = map_points(&reversals(session.bench().run().events()), s.h);
         let half_cycles = engaged.windows(2).filter(|w| w[0].2 != w[1].2).count();
         assert_eq!(points.len(), half_cycles);
         let follows: Vec<bool> = (1..n)

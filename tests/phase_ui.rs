@@ -20,7 +20,7 @@ fn harness() -> Harness<'static, App> {
     let prefs = Prefs {
         mode: ViewMode::Instant,
         tab: Tab::Phase,
-        ..*h.state().session().prefs()
+        ..*h.state().session().view().prefs()
     };
     h.state_mut().session_mut().set_prefs(prefs);
     h.step();
@@ -29,7 +29,7 @@ fn harness() -> Harness<'static, App> {
 }
 
 fn camera(h: &Harness<'_, App>) -> Camera {
-    h.state().session().prefs().phase.camera
+    h.state().session().view().prefs().phase.camera
 }
 
 fn view_centre(h: &Harness<'_, App>) -> Pos2 {
@@ -141,15 +141,17 @@ fn figure_set_pins_three_runs() {
     let names: Vec<&str> = h
         .state()
         .session()
+        .bench()
         .pinned()
         .iter()
         .map(|p| p.name.as_str())
         .collect();
     assert_eq!(names, ["a: stable", "b: limit", "c: unstable"]);
-    assert!((h.state().session().settings().x0 - 110.2e-6).abs() < 1e-15);
+    assert!((h.state().session().bench().settings().x0 - 110.2e-6).abs() < 1e-15);
     assert!(
         h.state()
             .session()
+            .bench()
             .pinned()
             .iter()
             .all(|p| p.samples.len() > 100)
@@ -157,7 +159,7 @@ fn figure_set_pins_three_runs() {
     h.get_by_label("Clear pinned").click();
     h.step();
     h.step();
-    assert!(h.state().session().pinned().is_empty());
+    assert!(h.state().session().bench().pinned().is_empty());
 }
 
 /// Contract: every tab opens and draws without a missing glyph (kittest fails on one).
@@ -169,7 +171,7 @@ fn every_tab_opens() {
         h.step();
         h.step();
     }
-    assert_eq!(h.state().session().prefs().tab, Tab::Both);
+    assert_eq!(h.state().session().view().prefs().tab, Tab::Both);
     h.get_by_label("Phase space view");
     // Their tooltips draw too (kittest fails on a glyph the fonts lack).
     for tab in [
@@ -203,14 +205,14 @@ fn legend_selects_traces() {
     button(&h, row, false);
     h.step();
     h.step();
-    assert!(!h.state().session().trace_visible("a: inside"));
-    assert!(h.state().session().trace_visible("this run"));
+    assert!(!h.state().session().bench().trace_visible("a: inside"));
+    assert!(h.state().session().bench().trace_visible("this run"));
     h.event(Event::PointerMoved(row));
     button(&h, row, true);
     button(&h, row, false);
     h.step();
     h.step();
-    assert!(h.state().session().trace_visible("a: inside"));
+    assert!(h.state().session().bench().trace_visible("a: inside"));
 }
 
 /// Contract: the 3D view of the Fig. 15 set (Figs. 13a–c at v = 2 %, 25 ms each,
@@ -222,7 +224,7 @@ fn snapshot_fig15() {
     use hydroservo::session::PhaseOptions as Options;
     use hydroservo::session::pinned::FIG15_DURATION;
     use hydroservo::session::{Run, presets};
-    use hydroservo::ui::phase::{Scene, Trace, view_3d};
+    use hydroservo::ui::phase::{Curve, Drawing, view_3d};
     use hydroservo::ui::theme::PALETTE;
     let runs: Vec<(String, Vec<hydroservo::sim::Sample>)> = ["Fig. 13a", "Fig. 13b", "Fig. 13c"]
         .iter()
@@ -244,10 +246,10 @@ fn snapshot_fig15() {
         .with_size(egui::vec2(700.0, 560.0))
         .wgpu()
         .build_ui(|ui| {
-            let traces: Vec<Trace<'_>> = runs
+            let traces: Vec<Curve<'_>> = runs
                 .iter()
                 .enumerate()
-                .map(|(i, (name, samples))| Trace {
+                .map(|(i, (name, samples))| Curve {
                     plant: None,
                     name,
                     color: PALETTE[i + 1],
@@ -255,7 +257,7 @@ fn snapshot_fig15() {
                     visible: true,
                 })
                 .collect();
-            view_3d(ui, &mut opts, &Scene::of(&traces, None));
+            view_3d(ui, &mut opts, &Drawing::of(&traces, None));
         });
     h.step();
     h.snapshot("phase_fig15");

@@ -16,7 +16,7 @@ use egui_kittest::Harness;
 use hydroservo::App;
 use hydroservo::cli::{CliError, run_args};
 use hydroservo::session::INSTANT_CALLS_PER_FRAME;
-use hydroservo::session::live::MAX_RK4_STEPS_PER_CALL;
+use hydroservo::session::run::MAX_RK4_STEPS_PER_CALL;
 use hydroservo::session::{Link, Settings};
 use hydroservo::session::{Prefs, ViewMode};
 use proptest::prelude::*;
@@ -115,20 +115,20 @@ proptest! {
         let link = pairs.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join("&");
         let mut app = App::with_settings(Settings::default());
         app.session_mut().open_link(&link);
-        prop_assert!(app.session().settings().validated().is_ok());
+        prop_assert!(app.session().bench().settings().validated().is_ok());
         let base = Link { settings: Settings::default(), ..Link::default() };
         match Link::parse(&link, &base) {
             Ok(read) => {
-                prop_assert!(app.session().notice().is_none(), "{}", link);
-                prop_assert_eq!(*app.session().settings(), read.settings, "{}", link);
+                prop_assert!(app.session().view().notice().is_none(), "{}", link);
+                prop_assert_eq!(*app.session().bench().settings(), read.settings, "{}", link);
             }
             Err(e) => {
-                let notice = app.session().notice().unwrap_or_default().to_owned();
+                let notice = app.session().view().notice().unwrap_or_default().to_owned();
                 prop_assert!(notice.contains(&e.to_string()), "{}: {} not in {}", link, e, notice);
             }
         }
-        app.session_mut().advance_frame(1.0 / 60.0);
-        prop_assert!(app.session().run().samples().iter().all(|s| s.x.is_finite() && s.v.is_finite()));
+        app.session_mut().advance_run(1.0 / 60.0);
+        prop_assert!(app.session().bench().run().samples().iter().all(|s| s.x.is_finite() && s.v.is_finite()));
     }
 }
 
@@ -338,7 +338,7 @@ fn app_at(link: &str, mode: ViewMode, frames: usize) -> Harness<'static, App> {
             let mut app = App::new(cc);
             let prefs = Prefs {
                 mode,
-                ..*app.session().prefs()
+                ..*app.session().view().prefs()
             };
             app.session_mut().set_prefs(prefs);
             app.session_mut().open_link(&link);
@@ -355,15 +355,19 @@ fn app_at(link: &str, mode: ViewMode, frames: usize) -> Harness<'static, App> {
 fn assert_sane(h: &mut Harness<'static, App>, case: &str) {
     let ctx = h.ctx.clone();
     let app = h.state_mut();
-    assert_eq!(app.session().notice(), None, "{case}: the link was refused");
-    for s in app.session().run().samples() {
+    assert_eq!(
+        app.session().view().notice(),
+        None,
+        "{case}: the link was refused"
+    );
+    for s in app.session().bench().run().samples() {
         assert!(
             [s.t, s.x, s.v, s.a, s.xk].iter().all(|x| x.is_finite()),
             "{case}: a non-finite sample {s:?}"
         );
     }
     let report = app.report(&ctx);
-    match &report.readouts {
+    match &report.session.readouts {
         Ok(v) => {
             let numbers = v
                 .cycle
@@ -378,7 +382,7 @@ fn assert_sane(h: &mut Harness<'static, App>, case: &str) {
         }
         Err(e) => assert!(!e.is_empty(), "{case}: an error without a message"),
     }
-    assert!(report.run.time.is_finite(), "{case}");
+    assert!(report.session.run.time.is_finite(), "{case}");
 }
 
 /// Contract: h → 0 (1 nm, and h = 0, the linear loop) runs and reads out.
@@ -393,7 +397,7 @@ fn tiny_backlash() {
         let mut h = app_at(link, ViewMode::Live, 20);
         assert_sane(&mut h, link);
         assert!(
-            h.state().session().run().time() > 0.0,
+            h.state().session().bench().run().time() > 0.0,
             "{link}: the run did not move"
         );
     }
@@ -410,6 +414,7 @@ fn air_ratio_at_its_limit() {
         let p = h
             .state()
             .session()
+            .bench()
             .settings()
             .plant()
             .expect("a plant at v = 0.999");
@@ -428,7 +433,7 @@ fn zero_initial_displacement() {
     ] {
         let mut h = app_at(link, ViewMode::Instant, 2);
         assert_sane(&mut h, link);
-        let run = h.state().session().run();
+        let run = h.state().session().bench().run();
         assert!(run.finished(), "{link}: {:?}", run.status());
         assert!(
             run.samples().iter().all(|s| s.x.abs() <= 10.0 * 2e-5),
@@ -463,7 +468,7 @@ fn longest_run_at_the_smallest_step() {
     let mut last = 0.0;
     for _ in 0..5 {
         live.step();
-        let t = live.state().session().run().time();
+        let t = live.state().session().bench().run().time();
         assert!(
             t - last <= per_call * (1.0 + 1e-9),
             "a live frame advanced {} s",
@@ -473,9 +478,15 @@ fn longest_run_at_the_smallest_step() {
     }
     assert_sane(&mut live, link);
     // Pinning it computes a bounded part, and says so.
-    let s = *live.state().session().settings();
-    live.state_mut().session_mut().pin("long", s);
-    let pinned = live.state().session().pinned().last().expect("pinned");
+    let s = *live.state().session().bench().settings();
+    live.state_mut().session_mut().bench_mut().pin("long", s);
+    let pinned = live
+        .state()
+        .session()
+        .bench()
+        .pinned()
+        .last()
+        .expect("pinned");
     assert!(pinned.name.starts_with("long (first "), "{}", pinned.name);
 
     // Switched to the instant view once built: the harness steps a new app until it stops
@@ -483,14 +494,14 @@ fn longest_run_at_the_smallest_step() {
     let mut instant = app_at(link, ViewMode::Live, 0);
     let prefs = Prefs {
         mode: ViewMode::Instant,
-        ..*instant.state().session().prefs()
+        ..*instant.state().session().view().prefs()
     };
     instant.state_mut().session_mut().set_prefs(prefs);
-    let mut last = instant.state().session().run().time();
+    let mut last = instant.state().session().bench().run().time();
     assert!(last > 0.0, "the instant view starts computing at once");
     for _ in 0..5 {
         instant.step();
-        let t = instant.state().session().run().time();
+        let t = instant.state().session().bench().run().time();
         let bound = INSTANT_CALLS_PER_FRAME as f64 * per_call;
         assert!(
             t > last && t - last <= bound * (1.0 + 1e-9),
@@ -500,20 +511,20 @@ fn longest_run_at_the_smallest_step() {
         last = t;
     }
     assert!(
-        !instant.state().session().run().finished(),
+        !instant.state().session().bench().run().finished(),
         "10⁹ steps cannot be done in 6 frames"
     );
     assert_sane(&mut instant, link);
     // The controls still answer: a new setting replaces the long run at once.
-    let mut s = *instant.state().session().settings();
+    let mut s = *instant.state().session().bench().settings();
     s.integrator = hydroservo::session::Integrator::Exact;
     s.duration = 0.02;
     instant.state_mut().session_mut().set_settings(s);
     instant.step();
     assert!(
-        instant.state().session().run().finished(),
+        instant.state().session().bench().run().finished(),
         "{:?}",
-        instant.state().session().run().status()
+        instant.state().session().bench().run().status()
     );
 }
 
@@ -526,32 +537,32 @@ fn recovers_from_errors_without_a_reload() {
         ViewMode::Instant,
         2,
     );
-    let status = h.state().session().run().status();
+    let status = h.state().session().bench().run().status();
     assert!(
         matches!(status, hydroservo::session::Status::Diverged(_)),
         "{status:?}"
     );
-    let mut s = *h.state().session().settings();
+    let mut s = *h.state().session().bench().settings();
     s.x0 = 5e-5;
     h.state_mut().session_mut().set_settings(s);
     h.step();
-    let status = h.state().session().run().status();
+    let status = h.state().session().bench().run().status();
     assert_eq!(status, hydroservo::session::Status::Completed, "{status:?}");
     assert_sane(&mut h, "after the diverged run");
 
     h.state_mut().session_mut().open_link("order=3&h=nan");
     assert!(
-        h.state().session().notice().is_some(),
+        h.state().session().view().notice().is_some(),
         "a bad link leaves a notice"
     );
     h.step();
     h.state_mut().session_mut().open_link("order=2&h=3e-5");
     h.step();
     assert_eq!(
-        h.state().session().notice(),
+        h.state().session().view().notice(),
         None,
         "a good link clears the notice"
     );
-    assert_eq!(h.state().session().settings().h, 3e-5);
-    assert!(h.state().session().run().time() > 0.0);
+    assert_eq!(h.state().session().bench().settings().h, 3e-5);
+    assert!(h.state().session().bench().run().time() > 0.0);
 }

@@ -7,7 +7,7 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 #[cfg(target_arch = "wasm32")]
 wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
-use hydroservo::session::live::Run;
+use hydroservo::session::run::Run;
 use hydroservo::session::settings::{Settings, StartBacklash};
 use hydroservo::session::{Integrator, LinkError, Readouts, Status, presets};
 use hydroservo::sim::{Order, Rk4Backlash, simulate};
@@ -242,7 +242,7 @@ fn work_per_frame_is_bounded() {
     let mut run = Run::new(s);
     let advanced = run.tick(0.1, 1.0);
     assert!(run.lagging());
-    assert!((advanced - hydroservo::session::live::MAX_RK4_STEPS_PER_CALL * 1e-8).abs() < 1e-9);
+    assert!((advanced - hydroservo::session::run::MAX_RK4_STEPS_PER_CALL * 1e-8).abs() < 1e-9);
 }
 
 /// Contract: the readouts come from the model: the second-order limit cycle at
@@ -323,23 +323,27 @@ fn a_link_keeps_the_keys_it_can_read() {
     use hydroservo::session::{AnalysisView, Session, Tab};
     let mut s = Session::new(Settings::default());
     s.open_link("order=2&h=3.5e-5&x0=abc&colour=red&zoom=2&tab=analysis&view=sweeps");
-    assert_eq!(s.settings().order, Order::Second);
-    assert_eq!(s.settings().h, 3.5e-5);
+    assert_eq!(s.bench().settings().order, Order::Second);
+    assert_eq!(s.bench().settings().h, 3.5e-5);
     assert_eq!(
-        s.settings().x0,
+        s.bench().settings().x0,
         Settings::default().x0,
         "x0 = abc is not read"
     );
-    assert_eq!(s.prefs().tab, Tab::Analysis);
-    assert_eq!(s.analysis_view(), AnalysisView::Sweeps);
-    let notice = s.notice().expect("a notice").to_owned();
+    assert_eq!(s.view().prefs().tab, Tab::Analysis);
+    assert_eq!(s.view().analysis_view(), AnalysisView::Sweeps);
+    let notice = s.view().notice().expect("a notice").to_owned();
     for named in ["“x0”", "“colour”", "“zoom”"] {
         assert!(notice.contains(named), "{named} in {notice}");
     }
     assert!(!notice.contains("“h”"), "{notice}");
-    assert_eq!(s.run().settings().h, 3.5e-5, "the run follows the link");
+    assert_eq!(
+        s.bench().run().settings().h,
+        3.5e-5,
+        "the run follows the link"
+    );
     s.open_link(&s.link());
-    assert_eq!(s.notice(), None);
+    assert_eq!(s.view().notice(), None);
 }
 
 /// Contract (issue 14): the readouts but the fate depend on neither x0, the integrator nor
@@ -383,7 +387,7 @@ fn the_readouts_of_the_plant_do_not_depend_on_x0() {
                 let fresh_text = format!("{fresh:?}");
                 assert_eq!(fresh_text, format!("{direct:?}"), "{query}");
                 session.set_settings(s);
-                let kept = format!("{:?}", session.readouts());
+                let kept = format!("{:?}", session.bench_mut().readouts());
                 assert_eq!(kept, fresh_text, "{query} through the session");
                 compared += 1;
                 errors += usize::from(fresh.is_err());
@@ -404,19 +408,19 @@ fn a_link_opens_the_instant_view() {
     use hydroservo::session::{Session, ViewMode};
     let mut s = Session::new(Settings::default());
     s.open_link("order=3&h=2e-5&v=0.02&x0=1e-4&duration=0.002&mode=instant");
-    assert_eq!(s.prefs().mode, ViewMode::Instant);
+    assert_eq!(s.view().prefs().mode, ViewMode::Instant);
     assert!(s.link().contains("&mode=instant"), "{}", s.link());
     for _ in 0..20 {
         s.frame(1.0 / 60.0);
     }
     assert!(
-        s.run().finished(),
+        s.bench().run().finished(),
         "the instant view computes the whole run"
     );
     s.open_link("order=3&h=2e-5&v=0.02&x0=2e-4");
-    assert_eq!(s.prefs().mode, ViewMode::Instant);
+    assert_eq!(s.view().prefs().mode, ViewMode::Instant);
     s.open_link("order=3&h=2e-5&v=0.02&x0=2e-4&mode=live");
-    assert_eq!(s.prefs().mode, ViewMode::Live);
+    assert_eq!(s.view().prefs().mode, ViewMode::Live);
     assert!(!s.link().contains("mode"), "{}", s.link());
 }
 
@@ -426,35 +430,41 @@ fn a_link_opens_the_instant_view() {
 /// run is computed in full, as without a drag. The live view never runs coarse.
 #[test]
 fn a_drag_in_the_instant_view_draws_coarse_then_whole() {
-    use hydroservo::session::live::COARSE_SAMPLES;
+    use hydroservo::session::run::COARSE_SAMPLES;
     use hydroservo::session::{Session, ViewMode};
     let mut s = Session::new(Settings::default());
     s.open_link("order=3&h=2e-5&v=0.01&x0=1e-4&duration=2&mode=instant");
-    assert_eq!(s.prefs().mode, ViewMode::Instant);
+    assert_eq!(s.view().prefs().mode, ViewMode::Instant);
     s.frame(1.0 / 60.0);
-    let whole_before = s.run().samples().len();
+    let whole_before = s.bench().run().samples().len();
     assert!(whole_before > 80_000, "{whole_before} samples");
-    s.set_dragging(true);
+    s.bench_mut().set_dragging(true);
     for v in [0.011, 0.012, 0.013] {
-        s.set_settings(Settings { v, ..*s.settings() });
+        s.set_settings(Settings {
+            v,
+            ..*s.bench().settings()
+        });
         s.frame(1.0 / 60.0);
-        assert!(s.run().coarse(), "v = {v}");
-        assert!(s.run().finished(), "a coarse run is computed in its frame");
-        let n = s.run().samples().len();
+        assert!(s.bench().run().coarse(), "v = {v}");
+        assert!(
+            s.bench().run().finished(),
+            "a coarse run is computed in its frame"
+        );
+        let n = s.bench().run().samples().len();
         assert!(
             n as f64 <= COARSE_SAMPLES + 1.0 && n > 1000,
             "{n} coarse samples"
         );
     }
-    let coarse: Vec<_> = s.run().samples().to_vec();
-    s.set_dragging(false);
-    assert!(!s.run().coarse());
-    assert!(s.run().finished(), "the whole run follows at once");
-    let whole = s.run().samples();
+    let coarse: Vec<_> = s.bench().run().samples().to_vec();
+    s.bench_mut().set_dragging(false);
+    assert!(!s.bench().run().coarse());
+    assert!(s.bench().run().finished(), "the whole run follows at once");
+    let whole = s.bench().run().samples();
     assert!(whole.len() > 80_000, "{} samples", whole.len());
     let expected = simulate(
-        &s.settings().run_setup().expect("valid").0,
-        &s.settings().run_setup().expect("valid").1,
+        &s.bench().settings().run_setup().expect("valid").0,
+        &s.bench().settings().run_setup().expect("valid").1,
     )
     .expect("runs");
     assert_eq!(whole.len(), expected.samples.len());
@@ -482,13 +492,13 @@ fn a_drag_in_the_instant_view_draws_coarse_then_whole() {
     assert_eq!(matched, coarse.len());
     // The live view runs whole whatever the pointer does.
     s.open_link("order=3&h=2e-5&v=0.01&x0=1e-4&duration=2&mode=live");
-    s.set_dragging(true);
+    s.bench_mut().set_dragging(true);
     s.set_settings(Settings {
         v: 0.012,
-        ..*s.settings()
+        ..*s.bench().settings()
     });
-    assert!(!s.run().coarse());
-    s.set_dragging(false);
+    assert!(!s.bench().run().coarse());
+    s.bench_mut().set_dragging(false);
 }
 
 /// Contract (issue 17): the critical x0 read out is the one of the run's own family of
@@ -549,24 +559,24 @@ fn session_pins_toggles_and_restores() {
         ..Settings::default()
     });
     for _ in 0..MAX_PINNED + 2 {
-        s.pin_current();
+        s.bench_mut().pin_current();
     }
-    let names: Vec<&str> = s.pinned().iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = s.bench().pinned().iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names.len(), MAX_PINNED);
     assert_eq!(names[0], "pinned 3", "{names:?}");
     s.pin_figure(FigureSet::Fig15);
-    let names: Vec<&str> = s.pinned().iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = s.bench().pinned().iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["a: stable", "b: limit", "c: unstable"]);
     assert!(
-        (s.settings().x0 - 110.2e-6).abs() < 1e-15,
+        (s.bench().settings().x0 - 110.2e-6).abs() < 1e-15,
         "the middle case is shown"
     );
-    s.toggle_trace("b: limit");
-    assert!(!s.trace_visible("b: limit"));
-    s.toggle_trace("b: limit");
-    assert!(s.trace_visible("b: limit"));
+    s.bench_mut().toggle_trace("b: limit");
+    assert!(!s.bench().trace_visible("b: limit"));
+    s.bench_mut().toggle_trace("b: limit");
+    assert!(s.bench().trace_visible("b: limit"));
     let stored = Stored {
-        settings: *s.settings(),
+        settings: *s.bench().settings(),
         prefs: Prefs {
             speed: 0.5,
             ..Prefs::default()
@@ -575,5 +585,5 @@ fn session_pins_toggles_and_restores() {
     };
     let back = Session::restore(stored.clone(), None);
     assert_eq!(back.stored(), stored);
-    assert_eq!(back.run().settings(), s.settings());
+    assert_eq!(back.bench().run().settings(), s.bench().settings());
 }

@@ -99,9 +99,9 @@ fn every_control_has_an_accessible_label() {
     for label in ["Gain K (1/s)", "Time constant T (ms)", "Damping ratio ζ"] {
         h.get_by_label(label);
     }
-    assert!(h.state().session().settings().manual_plant);
+    assert!(h.state().session().bench().settings().manual_plant);
     // RK4 shows its step.
-    let mut s = *h.state().session().settings();
+    let mut s = *h.state().session().bench().settings();
     s.integrator = hydroservo::session::Integrator::Rk4;
     h.state_mut().session_mut().set_settings(s);
     h.step();
@@ -120,13 +120,14 @@ fn sliders_change_parameters_and_trajectory() {
     // Compute the whole run at once, so that trajectories can be compared.
     let prefs = Prefs {
         mode: ViewMode::Instant,
-        ..*h.state().session().prefs()
+        ..*h.state().session().view().prefs()
     };
     h.state_mut().session_mut().set_prefs(prefs);
     h.step();
     let before: Vec<f64> = h
         .state()
         .session()
+        .bench()
         .run()
         .samples()
         .iter()
@@ -143,6 +144,7 @@ fn sliders_change_parameters_and_trajectory() {
         let prev: Vec<f64> = h
             .state()
             .session()
+            .bench()
             .run()
             .samples()
             .iter()
@@ -152,19 +154,20 @@ fn sliders_change_parameters_and_trajectory() {
             .set_value_accesskit(shown);
         h.step();
         h.step();
-        let got = field(h.state().session().settings());
+        let got = field(h.state().session().bench().settings());
         assert!(
             (got - si).abs() <= 1e-12 * si,
             "{label}: {got}, expected {si}"
         );
         assert_eq!(
-            field(h.state().session().run().settings()),
+            field(h.state().session().bench().run().settings()),
             got,
             "{label}: the run uses the new value"
         );
         let after: Vec<f64> = h
             .state()
             .session()
+            .bench()
             .run()
             .samples()
             .iter()
@@ -175,6 +178,7 @@ fn sliders_change_parameters_and_trajectory() {
     let after: Vec<f64> = h
         .state()
         .session()
+        .bench()
         .run()
         .samples()
         .iter()
@@ -197,9 +201,17 @@ fn presets_set_documented_values() {
         h.get_by_label(p.name).click();
         h.step();
         h.step();
-        assert_eq!(*h.state().session().settings(), p.settings, "{}", p.name);
+        assert_eq!(
+            *h.state().session().bench().settings(),
+            p.settings,
+            "{}",
+            p.name
+        );
         assert!(
-            !matches!(h.state().session().run().status(), Status::Invalid(_)),
+            !matches!(
+                h.state().session().bench().run().status(),
+                Status::Invalid(_)
+            ),
             "{}",
             p.name
         );
@@ -227,14 +239,14 @@ fn presets_set_documented_values() {
 fn live_loop_advances_by_frame_time_times_speed() {
     let mut h = harness();
     h.step();
-    let speed = h.state().session().prefs().speed;
-    assert!(h.state().session().run().playing());
-    let t0 = h.state().session().run().time();
+    let speed = h.state().session().view().prefs().speed;
+    assert!(h.state().session().bench().run().playing());
+    let t0 = h.state().session().bench().run().time();
     let n = 30;
     for _ in 0..n {
         h.step();
     }
-    let dt = h.state().session().run().time() - t0;
+    let dt = h.state().session().bench().run().time() - t0;
     let expected = f64::from(n) * f64::from(FRAME_DT) * speed;
     assert!(
         (dt - expected).abs() < 1e-9 * expected,
@@ -243,26 +255,27 @@ fn live_loop_advances_by_frame_time_times_speed() {
 
     h.get_by_label("Pause").click();
     h.step();
-    let paused_at = h.state().session().run().time();
+    let paused_at = h.state().session().bench().run().time();
     for _ in 0..10 {
         h.step();
     }
     assert_eq!(
-        h.state().session().run().time(),
+        h.state().session().bench().run().time(),
         paused_at,
         "pause stops time"
     );
-    assert_eq!(h.state().session().run().status(), Status::Paused);
+    assert_eq!(h.state().session().bench().run().status(), Status::Paused);
 
     h.get_by_label("Step").click();
     h.step();
     let interval = h
         .state()
         .session()
+        .bench()
         .run()
         .sample_interval()
         .expect("a valid run");
-    let stepped = h.state().session().run().time() - paused_at;
+    let stepped = h.state().session().bench().run().time() - paused_at;
     assert!(
         (stepped - interval).abs() < 1e-9 * interval,
         "step advanced {stepped} s"
@@ -271,7 +284,7 @@ fn live_loop_advances_by_frame_time_times_speed() {
     h.get_by_label("Play").click();
     h.step();
     h.step();
-    assert!(h.state().session().run().time() > paused_at + interval);
+    assert!(h.state().session().bench().run().time() > paused_at + interval);
 }
 
 /// Contract: the space key toggles play and pause.
@@ -279,10 +292,10 @@ fn live_loop_advances_by_frame_time_times_speed() {
 fn space_toggles_play() {
     let mut h = harness();
     h.step();
-    assert!(h.state().session().run().playing());
+    assert!(h.state().session().bench().run().playing());
     h.key_press(egui::Key::Space);
     h.step();
-    assert!(!h.state().session().run().playing());
+    assert!(!h.state().session().bench().run().playing());
 }
 
 /// Contract: an unstable case stops cleanly with its reason shown, and finite values.
@@ -295,15 +308,15 @@ fn unstable_case_stops_with_reason() {
     let mut h = harness_with(Some(unstable.settings));
     let prefs = Prefs {
         mode: ViewMode::Instant,
-        ..*h.state().session().prefs()
+        ..*h.state().session().view().prefs()
     };
     h.state_mut().session_mut().set_prefs(prefs);
     h.step();
     h.step();
-    let status = h.state().session().run().status();
+    let status = h.state().session().bench().run().status();
     assert!(matches!(status, Status::Diverged(_)), "{status:?}");
     h.get_by_label_contains("stopped, unstable");
-    for s in h.state().session().run().samples() {
+    for s in h.state().session().bench().run().samples() {
         assert!(s.x.is_finite() && s.v.is_finite() && s.a.is_finite());
     }
     // The readout agrees: this x0 is above the critical one.
@@ -312,8 +325,11 @@ fn unstable_case_stops_with_reason() {
     h.get_by_label("Reset to defaults").click();
     h.step();
     h.step();
-    assert_eq!(*h.state().session().settings(), Settings::default());
-    assert_eq!(h.state().session().run().status(), Status::Completed);
+    assert_eq!(*h.state().session().bench().settings(), Settings::default());
+    assert_eq!(
+        h.state().session().bench().run().status(),
+        Status::Completed
+    );
 }
 
 /// Contract: a malformed link loads the defaults and shows a notice; a good one loads its
@@ -326,19 +342,25 @@ fn links_open_scenarios_or_explain() {
         .open_link("order=3&h=abc&v=0.02");
     h.step();
     h.step(); // the panels settle on the second frame
-    assert_eq!(*h.state().session().settings(), Settings::default());
-    let notice = h.state().session().notice().expect("a notice").to_owned();
+    assert_eq!(*h.state().session().bench().settings(), Settings::default());
+    let notice = h
+        .state()
+        .session()
+        .view()
+        .notice()
+        .expect("a notice")
+        .to_owned();
     assert!(notice.contains("“h”"), "{notice}");
     h.get_by_label_contains("The link could not be used");
     h.get_by_label("Dismiss").click();
     h.step();
-    assert!(h.state().session().notice().is_none());
+    assert!(h.state().session().view().notice().is_none());
 
     h.state_mut()
         .session_mut()
         .open_link("#order=2&h=1e-5&v=0&x0=2e-4&manual=1&k=20140&t=1e-3&zeta=0.25");
     h.step();
-    let s = h.state().session().settings();
+    let s = h.state().session().bench().settings();
     assert_eq!(
         (s.order, s.h, s.x0, s.gain),
         (hydroservo::sim::Order::Second, 1e-5, 2e-4, 20140.0)
@@ -404,7 +426,7 @@ fn settings_persist_between_visits() {
     let prefs = Prefs {
         speed: 0.003,
         keep_running: true,
-        ..*first.state().session().prefs()
+        ..*first.state().session().view().prefs()
     };
     first.state_mut().session_mut().set_prefs(prefs);
     first.step();
@@ -418,9 +440,9 @@ fn settings_persist_between_visits() {
             cc.storage = Some(stored);
             App::new(cc)
         });
-    assert_eq!(*second.state().session().settings(), fig13c);
-    assert_eq!(second.state().session().prefs().speed, 0.003);
-    assert!(second.state().session().prefs().keep_running);
+    assert_eq!(*second.state().session().bench().settings(), fig13c);
+    assert_eq!(second.state().session().view().prefs().speed, 0.003);
+    assert!(second.state().session().view().prefs().keep_running);
 
     // A stored state from a damaged file: invalid values are not loaded.
     let mut bad = MemoryStorage::default();
@@ -437,6 +459,11 @@ fn settings_persist_between_visits() {
             cc.storage = Some(bad);
             App::new(cc)
         });
-    assert_eq!(*third.state().session().settings(), Settings::default());
-    assert!(third.state().session().prefs().speed <= hydroservo::session::prefs::SPEED_RANGE.1);
+    assert_eq!(
+        *third.state().session().bench().settings(),
+        Settings::default()
+    );
+    assert!(
+        third.state().session().view().prefs().speed <= hydroservo::session::prefs::SPEED_RANGE.1
+    );
 }

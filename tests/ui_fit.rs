@@ -52,7 +52,8 @@ fn fit_to_the_end(h: &mut Harness<'static, App>) -> usize {
     while h
         .state_mut()
         .session_mut()
-        .analysis()
+        .view_mut()
+        .analysis_mut()
         .fit
         .result()
         .is_none()
@@ -80,8 +81,11 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
         .load_record("run.csv", &noisy(truth))
         .expect("the record reads");
     h.step();
-    assert_eq!(h.state().session().prefs().tab, Tab::Analysis);
-    assert_eq!(h.state().session().analysis_view(), AnalysisView::Fit);
+    assert_eq!(h.state().session().view().prefs().tab, Tab::Analysis);
+    assert_eq!(
+        h.state().session().view().analysis_view(),
+        AnalysisView::Fit
+    );
     h.get_by_label_contains(&format!("run.csv: {n} samples"));
 
     // A bad file is refused, named with its line; the record stays.
@@ -99,7 +103,11 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
     let frames = fit_to_the_end(&mut h);
     // The live run behind the view advances with the frames, whose number the fit's
     // time budget sets: run it to its end, so that the picture does not depend on it.
-    h.state_mut().session_mut().run_mut().run_to_end();
+    h.state_mut()
+        .session_mut()
+        .bench_mut()
+        .run_mut()
+        .run_to_end();
     for _ in 0..3 {
         h.step();
     }
@@ -116,12 +124,13 @@ fn a_record_is_fitted_and_loaded_into_the_controls() {
     let fitted = h
         .state_mut()
         .session_mut()
-        .analysis()
+        .view_mut()
+        .analysis_mut()
         .fit
         .fitted_settings()
         .expect("a fit")
         .expect("valid");
-    let s = *h.state().session().settings();
+    let s = *h.state().session().bench().settings();
     for (name, got, want, truth) in [
         ("h", s.h, fitted.h, truth.h),
         ("x0", s.x0, fitted.x0, truth.x0),
@@ -167,7 +176,7 @@ fn a_second_order_fit_loads_k_and_t_by_hand() {
     h.step();
     h.get_by_label("Load into the controls").click();
     h.step();
-    let s = *h.state().session().settings();
+    let s = *h.state().session().bench().settings();
     assert!(s.manual_plant);
     assert_eq!(s.order, hydroservo::sim::Order::Second);
     for (name, got, want) in [

@@ -23,7 +23,7 @@ fn app(link: &'static str, tab: Tab) -> Harness<'static, App> {
             s.set_prefs(Prefs {
                 mode: ViewMode::Instant,
                 tab,
-                ..*s.prefs()
+                ..*s.view().prefs()
             });
             app
         });
@@ -54,10 +54,15 @@ fn hovering_x_of_t_moves_the_3d_marker() {
         h.event(egui::Event::PointerMoved(at(t_ms)));
         h.step();
         h.step();
-        let t = h.state().session().cursor().expect("a hovered instant");
+        let t = h
+            .state()
+            .session()
+            .bench()
+            .cursor()
+            .expect("a hovered instant");
         assert!((t * 1e3 - t_ms).abs() < 0.2, "hovered {t} s at {t_ms} ms");
         let r = h.state_mut().report(&ctx);
-        assert_eq!(r.cursor.map(|c| c.t), Some(t));
+        assert_eq!(r.session.cursor.map(|c| c.t), Some(t));
         marks.push(r.widgets["Phase space cursor"]);
     }
     assert_ne!(marks[0], marks[1], "the 3D marker moved");
@@ -71,7 +76,7 @@ fn hovering_x_of_t_moves_the_3d_marker() {
     h.step();
     h.step();
     assert_eq!(
-        h.state().session().cursor(),
+        h.state().session().bench().cursor(),
         None,
         "no hover, no cursor set"
     );
@@ -82,18 +87,18 @@ fn hovering_x_of_t_moves_the_3d_marker() {
 #[test]
 fn clicking_an_event_row_marks_its_instant() {
     let mut h = app("order=3&h=2e-5&v=0.02&x0=1.4e-4&duration=0.02", Tab::Motion);
-    let events = h.state().session().run().events().to_vec();
+    let events = h.state().session().bench().run().events().to_vec();
     assert!(events.len() > 5);
     let e = events[3];
     h.get_by_label(&format!("{:.5}", e.t * 1e3)).click();
     h.step();
     h.step();
-    assert_eq!(h.state().session().cursor(), Some(e.t));
+    assert_eq!(h.state().session().bench().cursor(), Some(e.t));
     // Live, from the start: the top bar's step lands on the first event.
     let s = h.state_mut().session_mut();
     s.set_prefs(Prefs {
         mode: ViewMode::Live,
-        ..*s.prefs()
+        ..*s.view().prefs()
     });
     s.restart();
     h.step();
@@ -104,13 +109,13 @@ fn clicking_an_event_row_marks_its_instant() {
         .click();
     h.step();
     h.step();
-    let now = h.state().session().run().time();
+    let now = h.state().session().bench().run().time();
     assert!(
         (now / events[0].t - 1.0).abs() < 1e-12,
         "{now} against {}",
         events[0].t
     );
-    assert!(!h.state().session().run().playing());
+    assert!(!h.state().session().bench().run().playing());
     h.get_by_label_contains("Now: ");
 }
 
@@ -142,12 +147,12 @@ fn a_drag_leaves_ghosts() {
         )));
         h.step();
     }
-    let ghosts = h.state().session().ghosts().len();
+    let ghosts = h.state().session().bench().ghosts().len();
     assert!((3..=8).contains(&ghosts), "{ghosts} ghosts");
     press(&mut h, x0 + 24.0, false);
     h.step();
     assert_eq!(
-        h.state().session().ghosts().len(),
+        h.state().session().bench().ghosts().len(),
         ghosts,
         "they stay after the drag"
     );
@@ -170,17 +175,20 @@ fn a_diverged_ghost_costs_what_it_shows() {
             s.open_link("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2");
             s.set_prefs(Prefs {
                 speed: hydroservo::session::prefs::SPEED_RANGE.1,
-                ..*s.prefs()
+                ..*s.view().prefs()
             });
             app
         });
     for _ in 0..2000 {
-        if h.state().session().run().finished() {
+        if h.state().session().bench().run().finished() {
             break;
         }
         h.step();
     }
-    assert!(h.state().session().run().finished(), "the run did not stop");
+    assert!(
+        h.state().session().bench().run().finished(),
+        "the run did not stop"
+    );
     let ctx = h.ctx.clone();
     let rect = h.state_mut().report(&ctx).widgets["Initial displacement x0 (µm)"];
     let at = egui::pos2(rect[0] + 90.0, 0.5 * (rect[1] + rect[3]));
@@ -196,7 +204,7 @@ fn a_diverged_ghost_costs_what_it_shows() {
     h.event(egui::Event::PointerMoved(at + egui::vec2(1.0, 0.0)));
     h.step();
     assert!(
-        !h.state().session().ghosts().is_empty(),
+        !h.state().session().bench().ghosts().is_empty(),
         "the diverged run is not a ghost"
     );
     let shapes = h.output().shapes.len();

@@ -12,7 +12,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use hydroservo::App;
 use hydroservo::session::scene::Ask;
-use hydroservo::session::teach::{Outcome, Prediction, truth};
+use hydroservo::session::teach::{Answer, Outcome, truth};
 use hydroservo::session::{Link, Readouts, Settings, lessons};
 use hydroservo::ui::keys::SHORTCUTS;
 
@@ -68,10 +68,10 @@ fn every_lesson_text_has_its_glyphs() {
 }
 
 /// The model's answer to the step's question, as the student would enter it.
-fn right_answer(h: &Harness<'static, App>) -> Prediction {
-    let t = h.state().session().teaching().unwrap();
+fn right_answer(h: &Harness<'static, App>) -> Answer {
+    let t = h.state().session().teaching().followed().unwrap();
     let q = t.scene().question.clone().unwrap();
-    let s = *h.state().session().settings();
+    let s = *h.state().session().bench().settings();
     truth(q.ask, &s, &Readouts::compute(&s).unwrap())
         .unwrap()
         .value
@@ -91,7 +91,7 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
             h.get_by_label(&format!("Step {} of {}", i + 1, l.scenes.len()));
             let want = Link::parse(&scene.link, &Link::default()).unwrap().settings;
             assert_eq!(
-                *h.state().session().settings(),
+                *h.state().session().bench().settings(),
                 want,
                 "{at}: drawing the step changed its scenario"
             );
@@ -109,8 +109,8 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
                 "{at}: the readouts give the answer away"
             );
             match (q.ask, right_answer(&h)) {
-                (Ask::Fate, Prediction::Fate(o)) => h.get_by_label(o.label()).click(),
-                (Ask::Number { .. }, Prediction::Number(v)) => {
+                (Ask::Fate, Answer::Fate(o)) => h.get_by_label(o.label()).click(),
+                (Ask::Number { .. }, Answer::Number(v)) => {
                     h.get_by_role(egui::accesskit::Role::TextInput).click();
                     h.step();
                     h.get_by_role(egui::accesskit::Role::TextInput)
@@ -118,8 +118,8 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
                     h.step();
                     h.get_by_label("Commit").click();
                 }
-                (Ask::Boundary, Prediction::Boundary(x0c)) => {
-                    let s = *h.state().session().settings();
+                (Ask::Boundary, Answer::Boundary(x0c)) => {
+                    let s = *h.state().session().bench().settings();
                     h.state_mut().session_mut().set_settings(Settings {
                         x0: x0c * 1.02,
                         ..s
@@ -133,14 +133,21 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
             for _ in 0..3 {
                 h.step();
             }
-            let verdict = h.state().session().teaching().unwrap().verdict.clone();
+            let verdict = h
+                .state()
+                .session()
+                .teaching()
+                .followed()
+                .unwrap()
+                .verdict
+                .clone();
             assert!(
                 verdict.as_ref().is_some_and(|v| v.right),
                 "{at}: {verdict:?}"
             );
             h.get_by_label("Right.");
             assert!(h.query_by_label("Predict first").is_none(), "{at}");
-            assert!(h.state().session().run().playing(), "{at}");
+            assert!(h.state().session().bench().run().playing(), "{at}");
         }
     }
 }
@@ -150,7 +157,7 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
 fn a_wrong_prediction_is_told_and_can_be_retried() {
     let mut h = app(WIDE);
     open(&mut h, "third-order", 1);
-    let Prediction::Fate(right) = right_answer(&h) else {
+    let Answer::Fate(right) = right_answer(&h) else {
         panic!("a fate question")
     };
     let wrong = Outcome::ALL.into_iter().find(|o| *o != right).unwrap();
@@ -181,8 +188,8 @@ fn a_question_step_looks_as_committed() {
     h.step();
     h.hover_at(egui::pos2(5.0, 795.0));
     let s = h.state_mut().session_mut();
-    s.set_tab(hydroservo::session::Tab::Time);
-    s.run_mut().run_to_end();
+    s.view_mut().set_tab(hydroservo::session::Tab::Time);
+    s.bench_mut().run_mut().run_to_end();
     for _ in 0..4 {
         h.step();
     }
@@ -203,17 +210,17 @@ fn the_projector_look_and_the_scale() {
     h.key_press(egui::Key::P);
     h.step();
     h.step();
-    assert!(h.state().session().prefs().projector);
+    assert!(h.state().session().view().prefs().projector);
     let v = h.ctx.global_style().visuals.clone();
     assert_eq!(v.override_text_color, Some(egui::Color32::BLACK));
     assert_eq!(v.panel_fill, egui::Color32::WHITE);
     let s = h.state_mut().session_mut();
     let prefs = hydroservo::session::Prefs {
         scale: 1.5,
-        ..*s.prefs()
+        ..*s.view().prefs()
     };
     s.set_prefs(prefs);
-    s.run_mut().run_to_end();
+    s.bench_mut().run_mut().run_to_end();
     for _ in 0..6 {
         h.step();
     }
@@ -232,25 +239,25 @@ fn the_projector_look_and_the_scale() {
 fn reset_all_and_the_shortcuts() {
     let mut h = app(WIDE);
     open(&mut h, "backlash", 0);
-    let step = *h.state().session().settings();
+    let step = *h.state().session().bench().settings();
     let s = h.state_mut().session_mut();
     s.set_settings(Settings { h: 3e-4, ..step });
     h.step();
     h.get_by_label("Reset all").click();
     h.step();
-    assert_eq!(*h.state().session().settings(), step);
+    assert_eq!(*h.state().session().bench().settings(), step);
     h.state_mut()
         .session_mut()
         .set_settings(Settings { h: 3e-4, ..step });
     h.key_press_modifiers(egui::Modifiers::ALT, egui::Key::R);
     h.step();
-    assert_eq!(*h.state().session().settings(), step, "Alt+R");
+    assert_eq!(*h.state().session().bench().settings(), step, "Alt+R");
     h.key_press(egui::Key::PageDown);
     h.step();
-    assert_eq!(h.state().session().teaching().unwrap().step, 1);
+    assert_eq!(h.state().session().teaching().followed().unwrap().step, 1);
     h.key_press(egui::Key::PageUp);
     h.step();
-    assert_eq!(h.state().session().teaching().unwrap().step, 0);
+    assert_eq!(h.state().session().teaching().followed().unwrap().step, 0);
     h.key_press(egui::Key::Questionmark);
     h.step();
     h.step();
@@ -269,21 +276,21 @@ fn reset_all_and_the_shortcuts() {
     phone.step();
     phone.step();
     assert!(phone.query_by_label("Keyboard shortcuts").is_none());
-    let before = h.state().session().prefs().speed;
+    let before = h.state().session().view().prefs().speed;
     h.key_press(egui::Key::Num3);
     h.step();
-    let fast = h.state().session().prefs().speed;
+    let fast = h.state().session().view().prefs().speed;
     h.key_press(egui::Key::Num1);
     h.step();
-    let slow = h.state().session().prefs().speed;
+    let slow = h.state().session().view().prefs().speed;
     assert!(
         (fast / slow - 16.0).abs() < 1e-9,
         "{fast} {slow} (was {before})"
     );
-    let playing = h.state().session().run().playing();
+    let playing = h.state().session().bench().run().playing();
     h.key_press(egui::Key::Space);
     h.step();
-    assert_ne!(h.state().session().run().playing(), playing);
+    assert_ne!(h.state().session().bench().run().playing(), playing);
 }
 
 /// A file dropped on the window, as eframe reports it.
@@ -329,20 +336,20 @@ fn the_scenes_dialog_adds_and_imports() {
     h.get_by_label("Add scene").click();
     h.step();
     h.step();
-    assert_eq!(h.state().session().lecture().scenes.len(), 1);
+    assert_eq!(h.state().session().teaching().lecture().scenes.len(), 1);
     h.get_by_label("1. Growth");
     h.try_snapshot("scenes_dialog_wide").unwrap();
     let file = lessons::find("backlash").unwrap().to_json();
     drop_file(&mut h, "backlash.json", &file);
     h.get_by_label_contains("Imported 4 scenes from backlash.json");
-    let lecture = h.state().session().lecture().clone();
+    let lecture = h.state().session().teaching().lecture().clone();
     drop_file(&mut h, "broken.json", "{ \"format\": ");
     h.get_by_label_contains("broken.json was not imported");
-    assert_eq!(*h.state().session().lecture(), lecture);
+    assert_eq!(*h.state().session().teaching().lecture(), lecture);
     // The lesson's first scene, as a link, opens what the lesson does.
     let link = &lecture.scenes[0].link;
     let want = Link::parse(link, &Link::default()).unwrap();
     h.get_by_label("Present").click();
     h.step();
-    assert_eq!(*h.state().session().settings(), want.settings);
+    assert_eq!(*h.state().session().bench().settings(), want.settings);
 }

@@ -10,7 +10,7 @@
 
 use egui_kittest::Harness;
 use hydroservo::App;
-use hydroservo::session::studies::Budget;
+use hydroservo::session::progressive::Budget;
 use hydroservo::session::{AnalysisView, Prefs, Tab, ViewMode};
 
 const WIDE: egui::Vec2 = egui::vec2(1280.0, 800.0);
@@ -38,21 +38,25 @@ fn app(size: egui::Vec2, link: &str, tab: Tab, view: AnalysisView) -> Harness<'s
             s.set_prefs(Prefs {
                 mode: ViewMode::Instant,
                 tab,
-                ..*s.prefs()
+                ..*s.view().prefs()
             });
-            s.analysis().view = view;
+            s.view_mut().analysis_mut().view = view;
             // The literal axes' view is shown with the switching surface.
             if link.contains("axes=literal") {
-                let mut prefs = *s.prefs();
+                let mut prefs = *s.view().prefs();
                 prefs.phase.surface = true;
                 s.set_prefs(prefs);
             }
             app
         });
     let s = h.state_mut().session_mut();
-    s.run_mut().run_to_end();
-    let settings = *s.settings();
-    while s.analysis().advance(&settings, Budget::items(usize::MAX)) {}
+    s.bench_mut().run_mut().run_to_end();
+    let settings = *s.bench().settings();
+    while s
+        .view_mut()
+        .analysis_mut()
+        .advance(&settings, Budget::items(usize::MAX))
+    {}
     for _ in 0..6 {
         h.step();
     }

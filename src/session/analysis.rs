@@ -2,10 +2,11 @@
 //! (jobs of [`studies`], kept per parameter set and advanced a frame's budget at a time).
 //! The UI draws what is here and forwards a cancel; it computes nothing.
 
+use super::choice::AnalysisView;
 use super::keyed::Keyed;
-use super::link::AnalysisView;
+use super::progressive::{Budget, Progressive};
 use super::settings::Settings;
-use super::studies::{self, Budget, DfPart, PaperPart, Progressive, Sweep, spec};
+use super::studies::{self, DfPart, PaperPart, Sweep, spec};
 use crate::sim::paper::PaperValues;
 use crate::sim::sweep::{KtRow, VRow};
 use crate::sim::{InitialBacklash, PhysicalParams, Plant, SimError, sweep};

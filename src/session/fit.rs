@@ -2,9 +2,10 @@
 //! frame's budget at a time, cancellable), its result, and the settings it gives. The
 //! computation is the core's [`crate::sim::fit`]; the UI draws what is here.
 
+use super::file::{ReadError, RecordError};
+use super::progressive::Budget;
 use super::settings::{Settings, limits};
-use super::studies::Budget;
-use crate::sim::fit::{DataError, Fit, FitError, FitModel, FitOptions, Fitter, Measured, Progress};
+use crate::sim::fit::{Fit, FitError, FitModel, FitOptions, Fitter, Measured, Progress};
 use crate::sim::{Order, SimError};
 
 /// Which parameters the view fits.
@@ -45,8 +46,8 @@ pub struct FitView {
     /// The parameter set to fit.
     pub set: FitSet,
     loaded: Option<Loaded>,
-    /// Why the last file was refused (the record before it is kept).
-    refused: Option<String>,
+    /// The last file refused, with why (the record before it is kept).
+    refused: Option<(String, RecordError)>,
     job: Option<Fitter>,
     progress: f64,
     result: Option<Result<Fit, FitError>>,
@@ -61,7 +62,7 @@ pub struct FitView {
 impl FitView {
     /// Reads a file's bytes as a record. A file that cannot be read is refused with the
     /// line and the reason, and what was loaded before stays.
-    pub fn load(&mut self, name: &str, bytes: &[u8]) -> Result<usize, DataError> {
+    pub fn load(&mut self, name: &str, bytes: &[u8]) -> Result<usize, RecordError> {
         match Measured::from_bytes(bytes) {
             Ok(data) => {
                 let n = data.len();
@@ -75,10 +76,16 @@ impl FitView {
                 Ok(n)
             }
             Err(e) => {
-                self.refused = Some(format!("{name} was not loaded: {e}"));
+                let e = RecordError::Data(e);
+                self.refused = Some((name.to_owned(), e.clone()));
                 Err(e)
             }
         }
+    }
+
+    /// Says that the file `name` could not be read; what was loaded before stays.
+    pub fn refuse(&mut self, name: &str, why: ReadError) {
+        self.refused = Some((name.to_owned(), RecordError::Read(why)));
     }
 
     /// The record loaded.
@@ -86,9 +93,16 @@ impl FitView {
         self.loaded.as_ref()
     }
 
+    /// The last file refused and why, in words ("run.csv was not loaded: …").
+    pub fn refused(&self) -> Option<String> {
+        self.refused
+            .as_ref()
+            .map(|(name, e)| format!("{name} was not loaded: {e}"))
+    }
+
     /// Why the last file was refused.
-    pub fn refused(&self) -> Option<&str> {
-        self.refused.as_deref()
+    pub fn refusal(&self) -> Option<&RecordError> {
+        self.refused.as_ref().map(|(_, e)| e)
     }
 
     /// Starts fitting the record with the set chosen, from `settings`' physical data and

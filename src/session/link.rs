@@ -14,46 +14,9 @@
 //!   can read and names the others, so that a link made by a newer version (with keys this
 //!   one does not know) still opens its scenario.
 
-use serde::{Deserialize, Serialize};
-
-use super::prefs::{PhaseAxes, ViewMode};
+use super::choice::{AnalysisView, PhaseAxes, Tab, ViewMode};
 use super::settings::{Integrator, Settings, StartBacklash};
 use crate::sim::{Order, Rk4Backlash, SimError};
-
-/// What the central area shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Tab {
-    /// The time plots beside the 3D phase-space view.
-    #[default]
-    Both,
-    /// The time plots x(t), ẋ(t), ẍ(t).
-    Time,
-    /// The 3D phase-space view.
-    Phase,
-    /// The 2D projections y(x) and z(y).
-    Projections,
-    /// The analysis views: the paper's tables and figures, stability map, sweeps.
-    Analysis,
-    /// What explains the motion: the backlash's hysteresis loop, the return map and the
-    /// event log.
-    Motion,
-}
-
-/// Which analysis view is shown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum AnalysisView {
-    /// The paper's tables and figures.
-    #[default]
-    Paper,
-    /// The (h, x0) plane split by the critical line.
-    Map,
-    /// Limit cycle versus K·T, critical values versus v, with the DF prediction.
-    Sweeps,
-    /// The Nyquist curve and −1/N(A).
-    Describing,
-    /// Identification: h, v (or K, T, ζ) and x0 fitted to a measured response.
-    Fit,
-}
 
 /// The link values of the tabs (`tab=`).
 const TAB_KEYS: [(&str, Tab); 6] = [

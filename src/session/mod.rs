@@ -2,43 +2,57 @@
 //! computation the app makes; the egui layer ([`crate::ui`]) only draws it and forwards
 //! the user's input, so all of the behaviour here is tested natively without a window.
 //!
-//! - What the user sets: [`settings`] (the scenario, validated), [`prefs`] (how it is
-//!   shown), [`link`] (both as a shareable URL fragment), [`presets`] (the paper's cases).
-//! - What is computed: [`live`] (the run shown, advanced frame by frame), [`readouts`]
-//!   (limit cycle, critical values), [`pinned`] (runs kept for comparison), [`motion`]
-//!   (reversals, hysteresis path, caption, ghosts), [`analysis`]
-//!   (the analysis views' jobs) over [`studies`] (progressive computations and the
-//!   studies' ranges), exported as [`table`]s (CSV).
-//! - For drawing: [`decimate`] (thinning of time series) and [`phase`] (the axonometric
-//!   camera, axis scaling, dash splitting and thinning of the phase-space view).
-//! - Teaching: [`scene`] (scenes and sequences, their file and link codec), [`lessons`]
-//!   (the app's own sequences), [`teach`] (following a sequence, predictions and their
-//!   verdicts).
-//! - [`keyed`]: the one caching rule (a value kept with the key it was computed for).
+//! [`Session`] is a thin front over three parts, each owning its state and its verbs:
+//! - [`bench`]: the scenario set up and what is made of it: [`settings`] (validated),
+//!   [`run`] (the run shown, live or instant), [`readouts`] (limit cycle, critical values),
+//!   [`pinned`] (runs kept for comparison), [`motion`] (reversals, hysteresis path,
+//!   caption, ghosts), the cursor.
+//! - [`view`]: how it is looked at: [`prefs`] (tab, mode, speed, plot and 3D options,
+//!   look), the panels, [`analysis`] (the analysis views, their jobs over [`studies`] and
+//!   [`progressive`] computations, and [`fit`], the Fit to data view), the notice.
+//! - [`teach`]: the sequence followed (a lesson of [`lessons`], a lecture, a shared one),
+//!   the questions' answer key, the lecturer's scenes; over [`scene`] (scenes and
+//!   sequences, their file and link codec).
+//!
+//! Around them: [`link`] (the shareable URL fragment), [`choice`] (the short lists picked
+//! from), [`presets`] (the paper's cases), [`file`] (files that arrive), [`report`] (what
+//! the page's test hook reports), [`table`] (CSV exports), [`decimate`] and [`phase`]
+//! (thinning, the axonometric camera, dash splitting), and [`keyed`], the one caching
+//! rule (a value kept with the key it was computed for).
 
 pub mod analysis;
+pub mod bench;
+pub mod choice;
 pub mod decimate;
+pub mod file;
 pub mod fit;
 pub mod keyed;
 pub mod lessons;
 pub mod link;
-pub mod live;
 pub mod motion;
 pub mod phase;
 pub mod pinned;
 pub mod prefs;
 pub mod presets;
+pub mod progressive;
 pub mod readouts;
+pub mod report;
+pub mod run;
 pub mod scene;
 pub mod settings;
 mod state;
 pub mod studies;
 pub mod table;
 pub mod teach;
+pub mod view;
 
-pub use link::{AnalysisView, Link, LinkError, Tab};
-pub use live::{Run, Status};
-pub use prefs::{PhaseAxes, PhaseOptions, Prefs, ViewMode};
+pub use bench::{Bench, INSTANT_CALLS_PER_FRAME, MAX_FRAME_DT, THIS_RUN};
+pub use choice::{AnalysisView, Pace, PhaseAxes, Tab, ViewMode};
+pub use link::{Link, LinkError};
+pub use prefs::{PhaseOptions, Prefs};
 pub use readouts::Readouts;
+pub use run::{Run, Status, sample_at};
 pub use settings::{Integrator, Settings, StartBacklash};
-pub use state::{INSTANT_CALLS_PER_FRAME, MAX_FRAME_DT, Session, Stored, THIS_RUN, sample_at};
+pub use state::{Session, Stored};
+pub use teach::Teaching;
+pub use view::View;

@@ -5,8 +5,8 @@
 use std::collections::VecDeque;
 use std::fmt::Write as _;
 
-use super::live::Run;
 use super::readouts::Readouts;
+use super::run::Run;
 use super::settings::Settings;
 use crate::sim::analysis::Fate;
 use crate::sim::{Event, EventKind, Mode, Order, Sample};

@@ -4,8 +4,8 @@
 
 use std::fmt::Write as _;
 
-use super::live::{Run, Status};
 use super::presets;
+use super::run::{Run, Status};
 use super::settings::Settings;
 use crate::sim::Sample;
 

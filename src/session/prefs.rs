@@ -4,34 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::link::Tab;
+use super::choice::{Pace, PhaseAxes, Tab, ViewMode};
 use super::phase::Camera;
-use super::scene::Pace;
 use super::settings::motion_time_scale;
 use crate::sim::Plant;
 
-/// How the run is shown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum ViewMode {
-    /// Simulated time advances with the frames, slowed down by the speed factor.
-    #[default]
-    Live,
-    /// The whole run is computed at once whenever a setting changes.
-    Instant,
-}
-
 /// Slowest and fastest speed factors offered (simulated seconds per real second).
 pub const SPEED_RANGE: (f64, f64) = (1e-6, 1.0);
-
-/// Which derivatives the phase views plot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum PhaseAxes {
-    /// The paper's (x, y, z) = (x, ẋ, ẍ).
-    #[default]
-    Paper,
-    /// The literal reading of (x, ẏ, ż) = (x, ẍ, x⃛): the jerk x⃛ from the loop's equation.
-    Literal,
-}
 
 /// The 3D phase-space view's camera and drawing options.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -16,6 +16,7 @@
 use base64::Engine as _;
 use serde::{Deserialize, Serialize};
 
+use super::choice::Pace;
 use super::link::{Link, LinkError};
 use super::phase::Camera;
 use super::pinned::FigureSet;
@@ -57,19 +58,6 @@ impl Panels {
     pub fn is_default(&self) -> bool {
         *self == Self::default()
     }
-}
-
-/// The pace of the live run, PhET's three speeds, relative to the loop's own time scale
-/// (see [`super::prefs::pace_speed`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Pace {
-    /// A quarter of an oscillation a second.
-    Slow,
-    /// About one oscillation a second.
-    Normal,
-    /// About four oscillations a second.
-    Fast,
 }
 
 /// What a question asks for.
@@ -270,53 +258,6 @@ pub enum SceneError {
     /// A scene link's code that is not base64 of deflated JSON.
     #[error("the scenes in the link are damaged ({0})")]
     Code(&'static str),
-}
-
-/// The lecturer's own scenes, kept between visits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Lecture {
-    /// The sequence's title.
-    pub title: String,
-    /// The scenes, in order.
-    pub scenes: Vec<Scene>,
-}
-
-impl Default for Lecture {
-    fn default() -> Self {
-        Self {
-            title: "My lecture".to_owned(),
-            scenes: Vec::new(),
-        }
-    }
-}
-
-impl Lecture {
-    /// The id of a lecture's sequence.
-    pub const ID: &'static str = "lecture";
-
-    /// The scenes as a sequence, if there are any.
-    pub fn sequence(&self) -> Option<Sequence> {
-        (!self.scenes.is_empty()).then(|| Sequence::new(Self::ID, &self.title, self.scenes.clone()))
-    }
-
-    /// The lecture with what a damaged store could hold put right: scenes whose link does
-    /// not open, or with texts too long, left out; at most [`MAX_SCENES`].
-    #[must_use]
-    pub fn sanitized(self) -> Self {
-        let title: String = self.title.chars().take(MAX_TEXT).collect();
-        let scenes = self
-            .scenes
-            .into_iter()
-            .filter(|s| {
-                Sequence::new(Self::ID, "t", vec![s.clone()])
-                    .validate()
-                    .is_ok()
-            })
-            .take(MAX_SCENES)
-            .collect();
-        Self { title, scenes }
-    }
 }
 
 impl Sequence {

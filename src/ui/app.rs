@@ -1,13 +1,14 @@
 //! The eframe application: the [`Session`] it shows, the UI's own state, and the frame
 //! (panels and tabs laid out over the session).
 
-use super::analysis::{self, Action};
+use super::analysis::{self, Request};
 use super::bars::Toggles;
 use super::export::{self, Note};
-use super::hook::{self, Report, Telemetry};
-use super::keys::{self, Action as Key};
+use super::hook::{self, PageReport, Telemetry};
+use super::keys::{self, KeyAction};
 use super::scenes::{self, ScenesUi};
-use super::{bars, controls, phase, plots, teach, theme, web};
+use super::{bars, controls, files, phase, plots, teach, theme, web};
+use crate::session::file::Received;
 use crate::session::{Prefs, Session, Settings, Stored, Tab};
 
 /// Where the settings and preferences are kept between visits (eframe's storage: the
@@ -85,8 +86,8 @@ impl App {
     }
 
     /// What the app shows now, for the test hook.
-    pub fn report(&mut self, ctx: &egui::Context) -> Report {
-        Report::of(&mut self.session, &self.telemetry, ctx)
+    pub fn report(&mut self, ctx: &egui::Context) -> PageReport {
+        PageReport::of(&mut self.session, &self.telemetry, ctx)
     }
 
     /// The central area: the tab bar, then the tab (or, while a lesson's question is
@@ -94,20 +95,20 @@ impl App {
     fn central(&mut self, ui: &mut egui::Ui) {
         bars::tab_bar(ui, &mut self.session);
         ui.separator();
-        if self.session.outcome_hidden() {
+        if self.session.teaching().outcome_hidden() {
             teach::question_card(ui, &mut self.session);
             return;
         }
         let note = &self.export_note;
-        match self.session.prefs().tab {
+        match self.session.view().prefs().tab {
             Tab::Time => plots::time_view(ui, &mut self.session, &mut self.plot_cache, note),
             Tab::Phase => phase::phase_space_ui(ui, &mut self.session, note),
             Tab::Projections => phase::projections_ui(ui, &mut self.session),
             Tab::Analysis => {
                 let area = ui.available_rect_before_wrap();
                 match analysis::ui(ui, &mut self.session, note) {
-                    Some(Action::Load(next)) => self.session.load_from_analysis(next),
-                    Some(Action::Png(file)) => {
+                    Some(Request::Load(next)) => self.session.load_from_analysis(next),
+                    Some(Request::Png(file)) => {
                         export::request_png(ui.ctx(), area, file, note.clone());
                     }
                     None => {}
@@ -154,44 +155,61 @@ impl App {
             .default_size(width)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    let mut settings = *self.session.settings();
+                    let mut settings = *self.session.bench().settings();
                     controls::show(ui, &mut settings);
                     self.session.set_settings(settings);
                     // The readouts would give a lesson's answer away before it is asked.
-                    if self.session.panels().readouts && !self.session.outcome_hidden() {
+                    if self.session.view().panels().readouts
+                        && !self.session.teaching().outcome_hidden()
+                    {
                         ui.separator();
-                        controls::readouts(ui, self.session.readouts());
+                        controls::readouts(ui, self.session.bench_mut().readouts());
                     }
                 });
             });
     }
 
     /// Carries out a keyboard shortcut.
-    fn shortcut(&mut self, ctx: &egui::Context, action: Key) {
+    fn shortcut(&mut self, ctx: &egui::Context, action: KeyAction) {
         let s = &mut self.session;
         match action {
-            Key::TogglePlay => s.toggle_play(),
-            Key::Step => s.step(),
-            Key::NextSwitching => {
-                s.step_to_next_event();
+            KeyAction::TogglePlay => s.toggle_play(),
+            KeyAction::Step => s.bench_mut().step(),
+            KeyAction::NextSwitching => {
+                s.bench_mut().step_to_next_event();
             }
-            Key::PreviousSwitching => {
-                s.step_to_previous_event();
+            KeyAction::PreviousSwitching => {
+                s.bench_mut().step_to_previous_event();
             }
-            Key::Restart => s.restart(),
-            Key::ResetAll => s.reset_all(),
-            Key::NextStep => s.next_step(),
-            Key::PreviousStep => s.previous_step(),
-            Key::Projector => s.set_prefs(Prefs {
-                projector: !s.prefs().projector,
-                ..*s.prefs()
+            KeyAction::Restart => s.restart(),
+            KeyAction::ResetAll => s.reset_all(),
+            KeyAction::NextStep => s.next_step(),
+            KeyAction::PreviousStep => s.previous_step(),
+            KeyAction::Projector => s.set_prefs(Prefs {
+                projector: !s.view().prefs().projector,
+                ..*s.view().prefs()
             }),
-            Key::Fullscreen => web::toggle_fullscreen(ctx),
-            Key::Pace(p) => s.set_pace(p),
-            Key::Help => self.toggles.help = !self.toggles.help,
-            Key::Close => {
+            KeyAction::Fullscreen => web::toggle_fullscreen(ctx),
+            KeyAction::Pace(p) => s.set_pace(p),
+            KeyAction::Help => self.toggles.help = !self.toggles.help,
+            KeyAction::Close => {
                 self.toggles.help = false;
                 self.scenes.open = false;
+            }
+        }
+    }
+
+    /// Takes in the files that arrived (dropped, chosen): a record goes to the Fit to data
+    /// view, which says what became of it; a scene file's outcome is said in the scenes
+    /// dialog.
+    fn take_files(&mut self, ctx: &egui::Context) {
+        files::take_dropped(ctx);
+        for file in files::arrived(ctx) {
+            let name = file.name.clone();
+            match self.session.receive(file) {
+                Received::Scenes(outcome) => scenes::imported(&mut self.scenes, &name, outcome),
+                // Loaded or refused, the view shows it.
+                Received::Record(_) => {}
             }
         }
     }
@@ -227,7 +245,7 @@ impl eframe::App for App {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        let prefs = *self.session.prefs();
+        let prefs = *self.session.view().prefs();
         theme::apply_look(ui.ctx(), &mut self.look, prefs.projector, prefs.scale);
         egui::Panel::top("top_bar").show(ui, |ui| {
             bars::top_bar(ui, &mut self.session, &mut self.toggles);
@@ -237,16 +255,18 @@ impl eframe::App for App {
         });
         // A drag of a slider makes a family of ghosts (any drag does, but only a setting
         // changed under it leaves one).
-        self.session.set_dragging(ui.ctx().dragged_id().is_some());
+        self.session
+            .bench_mut()
+            .set_dragging(ui.ctx().dragged_id().is_some());
         let narrow = ui.available_width() < NARROW;
         if std::mem::take(&mut self.first_frame) && narrow {
             // A phone or a narrow window opens on the plots; the controls are one tap away.
             self.toggles.controls = false;
         }
-        if self.session.scene_generation() != self.scene_seen {
+        if self.session.teaching().scene_generation() != self.scene_seen {
             // A lesson step shows the panels it needs (on a phone the controls stay folded).
-            self.scene_seen = self.session.scene_generation();
-            self.toggles.controls = self.session.panels().controls && !narrow;
+            self.scene_seen = self.session.teaching().scene_generation();
+            self.toggles.controls = self.session.view().panels().controls && !narrow;
         }
         teach::lesson_panel(ui, &mut self.session);
         if self.toggles.controls {
@@ -254,8 +274,7 @@ impl eframe::App for App {
         }
         egui::CentralPanel::default().show(ui, |ui| self.central(ui));
         let ctx = ui.ctx().clone();
-        analysis::fit::take_files(&ctx, &mut self.session);
-        scenes::take_dropped(&ctx, &mut self.session, &mut self.scenes);
+        self.take_files(&ctx);
         self.scenes.open |= std::mem::take(&mut self.toggles.scenes);
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
         keys::help_window(&ctx, &mut self.toggles.help);

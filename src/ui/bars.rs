@@ -4,10 +4,11 @@
 use egui::Ui;
 
 use super::export::Note;
+use super::popup::menu;
 use super::theme::theme_choice;
 use super::{teach, web};
+use crate::session::Pace;
 use crate::session::prefs::{SCALE_RANGE, SPEED_RANGE, pace_speed};
-use crate::session::scene::Pace;
 use crate::session::{Prefs, Session, Status, Tab, ViewMode};
 
 /// What the bars open and close.
@@ -78,15 +79,9 @@ pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
     });
 }
 
-/// A menu button: one instance of egui's generic `menu_button` for every menu of the bar
-/// (each instance is about 20 KB of WebAssembly).
-pub fn menu(ui: &mut Ui, label: &str, add: &mut dyn FnMut(&mut Ui)) -> egui::Response {
-    ui.menu_button(label, |ui| add(ui)).response
-}
-
 /// The projector look, the scale of text and lines, the theme and full screen.
 fn look_controls(ui: &mut Ui, session: &mut Session) {
-    let mut prefs = *session.prefs();
+    let mut prefs = *session.view().prefs();
     ui.checkbox(&mut prefs.projector, "Projector look (P)")
         .on_hover_text("Light, high contrast, thicker lines: for a lecture hall");
     ui.add(
@@ -109,11 +104,11 @@ fn look_controls(ui: &mut Ui, session: &mut Session) {
 /// PhET's three speeds over the slow-motion factor: a quarter, one or four of the loop's
 /// oscillations a second.
 fn pace_buttons(ui: &mut Ui, session: &mut Session) {
-    let live = session.prefs().mode == ViewMode::Live;
-    let Ok(plant) = session.run().settings().plant() else {
+    let live = session.view().prefs().mode == ViewMode::Live;
+    let Ok(plant) = session.bench().run().settings().plant() else {
         return;
     };
-    let speed = session.prefs().speed;
+    let speed = session.view().prefs().speed;
     for (pace, label, tip) in [
         (
             Pace::Slow,
@@ -137,7 +132,7 @@ fn pace_buttons(ui: &mut Ui, session: &mut Session) {
 
 /// Live or instant.
 fn mode_switch(ui: &mut Ui, session: &mut Session) {
-    let mut mode = session.prefs().mode;
+    let mut mode = session.view().prefs().mode;
     let live = ui
         .selectable_value(&mut mode, ViewMode::Live, "Live")
         .on_hover_text("Simulated time advances as the page runs, slowed down by the speed factor");
@@ -146,18 +141,18 @@ fn mode_switch(ui: &mut Ui, session: &mut Session) {
         .selectable_value(&mut mode, ViewMode::Instant, "Instant")
         .on_hover_text("The whole run is computed at once whenever a setting changes");
     super::hook::note_rect(ui.ctx(), "mode Instant", instant.rect);
-    if mode != session.prefs().mode {
+    if mode != session.view().prefs().mode {
         session.set_prefs(Prefs {
             mode,
-            ..*session.prefs()
+            ..*session.view().prefs()
         });
     }
 }
 
 /// Play/pause, step and restart.
 fn play_buttons(ui: &mut Ui, session: &mut Session) {
-    let live = session.prefs().mode == ViewMode::Live;
-    let label = if session.run().playing() {
+    let live = session.view().prefs().mode == ViewMode::Live;
+    let label = if session.bench().run().playing() {
         "Pause"
     } else {
         "Play"
@@ -174,7 +169,7 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
         .on_hover_text("Advance by one output interval and pause (S)")
         .clicked()
     {
-        session.step();
+        session.bench_mut().step();
     }
     if ui
         .add_enabled(live, egui::Button::new("Next switching"))
@@ -184,7 +179,7 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
         )
         .clicked()
     {
-        session.step_to_next_event();
+        session.bench_mut().step_to_next_event();
     }
     if ui
         .button("Restart")
@@ -193,7 +188,7 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
     {
         session.restart();
     }
-    let what = if session.teaching().is_some() {
+    let what = if session.teaching().followed().is_some() {
         "Reset All: this step as it opened (Alt+R)"
     } else {
         "Reset All: the default scenario and view (Alt+R)"
@@ -205,8 +200,8 @@ fn play_buttons(ui: &mut Ui, session: &mut Session) {
 
 /// The speed factor and "keep running" (live view).
 fn speed_controls(ui: &mut Ui, session: &mut Session) {
-    let live = session.prefs().mode == ViewMode::Live;
-    let mut prefs = *session.prefs();
+    let live = session.view().prefs().mode == ViewMode::Live;
+    let mut prefs = *session.view().prefs();
     ui.add_enabled(
         live,
         egui::Slider::new(&mut prefs.speed, SPEED_RANGE.0..=SPEED_RANGE.1)
@@ -231,7 +226,7 @@ fn speed_controls(ui: &mut Ui, session: &mut Session) {
 /// The tabs of the central area.
 pub fn tab_bar(ui: &mut Ui, session: &mut Session) {
     ui.horizontal_wrapped(|ui| {
-        let mut tab = session.prefs().tab;
+        let mut tab = session.view().prefs().tab;
         for (t, label, tip) in [
             (
                 Tab::Both,
@@ -267,14 +262,14 @@ pub fn tab_bar(ui: &mut Ui, session: &mut Session) {
             let r = ui.selectable_value(&mut tab, t, label).on_hover_text(tip);
             super::hook::note_rect(ui.ctx(), &format!("tab {label}"), r.rect);
         }
-        session.set_tab(tab);
+        session.view_mut().set_tab(tab);
     });
 }
 
 /// The status bar: simulated time, the run's status, the last export's outcome and the
 /// link notice, each dismissable.
 pub fn status_bar(ui: &mut Ui, session: &mut Session, note: &Note) {
-    let run = session.run();
+    let run = session.bench().run();
     let status = run.status();
     let color = match status {
         Status::Diverged(_) | Status::Invalid(_) => ui.visuals().error_fg_color,
@@ -302,11 +297,11 @@ pub fn status_bar(ui: &mut Ui, session: &mut Session, note: &Note) {
             }
         });
     }
-    if let Some(notice) = session.notice().map(str::to_owned) {
+    if let Some(notice) = session.view().notice().map(str::to_owned) {
         ui.horizontal_wrapped(|ui| {
             ui.colored_label(ui.visuals().warn_fg_color, notice);
             if ui.small_button("Dismiss").clicked() {
-                session.dismiss_notice();
+                session.view_mut().dismiss_notice();
             }
         });
     }

@@ -2,28 +2,30 @@
 //!
 //! eframe does not expose the AccessKit tree to the DOM, so a browser test cannot find a
 //! slider by its label as the native kittest tests do. Instead, after every frame the app
-//! keeps a [`Report`]: the scenario it runs, the readouts (critical x0, limit-cycle
-//! amplitude…), the state of the run, the 3D view's camera, and where a few widgets are
-//! on the page. On the web, `window.hydroservo.report()` returns it as JSON (the wasm
-//! module's bindings, which index.html names `hydroservo`).
+//! keeps a [`PageReport`]: the session's own report ([`crate::session::report::Report`]:
+//! the scenario, the readouts, the run, the lesson, the fit…) and what only the UI knows:
+//! where a few widgets and plots are on the page, what the last 120 frames cost (eframe's
+//! CPU time of a frame, the app's part, the hook's), and the wasm memory. On the web,
+//! `window.hydroservo.report()` returns it as one JSON object (the wasm module's bindings,
+//! which index.html names `hydroservo`).
 //!
 //! It is read-only: nothing in it changes the app, and keeping it costs a few
-//! microseconds a frame. It also gives what the last 120 frames cost (eframe's CPU time of
-//! a frame: the app's logic, layout and painting). It is documented in the README ("Test hook").
+//! microseconds a frame. Its fields are documented in `docs/test-hook.md`.
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::session::{Readouts, Session, Settings};
+use crate::session::Session;
+use crate::session::report::Report;
 
 /// Where a widget is, in egui points (CSS pixels at the page's zoom 1):
 /// `[left, top, right, bottom]`.
 pub type Rect = [f32; 4];
 
-/// What the app shows after one frame.
+/// What the app shows after one frame: the session's report and what the UI knows.
 #[derive(Debug, Clone, Serialize)]
-pub struct Report {
+pub struct PageReport {
     /// Frames drawn since the app started.
     pub frames: u64,
     /// When the first frame had been laid out, in ms since the page's navigation started
@@ -32,42 +34,15 @@ pub struct Report {
     /// When the second frame started, in ms since navigation: the first one has been
     /// painted by then (web).
     pub first_paint_ms: Option<f64>,
-    /// The shareable link of the scenario and view (the page's URL fragment).
-    pub link: String,
-    /// The scenario.
-    pub scenario: Scenario,
-    /// The readouts (`{"Ok": …}`), or why there are none (`{"Err": "…"}`).
-    pub readouts: Result<Values, String>,
-    /// The live run.
-    pub run: RunState,
-    /// The 3D view's camera: yaw and pitch (rad) and zoom.
-    pub camera: [f64; 3],
-    /// The tab shown (its link value).
-    pub tab: String,
-    /// The notice in the status bar, if any (a link that could not be read…).
-    pub notice: Option<String>,
+    /// What the session shows (its keys at the top level of the JSON).
+    #[serde(flatten)]
+    pub session: Report,
     /// Where some widgets are, by name: the sliders by their label, and "Phase space view".
     pub widgets: BTreeMap<String, Rect>,
     /// Where some plots are and what they show, by name ("Stability map", "x(t)"…).
     pub plots: BTreeMap<String, PlotFrame>,
-    /// The events of the run shown so far (the newest 10 000).
-    pub events: Vec<EventReport>,
-    /// The instant the views mark, if any.
-    pub cursor: Option<CursorReport>,
     /// egui points per device pixel.
     pub pixels_per_point: f32,
-    /// The app's lessons.
-    pub lessons: Vec<LessonReport>,
-    /// The sequence followed and its step, if any.
-    pub lesson: Option<StepReport>,
-    /// The projector look is on.
-    pub projector: bool,
-    /// The scale of text and lines.
-    pub scale: f32,
-    /// The run is hidden until the step's question is answered.
-    pub outcome_hidden: bool,
-    /// `"live"` or `"instant"`.
-    pub mode: &'static str,
     /// eframe's CPU time of the last frames (its logic and paint), once there are any.
     pub frame_ms: Option<FrameTimes>,
     /// The app's own part of those frames (web, ms): its logic and layout, from the start
@@ -76,62 +51,9 @@ pub struct Report {
     pub app_ms: Option<FrameTimes>,
     /// What building this report cost, each frame (web, ms).
     pub hook_ms: Option<FrameTimes>,
-    /// The Fit to data view: the record loaded, the fit's progress and result.
-    pub fit: FitReport,
     /// The size of the WebAssembly memory (bytes): its high-water mark, since a wasm
     /// memory only grows. `None` natively.
     pub wasm_memory_bytes: Option<u64>,
-}
-
-/// The Fit to data view's state (SI units).
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
-pub struct FitReport {
-    /// The record's file name and samples, once one is loaded.
-    pub record: Option<(String, usize)>,
-    /// Why the last file was refused.
-    pub refused: Option<String>,
-    /// A fit is running.
-    pub running: bool,
-    /// The fraction done.
-    pub progress: f64,
-    /// The fitted values by key (h, v, K, T, zeta, x0), once a fit has ended.
-    pub estimates: BTreeMap<String, f64>,
-    /// The residual RMS (m).
-    pub rms: Option<f64>,
-    /// Why the fit failed.
-    pub error: Option<String>,
-    /// The longest single step of the last fit (ms).
-    pub longest_step_ms: f64,
-    /// The time the last fit's preparation took (ms).
-    pub preparing_ms: f64,
-}
-
-impl FitReport {
-    fn of(f: &crate::session::fit::FitView) -> Self {
-        let (estimates, rms, error) = match f.result() {
-            Some(Ok(fit)) => (
-                fit.estimates
-                    .iter()
-                    .map(|e| (e.key.name().to_owned(), e.value))
-                    .collect(),
-                Some(fit.rms),
-                None,
-            ),
-            Some(Err(e)) => (BTreeMap::new(), None, Some(e.to_string())),
-            None => (BTreeMap::new(), None, None),
-        };
-        Self {
-            record: f.loaded().map(|l| (l.name.clone(), l.data.len())),
-            refused: f.refused().map(str::to_owned),
-            running: f.running(),
-            progress: f.progress(),
-            estimates,
-            rms,
-            error,
-            longest_step_ms: 1e3 * f.step_times().0,
-            preparing_ms: 1e3 * f.step_times().1,
-        }
-    }
 }
 
 /// Frame CPU times (ms) over the last [`FRAME_WINDOW`] frames.
@@ -169,54 +91,6 @@ impl FrameTimes {
     }
 }
 
-/// A lesson: its link id, title and number of steps.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LessonReport {
-    /// `lesson=` of a link.
-    pub id: String,
-    /// The title.
-    pub title: String,
-    /// How many steps.
-    pub steps: usize,
-}
-
-/// The step of the sequence followed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StepReport {
-    /// The lesson's id (the sequence's, for a lecture).
-    pub id: String,
-    /// The sequence's title.
-    pub title: String,
-    /// The step, from 1.
-    pub step: usize,
-    /// How many steps.
-    pub steps: usize,
-    /// The step's title.
-    pub step_title: String,
-    /// Whether the step's question was answered right (once answered).
-    pub right: Option<bool>,
-}
-
-/// An event of the run, SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct EventReport {
-    /// When (s).
-    pub t: f64,
-    /// What happened: "reversal", "gap_reversal" or "closure".
-    pub kind: &'static str,
-    /// Position x (m).
-    pub x: f64,
-    /// Backlash output x_k after the event (m).
-    pub xk: f64,
-}
-
-/// The cursor's instant.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct CursorReport {
-    /// Run time (s).
-    pub t: f64,
-}
-
 /// A plot's data frame on the page and the ranges it shows.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct PlotFrame {
@@ -234,92 +108,6 @@ impl PlotFrame {
         let fx = ((x - x0) / (x1 - x0)) as f32;
         let fy = ((y - y0) / (y1 - y0)) as f32;
         [l + fx * (r - l), b - fy * (b - t)]
-    }
-}
-
-/// The scenario of the settings, in SI units.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Scenario {
-    /// 2 or 3.
-    pub order: u8,
-    /// Backlash half-width h (m).
-    pub h: f64,
-    /// Air volume ratio v (fraction).
-    pub v: f64,
-    /// Initial displacement x0 (m).
-    pub x0: f64,
-    /// Simulated duration (s).
-    pub duration: f64,
-    /// The run's output interval (s), when the settings are valid.
-    pub sample_interval: Option<f64>,
-    /// Gain K (1/s), time constant T (s) and damping ratio ζ (0 for second order).
-    pub plant: Option<[f64; 3]>,
-}
-
-/// The readouts' numbers (exact method), in SI units.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Values {
-    /// How the run from x0 ends: "converged", "diverged", "undecided", or the reason.
-    pub fate: String,
-    /// Second order: the limit cycle's amplitude (m) and period (s).
-    pub cycle: Option<[f64; 2]>,
-    /// Third order: the critical initial displacement (m).
-    pub x0_critical: Option<f64>,
-    /// Third order: the critical oscillation's amplitude (m) and period (s).
-    pub critical_orbit: Option<[f64; 2]>,
-}
-
-/// The live run's state.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct RunState {
-    /// The status line (playing, finished, stopped and why…).
-    pub status: String,
-    /// Simulated time reached (s).
-    pub time: f64,
-    /// The run reached its duration or stopped.
-    pub finished: bool,
-    /// Samples kept.
-    pub samples: usize,
-    /// The last sample: t (s), x (m), dx/dt (m/s), d²x/dt² (m/s²).
-    pub last: Option<[f64; 4]>,
-}
-
-impl Scenario {
-    /// The scenario of `s`.
-    pub fn of(s: &Settings) -> Self {
-        let plant = s.plant().ok();
-        Self {
-            order: s.order.number(),
-            h: s.h,
-            v: s.v,
-            x0: s.x0,
-            duration: s.duration,
-            sample_interval: plant
-                .as_ref()
-                .and_then(|p| s.options_for(p).ok())
-                .map(|o| o.sample_interval),
-            plant: plant.map(|p| [p.gain, p.time_constant, p.zeta]),
-        }
-    }
-}
-
-impl Values {
-    /// The numbers of the readouts.
-    pub fn of(r: &Readouts) -> Self {
-        Self {
-            fate: match &r.fate {
-                Some(Ok(f)) => format!("{f:?}").to_lowercase(),
-                Some(Err(e)) => e.to_string(),
-                None => crate::session::readouts::NO_BACKLASH.to_owned(),
-            },
-            cycle: r.cycle.map(|c| [c.amplitude, c.period]),
-            x0_critical: r.critical.as_ref().and_then(|c| c.x0_critical),
-            critical_orbit: r
-                .critical
-                .as_ref()
-                .and_then(|c| c.orbit)
-                .map(|o| [o.amplitude, o.period]),
-        }
     }
 }
 
@@ -450,81 +238,21 @@ impl Telemetry {
     }
 }
 
-impl Report {
-    /// What the app shows now: the session's state, the frames drawn, and the widgets
+impl PageReport {
+    /// What the app shows now: the session's report, the frames drawn, and the widgets
     /// noted in `ctx` this frame.
     pub fn of(session: &mut Session, telemetry: &Telemetry, ctx: &egui::Context) -> Self {
-        let readouts = session
-            .readouts()
-            .as_ref()
-            .map(Values::of)
-            .map_err(ToString::to_string);
-        let run = session.run();
-        let cam = session.prefs().phase.camera;
-        Report {
+        Self {
             frames: telemetry.frames,
             first_frame_ms: telemetry.first_frame_ms,
             first_paint_ms: telemetry.first_paint_ms,
-            link: session.link(),
-            scenario: Scenario::of(session.settings()),
-            readouts,
-            run: RunState {
-                status: run.status().describe(),
-                time: run.time(),
-                finished: run.finished(),
-                samples: run.samples().len(),
-                last: run.current().map(|s| [s.t, s.x, s.v, s.a]),
-            },
-            camera: [cam.yaw, cam.pitch, cam.zoom],
-            tab: session.prefs().tab.key().to_owned(),
-            notice: session.notice().map(str::to_owned),
+            session: Report::of(session),
             widgets: widgets(ctx),
             plots: plots(ctx),
-            events: session
-                .run()
-                .events()
-                .iter()
-                .map(|e| EventReport {
-                    t: e.t,
-                    kind: match e.kind {
-                        crate::sim::EventKind::Reversal { .. } => "reversal",
-                        crate::sim::EventKind::GapReversal => "gap_reversal",
-                        crate::sim::EventKind::Closure { .. } => "closure",
-                    },
-                    x: e.x,
-                    xk: e.xk,
-                })
-                .collect(),
-            cursor: session.cursor().map(|t| CursorReport { t }),
             pixels_per_point: ctx.pixels_per_point(),
-            lessons: session
-                .lessons()
-                .iter()
-                .map(|l| LessonReport {
-                    id: l.id.clone(),
-                    title: l.title.clone(),
-                    steps: l.scenes.len(),
-                })
-                .collect(),
-            lesson: session.teaching().map(|t| StepReport {
-                id: t.sequence.id.clone(),
-                title: t.sequence.title.clone(),
-                step: t.step + 1,
-                steps: t.steps(),
-                step_title: t.scene().title.clone(),
-                right: t.verdict.as_ref().map(|v| v.right),
-            }),
-            projector: session.prefs().projector,
-            scale: session.prefs().scale,
-            outcome_hidden: session.outcome_hidden(),
-            mode: match session.prefs().mode {
-                crate::session::ViewMode::Live => "live",
-                crate::session::ViewMode::Instant => "instant",
-            },
             frame_ms: FrameTimes::of(telemetry.frame_ms.iter().copied()),
             app_ms: FrameTimes::of(telemetry.app_ms.iter().copied()),
             hook_ms: FrameTimes::of(telemetry.hook_ms.iter().copied()),
-            fit: FitReport::of(&session.analysis().fit),
             wasm_memory_bytes: wasm_memory_bytes(),
         }
     }
@@ -548,18 +276,18 @@ fn wasm_memory_bytes() -> Option<u64> {
 
 #[cfg(target_arch = "wasm32")]
 thread_local! {
-    static LAST: std::cell::RefCell<Option<Report>> = const { std::cell::RefCell::new(None) };
+    static LAST: std::cell::RefCell<Option<PageReport>> = const { std::cell::RefCell::new(None) };
 }
 
 /// Keeps `report` as the last frame's (web; natively it is dropped).
-pub fn publish(report: Report) {
+pub fn publish(report: PageReport) {
     #[cfg(target_arch = "wasm32")]
     LAST.with(|last| *last.borrow_mut() = Some(report));
     #[cfg(not(target_arch = "wasm32"))]
     drop(report);
 }
 
-/// `window.hydroservo.report()`: the last frame's [`Report`] as JSON, or `{"frames":0}`
+/// `window.hydroservo.report()`: the last frame's [`PageReport`] as JSON, or `{"frames":0}`
 /// until the app has drawn its first frame.
 #[cfg(target_arch = "wasm32")]
 #[wasm_bindgen::prelude::wasm_bindgen(js_name = report)]

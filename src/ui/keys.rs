@@ -3,11 +3,11 @@
 
 use egui::{Key, Modifiers};
 
-use crate::session::scene::Pace;
+use crate::session::Pace;
 
 /// What a shortcut does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Action {
+pub enum KeyAction {
     /// Play or pause.
     TogglePlay,
     /// One output interval, then pause.
@@ -43,7 +43,7 @@ pub struct Shortcut {
     /// What they do.
     pub what: &'static str,
     /// The action.
-    pub action: Action,
+    pub action: KeyAction,
     /// The key presses that trigger it.
     pub presses: &'static [(Modifiers, Key)],
 }
@@ -57,79 +57,79 @@ pub const SHORTCUTS: [Shortcut; 13] = [
     Shortcut {
         keys: "Space",
         what: "Play or pause",
-        action: Action::TogglePlay,
+        action: KeyAction::TogglePlay,
         presses: &[(NONE, Key::Space)],
     },
     Shortcut {
         keys: "S",
         what: "Step: one output interval, then pause",
-        action: Action::Step,
+        action: KeyAction::Step,
         presses: &[(NONE, Key::S)],
     },
     Shortcut {
         keys: "N",
         what: "To the next switching of the play",
-        action: Action::NextSwitching,
+        action: KeyAction::NextSwitching,
         presses: &[(NONE, Key::N)],
     },
     Shortcut {
         keys: "B",
         what: "Back to the switching before",
-        action: Action::PreviousSwitching,
+        action: KeyAction::PreviousSwitching,
         presses: &[(NONE, Key::B)],
     },
     Shortcut {
         keys: "R",
         what: "Restart from x0",
-        action: Action::Restart,
+        action: KeyAction::Restart,
         presses: &[(NONE, Key::R)],
     },
     Shortcut {
         keys: "Alt+R",
         what: "Reset All: the lesson step as it opened, or the defaults",
-        action: Action::ResetAll,
+        action: KeyAction::ResetAll,
         presses: &[(ALT, Key::R)],
     },
     Shortcut {
         keys: "Page Down or Right arrow",
         what: "The lesson's next step (a presentation clicker's button)",
-        action: Action::NextStep,
+        action: KeyAction::NextStep,
         presses: &[(NONE, Key::PageDown), (NONE, Key::ArrowRight)],
     },
     Shortcut {
         keys: "Page Up or Left arrow",
         what: "The lesson's step before",
-        action: Action::PreviousStep,
+        action: KeyAction::PreviousStep,
         presses: &[(NONE, Key::PageUp), (NONE, Key::ArrowLeft)],
     },
     Shortcut {
         keys: "1, 2, 3",
         what: "Slow, normal or fast motion",
-        action: Action::Pace(Pace::Normal),
+        action: KeyAction::Pace(Pace::Normal),
         presses: &[],
     },
     Shortcut {
         keys: "P",
         what: "Projector look on or off",
-        action: Action::Projector,
+        action: KeyAction::Projector,
         presses: &[(NONE, Key::P)],
     },
     Shortcut {
         keys: "F",
         what: "Full screen on or off",
-        action: Action::Fullscreen,
+        action: KeyAction::Fullscreen,
         presses: &[(NONE, Key::F)],
     },
     Shortcut {
         keys: "?",
         what: "This list of shortcuts",
-        action: Action::Help,
+        action: KeyAction::Help,
         presses: &[(NONE, Key::Questionmark), (SHIFT, Key::Slash)],
     },
     Shortcut {
         keys: "Esc",
         what: "Close this list or the scenes dialog",
-        action: Action::Close,
+        action: KeyAction::Close,
         presses: &[(NONE, Key::Escape)],
     },
 ];
@@ -143,7 +143,7 @@ const PACES: [(Key, Pace); 3] = [
 
 /// The shortcuts pressed this frame (none while a text field or another widget has the
 /// keyboard: a focused slider keeps its arrow keys).
-pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
+pub fn pressed(ctx: &egui::Context) -> Vec<KeyAction> {
     let typing = ctx.egui_wants_keyboard_input() || ctx.memory(|m| m.focused().is_some());
     let mut out = Vec::new();
     ctx.input_mut(|i| {
@@ -151,7 +151,7 @@ pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
         for with_modifiers in [true, false] {
             for s in &SHORTCUTS {
                 // Esc closes the overlay even from a focused widget.
-                if typing && s.action != Action::Close {
+                if typing && s.action != KeyAction::Close {
                     continue;
                 }
                 let hit = s
@@ -167,7 +167,7 @@ pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
         if !typing {
             for (k, p) in PACES {
                 if i.consume_key(NONE, k) {
-                    out.push(Action::Pace(p));
+                    out.push(KeyAction::Pace(p));
                 }
             }
         }
@@ -177,7 +177,7 @@ pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
 
 /// The overlay listing the shortcuts (while `open`).
 pub fn help_window(ctx: &egui::Context, open: &mut bool) {
-    super::dialog::show(ctx, "Keyboard shortcuts", open, 560.0, |ui| {
+    super::popup::dialog(ctx, "Keyboard shortcuts", open, 560.0, |ui| {
         if ui.available_width() < 440.0 {
             // A phone: the keys above what they do, wrapped to the screen.
             for s in &SHORTCUTS {

@@ -22,7 +22,7 @@ pub enum Mark {
 
 /// One entry of a legend.
 #[derive(Debug, Clone)]
-pub struct Key {
+pub struct Entry {
     /// The series' name, as in the plot.
     pub name: String,
     /// Its colour.
@@ -31,7 +31,7 @@ pub struct Key {
     pub mark: Mark,
 }
 
-impl Key {
+impl Entry {
     /// A key.
     pub fn new(name: impl Into<String>, color: Color32, mark: Mark) -> Self {
         Self {
@@ -108,7 +108,7 @@ pub fn under(width: f32, series: &[&[[f64; 2]]]) -> bool {
 
 /// The keys of a plot as a row of marks and names, wrapped to the width available, for
 /// under a plot. Each key is one widget of known size, so that the row wraps.
-pub fn keys_row(ui: &mut Ui, keys: &[Key]) {
+pub fn keys_row(ui: &mut Ui, keys: &[Entry]) {
     ui.horizontal_wrapped(|ui| {
         ui.spacing_mut().item_spacing = vec2(12.0, 2.0);
         for k in keys {

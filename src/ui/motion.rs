@@ -9,7 +9,7 @@ use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points};
 use super::axis::Axes;
 use super::clip;
 use super::export::{self, Note};
-use super::legend::{self, Key, Mark};
+use super::legend::{self, Entry, Mark};
 use super::theme::{self, SERIES};
 use crate::session::Session;
 use crate::session::motion::{map_points, reversals};
@@ -64,7 +64,7 @@ pub fn event_steps(ui: &mut Ui, session: &mut Session) {
             )
             .clicked()
         {
-            session.step_to_previous_event();
+            session.bench_mut().step_to_previous_event();
         }
         if ui
             .button("Next switching")
@@ -74,12 +74,12 @@ pub fn event_steps(ui: &mut Ui, session: &mut Session) {
             )
             .clicked()
         {
-            session.step_to_next_event();
+            session.bench_mut().step_to_next_event();
         }
-        if let Some(t) = session.cursor() {
+        if let Some(t) = session.bench().cursor() {
             ui.label(format!("cursor at t = {:.5} ms", t * 1e3));
             if ui.small_button("Clear").clicked() {
-                session.set_cursor(None);
+                session.bench_mut().set_cursor(None);
             }
         }
     });
@@ -87,7 +87,7 @@ pub fn event_steps(ui: &mut Ui, session: &mut Session) {
 
 /// The run's caption in words.
 pub fn caption(ui: &mut Ui, session: &mut Session) {
-    for line in session.caption() {
+    for line in session.bench_mut().caption() {
         ui.label(line);
     }
 }
@@ -97,7 +97,7 @@ pub fn caption(ui: &mut Ui, session: &mut Session) {
 fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     ui.strong("The backlash: x_k against x");
     let path = session.hysteresis().to_vec();
-    let run = session.run();
+    let run = session.bench().run();
     let h = run.settings().h;
     let (lo, hi) = run
         .samples()
@@ -113,7 +113,7 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     let um = 1e6;
     let edge = ui.visuals().weak_text_color();
     let current = run.current();
-    let cursor = session.cursor_sample();
+    let cursor = session.bench().cursor_sample();
     let warn = ui.visuals().warn_fg_color;
     let plot = Plot::new("hysteresis loop")
         .width(size.x)
@@ -163,10 +163,10 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     legend::keys_row(
         ui,
         &[
-            Key::new(mode_name(Mode::Up), mode_color(Mode::Up), Mark::Line),
-            Key::new(mode_name(Mode::Down), mode_color(Mode::Down), Mark::Line),
-            Key::new(mode_name(Mode::Gap), mode_color(Mode::Gap), Mark::Line),
-            Key::new("edges x_k = x − h and x + h", edge, Mark::Dashed),
+            Entry::new(mode_name(Mode::Up), mode_color(Mode::Up), Mark::Line),
+            Entry::new(mode_name(Mode::Down), mode_color(Mode::Down), Mark::Line),
+            Entry::new(mode_name(Mode::Gap), mode_color(Mode::Gap), Mark::Line),
+            Entry::new("edges x_k = x − h and x + h", edge, Mark::Dashed),
         ],
     );
 }
@@ -184,10 +184,11 @@ fn mode_name(mode: Mode) -> &'static str {
 /// map's curve (exact), its fixed point and slope, the run's points and their cobweb.
 fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     ui.strong("The return map: amplitude at reversal n + 1 against reversal n");
-    let h = session.run().settings().h;
-    let rev = reversals(session.run().events());
+    let h = session.bench().run().settings().h;
+    let rev = reversals(session.bench().run().events());
     let steps = map_points(&rev, h);
     let cursor_point = session
+        .bench()
         .cursor()
         .and_then(|t| steps.iter().rfind(|m| m.t <= t).map(|m| m.p));
     let points: Vec<[f64; 2]> = steps.iter().map(|m| m.p).collect();
@@ -275,10 +276,10 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     legend::keys_row(
         ui,
         &[
-            Key::new("the map (exact)", SERIES[0], Mark::Line),
-            Key::new("A_n+1 = A_n", weak, Mark::Dashed),
-            Key::new("this run's reversals and cobweb", SERIES[2], Mark::Dot),
-            Key::new(fixed_name, SERIES[3], Mark::Dot),
+            Entry::new("the map (exact)", SERIES[0], Mark::Line),
+            Entry::new("A_n+1 = A_n", weak, Mark::Dashed),
+            Entry::new("this run's reversals and cobweb", SERIES[2], Mark::Dot),
+            Entry::new(fixed_name, SERIES[3], Mark::Dot),
         ],
     );
 }
@@ -300,7 +301,7 @@ const LOG_ROWS: usize = 14;
 
 /// The event log: every switching of the run shown; a click on a row marks its instant.
 fn event_log(ui: &mut Ui, session: &mut Session, note: &Note) {
-    let events: Vec<Event> = session.run().events().to_vec();
+    let events: Vec<Event> = session.bench().run().events().to_vec();
     ui.horizontal(|ui| {
         ui.strong(format!("Events of the run ({})", events.len()));
         if ui
@@ -311,7 +312,7 @@ fn event_log(ui: &mut Ui, session: &mut Session, note: &Note) {
             export::save_table(note, "events.csv", &Table::of_events(&events));
         }
     });
-    let cursor = session.cursor();
+    let cursor = session.bench().cursor();
     let row_h = ui.text_style_height(&egui::TextStyle::Body) + 4.0;
     let mut clicked = None;
     egui::ScrollArea::both()
@@ -351,6 +352,6 @@ fn event_log(ui: &mut Ui, session: &mut Session, note: &Note) {
                 });
         });
     if let Some(i) = clicked {
-        session.set_cursor(Some(events[i].t));
+        session.bench_mut().set_cursor(Some(events[i].t));
     }
 }

@@ -6,7 +6,7 @@ use egui::{Color32, Id, Ui};
 use egui_plot::{Line, Plot, PlotPoint, PlotPoints, Points, Polygon};
 
 use super::axis::{Axes, AxisSpec};
-use super::legend::{self, Key, Mark};
+use super::legend::{self, Entry, Mark};
 
 use super::export::{self, Note};
 use crate::session::decimate::{min_max, visible_range};
@@ -23,7 +23,7 @@ const X_SCALE: f64 = 1e6;
 const V_SCALE: f64 = 1e3;
 
 /// How the plots are shown this frame.
-pub struct View<'a> {
+pub struct PlotSetup<'a> {
     /// Overlay x_k(t) on x(t).
     pub show_xk: &'a mut bool,
     /// Follow the newest samples while playing.
@@ -154,7 +154,11 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
                 .on_hover_text("Save t, x, y, z, x_k of the run shown (run.csv)")
                 .clicked()
             {
-                export::save_table(note, "run.csv", &Table::of_samples(session.run().samples()));
+                export::save_table(
+                    note,
+                    "run.csv",
+                    &Table::of_samples(session.bench().run().samples()),
+                );
             }
             if ui
                 .small_button("PNG of the plots")
@@ -164,31 +168,34 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
                 export::request_png(ui.ctx(), area, "time-plots.png".to_owned(), note.clone());
             }
         });
-        let mut prefs = *session.prefs();
-        let follow = prefs.mode == ViewMode::Live && session.run().playing() && prefs.rolling;
+        let mut prefs = *session.view().prefs();
+        let follow =
+            prefs.mode == ViewMode::Live && session.bench().run().playing() && prefs.rolling;
         let window = session.window();
-        let caption = session.caption();
-        let scrub = !session.run().playing() || session.run().finished();
+        let caption = session.bench_mut().caption();
+        let scrub = !session.bench().run().playing() || session.bench().run().finished();
         let line = ui.text_style_height(&egui::TextStyle::Body) + 2.0;
         let below = line * caption.len() as f32 + if scrub { 26.0 } else { 0.0 };
-        let cursor = session.cursor();
-        let marks = session.prediction_marks();
+        let cursor = session.bench().cursor();
+        let marks = session
+            .teaching()
+            .prediction_marks(session.bench().settings().h);
         let hover = show(
             ui,
-            session.run(),
+            session.bench().run(),
             cache,
-            &mut View {
+            &mut PlotSetup {
                 show_xk: &mut prefs.show_xk,
                 rolling: &mut prefs.rolling,
                 follow,
                 window,
                 cursor,
-                ghosts: session.ghosts(),
+                ghosts: session.bench().ghosts(),
                 below,
                 marks: &marks,
             },
         );
-        session.set_hover(hover);
+        session.bench_mut().set_hover(hover);
         if scrub {
             scrubber(ui, session);
         }
@@ -201,7 +208,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
 
 /// Draws the three plots, filling the available space but `view.below`; returns the
 /// instant (s) hovered in any of them.
-pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut View<'_>) -> Option<f64> {
+pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut PlotSetup<'_>) -> Option<f64> {
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(view.show_xk, "Show x_k")
             .on_hover_text("Overlay the backlash output x_k(t), the position the feedback sees");
@@ -354,15 +361,15 @@ fn x_plot(
     let band = ui.visuals().selection.bg_fill.gamma_multiply(0.35);
     let band_edge = ui.visuals().selection.bg_fill.gamma_multiply(0.8);
     let current = run.current();
-    let mut keys = vec![Key::new("x", accent, Mark::Line)];
+    let mut keys = vec![Entry::new("x", accent, Mark::Line)];
     if show_xk {
-        keys.push(Key::new("x_k", xk_color, Mark::Line));
+        keys.push(Entry::new("x_k", xk_color, Mark::Line));
     }
     if h > 0.0 {
-        keys.push(Key::new("dead zone ±h", band_edge, Mark::Band));
+        keys.push(Entry::new("dead zone ±h", band_edge, Mark::Band));
     }
     if !ghosts.is_empty() {
-        keys.push(Key::new(
+        keys.push(Entry::new(
             "earlier runs of this drag",
             f.ghost_color,
             Mark::Line,
@@ -377,7 +384,7 @@ fn x_plot(
         }
     };
     for m in marks {
-        keys.push(Key::new(m.name, mark_color(m), Mark::Dashed));
+        keys.push(Entry::new(m.name, mark_color(m), Mark::Dashed));
     }
     let plot = f
         .plot(ui, "x(t)", AxisSpec::linear("x (µm)"))
@@ -453,12 +460,17 @@ fn one_series_plot<'a>(
 
 /// When the run is paused or done: a slider that moves the cursor through the run.
 fn scrubber(ui: &mut Ui, session: &mut Session) {
-    let end = session.run().time();
+    let end = session.bench().run().time();
     if end <= 0.0 {
         return;
     }
     // The instant set, not the one hovered (the slider would write that back).
-    let mut t = session.set_cursor_value().unwrap_or(end).clamp(0.0, end) * T_SCALE;
+    let mut t = session
+        .bench()
+        .placed_cursor()
+        .unwrap_or(end)
+        .clamp(0.0, end)
+        * T_SCALE;
     let r = ui
         .add(
             egui::Slider::new(&mut t, 0.0..=end * T_SCALE)
@@ -468,7 +480,7 @@ fn scrubber(ui: &mut Ui, session: &mut Session) {
         .on_hover_text("Move through the run: every view marks this instant");
     super::hook::note_rect(ui.ctx(), "Cursor t (ms)", r.rect);
     if r.changed() {
-        session.set_cursor(Some(t / T_SCALE));
+        session.bench_mut().set_cursor(Some(t / T_SCALE));
     }
 }
 

@@ -7,6 +7,7 @@ use egui::{RichText, Ui};
 use super::export::{self, Note};
 use super::web;
 use crate::session::Session;
+use crate::session::file::{Arrived, FileKind, ImportError, Received};
 use crate::session::teach::Source;
 
 /// What the window keeps between frames.
@@ -21,12 +22,7 @@ pub struct ScenesUi {
     pasted: String,
     /// The outcome of the last import, copy or export (error, words).
     message: Option<(bool, String)>,
-    /// Dropped files read (in the browser, asynchronously), waiting to be imported.
-    read: Read,
 }
-
-/// Files read: their names and contents, or why they could not be read.
-type Read = std::sync::Arc<egui::mutex::Mutex<Vec<(String, Result<Vec<u8>, String>)>>>;
 
 impl ScenesUi {
     /// Says the outcome of an action in the window.
@@ -35,59 +31,31 @@ impl ScenesUi {
     }
 }
 
-/// Imports a scene file dropped on the window; says how it went in `state`. Natively the
-/// file is read at once; the browser reads it asynchronously, and it is imported in the
-/// frame after.
-pub fn take_dropped(ctx: &egui::Context, session: &mut Session, state: &mut ScenesUi) {
-    for f in ctx.input(|i| i.raw.dropped_files.clone()) {
-        let name = f.path().file_name().map_or_else(
-            || "the file".to_owned(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        // A measured response is the Fit to data view's.
-        if crate::ui::analysis::fit::is_record(&name) {
-            continue;
-        }
-        #[cfg(not(target_arch = "wasm32"))]
-        state.read.lock().push((name, f.bytes()));
-        #[cfg(target_arch = "wasm32")]
-        {
-            let (read, ctx) = (state.read.clone(), ctx.clone());
-            wasm_bindgen_futures::spawn_local(async move {
-                let bytes = f.bytes_async().await;
-                read.lock().push((name, bytes));
-                ctx.request_repaint();
-            });
-        }
-    }
-    let done: Vec<_> = std::mem::take(&mut *state.read.lock());
-    for (name, bytes) in done {
-        state.open = true;
-        let text =
-            bytes.and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_owned()));
-        match text.map(|t| session.import_lecture(&t).map_err(|e| e.to_string())) {
-            Ok(Ok(n)) => state.say(false, format!("Imported {n} scenes from {name}.")),
-            Ok(Err(e)) | Err(e) => state.say(true, format!("{name} was not imported: {e}")),
-        }
+/// Says in the dialog, and opens it, what became of the scene file `name` taken in.
+pub fn imported(state: &mut ScenesUi, name: &str, outcome: Result<usize, ImportError>) {
+    state.open = true;
+    match outcome {
+        Ok(n) => state.say(false, format!("Imported {n} scenes from {name}.")),
+        Err(e) => state.say(true, format!("{name} was not imported: {e}")),
     }
 }
 
 /// The lecture scenes dialog (while open).
 pub fn window(ctx: &egui::Context, session: &mut Session, state: &mut ScenesUi, note: &Note) {
     let mut open = state.open;
-    super::dialog::show(ctx, "Lecture scenes", &mut open, 460.0, |ui| {
+    super::popup::dialog(ctx, "Lecture scenes", &mut open, 460.0, |ui| {
         body(ui, session, state, note);
     });
     state.open = open;
 }
 
 fn body(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note) {
-    let mut title = session.lecture().title.clone();
+    let mut title = session.teaching().lecture().title.clone();
     ui.horizontal(|ui| {
         let l = ui.label("Lecture");
         ui.text_edit_singleline(&mut title).labelled_by(l.id);
     });
-    session.set_lecture_title(&title);
+    session.teaching_mut().lecture_mut().set_title(&title);
     ui.separator();
     ui.label(RichText::new("Save what is shown now as a scene").strong());
     ui.horizontal(|ui| {
@@ -122,7 +90,17 @@ fn body(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note) {
     ui.separator();
     actions(ui, session, state, note);
     ui.separator();
-    let l = ui.label("Import: drop a scene file (.json) on the page, or paste one here:");
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Open scene file…")
+            .on_hover_text("Replaces the lecture's scenes by a file's; a file that cannot be read changes nothing")
+            .clicked()
+        {
+            super::files::choose(ui.ctx(), FileKind::Scenes);
+        }
+        ui.label("or drop a scene file (.json) on the page, or paste one here:");
+    });
+    let l = ui.label("Scene file's text");
     ui.add(
         egui::TextEdit::multiline(&mut state.pasted)
             .desired_rows(2)
@@ -134,12 +112,18 @@ fn body(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note) {
         .on_hover_text("Replaces the lecture's scenes; a file that cannot be read changes nothing")
         .clicked()
     {
-        match session.import_lecture(&state.pasted) {
-            Ok(n) => {
+        let pasted = Arrived {
+            name: "the text pasted".to_owned(),
+            kind: FileKind::Scenes,
+            contents: Ok(state.pasted.clone().into_bytes()),
+        };
+        match session.receive(pasted) {
+            Received::Scenes(Ok(n)) => {
                 state.pasted.clear();
                 state.say(false, format!("Imported {n} scenes."));
             }
-            Err(e) => state.say(true, format!("Not imported: {e}")),
+            Received::Scenes(Err(e)) => state.say(true, format!("Not imported: {e}")),
+            Received::Record(_) => {}
         }
     }
     if let Some((error, text)) = &state.message {
@@ -154,17 +138,18 @@ fn body(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note) {
 
 /// The scenes, each with show, up, down and delete.
 fn scene_list(ui: &mut Ui, session: &mut Session) {
-    let n = session.lecture().scenes.len();
+    let n = session.teaching().lecture().scenes.len();
     if n == 0 {
         ui.label(RichText::new("No scenes yet.").weak());
         return;
     }
     let presenting = session
         .teaching()
+        .followed()
         .filter(|t| t.source == Source::Lecture)
         .map(|t| t.step);
     for i in 0..n {
-        let scene = session.lecture().scenes[i].clone();
+        let scene = session.teaching().lecture().scenes[i].clone();
         ui.horizontal_wrapped(|ui| {
             let label = format!("{}. {}", i + 1, scene.title);
             let text = if presenting == Some(i) {
@@ -185,16 +170,16 @@ fn scene_list(ui: &mut Ui, session: &mut Session) {
                 .add_enabled(i > 0, egui::Button::new("Up").small())
                 .clicked()
             {
-                session.move_scene(i, true);
+                session.teaching_mut().lecture_mut().move_scene(i, true);
             }
             if ui
                 .add_enabled(i + 1 < n, egui::Button::new("Down").small())
                 .clicked()
             {
-                session.move_scene(i, false);
+                session.teaching_mut().lecture_mut().move_scene(i, false);
             }
             if ui.small_button("Delete").clicked() {
-                session.remove_scene(i);
+                session.teaching_mut().lecture_mut().remove_scene(i);
             }
         });
     }
@@ -202,7 +187,7 @@ fn scene_list(ui: &mut Ui, session: &mut Session) {
 
 /// Present, export, copy the link.
 fn actions(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note) {
-    let any = !session.lecture().scenes.is_empty();
+    let any = !session.teaching().lecture().scenes.is_empty();
     ui.horizontal_wrapped(|ui| {
         if ui
             .add_enabled(any, egui::Button::new("Present"))
@@ -215,7 +200,7 @@ fn actions(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note
             .add_enabled(any, egui::Button::new("Export file"))
             .on_hover_text("The scenes as a JSON file, to keep or to send")
             .clicked()
-            && let Some(json) = session.export_lecture()
+            && let Some(json) = session.teaching().lecture().export()
         {
             let outcome =
                 match export::save_bytes("lecture.json", json.as_bytes(), "application/json") {
@@ -228,7 +213,7 @@ fn actions(ui: &mut Ui, session: &mut Session, state: &mut ScenesUi, note: &Note
             .add_enabled(any, egui::Button::new("Copy link"))
             .on_hover_text("One link that opens all the scenes, for the students")
             .clicked()
-            && let Some(link) = session.lecture_link()
+            && let Some(link) = session.teaching().lecture().link()
         {
             let url = web::page_url(&link);
             ui.ctx().copy_text(url.clone());

@@ -5,7 +5,7 @@ use egui::{RichText, Ui};
 
 use crate::session::Session;
 use crate::session::scene::{Ask, Question};
-use crate::session::teach::{Outcome, Prediction, Verdict};
+use crate::session::teach::{Answer, Outcome, Verdict};
 
 /// Windows at least this wide (points) show the lesson beside the views; narrower ones
 /// above them.
@@ -14,8 +14,8 @@ pub const BESIDE: f32 = 1100.0;
 /// The Lessons menu: each lesson (its summary as the tooltip) from its first step; and,
 /// in a sequence, leaving it.
 pub fn lessons_menu(ui: &mut Ui, session: &mut Session, show_scenes: &mut bool) {
-    super::bars::menu(ui, "Lessons", &mut |ui| {
-        for l in session.lessons() {
+    super::popup::menu(ui, "Lessons", &mut |ui| {
+        for l in session.teaching().lessons() {
             if ui.button(&l.title).on_hover_text(&l.summary).clicked() {
                 let id = l.id.clone();
                 session.open_lesson(&id, 0);
@@ -31,7 +31,7 @@ pub fn lessons_menu(ui: &mut Ui, session: &mut Session, show_scenes: &mut bool) 
             *show_scenes = true;
             ui.close();
         }
-        if session.teaching().is_some() && ui.button("Leave the lesson").clicked() {
+        if session.teaching().followed().is_some() && ui.button("Leave the lesson").clicked() {
             session.leave_sequence();
             ui.close();
         }
@@ -42,7 +42,7 @@ pub fn lessons_menu(ui: &mut Ui, session: &mut Session, show_scenes: &mut bool) 
 /// The lesson panel: beside the views on wide windows, above them on narrow ones. Nothing
 /// when no sequence is followed.
 pub fn lesson_panel(ui: &mut Ui, session: &mut Session) {
-    if session.teaching().is_none() {
+    if session.teaching().followed().is_none() {
         return;
     }
     if ui.available_width() >= BESIDE {
@@ -65,7 +65,7 @@ pub fn lesson_panel(ui: &mut Ui, session: &mut Session) {
 
 /// The lesson's title, the step and its words, back and next, the verdict.
 fn lesson_body(ui: &mut Ui, session: &mut Session) {
-    let Some(t) = session.teaching() else {
+    let Some(t) = session.teaching().followed() else {
         return;
     };
     let (title, step, steps) = (t.sequence.title.clone(), t.step, t.steps());
@@ -140,7 +140,7 @@ fn verdict_ui(ui: &mut Ui, session: &mut Session, v: &Verdict) {
         .button("Try again")
         .on_hover_text("Hide the run and ask again")
         .clicked()
-        && let Some(step) = session.teaching().map(|t| t.step)
+        && let Some(step) = session.teaching().followed().map(|t| t.step)
     {
         session.go_to_step(step);
     }
@@ -149,7 +149,11 @@ fn verdict_ui(ui: &mut Ui, session: &mut Session, v: &Verdict) {
 /// The card that stands in for the views while the step's question is unanswered: the
 /// question, and the choices to commit to.
 pub fn question_card(ui: &mut Ui, session: &mut Session) {
-    let Some(q) = session.teaching().and_then(|t| t.scene().question.clone()) else {
+    let Some(q) = session
+        .teaching()
+        .followed()
+        .and_then(|t| t.scene().question.clone())
+    else {
         return;
     };
     super::hook::note_rect(ui.ctx(), "Question", ui.max_rect());
@@ -172,14 +176,15 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
                 let b = egui::Button::new(RichText::new(o.label()).size(18.0))
                     .min_size(egui::vec2(220.0, 0.0));
                 if ui.add(b).clicked() {
-                    session.predict(Prediction::Fate(o));
+                    session.predict(Answer::Fate(o));
                 }
                 ui.add_space(4.0);
             }
         }
         Ask::Number { quantity } => {
             // One answer a step shown: a new step (or a retry) starts empty.
-            let id = egui::Id::unique("hydroservo::teach::number").with(session.scene_generation());
+            let id = egui::Id::unique("hydroservo::teach::number")
+                .with(session.teaching().scene_generation());
             let mut text = ui.data_mut(|d| d.get_temp::<String>(id).unwrap_or_default());
             let value = text.trim().replace(',', ".").parse::<f64>().ok();
             let ok = value.is_some_and(|v| v.is_finite() && v > 0.0);
@@ -198,7 +203,7 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
                         && (commit.clicked() || entered)
                         && let Some(v) = value
                     {
-                        session.predict(Prediction::Number(v));
+                        session.predict(Answer::Number(v));
                     }
                 })
             });
@@ -208,7 +213,7 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
             ui.data_mut(|d| d.insert_temp(id, text));
         }
         Ask::Boundary => {
-            let s = *session.settings();
+            let s = *session.bench().settings();
             let mut x0 = s.x0 * 1e6;
             let span = super::controls::x0_span(s.h);
             let moved = ui
@@ -219,7 +224,7 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
             if moved {
                 session.set_settings(crate::session::Settings { x0: x0 * 1e-6, ..s });
             }
-            let s = *session.settings();
+            let s = *session.bench().settings();
             ui.label(format!(
                 "x0 = {:.1} µm = {:.2}·h (the x0 slider of the controls sets it too).",
                 s.x0 * 1e6,
@@ -232,7 +237,7 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
                 )
                 .clicked()
             {
-                session.predict(Prediction::Boundary(s.x0.abs()));
+                session.predict(Answer::Boundary(s.x0.abs()));
             }
         }
     }

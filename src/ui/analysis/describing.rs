@@ -12,7 +12,7 @@ use crate::session::studies::{DfPart, DfPicture, ExactAmplitude};
 use crate::sim::{Order, describing};
 use crate::ui::axis::Axes;
 use crate::ui::clip;
-use crate::ui::legend::{self, Key, Mark};
+use crate::ui::legend::{self, Entry, Mark};
 use crate::ui::theme::{self, SERIES};
 
 /// The describing-function view of the settings' linear element.
@@ -161,9 +161,9 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
         legend::keys_row(
             ui,
             &[
-                Key::new("G(jω)", SERIES[0], Mark::Line),
-                Key::new("−1/N(A)", SERIES[2], Mark::Dashed),
-                Key::new("intersections", SERIES[3], Mark::Dot),
+                Entry::new("G(jω)", SERIES[0], Mark::Line),
+                Entry::new("−1/N(A)", SERIES[2], Mark::Dashed),
+                Entry::new("intersections", SERIES[3], Mark::Dot),
             ],
         );
     }

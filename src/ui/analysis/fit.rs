@@ -4,108 +4,19 @@
 //! loads the fitted scenario into the controls. The fit is the session's
 //! ([`crate::session::fit`]), advanced a frame's budget at a time.
 
-use std::sync::Arc;
-
 use egui::Ui;
-use egui::mutex::Mutex;
 
-use super::{Action, Figure, Series, error_label};
+use super::{Chart, Request, Series, error_label};
+use crate::session::Settings;
 use crate::session::analysis::Analysis;
+use crate::session::file::FileKind;
 use crate::session::fit::{FitSet, FitView};
-use crate::session::{Session, Settings};
 use crate::sim::fit::{Fit, FitError, Key};
 use crate::ui::axis::Axes;
 use crate::ui::theme::SERIES;
 
-/// Files read and waiting to be loaded: (name, bytes or why they could not be read). The
-/// browser reads a chosen or dropped file asynchronously, so the file arrives in a later
-/// frame; natively it is read at once.
-type Inbox = Arc<Mutex<Vec<(String, Result<Vec<u8>, String>)>>>;
-
-fn inbox(ctx: &egui::Context) -> Inbox {
-    ctx.data_mut(|d| {
-        d.get_temp_mut_or_default::<Inbox>(egui::Id::unique("hydroservo::fit::inbox"))
-            .clone()
-    })
-}
-
-/// Whether a dropped file is a record for this view (by its name).
-pub fn is_record(name: &str) -> bool {
-    std::path::Path::new(name).extension().is_some_and(|e| {
-        ["csv", "txt", "tsv"]
-            .iter()
-            .any(|x| e.eq_ignore_ascii_case(x))
-    })
-}
-
-/// Loads the records dropped on the window or chosen in the browser's file chooser, and
-/// shows the view. Called every frame by the app.
-pub fn take_files(ctx: &egui::Context, session: &mut Session) {
-    let inbox = inbox(ctx);
-    for f in ctx.input(|i| i.raw.dropped_files.clone()) {
-        let name = f.path().file_name().map_or_else(
-            || "the file".to_owned(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        if !is_record(&name) {
-            continue;
-        }
-        #[cfg(not(target_arch = "wasm32"))]
-        inbox.lock().push((name, f.bytes()));
-        #[cfg(target_arch = "wasm32")]
-        {
-            let (inbox, ctx) = (inbox.clone(), ctx.clone());
-            wasm_bindgen_futures::spawn_local(async move {
-                let bytes = f.bytes_async().await;
-                inbox.lock().push((name, bytes));
-                ctx.request_repaint();
-            });
-        }
-    }
-    let arrived: Vec<_> = std::mem::take(&mut *inbox.lock());
-    for (name, bytes) in arrived {
-        match bytes {
-            Ok(b) => {
-                // A refused file is said in the view (`FitView::refused`).
-                let _ = session.load_record(&name, &b);
-            }
-            Err(e) => {
-                let _ = session.load_record(&name, &[]);
-                log::warn!("{name} could not be read: {e}");
-            }
-        }
-    }
-}
-
-/// Opens the platform's file chooser; the file chosen arrives through the inbox.
-fn choose_file(ctx: &egui::Context) {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let picked = rfd::FileDialog::new()
-            .set_title("Open a measured response")
-            .add_filter("CSV", &["csv", "txt", "tsv"])
-            .pick_file();
-        if let Some(path) = picked {
-            let name = path.file_name().map_or_else(
-                || "the file".to_owned(),
-                |n| n.to_string_lossy().into_owned(),
-            );
-            let bytes = std::fs::read(&path).map_err(|e| e.to_string());
-            inbox(ctx).lock().push((name, bytes));
-        }
-    }
-    #[cfg(target_arch = "wasm32")]
-    crate::ui::web::choose_file(".csv,.txt,.tsv,text/csv,text/plain", {
-        let (inbox, ctx) = (inbox(ctx), ctx.clone());
-        move |name, bytes| {
-            inbox.lock().push((name, bytes));
-            ctx.request_repaint();
-        }
-    });
-}
-
 /// Draws the view; returns a scenario to load into the controls.
-pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> {
+pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request> {
     let f = &mut a.fit;
     ui.label(
         "Fit the loop to a measured response: a CSV file with a header naming a time and a \
@@ -119,7 +30,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> 
             .on_hover_text("Choose a file of a measured response (or drop it on the window)");
         crate::ui::hook::note_rect(ui.ctx(), "Open CSV", open.rect);
         if open.clicked() {
-            choose_file(ui.ctx());
+            crate::ui::files::choose(ui.ctx(), FileKind::Record);
         }
         ui.label("or drop a .csv file on the window.");
     });
@@ -159,7 +70,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Action> 
                         );
                         crate::ui::hook::note_rect(ui.ctx(), "Load into the controls", load.rect);
                         if load.clicked() {
-                            action = Some(Action::Load(s));
+                            action = Some(Request::Load(s));
                         }
                     }
                     Err(e) => {
@@ -299,7 +210,7 @@ fn points(t: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
 
 fn plot_record(ui: &mut Ui, f: &FitView) {
     let Some(l) = f.loaded() else { return };
-    Figure::new("fit record", Axes::linear("t (ms)", "x (µm)"), 260.0)
+    Chart::new("fit record", Axes::linear("t (ms)", "x (µm)"), 260.0)
         .with(Series::line(
             "measured",
             points(&l.data.t, &l.data.x),
@@ -321,12 +232,12 @@ fn plots(ui: &mut Ui, f: &FitView, fit: &Fit) {
     } else {
         Series::line("measured", measured, SERIES[0])
     };
-    Figure::new("fit overlay", Axes::linear("t (ms)", "x (µm)"), 240.0)
+    Chart::new("fit overlay", Axes::linear("t (ms)", "x (µm)"), 240.0)
         .with(measured)
         .with(Series::dashed("fitted", fitted, SERIES[1]))
         .linked(link)
         .show(ui);
-    Figure::new(
+    Chart::new(
         "fit residuals",
         Axes::linear("t (ms)", "residual (µm)"),
         140.0,

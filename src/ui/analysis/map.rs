@@ -5,7 +5,7 @@
 use egui::{Color32, Ui};
 use egui_plot::{FilledArea, Line, LineStyle, Plot, PlotPoints};
 
-use super::{Action, Figure, Marker, Series, csv_button, error_label, progress};
+use super::{Chart, Marker, Request, Series, csv_button, error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::spec;
@@ -14,14 +14,14 @@ use crate::sim::sweep::VRow;
 use crate::sim::{Order, SimError};
 use crate::ui::axis::{Axes, AxisSpec};
 use crate::ui::export::Note;
-use crate::ui::legend::{self, Key, Mark};
+use crate::ui::legend::{self, Entry, Mark};
 use crate::ui::theme::SERIES;
 
 /// The largest h of the plane (µm).
 const H_MAX: f64 = 50.0;
 
 /// Draws the map; a click on the plane asks to load that scenario.
-pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) -> Option<Action> {
+pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) -> Option<Request> {
     // The line of the settings' v is drawn bold with its unstable region.
     let here = a.row_at(s).clone();
     let job = match a.v_job(s) {
@@ -63,7 +63,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) -> Option<Ac
         }
         .validated()
         .ok()
-        .map(Action::Load),
+        .map(Request::Load),
         _ => None,
     };
     ui.heading("Critical x0/h versus v, with the Hurwitz boundary v*");
@@ -131,10 +131,10 @@ fn plane_plot(
         if let Some((v, k)) = bold {
             let (xs, lo, hi) = unstable_region(k, H_MAX, top);
             let name = format!("unstable at v = {:.2} %", v * 100.0);
-            keys.push(Key::new(name.clone(), shade, Mark::Band));
+            keys.push(Entry::new(name.clone(), shade, Mark::Band));
             pu.add(FilledArea::new(name, &xs, &lo, &hi).fill_color(shade));
             let name = format!("critical x0 at v = {:.2} %", v * 100.0);
-            keys.push(Key::new(name.clone(), red, Mark::Line));
+            keys.push(Entry::new(name.clone(), red, Mark::Line));
             pu.add(
                 Line::new(name, PlotPoints::from(vec![[0.0, 0.0], [H_MAX, k * H_MAX]]))
                     .width(3.0)
@@ -144,7 +144,7 @@ fn plane_plot(
         for (i, (v, k)) in shown.iter().enumerate() {
             let name = format!("v = {:.2} %", v * 100.0);
             let color = SERIES[i % SERIES.len()];
-            keys.push(Key::new(name.clone(), color, Mark::Dashed));
+            keys.push(Entry::new(name.clone(), color, Mark::Dashed));
             pu.add(
                 Line::new(name, PlotPoints::from(vec![[0.0, 0.0], [H_MAX, k * H_MAX]]))
                     .color(color)
@@ -168,7 +168,7 @@ fn ratio_plot(ui: &mut Ui, rows: &[(f64, Result<VRow, SimError>)], s: &Settings)
         .iter()
         .filter_map(|(v, r)| r.as_ref().ok()?.x0_critical_ratio.map(|k| [v * 100.0, k]))
         .collect();
-    let mut fig = Figure::new(
+    let mut fig = Chart::new(
         "map v axis",
         Axes::new(AxisSpec::linear("v (%)"), AxisSpec::log("x0_c/h")),
         220.0,

@@ -16,8 +16,8 @@ use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points, VLine};
 
 use super::axis::{Axes, Scale};
 use super::export::{self, Note};
-use super::legend::{self, Key, Mark};
-use crate::session::studies::Progressive;
+use super::legend::{self, Entry, Mark};
+use crate::session::progressive::Progressive;
 use crate::session::table::Table;
 use crate::session::{AnalysisView, Session, Settings};
 
@@ -28,7 +28,7 @@ pub mod paper;
 pub mod sweeps;
 
 /// What the views ask the app to do.
-pub enum Action {
+pub enum Request {
     /// Load these settings into the simulation view.
     Load(Settings),
     /// Save the analysis area as a PNG of this name.
@@ -37,9 +37,9 @@ pub enum Action {
 
 /// Draws the Analysis tab: the view picker, then the view chosen; returns what the app
 /// should do.
-pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Action> {
+pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Request> {
     let mut png = None;
-    let a = session.analysis();
+    let a = session.view_mut().analysis_mut();
     ui.horizontal_wrapped(|ui| {
         for (v, label, tip) in [
             (
@@ -76,17 +76,17 @@ pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Action> {
             .on_hover_text("Save what this view shows as a PNG image")
             .clicked()
         {
-            png = Some(Action::Png(format!("{}.png", file_stem(a.view))));
+            png = Some(Request::Png(format!("{}.png", file_stem(a.view))));
         }
     });
     ui.separator();
     let view = a.view;
-    let settings = *session.settings();
+    let settings = *session.bench().settings();
     let mut action = None;
     egui::ScrollArea::vertical()
         .auto_shrink([false, false])
         .show(ui, |ui| {
-            let a = session.analysis();
+            let a = session.view_mut().analysis_mut();
             match view {
                 AnalysisView::Paper => paper::ui(ui, a, &settings, note),
                 AnalysisView::Map => action = map::ui(ui, a, &settings, note),
@@ -210,7 +210,7 @@ pub(super) struct Marker {
 /// A plot of the analysis views: its axes (linear or log), series and markers, the
 /// legend in the corner the data leave empty (under the plot when narrow), the hover
 /// readout in the values shown, and an x axis optionally linked with other figures'.
-pub(super) struct Figure {
+pub(super) struct Chart {
     /// The plot's id.
     pub id: String,
     /// Its axes.
@@ -225,7 +225,7 @@ pub(super) struct Figure {
     pub link_x: Option<egui::Id>,
 }
 
-impl Figure {
+impl Chart {
     /// A figure of `height` points.
     pub fn new(id: impl Into<String>, axes: Axes, height: f32) -> Self {
         Self {
@@ -321,7 +321,7 @@ impl Figure {
         let response = plot
             .show(ui, |pu| {
                 for (s, pts) in self.series.iter().zip(plotted) {
-                    keys.push(Key::new(s.name.clone(), s.color, s.mark));
+                    keys.push(Entry::new(s.name.clone(), s.color, s.mark));
                     match s.mark {
                         Mark::Dot => pu.add(
                             Points::new(s.name.clone(), PlotPoints::from(pts))
@@ -345,7 +345,7 @@ impl Figure {
                         continue;
                     };
                     let mark = if m.dashed { Mark::Dashed } else { Mark::Line };
-                    keys.push(Key::new(m.name.clone(), m.color, mark));
+                    keys.push(Entry::new(m.name.clone(), m.color, mark));
                     let line = VLine::new(m.name.clone(), x).color(m.color);
                     pu.add(if m.dashed {
                         line.style(LineStyle::Dashed { length: 4.0 })

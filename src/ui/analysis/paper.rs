@@ -4,7 +4,7 @@
 
 use egui::{RichText, Ui};
 
-use super::{Figure, Series, csv_button, error_label, progress};
+use super::{Chart, Series, csv_button, error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::PaperPart;
@@ -148,7 +148,7 @@ fn figs_4_6(ui: &mut Ui, c: &[(f64, Plant)], note: &Note) {
                 .collect();
             ui.vertical(|ui| {
                 ui.set_width(w);
-                Figure::new(format!("fig4-6 {k}"), Axes::linear("v (%)", unit), 200.0)
+                Chart::new(format!("fig4-6 {k}"), Axes::linear("v (%)", unit), 200.0)
                     .with(Series::line(format!("{name} (formulas)"), line, SERIES[0]))
                     .with(Series::dots("Table 1", printed, SERIES[2]))
                     .show(ui);
@@ -184,7 +184,7 @@ fn fig10(ui: &mut Ui, rows: &[HRow]) {
         .filter_map(|r| r.amplitude.map(|a| [r.h * 1e6, a * 1e6]))
         .collect();
     let printed: Vec<[f64; 2]> = paper::TABLE3.iter().map(|[h, a]| [*h, a * 10.0]).collect();
-    Figure::new("fig10", Axes::linear("h (µm)", "A (µm)"), 260.0)
+    Chart::new("fig10", Axes::linear("h (µm)", "A (µm)"), 260.0)
         .with(Series::line("computed", line, SERIES[0]))
         .with(Series::dots("Table 3 (×10)", printed, SERIES[2]))
         .show(ui);
@@ -202,7 +202,7 @@ fn fig12(ui: &mut Ui, rows: &[HRow]) {
         .iter()
         .filter_map(|r| r.amplitude.map(|v| [r.h * 1e6, v * 1e6]))
         .collect();
-    Figure::new("fig12", Axes::linear("h (µm)", "x0_c, A* (µm)"), 260.0)
+    Chart::new("fig12", Axes::linear("h (µm)", "x0_c, A* (µm)"), 260.0)
         .with(Series::line("x0_c computed", x0, SERIES[0]))
         .with(Series::dots("Table 5", paper::TABLE5.to_vec(), SERIES[2]))
         .with(Series::line("A* computed", amp, SERIES[1]))
@@ -214,7 +214,7 @@ fn fig12(ui: &mut Ui, rows: &[HRow]) {
 fn fig13(ui: &mut Ui, runs: &[(f64, Vec<Sample>)], note: &Note) {
     ui.heading("Figs. 11/13: stable, limit and unstable responses (h = 20 µm, v = 2 %)");
     let t4: Vec<[f64; 2]> = paper::TABLE4.iter().map(|r| [r[0], r[1]]).collect();
-    let mut fig = Figure::new("fig13", Axes::linear("t (ms)", "x (µm)"), 260.0);
+    let mut fig = Chart::new("fig13", Axes::linear("t (ms)", "x (µm)"), 260.0);
     for (i, (x0, samples)) in runs.iter().enumerate() {
         let pts: Vec<[f64; 2]> = samples.iter().map(|s| [s.t * 1e3, s.x * 1e6]).collect();
         fig = fig.with(Series::line(

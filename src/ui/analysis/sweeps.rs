@@ -4,7 +4,7 @@
 
 use egui::{Color32, Ui};
 
-use super::{Figure, Marker, Series, csv_button, error_label, progress};
+use super::{Chart, Marker, Series, csv_button, error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::table::Table;
@@ -52,7 +52,7 @@ fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
         color: Color32::RED,
         dashed: false,
     };
-    Figure::new(
+    Chart::new(
         "kt sweep A",
         Axes::new(kt_axis(), AxisSpec::log("A/h")),
         220.0,
@@ -70,7 +70,7 @@ fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
     .marker(threshold_marker())
     .linked(link)
     .show(ui);
-    Figure::new(
+    Chart::new(
         "kt sweep P",
         Axes::new(kt_axis(), AxisSpec::log("P/T")),
         200.0,
@@ -88,7 +88,7 @@ fn kt_sweep(ui: &mut Ui, a: &mut Analysis, note: &Note) {
     .marker(threshold_marker())
     .linked(link)
     .show(ui);
-    Figure::new(
+    Chart::new(
         "kt sweep error",
         Axes::new(
             kt_axis(),
@@ -133,7 +133,7 @@ fn v_sweep(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
         .collect();
     let v_star = s.physical.hurwitz_boundary().ok().flatten();
     let link = egui::Id::unique("v sweep x");
-    let mut ratios = Figure::new(
+    let mut ratios = Chart::new(
         "v sweep",
         Axes::new(AxisSpec::linear("v (%)"), AxisSpec::log("x0_c/h, A*/h")),
         240.0,
@@ -163,7 +163,7 @@ fn v_sweep(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
         });
     }
     ratios.show(ui);
-    Figure::new(
+    Chart::new(
         "v sweep error",
         Axes::new(
             AxisSpec::linear("v (%)"),

@@ -4,7 +4,7 @@
 use egui::{Color32, Rect, Shape, Stroke, Ui, Vec2, pos2, vec2};
 
 use super::screen::Projector;
-use super::{Coords, Trace};
+use super::{Coords, Curve};
 use crate::session::phase::Bounds;
 use crate::ui::axis::{Direction, TextMetrics, Tick, linear_ticks};
 
@@ -18,7 +18,7 @@ pub(super) fn legend_row(rect: Rect, i: usize) -> Rect {
 }
 
 /// Draws the legend entry of trace `i` (faint when hidden).
-pub(super) fn legend_entry(shapes: &mut Vec<Shape>, ui: &Ui, rect: Rect, i: usize, t: &Trace<'_>) {
+pub(super) fn legend_entry(shapes: &mut Vec<Shape>, ui: &Ui, rect: Rect, i: usize, t: &Curve<'_>) {
     let row = legend_row(rect, i);
     let (y, x) = (row.center().y, rect.left() + 12.0);
     let (color, text) = if t.visible {

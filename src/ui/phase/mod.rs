@@ -24,7 +24,7 @@ mod screen;
 mod view3d;
 
 pub use projections::projections;
-pub use view3d::{Hovered, Scene, ViewResponse, view_3d};
+pub use view3d::{Drawing, Hovered, ViewResponse, view_3d};
 
 /// What the phase views plot: the paper's (x, y, z) = (x, ẋ, ẍ), or the literal (x, ẏ, ż)
 /// = (x, ẍ, x⃛) with the jerk from the loop's equation; each with display units and
@@ -80,7 +80,7 @@ pub const DASH: f32 = 6.0;
 pub const GAP: f32 = 4.0;
 
 /// One trajectory to draw.
-pub struct Trace<'a> {
+pub struct Curve<'a> {
     /// Its linear element (for the jerk of the literal axes).
     pub plant: Option<Plant>,
     /// Legend name.
@@ -162,21 +162,21 @@ pub fn toolbar(ui: &mut Ui, o: &mut PhaseOptions) -> bool {
 }
 
 /// The traces of the phase views: the run shown, then the pinned runs.
-pub fn traces(session: &Session) -> Vec<Trace<'_>> {
-    let mut out = vec![Trace {
-        plant: session.run().settings().plant().ok(),
+pub fn traces(session: &Session) -> Vec<Curve<'_>> {
+    let mut out = vec![Curve {
+        plant: session.bench().run().settings().plant().ok(),
         name: THIS_RUN,
         color: PALETTE[0],
-        samples: session.run().samples(),
-        visible: session.trace_visible(THIS_RUN),
+        samples: session.bench().run().samples(),
+        visible: session.bench().trace_visible(THIS_RUN),
     }];
-    for (i, p) in session.pinned().iter().enumerate() {
-        out.push(Trace {
+    for (i, p) in session.bench().pinned().iter().enumerate() {
+        out.push(Curve {
             plant: p.settings.plant().ok(),
             name: &p.name,
             color: PALETTE[(i + 1) % PALETTE.len()],
             samples: &p.samples,
-            visible: session.trace_visible(&p.name),
+            visible: session.bench().trace_visible(&p.name),
         });
     }
     out
@@ -190,7 +190,7 @@ pub fn pin_bar(ui: &mut Ui, session: &mut Session) {
             .on_hover_text("Keep the whole run of the current settings for comparison")
             .clicked()
         {
-            session.pin_current();
+            session.bench_mut().pin_current();
         }
         if ui
             .button("Fig. 9 set")
@@ -212,23 +212,24 @@ pub fn pin_bar(ui: &mut Ui, session: &mut Session) {
         }
         if ui
             .add_enabled(
-                !session.pinned().is_empty(),
+                !session.bench().pinned().is_empty(),
                 egui::Button::new("Clear pinned"),
             )
             .on_hover_text("Remove the pinned runs")
             .clicked()
         {
-            session.clear_pinned();
+            session.bench_mut().clear_pinned();
         }
     });
 }
 
 /// The ghosts of the run shown, as faint traces of its colour (oldest first).
-pub fn ghost_traces(session: &Session) -> Vec<Trace<'_>> {
+pub fn ghost_traces(session: &Session) -> Vec<Curve<'_>> {
     session
+        .bench()
         .ghosts()
         .runs()
-        .map(|g| Trace {
+        .map(|g| Curve {
             plant: g.settings.plant().ok(),
             name: "ghost",
             color: PALETTE[0],
@@ -241,6 +242,7 @@ pub fn ghost_traces(session: &Session) -> Vec<Trace<'_>> {
 /// Where the play closed in the run shown, as samples (for the switching surface).
 fn closures(session: &Session) -> Vec<Sample> {
     session
+        .bench()
         .run()
         .events()
         .iter()
@@ -262,7 +264,7 @@ fn closures(session: &Session) -> Vec<Sample> {
 /// every phase view; dragging the cursor's marker along the run moves the cursor.
 pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
     ui.vertical(|ui| {
-        let mut opts = session.prefs().phase;
+        let mut opts = session.view().prefs().phase;
         let png = toolbar(ui, &mut opts);
         pin_bar(ui, session);
         let traces = traces(session);
@@ -272,10 +274,10 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
         } else {
             Vec::new()
         };
-        let scene = Scene {
+        let scene = Drawing {
             traces: &traces,
-            current: session.run().current(),
-            cursor: session.cursor_sample(),
+            current: session.bench().run().current(),
+            cursor: session.bench().cursor_sample(),
             ghosts: &ghosts,
             closures: &closures,
         };
@@ -290,14 +292,14 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
         }
         let toggled = r.legend_clicked.map(|i| traces[i].name.to_owned());
         drop((traces, ghosts));
-        let mut prefs = *session.prefs();
+        let mut prefs = *session.view().prefs();
         prefs.phase = opts;
         session.set_prefs(prefs);
         if let Some(name) = toggled {
-            session.toggle_trace(&name);
+            session.bench_mut().toggle_trace(&name);
         }
         if let Some(t) = r.scrubbed {
-            session.set_cursor(Some(t));
+            session.bench_mut().set_cursor(Some(t));
         }
     });
 }
@@ -305,6 +307,11 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
 /// The Projections tab: the pin bar above the two projections.
 pub fn projections_ui(ui: &mut Ui, session: &mut Session) {
     pin_bar(ui, session);
-    let coords = Coords(session.prefs().phase.axes);
-    projections(ui, &traces(session), coords, session.cursor_sample());
+    let coords = Coords(session.view().prefs().phase.axes);
+    projections(
+        ui,
+        &traces(session),
+        coords,
+        session.bench().cursor_sample(),
+    );
 }

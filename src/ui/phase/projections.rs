@@ -5,18 +5,18 @@ use egui::Ui;
 use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points};
 
 use super::cache::SharedCache;
-use super::{Coords, DASH, Trace};
+use super::{Coords, Curve, DASH};
 use crate::sim::Sample;
 use crate::ui::axis::{Axes, AxisSpec};
 use crate::ui::clip;
-use crate::ui::legend::{self, Key, Mark};
+use crate::ui::legend::{self, Entry, Mark};
 
 /// The 2D projections y(x) and z(y), side by side (one above the other on a narrow
 /// screen), dashed where ẍ < 0, of the visible traces (the 3D view's legend selects
 /// them). Each is thinned like the 3D view
 /// ([`Thinned`](crate::session::phase::Thinned)), to about a pixel of the plot's visible
 /// range, and kept between frames.
-pub fn projections(ui: &mut Ui, traces: &[Trace<'_>], coords: Coords, cursor: Option<Sample>) {
+pub fn projections(ui: &mut Ui, traces: &[Curve<'_>], coords: Coords, cursor: Option<Sample>) {
     let avail = ui.available_size();
     let stacked = avail.x < 700.0;
     let size = if stacked {
@@ -40,7 +40,7 @@ pub fn projections(ui: &mut Ui, traces: &[Trace<'_>], coords: Coords, cursor: Op
 
 /// A few hundred points of each visible trace, in display units: what the legend's
 /// placement looks at.
-fn outline(traces: &[Trace<'_>], coords: Coords, (kx, ky): (usize, usize)) -> Vec<Vec<[f64; 2]>> {
+fn outline(traces: &[Curve<'_>], coords: Coords, (kx, ky): (usize, usize)) -> Vec<Vec<[f64; 2]>> {
     let scale = coords.scale();
     traces
         .iter()
@@ -63,7 +63,7 @@ fn outline(traces: &[Trace<'_>], coords: Coords, (kx, ky): (usize, usize)) -> Ve
 /// `size`, with the cursor's instant of the run shown marked.
 fn projection(
     ui: &mut Ui,
-    traces: &[Trace<'_>],
+    traces: &[Curve<'_>],
     (name, (kx, ky)): (&str, (usize, usize)),
     coords: Coords,
     cursor: Option<Sample>,
@@ -160,10 +160,10 @@ fn projection(
         }
     });
     if under {
-        let keys: Vec<Key> = traces
+        let keys: Vec<Entry> = traces
             .iter()
             .filter(|t| t.visible)
-            .map(|t| Key::new(t.name, t.color, Mark::Line))
+            .map(|t| Entry::new(t.name, t.color, Mark::Line))
             .collect();
         legend::keys_row(ui, &keys);
     }

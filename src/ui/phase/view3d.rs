@@ -12,7 +12,7 @@ use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Ui, vec2};
 use super::axes::{legend_entry, legend_row, paint_frame};
 use super::cache::{PhaseCache, SharedCache};
 use super::screen::{CELL, Coverage, Projector, paint_piece, project_piece};
-use super::{Coords, Trace};
+use super::{Coords, Curve};
 use crate::session::PhaseOptions;
 use crate::session::phase::{Bounds, Camera, Piece};
 use crate::sim::Sample;
@@ -36,22 +36,22 @@ pub struct ViewResponse {
 }
 
 /// Everything the 3D view draws.
-pub struct Scene<'a> {
+pub struct Drawing<'a> {
     /// The trajectories: the run shown first, then the pinned ones.
-    pub traces: &'a [Trace<'a>],
+    pub traces: &'a [Curve<'a>],
     /// The live run's point now.
     pub current: Option<Sample>,
     /// The cursor's instant on the run shown, as a sample.
     pub cursor: Option<Sample>,
     /// Runs a slider drag replaced, oldest first, drawn fading.
-    pub ghosts: &'a [Trace<'a>],
+    pub ghosts: &'a [Curve<'a>],
     /// Where the play closed in the run shown (drawn with the switching surface).
     pub closures: &'a [Sample],
 }
 
-impl<'a> Scene<'a> {
+impl<'a> Drawing<'a> {
     /// Just these trajectories, with the live point `current`.
-    pub fn of(traces: &'a [Trace<'a>], current: Option<Sample>) -> Self {
+    pub fn of(traces: &'a [Curve<'a>], current: Option<Sample>) -> Self {
         Self {
             traces,
             current,
@@ -75,7 +75,7 @@ const GHOST_CELL: f32 = 2.0 * CELL;
 /// starts at the cursor's marker), scroll or pinch (zoom) and double-click (back to
 /// isometric). Clicking a legend entry reports it, so that the caller can hide or show
 /// that trace in every phase view.
-pub fn view_3d(ui: &mut Ui, o: &mut PhaseOptions, scene: &Scene<'_>) -> ViewResponse {
+pub fn view_3d(ui: &mut Ui, o: &mut PhaseOptions, scene: &Drawing<'_>) -> ViewResponse {
     let traces = scene.traces;
     let coords = Coords(o.axes);
     let size = ui.available_size().max(vec2(120.0, 120.0));
@@ -175,7 +175,7 @@ pub fn view_3d(ui: &mut Ui, o: &mut PhaseOptions, scene: &Scene<'_>) -> ViewResp
 }
 
 /// The view without a trajectory yet: a word, and the legend.
-fn paint_empty(ui: &Ui, painter: &egui::Painter, rect: Rect, traces: &[Trace<'_>]) {
+fn paint_empty(ui: &Ui, painter: &egui::Painter, rect: Rect, traces: &[Curve<'_>]) {
     painter.text(
         rect.center(),
         egui::Align2::CENTER_CENTER,
@@ -234,7 +234,7 @@ fn move_camera(ui: &Ui, response: &egui::Response, camera: &mut Camera) {
 }
 
 /// The union of the visible traces' bounds (each trace's cache entry brought up to date).
-fn visible_bounds(cache: &mut PhaseCache, traces: &[Trace<'_>], coords: Coords) -> Option<Bounds> {
+fn visible_bounds(cache: &mut PhaseCache, traces: &[Curve<'_>], coords: Coords) -> Option<Bounds> {
     let mut bounds = None;
     for (i, t) in traces.iter().enumerate() {
         let point = |s: &Sample| coords.point(s, t.plant.as_ref());
@@ -268,7 +268,7 @@ fn paint_traces(
     ui: &Ui,
     f: &Frame<'_>,
     cache: &mut PhaseCache,
-    traces: &[Trace<'_>],
+    traces: &[Curve<'_>],
     scrubbing: bool,
 ) -> Option<(usize, f64)> {
     // Voxels of the thinning: one voxel diagonal is at most CELL on screen.
@@ -343,7 +343,7 @@ fn paint_ghosts(
     shapes: &mut Vec<Shape>,
     f: &Frame<'_>,
     cache: &mut PhaseCache,
-    ghosts: &[Trace<'_>],
+    ghosts: &[Curve<'_>],
 ) {
     let q_norm = f64::from(GHOST_CELL) / (3f64.sqrt() * f64::from(f.scale) * f.options.camera.zoom);
     let want = [0, 1, 2].map(|k| q_norm * f.bounds.half_extent(k));
@@ -371,8 +371,8 @@ fn paint_ghosts(
 fn paint_markers(
     shapes: &mut Vec<Shape>,
     ui: &Ui,
-    scene: &Scene<'_>,
-    traces: &[Trace<'_>],
+    scene: &Drawing<'_>,
+    traces: &[Curve<'_>],
     point_of: impl Fn(&Sample) -> Pos2,
 ) {
     if !traces.first().is_some_and(|t| t.visible) {
@@ -410,7 +410,7 @@ fn paint_surface(
     b: &Bounds,
     coords: Coords,
     closures: &[Sample],
-    traces: &[Trace<'_>],
+    traces: &[Curve<'_>],
 ) {
     let fill = ui.visuals().selection.bg_fill.gamma_multiply(0.25);
     let edge = ui.visuals().selection.bg_fill.gamma_multiply(0.7);
@@ -441,7 +441,7 @@ fn hover_tip(
     painter: &egui::Painter,
     response: egui::Response,
     f: &Frame<'_>,
-    traces: &[Trace<'_>],
+    traces: &[Curve<'_>],
     h: &Hovered,
 ) -> egui::Response {
     let t = &traces[h.trace];

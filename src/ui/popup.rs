@@ -1,13 +1,14 @@
-//! A dialog: a titled, scrolling modal with a Close button, shut also by Escape or a click
-//! beside it. (egui's `Modal`, not a `Window`: the page has no use for windows that move,
-//! fold and resize, and egui's window code was 40 KB of the page's wasm.)
+//! What pops up: a dialog ([`dialog`]: a titled, scrolling modal with a Close button, shut
+//! also by Escape or a click beside it; egui's `Modal`, not a `Window`: the page has no use
+//! for windows that move, fold and resize, and egui's window code was 40 KB of the page's
+//! wasm) and the top bar's menus ([`menu`]).
 
 use egui::{Id, RichText, Ui};
 
 /// Shows the dialog `title` while `open`, with `body` in a scroll area at most
 /// `max_width` points wide and four fifths of the screen high; clears `open` when it is
 /// closed.
-pub fn show(
+pub fn dialog(
     ctx: &egui::Context,
     title: &str,
     open: &mut bool,
@@ -45,4 +46,10 @@ pub fn show(
     if response.inner || response.should_close() {
         *open = false;
     }
+}
+
+/// A menu button: one instance of egui's generic `menu_button` for every menu of the bar
+/// (each instance is about 20 KB of WebAssembly).
+pub fn menu(ui: &mut Ui, label: &str, add: &mut dyn FnMut(&mut Ui)) -> egui::Response {
+    ui.menu_button(label, |ui| add(ui)).response
 }

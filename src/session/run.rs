@@ -388,3 +388,31 @@ impl Run {
         }
     }
 }
+
+/// The state of `samples` (in time order) at `t` (s): linear between the samples around
+/// it, the mode of the earlier one; `None` outside their span.
+pub fn sample_at(samples: &[Sample], t: f64) -> Option<Sample> {
+    let i = samples.partition_point(|s| s.t <= t);
+    let (a, b) = match (
+        i.checked_sub(1).and_then(|j| samples.get(j)),
+        samples.get(i),
+    ) {
+        (Some(a), Some(b)) => (a, b),
+        (Some(a), None) if (t - a.t).abs() <= 1e-12 * t.abs().max(1e-12) => return Some(*a),
+        _ => return None,
+    };
+    let f = if b.t > a.t {
+        (t - a.t) / (b.t - a.t)
+    } else {
+        0.0
+    };
+    let lerp = |p: f64, q: f64| p + f * (q - p);
+    Some(Sample {
+        t,
+        x: lerp(a.x, b.x),
+        v: lerp(a.v, b.v),
+        a: lerp(a.a, b.a),
+        xk: lerp(a.xk, b.xk),
+        mode: a.mode,
+    })
+}

@@ -1,0 +1,91 @@
+//! The view: how the user looks at the bench: the preferences (tab, mode, speed, plot and
+//! 3D options, look), the side panels shown, the analysis views with their computations,
+//! and the notice about the last link. It is the session's part that owns them; the
+//! changes that also move the run (a change of mode) are the session front's.
+
+use super::analysis::Analysis;
+use super::choice::{AnalysisView, Tab};
+use super::prefs::Prefs;
+use super::scene::Panels;
+
+/// How the bench is looked at.
+#[derive(Default)]
+pub struct View {
+    prefs: Prefs,
+    panels: Panels,
+    analysis: Analysis,
+    /// A link that could not be used in full, said in words.
+    notice: Option<String>,
+}
+
+impl View {
+    /// A view with these preferences (put right if damaged), every panel shown.
+    pub fn with_prefs(prefs: Prefs) -> Self {
+        Self {
+            prefs: prefs.sanitized(),
+            ..Self::default()
+        }
+    }
+
+    /// The view preferences.
+    pub fn prefs(&self) -> &Prefs {
+        &self.prefs
+    }
+
+    /// The preferences, to change those that do not move the run (the caller restarts it
+    /// on a change of mode: [`super::Session::set_prefs`]).
+    pub(super) fn prefs_mut(&mut self) -> &mut Prefs {
+        &mut self.prefs
+    }
+
+    /// Shows a tab.
+    pub fn set_tab(&mut self, tab: Tab) {
+        self.prefs.tab = tab;
+    }
+
+    /// The side panels shown.
+    pub fn panels(&self) -> Panels {
+        self.panels
+    }
+
+    /// Shows these side panels (a scene's).
+    pub(super) fn set_panels(&mut self, panels: Panels) {
+        self.panels = panels;
+    }
+
+    /// The analysis views' state.
+    pub fn analysis(&self) -> &Analysis {
+        &self.analysis
+    }
+
+    /// The analysis views' state, to drive their jobs and choices.
+    pub fn analysis_mut(&mut self) -> &mut Analysis {
+        &mut self.analysis
+    }
+
+    /// The analysis view shown (when the tab is [`Tab::Analysis`]).
+    pub fn analysis_view(&self) -> AnalysisView {
+        self.analysis.view
+    }
+
+    /// Shows an analysis view (in the Analysis tab).
+    pub fn show_analysis(&mut self, view: AnalysisView) {
+        self.prefs.tab = Tab::Analysis;
+        self.analysis.view = view;
+    }
+
+    /// The notice about the last link opened, if part of it could not be used.
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_deref()
+    }
+
+    /// Dismisses the notice.
+    pub fn dismiss_notice(&mut self) {
+        self.notice = None;
+    }
+
+    /// Says (or, with `None`, forgets) the notice.
+    pub(super) fn set_notice(&mut self, notice: Option<String>) {
+        self.notice = notice;
+    }
+}

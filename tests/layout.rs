@@ -629,10 +629,7 @@ fn no_two_types_of_one_name_across_floors() {
                 && w[2].chars().next().is_some_and(char::is_uppercase)
                 && (w[0] == "pub" || w[0] == ")" || w[0] == "}" || w[0] == ";" || w[0] == "]")
             {
-                by_name
-                    .entry(w[2].clone())
-                    .or_default()
-                    .insert(name(m));
+                by_name.entry(w[2].clone()).or_default().insert(name(m));
             }
         }
     }

@@ -203,6 +203,8 @@ pub struct DfPicture {
     pub locus: Vec<[f64; 3]>,
     /// The predicted oscillations.
     pub predictions: Vec<describing::Prediction>,
+    /// (Re, Im) of each prediction's meeting point of the two curves, in its order.
+    pub meetings: Vec<[f64; 2]>,
 }
 
 /// The describing-function picture of `plant`.
@@ -218,14 +220,23 @@ pub fn df_picture(plant: &Plant) -> Result<DfPicture, SimError> {
     let locus = spaced(1.001, 1e4, 400, true)
         .into_iter()
         .map(|a| {
-            let m = -1.0 / describing::backlash_df(a);
+            let m = describing::minus_inverse_df(a);
             [a, m.re, m.im]
+        })
+        .collect();
+    let predictions = describing::predict(&plant)?;
+    let meetings = predictions
+        .iter()
+        .map(|p| {
+            let m = p.meeting_point();
+            [m.re, m.im]
         })
         .collect();
     Ok(DfPicture {
         nyquist,
         locus,
-        predictions: describing::predict(&plant)?,
+        predictions,
+        meetings,
     })
 }
 

@@ -38,6 +38,20 @@ pub fn backlash_df(a: f64) -> Complex<f64> {
     Complex::new(re, im)
 }
 
+/// −1/N(a), the critical locus of the backlash: where harmonic balance
+/// `1 + N(A)·G(jω) = 0` wants the linear element's G(jω) to be for an oscillation of
+/// amplitude ratio a = A/h > 1.
+///
+/// ```
+/// # use hydroservo::sim::describing::minus_inverse_df;
+/// let m = minus_inverse_df(2.0);                  // N(2) = 1/2 − i/π
+/// let n = 0.25 + 1.0 / std::f64::consts::PI.powi(2);
+/// assert!((m.re + 0.5 / n).abs() < 1e-12 && (m.im + 1.0 / std::f64::consts::PI / n).abs() < 1e-12);
+/// ```
+pub fn minus_inverse_df(a: f64) -> Complex<f64> {
+    -1.0 / backlash_df(a)
+}
+
 /// G(jω) of the nondimensional linear element (ω in rad per τ).
 pub fn plant_response(plant: &Plant, omega: f64) -> Complex<f64> {
     let k = plant.kt();
@@ -61,6 +75,14 @@ pub struct Prediction {
     /// Loeb's criterion: the predicted oscillation is stable (amplitude perturbations
     /// decay).
     pub stable: bool,
+}
+
+impl Prediction {
+    /// Where the Nyquist curve of the element meets the critical locus for this solution:
+    /// −1/N(A) at its amplitude, which is G(jω) at its frequency.
+    pub fn meeting_point(&self) -> Complex<f64> {
+        minus_inverse_df(self.amplitude_ratio)
+    }
 }
 
 /// The frequency at which G(jω) has the phase −π + φ (φ ∈ (0, π/2) the lag of the
@@ -119,4 +141,34 @@ pub fn predict(plant: &Plant) -> Result<Vec<Prediction>, SimError> {
         a *= 1.05;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// Contract: at every harmonic-balance solution, the critical locus meets the
+    /// element's Nyquist curve: −1/N(A) = G(jω) to the solver's tolerance.
+    #[test]
+    fn predictions_sit_where_the_curves_meet() {
+        let plants = [
+            Plant::third(1000.0, 5.46e-4, 0.2417).unwrap(),
+            Plant::third(1500.0, 4e-4, 0.1).unwrap(),
+            Plant::second(1000.0, 0.02).unwrap(),
+        ];
+        for plant in plants {
+            let found = predict(&plant).unwrap();
+            assert!(!found.is_empty(), "{plant:?}");
+            for p in found {
+                let g = plant_response(&plant, p.omega_tau);
+                let m = p.meeting_point();
+                assert!(
+                    (g - m).norm() < 1e-6 * m.norm(),
+                    "{plant:?}: {g} against {m}"
+                );
+            }
+        }
+    }
 }

@@ -330,18 +330,29 @@ pub fn second_order_runs() -> Result<Plant, SimError> {
     Plant::second(kt / t, t)
 }
 
+/// How many times too small Table 3 prints its amplitudes: the paper's Fig. 10 and the
+/// model at K·T ≈ 1488 (the element of [`second_order_runs`]) both give ten times the
+/// printed values (module docs).
+pub const TABLE3_MISPRINT: f64 = 10.0;
+
+/// Table 3 as meant: h (µm) and the limit-cycle amplitude (µm), the printed amplitudes
+/// times [`TABLE3_MISPRINT`].
+pub fn table3_as_meant() -> [[f64; 2]; 9] {
+    TABLE3.map(|[h, a]| [h, a * TABLE3_MISPRINT])
+}
+
 /// Table 3 with the second-order element of [`second_order_runs`].
 pub fn table3() -> Result<Reproduction, SimError> {
     let plant = second_order_runs()?;
     let paper_plant = Plant::second(INCOMPRESSIBLE.0, INCOMPRESSIBLE.1)?;
     let literal = analysis::limit_cycle(&paper_plant, 1e-5, Method::Exact)?;
     let mut rows = Vec::new();
-    for [h, a] in TABLE3 {
+    for [h, a] in table3_as_meant() {
         let r = analysis::limit_cycle(&plant, h * 1e-6, Method::Exact)?;
         rows.push(Row {
             key: h,
             values: vec![Compared {
-                paper: a * 10.0,
+                paper: a,
                 computed: r.cycle.map(|c| c.amplitude * 1e6),
             }],
             note: None,
@@ -522,4 +533,33 @@ pub fn reproduce_all(
 ) -> Result<Vec<Reproduction>, SimError> {
     let (t5, t6) = tables5_6(values)?;
     Ok(vec![table1(phys)?, table3()?, table4(values)?, t5, t6])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// Contract: Table 3 as meant is ten times the printed amplitudes, and so read it is
+    /// the model's limit cycle at K·T ≈ 1488 to 1 % on every row (as printed it is off by
+    /// a factor of ten).
+    #[test]
+    fn table3_is_meant_ten_times_larger() {
+        let plant = second_order_runs().unwrap();
+        for ([h, printed], [h2, meant]) in TABLE3.into_iter().zip(table3_as_meant()) {
+            assert_eq!((h, meant), (h2, printed * TABLE3_MISPRINT));
+            let model = analysis::limit_cycle(&plant, h * 1e-6, Method::Exact)
+                .unwrap()
+                .cycle
+                .unwrap()
+                .amplitude
+                * 1e6;
+            assert!(
+                (meant - model).abs() < 0.01 * model,
+                "h = {h}: {meant} against {model}"
+            );
+            assert!((printed - model).abs() > 0.5 * model, "h = {h}");
+        }
+    }
 }

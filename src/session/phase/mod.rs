@@ -10,9 +10,34 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use super::choice::PhaseAxes;
+use crate::sim::{Plant, Sample};
+
 pub mod thin;
 
 pub use thin::{Piece, Thinned, split_dashed};
+
+/// Where a sample is in the phase space the views plot (SI units): the paper's
+/// (x, y, z) = (x, ẋ, ẍ), or the literal reading (x, ẏ, ż) = (x, ẍ, x⃛), whose jerk x⃛
+/// comes from the loop's equation for `plant`, the sample's linear element
+/// ([`Sample::jerk`]). A sample whose element is not known (invalid settings) has its
+/// jerk drawn as 0.
+///
+/// ```
+/// # use hydroservo::session::{PhaseAxes, phase::phase_point};
+/// # use hydroservo::sim::{Mode, Plant, Sample};
+/// let p = Plant::third(1000.0, 5e-4, 0.25).unwrap();
+/// let s = Sample { t: 0.0, x: 1e-4, v: 2e-3, a: 3.0, xk: 8e-5, mode: Mode::Up };
+/// assert_eq!(phase_point(PhaseAxes::Paper, &s, Some(&p)), [1e-4, 2e-3, 3.0]);
+/// assert_eq!(phase_point(PhaseAxes::Literal, &s, Some(&p)), [1e-4, 3.0, s.jerk(&p)]);
+/// assert_eq!(phase_point(PhaseAxes::Literal, &s, None)[2], 0.0);
+/// ```
+pub fn phase_point(axes: PhaseAxes, s: &Sample, plant: Option<&Plant>) -> [f64; 3] {
+    match axes {
+        PhaseAxes::Paper => [s.x, s.v, s.a],
+        PhaseAxes::Literal => [s.x, s.a, plant.map_or(0.0, |p| s.jerk(p))],
+    }
+}
 
 /// Pitch of the true isometric view: the elevation of the direction (1, 1, 1), asin(1/√3).
 pub fn isometric_pitch() -> f64 {

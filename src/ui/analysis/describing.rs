@@ -9,7 +9,7 @@ use super::{error_label, progress};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::studies::{DfPart, DfPicture, ExactAmplitude};
-use crate::sim::{Order, describing};
+use crate::sim::Order;
 use crate::ui::axis::Axes;
 use crate::ui::clip;
 use crate::ui::legend::{self, Entry, Mark};
@@ -107,14 +107,7 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
         .filter(near)
         .map(|p| [p[1], p[2]])
         .collect();
-    let hits: Vec<[f64; 2]> = pic
-        .predictions
-        .iter()
-        .map(|p| {
-            let m = -1.0 / describing::backlash_df(p.amplitude_ratio);
-            [m.re, m.im]
-        })
-        .collect();
+    let hits = pic.meetings.clone();
     // The legend where the curves are not, within the default view (−4…1, −3…1).
     let in_view = |v: &Vec<[f64; 2]>| -> Vec<[f64; 2]> {
         v.iter()

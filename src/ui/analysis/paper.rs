@@ -183,7 +183,7 @@ fn fig10(ui: &mut Ui, rows: &[HRow]) {
         .iter()
         .filter_map(|r| r.amplitude.map(|a| [r.h * 1e6, a * 1e6]))
         .collect();
-    let printed: Vec<[f64; 2]> = paper::TABLE3.iter().map(|[h, a]| [*h, a * 10.0]).collect();
+    let printed: Vec<[f64; 2]> = paper::table3_as_meant().to_vec();
     Chart::new("fig10", Axes::linear("h (µm)", "A (µm)"), 260.0)
         .with(Series::line("computed", line, SERIES[0]))
         .with(Series::dots("Table 3 (×10)", printed, SERIES[2]))

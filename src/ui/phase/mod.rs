@@ -12,7 +12,7 @@ use egui::{Color32, Ui};
 
 use super::export::{self, Note};
 use super::theme::PALETTE;
-use crate::session::phase::{Camera, Plane};
+use crate::session::phase::{Camera, Plane, phase_point};
 use crate::session::pinned::FigureSet;
 use crate::session::{PhaseAxes, PhaseOptions, Session, THIS_RUN};
 use crate::sim::{EventKind, Plant, Sample};
@@ -33,12 +33,10 @@ pub use view3d::{Drawing, Hovered, ViewResponse, view_3d};
 pub struct Coords(pub PhaseAxes);
 
 impl Coords {
-    /// The point of a sample (SI); the jerk needs the sample's linear element.
+    /// The point of a sample (SI; [`phase_point`]); the jerk needs the sample's linear
+    /// element.
     pub fn point(self, s: &Sample, plant: Option<&Plant>) -> [f64; 3] {
-        match self.0 {
-            PhaseAxes::Paper => [s.x, s.v, s.a],
-            PhaseAxes::Literal => [s.x, s.a, plant.map_or(0.0, |p| s.jerk(p))],
-        }
+        phase_point(self.0, s, plant)
     }
 
     /// Display units per SI unit of each axis.

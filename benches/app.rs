@@ -229,7 +229,7 @@ fn view_harness<'a>(
     mut opts: hydroservo::session::PhaseOptions,
     mut each_frame: impl FnMut(&mut hydroservo::session::PhaseOptions) + 'a,
 ) -> Harness<'a, ()> {
-    use hydroservo::ui::phase::{Curve, Drawing, view_3d};
+    use hydroservo::ui::{Curve, Drawing, view_3d};
     Harness::builder()
         .with_size(egui::vec2(800.0, 700.0))
         .build_ui(move |ui| {
@@ -367,8 +367,8 @@ fn views_harness(
 ) -> Harness<'static, ViewsState> {
     let state = ViewsState {
         session,
-        cache: hydroservo::ui::plots::Cache::default(),
-        note: hydroservo::ui::export::Note::default(),
+        cache: hydroservo::ui::PlotCache::default(),
+        note: hydroservo::ui::Note::default(),
         turn: 0,
     };
     let mut h = Harness::builder()
@@ -382,14 +382,14 @@ fn views_harness(
 /// What the explaining views' bench draws from.
 struct ViewsState {
     session: hydroservo::session::Session,
-    cache: hydroservo::ui::plots::Cache,
-    note: hydroservo::ui::export::Note,
+    cache: hydroservo::ui::PlotCache,
+    note: hydroservo::ui::Note,
     turn: u32,
 }
 
 impl ViewsState {
     fn draw(&mut self, ui: &mut egui::Ui, view: &str) {
-        use hydroservo::ui::{motion, phase, plots};
+        use hydroservo::ui::{motion_ui, phase_space_ui, projections_ui, time_view};
         // The camera turns a little every frame, so that the 3D view re-projects.
         self.turn += 1;
         let mut prefs = *self.session.view().prefs();
@@ -400,21 +400,21 @@ impl ViewsState {
         ui.horizontal_top(|ui| {
             if all || view == "time plots" {
                 ui.allocate_ui(half, |ui| {
-                    plots::time_view(ui, &mut self.session, &mut self.cache, &self.note);
+                    time_view(ui, &mut self.session, &mut self.cache, &self.note);
                 });
             }
             if all || view == "3D view" {
                 ui.allocate_ui(half, |ui| {
-                    phase::phase_space_ui(ui, &mut self.session, &self.note);
+                    phase_space_ui(ui, &mut self.session, &self.note);
                 });
             }
         });
         ui.horizontal_top(|ui| {
             if all || view == "projections" {
-                ui.allocate_ui(half, |ui| phase::projections_ui(ui, &mut self.session));
+                ui.allocate_ui(half, |ui| projections_ui(ui, &mut self.session));
             }
             if all || view == "Motion tab" {
-                ui.allocate_ui(half, |ui| motion::ui(ui, &mut self.session, &self.note));
+                ui.allocate_ui(half, |ui| motion_ui(ui, &mut self.session, &self.note));
             }
         });
     }

@@ -10,8 +10,10 @@
 //!   presets, the live run, the readouts), still without any UI dependency.
 //! - [`ui`], the egui/eframe app drawn over the session, for the web and the desktop.
 //!
-//! [`cli`] is the command-line program `hydroservo-cli` over the first two.
+//! `cli` is the command-line program `hydroservo-cli` over the first two, compiled natively
+//! only: the page carries no command-line parser.
 
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod session;
 pub mod sim;

@@ -278,7 +278,7 @@ fn png_export_writes_a_valid_image() {
         .map(|i| egui::Color32::from_rgba_unmultiplied((i * 17) as u8, 200, (i * 3) as u8, 255))
         .collect();
     let img = egui::ColorImage::new([w, h], pixels.clone());
-    let bytes = hydroservo::ui::export::png_bytes(&img).expect("encodes");
+    let bytes = hydroservo::ui::png_bytes(&img).expect("encodes");
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
     let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
         .read_info()

@@ -8,7 +8,7 @@
 
 use egui::epaint::text::{FontData, FontDefinitions, Fonts, TextOptions};
 use egui::{Color32, FontFamily, FontId};
-use hydroservo::ui::theme::TEXT_FONT;
+use hydroservo::ui::TEXT_FONT;
 use std::sync::Arc;
 
 /// Fonts with one face, `bytes`, for every family.

@@ -361,14 +361,14 @@ fn reset_all_restores_the_defaults() {
     assert!(s.view().prefs().projector);
 }
 
-/// Contract: the scene file shown in the README reads as it is, and opens its scene with
+/// Contract: the scene file shown in docs/teaching.md reads as it is, and opens its scene with
 /// its question.
 #[test]
-fn the_readme_example_reads() {
-    let readme = include_str!("../README.md");
+fn the_documented_example_reads() {
+    let readme = include_str!("../docs/teaching.md");
     let start = readme
         .find("```json\n")
-        .expect("the README shows a scene file");
+        .expect("docs/teaching.md shows a scene file");
     let body = &readme[start + 8..];
     let example = &body[..body.find("```").expect("the block ends")];
     let seq = Sequence::from_json(example).unwrap_or_else(|e| panic!("{e}\n{example}"));

@@ -224,8 +224,8 @@ fn snapshot_fig15() {
     use hydroservo::session::PhaseOptions as Options;
     use hydroservo::session::pinned::FIG15_DURATION;
     use hydroservo::session::{Run, presets};
-    use hydroservo::ui::phase::{Curve, Drawing, view_3d};
-    use hydroservo::ui::theme::PALETTE;
+    use hydroservo::ui::PALETTE;
+    use hydroservo::ui::{Curve, Drawing, view_3d};
     let runs: Vec<(String, Vec<hydroservo::sim::Sample>)> = ["Fig. 13a", "Fig. 13b", "Fig. 13c"]
         .iter()
         .map(|prefix| {

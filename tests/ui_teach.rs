@@ -14,7 +14,7 @@ use hydroservo::App;
 use hydroservo::session::scene::Ask;
 use hydroservo::session::teach::{Answer, Outcome, truth};
 use hydroservo::session::{Link, Readouts, Settings, lessons};
-use hydroservo::ui::keys::SHORTCUTS;
+use hydroservo::ui::SHORTCUTS;
 
 const WIDE: egui::Vec2 = egui::vec2(1280.0, 800.0);
 const PHONE: egui::Vec2 = egui::vec2(390.0, 844.0);

@@ -7,7 +7,7 @@
 //! Layout: `args` is the command line as clap reads it, `commands` computes each
 //! subcommand's typed result, `output` formats it (text, JSON, CSV). A new subcommand is
 //! a variant of `args::Command` with its flags, a function in each of the other two, and
-//! an arm in [`run`].
+//! an arm in `execute`.
 
 use std::ffi::OsString;
 use std::io::Write as _;

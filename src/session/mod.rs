@@ -3,7 +3,7 @@
 //! the user's input, so all of the behaviour here is tested natively without a window.
 //!
 //! [`Session`] is a thin front over three parts, each owning its state and its verbs:
-//! - [`bench`]: the scenario set up and what is made of it: [`settings`] (validated),
+//! - [`bench`](mod@bench): the scenario set up and what is made of it: [`settings`] (validated),
 //!   [`run`] (the run shown, live or instant), [`readouts`] (limit cycle, critical values),
 //!   [`pinned`] (runs kept for comparison), [`motion`] (reversals, hysteresis path,
 //!   caption, ghosts), the cursor.
@@ -15,7 +15,7 @@
 //!   sequences, their file and link codec).
 //!
 //! Around them: [`link`] (the shareable URL fragment), [`choice`] (the short lists picked
-//! from), [`presets`] (the paper's cases), [`file`] (files that arrive), [`report`] (what
+//! from), [`presets`] (the paper's cases), [`file`](mod@file) (files that arrive), [`report`] (what
 //! the page's test hook reports), [`table`] (CSV exports), [`decimate`] and [`phase`]
 //! (thinning, the axonometric camera, dash splitting), and [`keyed`], the one caching
 //! rule (a value kept with the key it was computed for).

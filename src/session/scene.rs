@@ -132,20 +132,27 @@ struct QuestionFile {
     quantity: Option<Quantity>,
 }
 
-impl TryFrom<QuestionFile> for Question {
-    type Error = String;
+/// Why a question written in a file is not one (serde reports it with its place).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum QuestionError {
+    /// A number question that does not say which number.
+    #[error("a question of kind “number” needs a “quantity”")]
+    NeedsQuantity,
+    /// A quantity given to a question that asks for no number.
+    #[error("only a question of kind “number” has a “quantity”")]
+    QuantityWithoutNumber,
+}
 
-    fn try_from(f: QuestionFile) -> Result<Self, String> {
+impl TryFrom<QuestionFile> for Question {
+    type Error = QuestionError;
+
+    fn try_from(f: QuestionFile) -> Result<Self, QuestionError> {
         let ask = match (f.kind, f.quantity) {
             (AskKind::Fate, None) => Ask::Fate,
             (AskKind::Boundary, None) => Ask::Boundary,
             (AskKind::Number, Some(quantity)) => Ask::Number { quantity },
-            (AskKind::Number, None) => {
-                return Err("a question of kind “number” needs a “quantity”".into());
-            }
-            (_, Some(_)) => {
-                return Err("only a question of kind “number” has a “quantity”".into());
-            }
+            (AskKind::Number, None) => return Err(QuestionError::NeedsQuantity),
+            (_, Some(_)) => return Err(QuestionError::QuantityWithoutNumber),
         };
         Ok(Self {
             prompt: f.prompt,

@@ -10,7 +10,8 @@
 //! - [`params`]: physical data, the Table 1 formulas v → (T2, ζ, K), the Hurwitz boundary.
 //! - [`model`]: the loop (second or third order) with the backlash in its feedback path.
 //! - [`exact`] and [`rk4`]: the exact piecewise-linear propagator and the paper's RK4.
-//! - [`simulate`](mod@simulate): trajectories with samples, an event log and a divergence guard.
+//! - [`simulate`](mod@simulate): trajectories with samples, an event log and a divergence guard;
+//!   [`trajectory`]: what a run is asked for and gives (options, samples, events).
 //! - [`analysis`]: limit cycles, critical initial displacement, critical amplitude.
 //! - [`describing`]: the describing-function (harmonic balance) prediction.
 //! - [`sweep`]: the same analyses over ranges of h, v and K·T.
@@ -32,6 +33,7 @@ pub mod roots;
 pub mod simulate;
 pub mod speed;
 pub mod sweep;
+pub mod trajectory;
 
 pub use error::SimError;
 pub use model::{InitialBacklash, Mode, Scenario};

@@ -31,7 +31,7 @@ pub struct App {
     scene_seen: u64,
     /// The first frame has not been laid out yet (it decides whether the window is narrow).
     first_frame: bool,
-    plot_cache: plots::Cache,
+    plot_cache: plots::PlotCache,
     /// The outcome of the last export, shown in the status bar.
     export_note: Note,
     telemetry: Telemetry,
@@ -68,7 +68,7 @@ impl App {
             look: theme::Look::default(),
             scene_seen: 0,
             first_frame: true,
-            plot_cache: plots::Cache::default(),
+            plot_cache: plots::PlotCache::default(),
             export_note: Note::default(),
             telemetry: Telemetry::default(),
             link_writer: web::LinkWriter::default(),
@@ -115,7 +115,7 @@ impl App {
                 }
             }
             Tab::Both => self.both(ui),
-            Tab::Motion => super::motion::ui(ui, &mut self.session, note),
+            Tab::Motion => super::motion::motion_ui(ui, &mut self.session, note),
         }
     }
 

@@ -23,7 +23,9 @@ impl Window {
         Self { min, max }
     }
 
-    /// The rectangle grown by `f` times its size on every side (`f` ≥ 0).
+    /// The rectangle grown by `f` times its size on every side (`f` ≥ 0): the tests'
+    /// allowance for rounding.
+    #[cfg(test)]
     #[must_use]
     pub fn grown(self, f: f64) -> Self {
         let d = [0, 1].map(|k| f * (self.max[k] - self.min[k]));

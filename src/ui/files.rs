@@ -127,7 +127,8 @@ pub fn choose(ctx: &egui::Context, kind: FileKind) {
     }
 }
 
-#[cfg(test)]
+// Reads files from disk: native only.
+#[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use super::*;
 

@@ -56,7 +56,7 @@ pub struct PageReport {
     pub wasm_memory_bytes: Option<u64>,
 }
 
-/// Frame CPU times (ms) over the last [`FRAME_WINDOW`] frames.
+/// Frame CPU times (ms) over the last 120 frames (`FRAME_WINDOW`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FrameTimes {
     /// How many frames the figures are of.

@@ -26,7 +26,7 @@ pub fn mode_color(mode: Mode) -> Color32 {
 }
 
 /// The Motion tab.
-pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) {
+pub fn motion_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
     event_steps(ui, session);
     caption(ui, session);
     ui.separator();

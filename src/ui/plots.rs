@@ -54,7 +54,7 @@ type Series = Vec<PlotPoint>;
 /// The decimated series of the last frame, reused while nothing changed, and lent to the
 /// plots (no copy a frame).
 #[derive(Default)]
-pub struct Cache {
+pub struct PlotCache {
     series: Keyed<SeriesKey, [Series; 4]>,
     /// Each ghost's x, ẋ, ẍ series, and the keys they were made for (a ghost keeps its
     /// series while the others come and go).
@@ -79,7 +79,7 @@ fn series_of(
         .collect()
 }
 
-impl Cache {
+impl PlotCache {
     /// The run's four series (x, x_k, ẋ, ẍ) and each ghost's three (x, ẋ, ẍ) in display
     /// units over run time `[lo, hi]` (s): the run's thinned to about 4 × `buckets`
     /// points, the ghosts' (drawn faint and thin) to a quarter of that.
@@ -145,7 +145,7 @@ impl Cache {
 
 /// The time plots with their export buttons, filling the available space: the run shown,
 /// following its newest samples while it plays live (rolling window).
-pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &Note) {
+pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note: &Note) {
     ui.vertical(|ui| {
         let area = ui.available_rect_before_wrap();
         ui.horizontal(|ui| {
@@ -208,7 +208,12 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut Cache, note: &N
 
 /// Draws the three plots, filling the available space but `view.below`; returns the
 /// instant (s) hovered in any of them.
-pub fn show(ui: &mut Ui, run: &Run, cache: &mut Cache, view: &mut PlotSetup<'_>) -> Option<f64> {
+pub fn show(
+    ui: &mut Ui,
+    run: &Run,
+    cache: &mut PlotCache,
+    view: &mut PlotSetup<'_>,
+) -> Option<f64> {
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(view.show_xk, "Show x_k")
             .on_hover_text("Overlay the backlash output x_k(t), the position the feedback sees");
@@ -523,7 +528,7 @@ mod tests {
         run.run_to_end();
         let mut ghosts = Ghosts::default();
         ghosts.set_dragging(true);
-        let mut cache = Cache::default();
+        let mut cache = PlotCache::default();
         let window = (0.0, 0.05);
         let mut buffers: Vec<*const PlotPoint> = Vec::new();
         for i in 0..12 {
@@ -537,7 +542,7 @@ mod tests {
             let (_, kept) = cache.frame(&run, &ghosts, window, 200);
             let now: Vec<*const PlotPoint> = kept.iter().map(|g| g[0].as_ptr()).collect();
             let kept: Vec<[Series; 3]> = kept.to_vec();
-            let mut fresh = Cache::default();
+            let mut fresh = PlotCache::default();
             let (_, fresh) = fresh.frame(&run, &ghosts, window, 200);
             assert_eq!(kept.len(), ghosts.len());
             assert!(

@@ -2,9 +2,9 @@
 //! by a link), the questions a student answers before the run is shown, and the
 //! lecturer's scenes. [`Teaching`] is the session's part that owns this state; it knows
 //! nothing of the run: the session front ([`super::Session`]) puts a step's scene on the
-//! bench and in the view, and hands the readouts to [`truth`] for a verdict.
+//! bench and in the view, and hands the readouts to [`truth()`] for a verdict.
 //!
-//! - [`truth`]: the answer key, computed from the model ([`truth()`], [`judge`]).
+//! - [`truth`](mod@truth): the answer key, computed from the model ([`truth()`], [`judge`]).
 //! - [`follow`]: the sequence followed and the link keys that name one.
 //! - [`lecture`]: the lecturer's scenes and their editing.
 

@@ -34,6 +34,7 @@
 //! [`fit`] runs them to the end.
 
 mod data;
+mod judge;
 mod model;
 mod solve;
 pub mod start;

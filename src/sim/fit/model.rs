@@ -1,10 +1,13 @@
 //! The fitted model: a parameter vector (in the coordinates the search works in) to a
 //! scenario, and the scenario's exact response at the measured times.
 
+use std::cell::RefCell;
+
+use nalgebra::DVector;
+
 use super::{FitError, FitModel, Key};
 use crate::sim::simulate::{Simulation, Tables};
 use crate::sim::{InitialBacklash, Method, Plant, Scenario, SimError, SimOptions};
-use std::cell::RefCell;
 
 /// How the search's coordinates map to the model's parameters. Lengths are divided by
 /// the record's scale (its largest |x|) so that every coordinate is of order one:
@@ -252,4 +255,29 @@ pub(super) fn respond(
         out.x.resize(n, last);
     }
     Ok(out)
+}
+
+/// Residuals (model − record) / scale at coordinates `p`; a scenario the model refuses
+/// (a parameter out of its range) gets a large constant residual, so that the search
+/// steps back from it rather than stopping.
+pub(super) fn residuals(
+    layout: &Layout,
+    times: &Times,
+    x: &[f64],
+    p: &[f64],
+) -> (DVector<f64>, Option<Response>) {
+    let far = || DVector::from_element(x.len(), 10.0);
+    let Ok((scenario, _)) = layout.scenario(p) else {
+        return (far(), None);
+    };
+    match respond(&scenario, times, &layout.tables) {
+        Ok(resp) => {
+            let r = DVector::from_iterator(
+                x.len(),
+                resp.x.iter().zip(x).map(|(m, d)| (m - d) / layout.scale),
+            );
+            (r, Some(resp))
+        }
+        Err(_) => (far(), None),
+    }
 }

@@ -143,7 +143,7 @@ fn edge_ticks(
     let (lo, hi) = (b.value(k, -1.0) * scale[k], b.value(k, 1.0) * scale[k]);
     let halo = ui.visuals().extreme_bg_color.gamma_multiply(0.85);
     let mut reach_max: f32 = 0.0;
-    for tick in linear_ticks(lo, hi, (e1 - e0).length(), along, metrics)
+    for tick in linear_ticks(lo, hi, (e1 - e0).length(), along, *metrics)
         .into_iter()
         .filter(Tick::is_major)
     {

@@ -24,7 +24,7 @@ mod screen;
 mod view3d;
 
 pub use projections::projections;
-pub use view3d::{Drawing, Hovered, ViewResponse, view_3d};
+pub use view3d::{Drawing, view_3d};
 
 /// What the phase views plot: the paper's (x, y, z) = (x, ẋ, ẍ), or the literal (x, ẏ, ż)
 /// = (x, ẍ, x⃛) with the jerk from the loop's equation; each with display units and

@@ -1,7 +1,6 @@
 //! Shared helpers of the integration tests: the reference data in `tests/data`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
-#![allow(dead_code)]
 
 use serde_json::Value;
 
@@ -10,11 +9,15 @@ use serde_json::Value;
 /// # Panics
 /// If the file does not parse (a failed test).
 pub fn reference() -> Value {
-    let text = include_str!("data/reference.json");
+    let text = include_str!("../data/reference.json");
     serde_json::from_str(text).expect("tests/data/reference.json parses")
 }
 
 /// |a − b| / |b|.
+#[allow(
+    dead_code,
+    reason = "each test file that shares these uses what it needs"
+)]
 pub fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }

@@ -310,9 +310,15 @@ fn a_lecture_is_made_shared_and_presented() {
     assert_eq!(titles, ["Cycle", "Growth"]);
     let file = s.teaching().lecture().export().unwrap();
     let mut other = Session::new(Settings::default());
-    assert_eq!(other.import_lecture(&file), Ok(2));
+    assert_eq!(other.teaching_mut().lecture_mut().import(&file), Ok(2));
     assert_eq!(other.teaching().lecture(), s.teaching().lecture());
-    assert!(other.import_lecture("{ not json").is_err());
+    assert!(
+        other
+            .teaching_mut()
+            .lecture_mut()
+            .import("{ not json")
+            .is_err()
+    );
     assert_eq!(
         other.teaching().lecture(),
         s.teaching().lecture(),

@@ -587,3 +587,54 @@ fn session_pins_toggles_and_restores() {
     assert_eq!(back.stored(), stored);
     assert_eq!(back.bench().run().settings(), s.bench().settings());
 }
+
+/// Contract (issue 23): every file that arrives goes through `Session::receive` by its
+/// kind; a record the platform could not read is refused in the Fit to data view with the
+/// platform's reason (not as an empty file) and what was loaded before stays; a scene file
+/// that is not UTF-8 or not a scene file changes nothing of the lecture.
+#[test]
+fn arriving_files_are_taken_in_or_refused_with_their_reason() {
+    use hydroservo::session::file::{
+        Arrived, FileKind, ImportError, ReadError, Received, RecordError,
+    };
+    use hydroservo::session::{AnalysisView, Session, Tab};
+    let mut s = Session::new(Settings::default());
+    let csv: String = std::iter::once("t,x".to_owned())
+        .chain((0..40).map(|i| format!("{},{}", f64::from(i) * 1e-4, 1e-4 * 0.9f64.powi(i))))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let record = |name: &str, contents| Arrived {
+        name: name.to_owned(),
+        kind: FileKind::of_name(name),
+        contents,
+    };
+    assert_eq!(
+        s.receive(record("run.csv", Ok(csv.into_bytes()))),
+        Received::Record(Ok(40))
+    );
+    assert_eq!(s.view().prefs().tab, Tab::Analysis);
+    assert_eq!(s.view().analysis_view(), AnalysisView::Fit);
+    let why = ReadError::Unreadable("permission denied".into());
+    assert_eq!(
+        s.receive(record("locked.csv", Err(why.clone()))),
+        Received::Record(Err(RecordError::Read(why)))
+    );
+    let fit = &s.view().analysis().fit;
+    let said = fit.refused().expect("the refusal is said");
+    assert_eq!(
+        said,
+        "locked.csv was not loaded: it could not be read (permission denied)"
+    );
+    assert!(!said.contains("empty"), "{said}");
+    assert_eq!(fit.loaded().map(|l| l.name.as_str()), Some("run.csv"));
+    let lecture = s.teaching().lecture().clone();
+    assert_eq!(
+        s.receive(record("scenes.json", Ok(vec![0xff, 0x00]))),
+        Received::Scenes(Err(ImportError::Read(ReadError::NotText)))
+    );
+    assert!(matches!(
+        s.receive(record("scenes.json", Ok(b"{ \"format\": ".to_vec()))),
+        Received::Scenes(Err(ImportError::Scene(_)))
+    ));
+    assert_eq!(*s.teaching().lecture(), lecture);
+}

@@ -1,6 +1,7 @@
-//! The analysis views' state: which view is shown, and the computations behind each
-//! (jobs of [`studies`], kept per parameter set and advanced a frame's budget at a time).
-//! The UI draws what is here and forwards a cancel; it computes nothing.
+//! The analysis views' state: which view is shown, the Paper tab's choice of values, the
+//! Fit to data view, and each view's running job, kept per parameter set and advanced a
+//! frame's budget at a time. What a job computes is in [`studies`] (and how it is stepped
+//! in [`super::progressive`]); the UI draws what is here and forwards a cancel.
 
 use super::choice::AnalysisView;
 use super::keyed::Keyed;

@@ -16,12 +16,10 @@ use super::phase::Camera;
 use super::pinned::FigureSet;
 use super::prefs::{Prefs, pace_speed};
 use super::progressive::Budget;
-use super::scene::{Panels, Scene, SceneError};
+use super::scene::{Panels, Scene};
 use super::settings::Settings;
 use super::teach::{Answer, Lecture, Source, TeachKeys, Teaching, judge, truth};
 use super::view::View;
-use crate::sim::analysis::ReturnMap;
-use crate::sim::{Mode, SimError};
 
 /// What is saved between visits: the settings, the view preferences and the lecturer's
 /// scenes.
@@ -260,7 +258,7 @@ impl Session {
 
     /// Says in the Fit to data view, and shows it, that the file `name` chosen or dropped
     /// as a record could not be read (the record loaded before stays).
-    pub fn refuse_record(&mut self, name: &str, why: ReadError) {
+    fn refuse_record(&mut self, name: &str, why: ReadError) {
         self.view.show_analysis(AnalysisView::Fit);
         self.view.analysis_mut().fit.refuse(name, why);
     }
@@ -280,7 +278,7 @@ impl Session {
             FileKind::Scenes => Received::Scenes(
                 file.text()
                     .map_err(ImportError::from)
-                    .and_then(|text| Ok(self.import_lecture(&text)?)),
+                    .and_then(|text| Ok(self.teaching.lecture_mut().import(&text)?)),
             ),
         }
     }
@@ -297,16 +295,6 @@ impl Session {
         if let Some(middle) = self.bench.pin_figure(set) {
             self.set_settings(middle);
         }
-    }
-
-    /// The return map of the run's linear element (see [`Bench::return_map`]).
-    pub fn return_map(&mut self) -> &Result<ReturnMap, SimError> {
-        self.bench.return_map()
-    }
-
-    /// The backlash's hysteresis path of the run (see [`Bench::hysteresis`]).
-    pub fn hysteresis(&mut self) -> &[(Mode, Vec<[f64; 2]>)] {
-        self.bench.hysteresis()
     }
 
     /// Reset All: in a sequence, its step as it first opened; otherwise the default
@@ -428,12 +416,6 @@ impl Session {
     pub fn add_scene(&mut self, title: &str, caption: &str) -> bool {
         let scene = self.scene_now(title, caption);
         self.teaching.lecture_mut().add(scene)
-    }
-
-    /// Replaces the lecture by a scene file's sequence; on error nothing changes.
-    /// Returns how many scenes were read.
-    pub fn import_lecture(&mut self, text: &str) -> Result<usize, SceneError> {
-        self.teaching.lecture_mut().import(text)
     }
 
     /// Puts the app in the step's scene: its scenario and view, camera, panels, pinned

@@ -1,8 +1,8 @@
-//! The analysis views' computations, without any UI: the Paper tab's tables and figure
+//! What the analysis views compute, without any UI: the Paper tab's tables and figure
 //! data, the v sweep behind the stability map, the K·T sweep of the second-order loop, and
-//! the describing-function picture; each computed progressively ([`Progressive`]) so that
-//! a frame never waits for a whole sweep, and exported as CSV
-//! ([`Table`](super::table::Table)).
+//! the describing-function picture; each as a [`Progressive`] computation so that a frame
+//! never waits for a whole sweep, and exported as CSV ([`Table`](super::table::Table)).
+//! The views keep the jobs made of them in [`super::analysis`].
 //!
 //! The ranges of the sweeps and the map are defined once ([`spec`]), for the app's views
 //! and the CLI's `sweep` and `map` alike, so that their tables agree by construction.

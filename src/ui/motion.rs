@@ -96,7 +96,7 @@ pub fn caption(ui: &mut Ui, session: &mut Session) {
 /// coloured by mode, the current point and the cursor's.
 fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
     ui.strong("The backlash: x_k against x");
-    let path = session.hysteresis().to_vec();
+    let path = session.bench_mut().hysteresis().to_vec();
     let run = session.bench().run();
     let h = run.settings().h;
     let (lo, hi) = run
@@ -192,7 +192,7 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         .cursor()
         .and_then(|t| steps.iter().rfind(|m| m.t <= t).map(|m| m.p));
     let points: Vec<[f64; 2]> = steps.iter().map(|m| m.p).collect();
-    let map = match session.return_map() {
+    let map = match session.bench_mut().return_map() {
         Ok(m) => m.clone(),
         Err(e) => {
             ui.colored_label(ui.visuals().error_fg_color, e.to_string());

@@ -94,7 +94,8 @@ fn analyses(c: &mut Criterion) {
 
 /// The analysis views' work: the whole Paper tab (every table and figure; the K·T fit of
 /// the second-order element to Fig. 8 is cached after its first use, so it is measured on
-/// its own), and the stability map's 50 v values (one `critical` each).
+/// its own, as is the fit of Table 4's clock), and the stability map's 50 v values (one
+/// `critical` each).
 fn studies(c: &mut Criterion) {
     use hydroservo::session::studies;
     use hydroservo::sim::{PhysicalParams, paper};
@@ -108,6 +109,17 @@ fn studies(c: &mut Criterion) {
     });
     g.bench_function("K·T fit to Fig. 8 (first Paper tab only)", |b| {
         b.iter(|| paper::kt_for_ratio(black_box(paper::FIG8_RATIO)).unwrap());
+    });
+    // Table 4's clock: the fit of K, 2ζ, T2 to the rows (too slow for a frame: the app keeps
+    // the element it finds, which the tests fit again) and one emulation of the paper's
+    // program, which the Paper tab and the lesson's step run.
+    g.bench_function("Table 4 clock fit (tests only)", |b| {
+        b.iter(|| paper::table4::fit_clock(&black_box(paper::PaperValues::Runs).plant()).unwrap());
+    });
+    g.bench_function("Table 4 clock emulation", |b| {
+        let (h, x0) = paper::table4::TABLE4_RUN;
+        let plant = paper::PaperValues::Runs.plant();
+        b.iter(|| paper::table4::emulate(&plant, h, x0, paper::table4::TABLE4_DURATION).unwrap());
     });
     g.bench_function("stability map, 50 v", |b| {
         let phys = PhysicalParams::default();

@@ -85,6 +85,12 @@ fn every_question_is_answered_by_the_model() {
                 Answer::Fate(o) => Answer::Fate(*Outcome::ALL.iter().find(|&&x| x != o).unwrap()),
                 Answer::Number(v) => Answer::Number(2.0 * v),
                 Answer::Boundary(x) => Answer::Boundary(2.0 * x),
+                Answer::Cause(c) => {
+                    let Ask::Cause { finding } = q.ask else {
+                        panic!("{at}: a cause for another question");
+                    };
+                    Answer::Cause(*finding.causes().iter().find(|&&x| x != c).unwrap())
+                }
             };
             for (p, right) in [(t.value, true), (wrong, false)] {
                 let mut s = Session::new(Settings::default());
@@ -232,6 +238,83 @@ fn the_captions_numbers_are_the_models() {
         fate_of("order=3&h=0.00002&v=0.015&x0=0.0004", Order::Third),
         Fate::Converged
     );
+}
+
+/// Contract: Table 4's step (lesson 4): its element is the clock's fit (K = 999.31,
+/// 2ζ = 0.48250, T2 = 0.546618 ms), its rows agree to 0.029 µm where the paper printed them,
+/// to 0.03 µm at their labels up to 2.5 ms and up to 4.3 µm off at their labels from 3 ms
+/// on; the answer is the output clock, and the rows are drawn once it is given.
+#[test]
+fn the_table4_steps_numbers_are_the_models() {
+    use hydroservo::session::scene::{Cause, Finding};
+    use hydroservo::session::teach::Answer;
+    use hydroservo::sim::paper::{TABLE4, table4};
+    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
+    let step = lessons::find("paper")
+        .unwrap()
+        .scenes
+        .iter()
+        .find(|s| s.title.starts_with("Predict: Table 4"))
+        .expect("the Table 4 step");
+    let s = Link::parse(&step.link, &Link::default()).unwrap().settings;
+    let fit = table4::clock().unwrap();
+    let p = s.plant().unwrap();
+    for (a, b) in [
+        (p.gain, fit.plant.gain),
+        (p.two_zeta(), fit.plant.two_zeta()),
+        (p.time_constant, fit.plant.time_constant),
+    ] {
+        assert!(((a - b) / b).abs() < 1e-6, "{a} against the fit's {b}");
+    }
+    assert!(close(fit.plant.gain, 999.31, 0.005));
+    assert!(close(fit.plant.two_zeta(), 0.48250, 5e-6));
+    assert!(close(fit.plant.time_constant * 1e3, 0.546618, 5e-7));
+    assert!(fit.max_dx < 0.029 + 5e-4, "{}", fit.max_dx);
+    assert_eq!((s.h, s.x0), table4::TABLE4_RUN);
+    let run = hydroservo::sim::simulate(
+        &s.scenario().unwrap(),
+        &hydroservo::sim::SimOptions {
+            duration: 0.018,
+            sample_interval: 1e-5,
+            ..hydroservo::sim::SimOptions::default()
+        },
+    )
+    .unwrap();
+    let off = |r: usize| {
+        let i = (TABLE4[r][0] / 1e-2).round() as usize;
+        (run.samples[i].x * 1e6 - TABLE4[r][1]).abs()
+    };
+    let rows = |f: fn(f64) -> bool| {
+        (0..TABLE4.len())
+            .filter(move |&r| f(TABLE4[r][0]) && !table4::x_is_typo(r))
+            .collect::<Vec<_>>()
+    };
+    let early = rows(|t| t <= 2.5).into_iter().map(off).fold(0.0, f64::max);
+    let late = rows(|t| t > 2.5).into_iter().map(off).fold(0.0, f64::max);
+    assert!(early < 0.03, "{early}");
+    assert!(close(late, 4.3, 0.05), "{late}");
+    let r = Readouts::compute(&s).unwrap();
+    let ask = hydroservo::session::scene::Ask::Cause {
+        finding: Finding::Table4AfterMinimum,
+    };
+    assert_eq!(
+        truth(ask, &s, &r).unwrap().value,
+        Answer::Cause(Cause::OutputClock)
+    );
+    // The overlay shows the rows once answered.
+    let mut session = Session::new(Settings::default());
+    let i = lessons::find("paper")
+        .unwrap()
+        .scenes
+        .iter()
+        .position(|sc| sc.title == step.title)
+        .unwrap();
+    assert!(session.open_lesson("paper", i));
+    assert!(session.teaching().overlay_points().is_empty());
+    session.predict(Answer::Cause(Cause::OutputClock));
+    let points = session.teaching().overlay_points();
+    assert_eq!(points.len(), 2);
+    assert!(points.iter().all(|p| p.points.len() == TABLE4.len()));
 }
 
 fn fate_of(link: &str, order: Order) -> Fate {

@@ -110,6 +110,7 @@ fn every_step_renders_and_every_question_is_answered_in_the_ui() {
             );
             match (q.ask, right_answer(&h)) {
                 (Ask::Fate, Answer::Fate(o)) => h.get_by_label(o.label()).click(),
+                (Ask::Cause { .. }, Answer::Cause(c)) => h.get_by_label(c.label()).click(),
                 (Ask::Number { .. }, Answer::Number(v)) => {
                     h.get_by_role(egui::accesskit::Role::TextInput).click();
                     h.step();

@@ -186,6 +186,10 @@ pub(super) fn reproductions(tables: &[Reproduction], json: bool) -> String {
     for t in tables {
         writeln!(out, "\n== {}", t.title).ok();
         write!(out, "{:>10}", t.key_label).ok();
+        let printed = t.rows.iter().any(|r| r.printed_at.is_some());
+        if printed {
+            write!(out, " {:>10}", "printed").ok();
+        }
         for l in &t.value_labels {
             write!(
                 out,
@@ -199,6 +203,10 @@ pub(super) fn reproductions(tables: &[Reproduction], json: bool) -> String {
         out.push('\n');
         for row in &t.rows {
             write!(out, "{:>10.3}", row.key).ok();
+            if printed {
+                let at = row.printed_at.map_or("-".to_owned(), |t| format!("{t:.3}"));
+                write!(out, " {at:>10}").ok();
+            }
             for c in &row.values {
                 let comp = c.computed.map_or("none".to_owned(), |v| format!("{v:.6}"));
                 let err = c.rel_error().map_or("-".to_owned(), |e| format!("{e:.2e}"));

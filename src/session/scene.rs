@@ -73,6 +73,59 @@ pub enum Ask {
     /// The boundary between decay and growth: the student sets x0 where they think the
     /// critical x0 is.
     Boundary,
+    /// What causes a finding: one of the finding's candidate causes.
+    Cause {
+        /// The finding asked about.
+        finding: Finding,
+    },
+}
+
+/// A finding of the reproduction whose cause a question asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Finding {
+    /// Table 4 agrees with the model to 0.03 µm up to its first minimum and departs by
+    /// up to a few µm after it.
+    Table4AfterMinimum,
+}
+
+/// A cause a student may name for a finding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cause {
+    /// The paper's K, ζ or T2 a little other than the values tried.
+    Parameters,
+    /// The integrator's error, growing with time.
+    Integrator,
+    /// The rows printed at other instants than their labels.
+    OutputClock,
+}
+
+impl Finding {
+    /// The causes offered, in the order offered.
+    pub fn causes(self) -> &'static [Cause] {
+        match self {
+            Self::Table4AfterMinimum => &[Cause::Parameters, Cause::Integrator, Cause::OutputClock],
+        }
+    }
+}
+
+impl Cause {
+    /// The words for it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Parameters => "K, ζ or T2 are a little other than the values used",
+            Self::Integrator => "the integrator's error grows with time",
+            Self::OutputClock => "the rows were printed at other times than their labels",
+        }
+    }
+}
+
+/// Something drawn over the x(t) plot of a scene once its question is answered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Overlay {
+    /// Table 4's rows at their labels and where the paper's program printed them.
+    Table4,
 }
 
 /// A number a question may ask for.
@@ -119,6 +172,7 @@ enum AskKind {
     Fate,
     Number,
     Boundary,
+    Cause,
 }
 
 /// A [`Question`] as written in a file. (A flattened, internally tagged [`Ask`] would say
@@ -130,6 +184,8 @@ struct QuestionFile {
     kind: AskKind,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     quantity: Option<Quantity>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    finding: Option<Finding>,
 }
 
 /// Why a question written in a file is not one (serde reports it with its place).
@@ -141,18 +197,27 @@ pub enum QuestionError {
     /// A quantity given to a question that asks for no number.
     #[error("only a question of kind “number” has a “quantity”")]
     QuantityWithoutNumber,
+    /// A cause question that does not say of which finding.
+    #[error("a question of kind “cause” needs a “finding”")]
+    NeedsFinding,
+    /// A finding given to a question that asks for no cause.
+    #[error("only a question of kind “cause” has a “finding”")]
+    FindingWithoutCause,
 }
 
 impl TryFrom<QuestionFile> for Question {
     type Error = QuestionError;
 
     fn try_from(f: QuestionFile) -> Result<Self, QuestionError> {
-        let ask = match (f.kind, f.quantity) {
-            (AskKind::Fate, None) => Ask::Fate,
-            (AskKind::Boundary, None) => Ask::Boundary,
-            (AskKind::Number, Some(quantity)) => Ask::Number { quantity },
-            (AskKind::Number, None) => return Err(QuestionError::NeedsQuantity),
-            (_, Some(_)) => return Err(QuestionError::QuantityWithoutNumber),
+        let ask = match (f.kind, f.quantity, f.finding) {
+            (AskKind::Fate, None, None) => Ask::Fate,
+            (AskKind::Boundary, None, None) => Ask::Boundary,
+            (AskKind::Number, Some(quantity), None) => Ask::Number { quantity },
+            (AskKind::Cause, None, Some(finding)) => Ask::Cause { finding },
+            (AskKind::Number, None, _) => return Err(QuestionError::NeedsQuantity),
+            (AskKind::Cause, _, None) => return Err(QuestionError::NeedsFinding),
+            (_, Some(_), _) => return Err(QuestionError::QuantityWithoutNumber),
+            (_, _, Some(_)) => return Err(QuestionError::FindingWithoutCause),
         };
         Ok(Self {
             prompt: f.prompt,
@@ -163,15 +228,17 @@ impl TryFrom<QuestionFile> for Question {
 
 impl From<Question> for QuestionFile {
     fn from(q: Question) -> Self {
-        let (kind, quantity) = match q.ask {
-            Ask::Fate => (AskKind::Fate, None),
-            Ask::Boundary => (AskKind::Boundary, None),
-            Ask::Number { quantity } => (AskKind::Number, Some(quantity)),
+        let (kind, quantity, finding) = match q.ask {
+            Ask::Fate => (AskKind::Fate, None, None),
+            Ask::Boundary => (AskKind::Boundary, None, None),
+            Ask::Number { quantity } => (AskKind::Number, Some(quantity), None),
+            Ask::Cause { finding } => (AskKind::Cause, None, Some(finding)),
         };
         Self {
             prompt: q.prompt,
             kind,
             quantity,
+            finding,
         }
     }
 }
@@ -203,6 +270,9 @@ pub struct Scene {
     /// A question answered before the run is shown.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub question: Option<Question>,
+    /// What the x(t) plot draws over the run once the question is answered.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overlay: Option<Overlay>,
 }
 
 /// Scenes in order: a lesson, or a lecturer's sequence.
@@ -385,6 +455,7 @@ mod tests {
             pin: None,
             pace: None,
             question: None,
+            overlay: None,
         }
     }
 
@@ -427,6 +498,18 @@ mod tests {
         assert!(good.contains(r#""kind": "number""#), "{good}");
         assert!(good.contains(r#""quantity": "critical_x0""#), "{good}");
         assert_eq!(Sequence::from_json(&good).unwrap(), asking);
+        // A finding on a question that asks for no cause.
+        let finding = good
+            .replace(r#""kind": "number""#, r#""kind": "fate""#)
+            .replace(
+                r#""quantity": "critical_x0""#,
+                r#""finding": "table4_after_minimum""#,
+            );
+        let e = Sequence::from_json(&finding).unwrap_err();
+        assert!(
+            matches!(&e, SceneError::Json { message, .. } if message.contains("only a question of kind “cause”")),
+            "{e}"
+        );
         for (from, to, says) in [
             (
                 r#""kind": "number""#,
@@ -442,6 +525,11 @@ mod tests {
                 r#""kind": "number""#,
                 r#""kind": "guess""#,
                 "unknown variant",
+            ),
+            (
+                r#""kind": "number""#,
+                r#""kind": "cause""#,
+                "needs a “finding”",
             ),
         ] {
             let e = Sequence::from_json(&good.replace(from, to)).unwrap_err();
@@ -489,6 +577,9 @@ mod tests {
             Just(Ask::Number {
                 quantity: Quantity::CriticalX0
             }),
+            Just(Ask::Cause {
+                finding: Finding::Table4AfterMinimum
+            }),
         ];
         let camera = (-3.0f64..3.0, -1.5f64..1.5, 0.2f64..5.0)
             .prop_map(|(yaw, pitch, zoom)| Camera { yaw, pitch, zoom });
@@ -505,22 +596,25 @@ mod tests {
                 Just(Pace::Normal),
                 Just(Pace::Fast)
             ]),
-            proptest::option::of((text(), ask)),
+            (proptest::option::of((text(), ask)), any::<bool>()),
         )
             .prop_map(
-                |((title, caption, details, link), camera, (c, r, pin), pace, q)| Scene {
-                    title,
-                    caption,
-                    details,
-                    link,
-                    camera,
-                    panels: Panels {
-                        controls: c,
-                        readouts: r,
-                    },
-                    pin,
-                    pace,
-                    question: q.map(|(prompt, ask)| Question { prompt, ask }),
+                |((title, caption, details, link), camera, (c, r, pin), pace, (q, overlay))| {
+                    Scene {
+                        title,
+                        caption,
+                        details,
+                        link,
+                        camera,
+                        panels: Panels {
+                            controls: c,
+                            readouts: r,
+                        },
+                        pin,
+                        pace,
+                        question: q.map(|(prompt, ask)| Question { prompt, ask }),
+                        overlay: overlay.then_some(Overlay::Table4),
+                    }
                 },
             )
     }

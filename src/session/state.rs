@@ -409,6 +409,7 @@ impl Session {
             pin: None,
             pace: None,
             question: None,
+            overlay: None,
         }
     }
 

@@ -87,6 +87,11 @@ impl Table {
     /// relative error.
     pub fn of_reproduction(r: &Reproduction) -> Self {
         let mut headers = vec![r.key_label.to_owned()];
+        // Table 4: when the paper's program printed each row.
+        let printed = r.rows.iter().any(|row| row.printed_at.is_some());
+        if printed {
+            headers.push("printed at (ms)".to_owned());
+        }
         for l in &r.value_labels {
             headers.push(format!("{l} paper"));
             headers.push(format!("{l} computed"));
@@ -97,6 +102,9 @@ impl Table {
             .iter()
             .map(|row| {
                 let mut out = vec![Some(row.key)];
+                if printed {
+                    out.push(row.printed_at);
+                }
                 for c in &row.values {
                     out.extend([Some(c.paper), c.computed, c.rel_error()]);
                 }

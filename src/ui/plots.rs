@@ -13,7 +13,7 @@ use crate::session::decimate::{min_max, visible_range};
 use crate::session::keyed::Keyed;
 use crate::session::motion::Ghosts;
 use crate::session::table::Table;
-use crate::session::teach::Level;
+use crate::session::teach::{Level, MarkPoints};
 use crate::session::{Run, Session, ViewMode};
 use crate::sim::Sample;
 
@@ -40,6 +40,8 @@ pub struct PlotSetup<'a> {
     pub below: f32,
     /// Levels x(t) marks at ±value: a prediction and the model's answer (lessons).
     pub marks: &'a [Level],
+    /// Points x(t) marks over the run: a finding's data (lessons).
+    pub points: &'a [MarkPoints],
 }
 
 /// The run's generation and length, and the window's bounds (bits) and buckets.
@@ -180,6 +182,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
         let marks = session
             .teaching()
             .prediction_marks(session.bench().settings().h);
+        let points = session.teaching().overlay_points();
         let hover = show(
             ui,
             session.bench().run(),
@@ -193,6 +196,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
                 ghosts: session.bench().ghosts(),
                 below,
                 marks: &marks,
+                points: &points,
             },
         );
         session.bench_mut().set_hover(hover);
@@ -256,7 +260,7 @@ pub fn show(
         (run, series),
         *view.show_xk,
         &ghost_of(0),
-        view.marks,
+        (view.marks, view.points),
     );
     let green = Color32::from_rgb(60, 170, 90);
     hover = hover.or(one_series_plot(
@@ -349,6 +353,66 @@ impl Frame {
     }
 }
 
+/// What a lesson marks on x(t): levels at ±value and points, the model's in ink, the
+/// student's (or the table's at its labels) in magenta.
+struct LessonMarks<'a> {
+    marks: &'a [Level],
+    points: &'a [MarkPoints],
+    ink: Color32,
+}
+
+impl LessonMarks<'_> {
+    const STUDENT: Color32 = Color32::from_rgb(200, 60, 160);
+
+    fn level_color(&self, m: &Level) -> Color32 {
+        if m.truth { self.ink } else { Self::STUDENT }
+    }
+
+    fn point_color(&self, p: &MarkPoints) -> Color32 {
+        if p.filled { self.ink } else { Self::STUDENT }
+    }
+
+    /// Their legend entries.
+    fn keys(&self, keys: &mut Vec<Entry>) {
+        for m in self.marks {
+            keys.push(Entry::new(m.name, self.level_color(m), Mark::Dashed));
+        }
+        for p in self.points {
+            keys.push(Entry::new(p.name, self.point_color(p), Mark::Dot));
+        }
+    }
+
+    /// Draws them in the plot (ms, µm).
+    fn draw(&self, pu: &mut egui_plot::PlotUi<'_>) {
+        for m in self.marks {
+            for sign in [-1.0, 1.0] {
+                pu.add(
+                    egui_plot::HLine::new(m.name, sign * m.value * X_SCALE)
+                        .color(self.level_color(m))
+                        .style(egui_plot::LineStyle::Dashed { length: 8.0 })
+                        .width(theme::line(pu.ctx(), 1.5))
+                        .allow_hover(false),
+                );
+            }
+        }
+        for p in self.points {
+            let pts: Vec<[f64; 2]> = p
+                .points
+                .iter()
+                .map(|[t, x]| [t * T_SCALE, x * X_SCALE])
+                .collect();
+            // The hollow set larger, so that a filled point inside it still shows.
+            let radius = if p.filled { 2.2 } else { 4.5 };
+            pu.add(
+                Points::new(p.name, pts)
+                    .radius(theme::line(pu.ctx(), radius))
+                    .filled(p.filled)
+                    .color(self.point_color(p)),
+            );
+        }
+    }
+}
+
 /// x(t) with x_k(t), the dead zone ±h and the current point; its legend under it. Returns
 /// the instant hovered (ms).
 fn x_plot(
@@ -357,7 +421,7 @@ fn x_plot(
     (run, series): (&Run, &[Series; 4]),
     show_xk: bool,
     ghosts: &[&[PlotPoint]],
-    marks: &[Level],
+    (marks, points): (&[Level], &[MarkPoints]),
 ) -> Option<f64> {
     let [x, xk, ..] = series;
     let h = run.settings().h * X_SCALE;
@@ -380,17 +444,12 @@ fn x_plot(
             Mark::Line,
         ));
     }
-    let ink = ui.visuals().text_color();
-    let mark_color = |m: &Level| {
-        if m.truth {
-            ink
-        } else {
-            Color32::from_rgb(200, 60, 160)
-        }
+    let lesson = LessonMarks {
+        marks,
+        points,
+        ink: ui.visuals().text_color(),
     };
-    for m in marks {
-        keys.push(Entry::new(m.name, mark_color(m), Mark::Dashed));
-    }
+    lesson.keys(&mut keys);
     let plot = f
         .plot(ui, "x(t)", AxisSpec::linear("x (µm)"))
         .label_formatter(hover_label("µm"));
@@ -417,17 +476,7 @@ fn x_plot(
                 .color(accent)
                 .width(theme::line(pu.ctx(), 1.8)),
         );
-        for m in marks {
-            for sign in [-1.0, 1.0] {
-                pu.add(
-                    egui_plot::HLine::new(m.name, sign * m.value * X_SCALE)
-                        .color(mark_color(m))
-                        .style(egui_plot::LineStyle::Dashed { length: 8.0 })
-                        .width(theme::line(pu.ctx(), 1.5))
-                        .allow_hover(false),
-                );
-            }
-        }
+        lesson.draw(pu);
         if let Some(c) = current {
             pu.add(
                 Points::new("", vec![[c.t * T_SCALE, c.x * X_SCALE]])

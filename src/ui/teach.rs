@@ -181,6 +181,16 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
                 ui.add_space(4.0);
             }
         }
+        Ask::Cause { finding } => {
+            for &c in finding.causes() {
+                let b = egui::Button::new(RichText::new(c.label()).size(18.0))
+                    .min_size(egui::vec2(220.0, 0.0));
+                if ui.add(b).clicked() {
+                    session.predict(Answer::Cause(c));
+                }
+                ui.add_space(4.0);
+            }
+        }
         Ask::Number { quantity } => {
             // One answer a step shown: a new step (or a retry) starts empty.
             let id = egui::Id::unique("hydroservo::teach::number")

@@ -15,7 +15,8 @@ pub mod truth;
 pub use follow::{Followed, Source, TeachKeys};
 pub use lecture::Lecture;
 pub use truth::{
-    Answer, Level, NUMBER_TOLERANCE, Outcome, Truth, Unanswerable, Verdict, judge, truth,
+    Answer, Level, MarkPoints, NUMBER_TOLERANCE, Outcome, Truth, Unanswerable, Verdict, judge,
+    truth,
 };
 
 use super::lessons;
@@ -88,6 +89,19 @@ impl Teaching {
             self.question(),
         ) {
             (Some(v), Some(ask)) => truth::marks(v, ask, h),
+            _ => Vec::new(),
+        }
+    }
+
+    /// What the x(t) plot draws over the run of the step shown, once its question is
+    /// answered (or at once if it asks none): the step's overlay.
+    pub fn overlay_points(&self) -> Vec<MarkPoints> {
+        match self.followed.as_ref() {
+            Some(t) if !t.hides_outcome() => t
+                .scene()
+                .overlay
+                .map(truth::overlay_points)
+                .unwrap_or_default(),
             _ => Vec::new(),
         }
     }

@@ -6,9 +6,10 @@
 //! values), so that a lesson stays right for any scenario it is given.
 
 use crate::session::readouts::Readouts;
-use crate::session::scene::{Ask, Quantity};
+use crate::session::scene::{Ask, Cause, Finding, Overlay, Quantity};
 use crate::session::settings::{Integrator, Settings};
 use crate::sim::analysis::{self, Fate};
+use crate::sim::paper::table4;
 use crate::sim::{Order, Rk4Backlash, SimError};
 
 /// The three fates a run can have, as a student names them.
@@ -45,6 +46,8 @@ pub enum Answer {
     Number(f64),
     /// Where the boundary between decay and growth is: an x0 (m).
     Boundary(f64),
+    /// What causes a finding.
+    Cause(Cause),
 }
 
 /// The model's answer to a question, with the reason.
@@ -100,6 +103,7 @@ pub fn truth(ask: Ask, settings: &Settings, r: &Readouts) -> Result<Truth, Unans
     match ask {
         Ask::Fate => fate_truth(settings, r),
         Ask::Number { quantity } => number_truth(quantity, settings, r),
+        Ask::Cause { finding } => cause_truth(finding),
         Ask::Boundary => {
             let x0c = r
                 .critical
@@ -243,6 +247,37 @@ fn number_truth(
     })
 }
 
+/// The cause of a finding: of the causes offered, the one whose model leaves the
+/// finding's data closest (the paper's rows, for Table 4), with the figures of each. It
+/// does not depend on the scenario shown.
+fn cause_truth(finding: Finding) -> Result<Truth, Unanswerable> {
+    match finding {
+        Finding::Table4AfterMinimum => {
+            let e = table4::explanations()?;
+            let figures = [
+                (Cause::Parameters, e.parameters),
+                (Cause::Integrator, e.integrator),
+                (Cause::OutputClock, e.clock),
+            ];
+            let (cause, _) = figures
+                .iter()
+                .copied()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap_or((Cause::OutputClock, e.clock));
+            Ok(Truth {
+                value: Answer::Cause(cause),
+                why: format!(
+                    "the rows from 3 ms on stay up to {:.2} µm off at their labels with K, ζ and \
+                     T2 fitted to them, and {:.2} µm with RK4 at the paper's step; printed where \
+                     the paper's clock printed them (a line every 0.25 ms, restarted at each \
+                     reversal) they agree to {:.3} µm",
+                    e.parameters, e.integrator, e.clock
+                ),
+            })
+        }
+    }
+}
+
 /// A fate as the student names it.
 fn outcome(fate: Fate) -> Outcome {
     match fate {
@@ -271,6 +306,14 @@ pub fn judge(answer: Answer, truth: Truth, h: f64) -> Verdict {
             close(p, *t),
             format!("You said {p:.3}; the model gives {t:.3}{}.", off(p, *t)),
         ),
+        (Answer::Cause(p), Answer::Cause(t)) => (
+            p == *t,
+            format!(
+                "You said {}; the model says {}.",
+                lower_first(p.label()),
+                lower_first(t.label())
+            ),
+        ),
         (Answer::Boundary(p), Answer::Boundary(t)) => (
             close(p, *t),
             format!(
@@ -293,6 +336,14 @@ pub fn judge(answer: Answer, truth: Truth, h: f64) -> Verdict {
     }
 }
 
+/// `text` with its first letter in lower case.
+fn lower_first(text: &str) -> String {
+    let mut c = text.chars();
+    c.next()
+        .map(|f| f.to_lowercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 /// A mark the x(t) plot draws at ±value (m) after a question is answered: the student's
 /// answer and the model's, when they are lengths.
 #[derive(Debug, Clone, PartialEq)]
@@ -303,6 +354,39 @@ pub struct Level {
     pub value: f64,
     /// The model's answer (else the student's).
     pub truth: bool,
+}
+
+/// Points the x(t) plot marks over the run once a question is answered: a finding's data
+/// where they belong (Table 4's rows at their labels and where they were printed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkPoints {
+    /// The legend's words.
+    pub name: &'static str,
+    /// (t in s, x in m).
+    pub points: Vec<[f64; 2]>,
+    /// Drawn filled (else hollow).
+    pub filled: bool,
+}
+
+/// The points of an overlay (see [`MarkPoints`]), or none if they cannot be computed.
+pub fn overlay_points(overlay: Overlay) -> Vec<MarkPoints> {
+    match overlay {
+        Overlay::Table4 => match table4::table4_points() {
+            Ok((labels, printed)) => vec![
+                MarkPoints {
+                    name: "Table 4 at its labels",
+                    points: labels,
+                    filled: false,
+                },
+                MarkPoints {
+                    name: "Table 4 where it was printed",
+                    points: printed,
+                    filled: true,
+                },
+            ],
+            Err(_) => Vec::new(),
+        },
+    }
 }
 
 /// The marks of `verdict` on a question that asked `ask` (`h` in m): the two lengths, or

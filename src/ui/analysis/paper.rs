@@ -81,6 +81,11 @@ fn reproduction(ui: &mut Ui, t: &Reproduction, note: &Note) {
                 .show(ui, |ui| {
                     egui::Grid::new(t.id).striped(true).show(ui, |ui| {
                         ui.label(RichText::new(t.key_label).strong());
+                        // Table 4: when the paper's program printed the row.
+                        let has_instants = t.rows.iter().any(|r| r.printed_at.is_some());
+                        if has_instants {
+                            ui.label(RichText::new("printed at (ms)").strong());
+                        }
                         for l in &t.value_labels {
                             ui.label(RichText::new(format!("{} paper", plain(l))).strong());
                             ui.label(RichText::new("computed").strong());
@@ -90,6 +95,11 @@ fn reproduction(ui: &mut Ui, t: &Reproduction, note: &Note) {
                         ui.end_row();
                         for r in &t.rows {
                             ui.label(format!("{}", r.key));
+                            if has_instants {
+                                ui.label(
+                                    r.printed_at.map_or("—".to_owned(), |t| format!("{t:.3}")),
+                                );
+                            }
                             for c in &r.values {
                                 ui.label(printed(c.paper));
                                 ui.label(c.computed.map_or("—".to_owned(), |v| format!("{v:.6}")));

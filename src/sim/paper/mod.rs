@@ -18,6 +18,13 @@
 //! - **Tables 5, 6 and 4** (v = 2 %) are matched by K = 1000 1/s and 2ζ = 0.483438 (the
 //!   formula's 2ζ), T2 = 5.467e-4 s: "the values the paper's runs used". With the printed
 //!   Table 1 row the critical values are 2.7 % and 1.9 % higher.
+//! - **Table 4 after its first minimum** ([`table4`](mod@table4)) was printed by the paper's output
+//!   clock: a line every 0.25 ms restarted at each reversal detected at the end of a
+//!   0.005 ms step, labels the time truncated to 0.01 ms. With K = 999.309, 2ζ = 0.482503,
+//!   T2 = 5.46618e-4 s fitted to the rows every row is within 0.029 µm in x, and that
+//!   element puts x0 = 110.11 µm at the critical x0 (x0_c/h = 5.5047, Table 5: 5.505). The
+//!   typos: x(5.12)'s sign, x(13.13)'s decimal point, the label "4.50" (the 4.625 ms line);
+//!   the labels 3.00, 3.50, 4.00 are not their lines' times (3.030, 3.530, 4.030 ms).
 //! - **Second order**: with the paper's K = 957, T = 2.39e-4 s (K·T = 0.229) the loop has
 //!   no limit cycle at all. Its Table 2 is a limit cycle of angular frequency
 //!   √957/2.39e-4 = 1.29437e5 rad/s, so its program used T² as the ẍ coefficient; its
@@ -29,9 +36,12 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
+pub mod table4;
+
 use super::analysis;
 use super::{
-    InitialBacklash, Method, PhysicalParams, Plant, Scenario, SimError, SimOptions, simulate,
+    InitialBacklash, Method, PhysicalParams, Plant, Sample, Scenario, SimError, SimOptions,
+    simulate,
 };
 
 /// Table 1 as printed: v (%), T2·10⁴ (s), 2ζ, K (1/s).
@@ -191,6 +201,10 @@ impl Compared {
 pub struct Row {
     /// The row's input, in the paper's units (v %, h µm, t ms).
     pub key: f64,
+    /// When the paper's program printed the row (ms), where that is not its key (Table 4,
+    /// [`table4`](mod@table4)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub printed_at: Option<f64>,
     /// The printed columns beside the computed ones.
     pub values: Vec<Compared>,
     /// Why this row disagrees, if it is known to.
@@ -241,6 +255,7 @@ pub fn table1(phys: &PhysicalParams) -> Result<Reproduction, SimError> {
         };
         rows.push(Row {
             key: v,
+            printed_at: None,
             values: vec![
                 Compared {
                     paper: t2,
@@ -351,6 +366,7 @@ pub fn table3() -> Result<Reproduction, SimError> {
         let r = analysis::limit_cycle(&plant, h * 1e-6, Method::Exact)?;
         rows.push(Row {
             key: h,
+            printed_at: None,
             values: vec![Compared {
                 paper: a,
                 computed: r.cycle.map(|c| c.amplitude * 1e6),
@@ -413,6 +429,7 @@ pub fn tables5_6(values: PaperValues) -> Result<(Reproduction, Reproduction), Si
         };
         r5.push(Row {
             key: h,
+            printed_at: None,
             values: vec![Compared {
                 paper: x0,
                 computed: x0c,
@@ -421,6 +438,7 @@ pub fn tables5_6(values: PaperValues) -> Result<(Reproduction, Reproduction), Si
         });
         r6.push(Row {
             key: h,
+            printed_at: None,
             values: vec![Compared {
                 paper: a,
                 computed: amp,
@@ -461,33 +479,50 @@ pub fn tables5_6(values: PaperValues) -> Result<(Reproduction, Reproduction), Si
     ))
 }
 
-/// Table 4's time series (h = 20 µm, x0 = 110.11 µm, x_k(0) = x0 − h), exact method.
+/// Table 4's time series (h = 20 µm, x0 = 110.11 µm, x_k(0) = x0 − h): each row beside
+/// the model at its label (exact method, with `values`) and beside the model at the
+/// instant the paper's program printed it ([`table4::clock`]: its output clock, with
+/// K, 2ζ and T2 fitted to the rows), with the typos named.
 pub fn table4(values: PaperValues) -> Result<Reproduction, SimError> {
-    let scenario = Scenario::new(values.plant(), 20e-6, 110.11e-6);
+    let (h, x0) = table4::TABLE4_RUN;
+    let scenario = Scenario::new(values.plant(), h, x0);
     let dt = 1e-5;
     let run = simulate(
         &scenario,
         &SimOptions {
-            duration: 0.018,
+            duration: table4::TABLE4_DURATION,
             sample_interval: dt,
             ..SimOptions::default()
         },
     )?;
+    let clock = table4::clock()?;
     let rows = TABLE4
         .iter()
-        .map(|&[t, x, y, z]| {
+        .enumerate()
+        .map(|(i, &[t, x, y, z])| {
             let s = run.samples.get((t * 1e-3 / dt).round() as usize);
-            let note = if t == 5.12 {
-                Some("typo: x is +20.63 by the sign of the neighbouring rows".to_owned())
-            } else if t == 13.13 {
-                Some("typo: x is about −31 by the neighbouring rows".to_owned())
-            } else if t > 2.5 {
-                Some("after the first minimum the printed series departs from the model".to_owned())
-            } else {
-                None
+            let line = clock.rows.iter().find(|m| m.row == i);
+            let printed_at = line.map(|m| m.line.t * 1e3);
+            let typo = table4::TABLE4_TYPOS.iter().find(|ty| ty.label == t);
+            let note = match (typo, line) {
+                (Some(ty), _) => Some(format!("typo: {}", ty.what)),
+                (None, Some(m)) if !m.label_agrees => Some(format!(
+                    "printed at {:.3} ms (by the clock's rule its label would be {:.2})",
+                    m.line.t * 1e3,
+                    m.line.label
+                )),
+                (None, Some(m)) if t > 2.5 => Some(format!(
+                    "printed at {:.3} ms, {} × 0.25 ms after a reversal detected at {:.3} ms",
+                    m.line.t * 1e3,
+                    m.line.count,
+                    m.line.t * 1e3 - 0.25 * m.line.count as f64
+                )),
+                _ => None,
             };
+            let at = |f: fn(&Sample) -> f64| line.map(|m| f(&m.line.sample));
             Row {
                 key: t,
+                printed_at,
                 values: vec![
                     Compared {
                         paper: x,
@@ -501,6 +536,18 @@ pub fn table4(values: PaperValues) -> Result<Reproduction, SimError> {
                         paper: z,
                         computed: s.map(|s| s.a),
                     },
+                    Compared {
+                        paper: x,
+                        computed: at(|s| s.x * 1e6),
+                    },
+                    Compared {
+                        paper: y,
+                        computed: at(|s| s.v * 1e2),
+                    },
+                    Compared {
+                        paper: z,
+                        computed: at(|s| s.a),
+                    },
                 ],
                 note,
             }
@@ -513,17 +560,61 @@ pub fn table4(values: PaperValues) -> Result<Reproduction, SimError> {
             values.describe()
         ),
         key_label: "t (ms)",
-        value_labels: vec!["x (µm)", "ẋ (1e-2 m/s)", "ẍ (m/s²)"],
-        rows,
-        notes: vec![
-            "Up to the first minimum (t ≤ 2.5 ms) the printed series agrees with the exact \
-             solution to 0.03 µm in x. From 3 ms on it departs by up to a few µm (x(3 ms): \
-             printed −38.38 µm, exact −40.81 µm). RK4 with 0.01–0.05 ms steps, feedback held or \
-             clamped, gives −40.8 to −43.9 µm, so the gap is not the fixed step; its cause is \
-             unknown (the paper's handling of the play opening at the reversal is a candidate)."
-                .into(),
+        value_labels: vec![
+            "x (µm)",
+            "ẋ (1e-2 m/s)",
+            "ẍ (m/s²)",
+            "x at print (µm)",
+            "ẋ at print (1e-2 m/s)",
+            "ẍ at print (m/s²)",
         ],
+        rows,
+        notes: table4_notes(clock),
     })
+}
+
+/// What Table 4's reproduction says of the table as a whole: the clock and the fitted
+/// element, the labels and typos, what is not explained.
+fn table4_notes(clock: &table4::ClockFit) -> Vec<String> {
+    let runs = PaperValues::Runs.plant();
+    let moved = |a: f64, b: f64| 100.0 * (a / b - 1.0);
+    let p = clock.plant;
+    vec![
+        format!(
+            "The first three columns are the model at the rows' labels; up to the first \
+                 minimum (t ≤ 2.5 ms) they agree to 0.03 µm in x, and from 3 ms on they depart \
+                 by up to a few µm, because the rows were printed at other times than their \
+                 labels: the paper's program printed a line every 0.25 ms with its clock \
+                 restarted at each reversal it detected (at the end of an RK4 step of \
+                 0.005 ms), and the table kept about every second line. The columns \
+                 “at print” are the model at those instants with K = {:.3} ({:+.3} %), \
+                 2ζ = {:.6} ({:+.3} %), T2 = {:.5e} s ({:+.3} %) fitted to the rows (against \
+                 K = 1000, 2ζ = 0.483438, T2 = 5.467e-4 s): every row within {:.3} µm in x \
+                 (the two typos of x out), {:.4}·10⁻² m/s in ẋ and {:.2} m/s² in ẍ.",
+            p.gain,
+            moved(p.gain, runs.gain),
+            p.two_zeta(),
+            moved(p.two_zeta(), runs.two_zeta()),
+            p.time_constant,
+            moved(p.time_constant, runs.time_constant),
+            clock.max_dx,
+            clock.max_dv,
+            clock.max_da,
+        ),
+        format!(
+            "From the second reversal on every label is its line's time truncated to \
+                 0.01 ms ({} of the {} rows printed at their labels); the rows labelled \
+                 3.00, 3.50 and 4.00 were printed at 3.030, 3.530 and 4.030 ms (their labels \
+                 are not those times), and “4.50” is the 4.625 ms line. The typos are x(5.12) \
+                 (the sign), x(13.13) (the decimal point) and the label “4.50”.",
+            clock.labels_agree(),
+            clock.rows.len()
+        ),
+        "Not explained: ẋ and ẍ are off by up to 4e-4 relative already at the labels \
+             of rows 0.5–2.0 ms; Table 6's A*/h = 3.2575 against 3.2459 with the fitted \
+             element; the 1.48 % stability boundary."
+            .into(),
+    ]
 }
 
 /// Every reproduced table, in the paper's order.

@@ -19,7 +19,7 @@ use common::{num, reference, rel};
 use hydroservo::sim::paper::table4::{
     CLOCK_ELEMENT, ClockFit, LABELS_ELEMENT, PAPER_STEP, RowLine, TABLE4_DURATION, TABLE4_RUN,
     clock, element, emulate, emulate_with_step, fit_at_labels, fit_clock, match_rows, print_lines,
-    x_is_typo,
+    table4_run_by, x_is_typo,
 };
 use hydroservo::sim::paper::{PaperValues, TABLE4};
 use hydroservo::sim::{
@@ -240,19 +240,11 @@ fn the_alternatives_do_not_reproduce_the_table() {
     // RK4 at the paper's step: with the play operator at each stage it is the model's
     // motion; with the feedback held over each step it is not the table's.
     let rk4 = |backlash| {
-        let run = simulate(
-            &Scenario::new(p, h, x0),
-            &SimOptions {
-                duration: TABLE4_DURATION,
-                sample_interval: PAPER_STEP,
-                method: Method::Rk4 {
-                    dt: PAPER_STEP,
-                    backlash,
-                },
-                ..SimOptions::default()
-            },
-        )
-        .unwrap();
+        let method = Method::Rk4 {
+            dt: PAPER_STEP,
+            backlash,
+        };
+        let run = table4_run_by(&p, method).unwrap();
         match_rows(&print_lines(&run.samples, 50))
     };
     assert!(max_dx(&rk4(Rk4Backlash::Clamp)) < 0.03);

@@ -330,13 +330,19 @@ fn scaled(base: [f64; 3], p: &DVector<f64>) -> Plant {
 
 /// Table 4's run of `plant` by the exact method, sampled at every step end.
 fn table4_run(plant: &Plant) -> Result<Trajectory, SimError> {
+    table4_run_by(plant, Method::Exact)
+}
+
+/// Table 4's run of `plant` by `method`, sampled at every step end of the paper's step
+/// (for RK4, a step of the paper's length gives a sample a step).
+pub fn table4_run_by(plant: &Plant, method: Method) -> Result<Trajectory, SimError> {
     let (h, x0) = TABLE4_RUN;
     simulate(
         &Scenario::new(plant.validated()?, h, x0),
         &SimOptions {
             duration: TABLE4_DURATION,
             sample_interval: PAPER_STEP,
-            method: Method::Exact,
+            method,
             ..SimOptions::default()
         },
     )
@@ -704,24 +710,16 @@ pub fn explanations() -> Result<&'static Explanations, SimError> {
                     .fold(0.0, f64::max)
             };
             let parameters = worst(&table4_run(&element(LABELS_ELEMENT))?.samples);
-            let (h, x0) = TABLE4_RUN;
             let mut integrator = f64::INFINITY;
             for backlash in [
                 crate::sim::Rk4Backlash::Clamp,
                 crate::sim::Rk4Backlash::Hold,
             ] {
-                let run = simulate(
-                    &Scenario::new(runs, h, x0),
-                    &SimOptions {
-                        duration: TABLE4_DURATION,
-                        sample_interval: PAPER_STEP,
-                        method: Method::Rk4 {
-                            dt: PAPER_STEP,
-                            backlash,
-                        },
-                        ..SimOptions::default()
-                    },
-                )?;
+                let method = Method::Rk4 {
+                    dt: PAPER_STEP,
+                    backlash,
+                };
+                let run = table4_run_by(&runs, method)?;
                 integrator = integrator.min(worst(&run.samples));
             }
             let fit = clock()?;

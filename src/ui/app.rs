@@ -27,7 +27,7 @@ pub struct App {
     scenes: ScenesUi,
     /// The look applied (the projector look and the scale).
     look: theme::Look,
-    /// The scene whose panels were last applied ([`Session::scene_generation`]).
+    /// The scene whose panels were last applied ([`crate::session::Teaching::scene_generation`]).
     scene_seen: u64,
     /// The first frame has not been laid out yet (it decides whether the window is narrow).
     first_frame: bool,

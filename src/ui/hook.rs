@@ -115,7 +115,7 @@ fn rects_id() -> egui::Id {
     egui::Id::unique("hydroservo::hook::widgets")
 }
 
-/// Notes where the widget `name` is this frame (see [`Report::widgets`]).
+/// Notes where the widget `name` is this frame (see [`PageReport::widgets`]).
 pub fn note_rect(ctx: &egui::Context, name: &str, rect: egui::Rect) {
     ctx.data_mut(|d| {
         let map = d.get_temp_mut_or_default::<BTreeMap<String, Rect>>(rects_id());
@@ -130,7 +130,7 @@ fn plots_id() -> egui::Id {
     egui::Id::unique("hydroservo::hook::plots")
 }
 
-/// Notes where the plot `name` is this frame and what it shows (see [`Report::plots`]).
+/// Notes where the plot `name` is this frame and what it shows (see [`PageReport::plots`]).
 pub fn note_plot(ctx: &egui::Context, name: &str, transform: &egui_plot::PlotTransform) {
     let frame = transform.frame();
     let b = transform.bounds();

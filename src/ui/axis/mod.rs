@@ -5,7 +5,7 @@
 //!
 //! egui_plot's default spacer steps only by powers of ten: when the 10ⁿ step is too dense
 //! for labels and 10ⁿ⁺¹ leaves one mark in the range, a single label remains ("0", "10").
-//! Here the ticks are chosen by [`linear_ticks`] and [`log_ticks`] (pure, tested), and
+//! Here the ticks are chosen by [`linear_ticks`] and [`ticks::log_ticks`] (pure, tested), and
 //! [`Axes::apply`] hands them to egui_plot as its grid spacer and tick formatter.
 
 use std::cell::RefCell;
@@ -121,7 +121,7 @@ impl Axes {
         Self { x, y, y_width: 0.0 }
     }
 
-    /// `plot` with these axes: titles, ticks of [`ticks`] and their labels. `size` is the
+    /// `plot` with these axes: titles, ticks of [`ticks()`] and their labels. `size` is the
     /// plot's size (points), which picks the titles that fit.
     pub fn apply<'a>(&self, ui: &Ui, plot: Plot<'a>, size: egui::Vec2) -> Plot<'a> {
         let metrics = TextMetrics::of(ui);

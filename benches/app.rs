@@ -192,6 +192,7 @@ fn spiral(n: usize) -> Vec<hydroservo::sim::Sample> {
                 a: -r * w * w * (w * t).cos(),
                 xk: 0.0,
                 mode: hydroservo::sim::Mode::Gap,
+                xa: 0.0,
             }
         })
         .collect()

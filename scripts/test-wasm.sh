@@ -9,4 +9,4 @@ source scripts/web-tools.sh
 source scripts/browser-tools.sh
 export WASM_BINDGEN_TEST_TIMEOUT=900
 cargo test --target wasm32-unknown-unknown --lib \
-    --test sim_analysis --test sim_integrators --test sim_params --test sim_paper --test session
+    --test sim_analysis --test sim_integrators --test sim_params --test sim_paper --test sim_command --test session

@@ -395,7 +395,7 @@ proptest! {
         } else {
             Method::Exact
         };
-        let scenario = Scenario { plant, backlash: h, x0, initial_backlash };
+        let scenario = Scenario { plant, backlash: h, x0, initial_backlash, command: hydroservo::sim::Command::None };
         let run = simulate(&scenario, &SimOptions {
             duration: 200.0 * plant.time_constant,
             sample_interval: plant.time_constant,

@@ -17,11 +17,11 @@ use crate::sim::{InitialBacklash, Method, Order, PhysicalParams, Plant, Rk4Backl
 )]
 pub(super) struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Verb,
 }
 
 #[derive(Subcommand)]
-pub(super) enum Command {
+pub(super) enum Verb {
     /// The linear element at air ratio v: T2, ζ, K and the Hurwitz margin (Table 1 formulas).
     #[command(allow_negative_numbers = true)]
     Params(ParamsArgs),

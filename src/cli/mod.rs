@@ -6,7 +6,7 @@
 //!
 //! Layout: `args` is the command line as clap reads it, `commands` computes each
 //! subcommand's typed result, `output` formats it (text, JSON, CSV). A new subcommand is
-//! a variant of `args::Command` with its flags, a function in each of the other two, and
+//! a variant of `args::Verb` with its flags, a function in each of the other two, and
 //! an arm in `execute`.
 
 use std::ffi::OsString;
@@ -21,7 +21,7 @@ mod args;
 mod commands;
 mod output;
 
-use args::{Cli, Command, Format};
+use args::{Cli, Format, Verb};
 
 /// Why a command line gave no output.
 #[derive(Debug, thiserror::Error)]
@@ -87,12 +87,12 @@ where
 }
 
 /// Computes a parsed command and formats its result.
-fn execute(command: &Command) -> Result<Printed, CliError> {
+fn execute(command: &Verb) -> Result<Printed, CliError> {
     Ok(match command {
-        Command::Params(a) => output::params(a.v, &commands::params(a)?, a.json).into(),
-        Command::Table1(a) => output::reproductions(&[commands::table1(a)?], a.json).into(),
-        Command::Hurwitz(a) => output::hurwitz(commands::hurwitz(a)?, a.json).into(),
-        Command::Simulate(a) => {
+        Verb::Params(a) => output::params(a.v, &commands::params(a)?, a.json).into(),
+        Verb::Table1(a) => output::reproductions(&[commands::table1(a)?], a.json).into(),
+        Verb::Hurwitz(a) => output::hurwitz(commands::hurwitz(a)?, a.json).into(),
+        Verb::Simulate(a) => {
             let s = commands::simulate(a)?;
             match a.format {
                 Format::Csv => {
@@ -102,18 +102,16 @@ fn execute(command: &Command) -> Result<Printed, CliError> {
                 Format::Json => output::trajectory_json(&s, a.plant.v).into(),
             }
         }
-        Command::LimitCycle(a) => {
-            output::limit_cycle(&commands::limit_cycle(a)?, a.h, a.json).into()
-        }
-        Command::Critical(a) => output::critical(&commands::critical(a)?, a.h, a.json).into(),
-        Command::Reproduce(a) => output::reproductions(&commands::reproduce(a)?, a.json).into(),
-        Command::Sweep(a) => commands::sweep(a)?.to_csv().into(),
-        Command::Map(a) => commands::map(a)?.to_csv().into(),
-        Command::Fit(a) => {
+        Verb::LimitCycle(a) => output::limit_cycle(&commands::limit_cycle(a)?, a.h, a.json).into(),
+        Verb::Critical(a) => output::critical(&commands::critical(a)?, a.h, a.json).into(),
+        Verb::Reproduce(a) => output::reproductions(&commands::reproduce(a)?, a.json).into(),
+        Verb::Sweep(a) => commands::sweep(a)?.to_csv().into(),
+        Verb::Map(a) => commands::map(a)?.to_csv().into(),
+        Verb::Fit(a) => {
             let fit = commands::fit(a)?;
             output::fit(&fit, a.json).into()
         }
-        Command::Speed(a) => output::speed(&commands::speed(a)?, a.json).into(),
+        Verb::Speed(a) => output::speed(&commands::speed(a)?, a.json).into(),
     })
 }
 

@@ -414,5 +414,6 @@ pub fn sample_at(samples: &[Sample], t: f64) -> Option<Sample> {
         a: lerp(a.a, b.a),
         xk: lerp(a.xk, b.xk),
         mode: a.mode,
+        xa: lerp(a.xa, b.xa),
     })
 }

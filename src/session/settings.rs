@@ -216,6 +216,7 @@ impl Settings {
             backlash: self.h,
             x0: self.x0,
             initial_backlash: self.initial_backlash(),
+            command: crate::sim::Command::None,
         }
         .validated()
     }

@@ -1,12 +1,15 @@
 //! The hybrid system in nondimensional time, shared by both integrators.
 //!
 //! τ = t/T, state `s = (x, x_τ, x_ττ)` (the last unused for the second order), x in metres.
-//! Third order: `x''' = −2ζx'' − x' − k·x_k`; second order: `x'' = −x' − k·x_k`; k = K·T.
-//! Every mode is linear with a constant forcing term `f`:
-//! engaged modes have `−k·x` feedback and `f = ±k·h`, the gap has `f = −k·c`.
+//! Third order: `x''' = −2ζx'' − x' + k·(x_a − x_k)`; second order:
+//! `x'' = −x' + k·(x_a − x_k)`; k = K·T, x_a(τ) the command ([`super::command`]).
+//! Every mode is linear with a constant forcing term `f` and the command's k·x_a(τ):
+//! engaged modes have `−k·x` feedback and `f = ±k·h`, the gap has `f = −k·c`; a step
+//! command adds its k·A to `f`.
 
 use std::ops::ControlFlow;
 
+use super::command::NdCommand;
 use super::model::Mode;
 use super::{Order, Scenario};
 
@@ -20,6 +23,8 @@ pub(crate) struct Loop {
     pub two_zeta: f64,
     /// Backlash half-width h (m).
     pub h: f64,
+    /// The command x_a(τ).
+    pub cmd: NdCommand,
 }
 
 impl Loop {
@@ -29,7 +34,16 @@ impl Loop {
             k: scenario.plant.kt(),
             two_zeta: scenario.plant.two_zeta(),
             h: scenario.backlash,
+            cmd: scenario
+                .command
+                .nondimensional(scenario.plant.time_constant),
         }
+    }
+
+    /// The command's part of x''' (third order) or x'' (second) at τ: k·x_a(τ).
+    #[inline]
+    pub fn drive(&self, tau: f64) -> f64 {
+        self.k * self.cmd.value(tau)
     }
 
     /// Number of continuous states (2 or 3).
@@ -95,39 +109,44 @@ impl HybridState {
         self.memory.output(self.s[0], lp.h)
     }
 
-    /// x_ττ: a state for the third order, derived from the ODE for the second.
-    pub fn a(&self, lp: &Loop) -> f64 {
+    /// x_ττ at τ: a state for the third order, derived from the ODE for the second.
+    pub fn a(&self, lp: &Loop, tau: f64) -> f64 {
         match lp.order {
             Order::Third => self.s[2],
-            Order::Second => -self.s[1] - lp.k * self.xk(lp),
+            Order::Second => -self.s[1] + lp.drive(tau) - lp.k * self.xk(lp),
         }
     }
 
-    /// The highest derivative (x_τττ, or x_ττ for the second order) from the ODE.
-    pub fn top_derivative(&self, lp: &Loop) -> f64 {
+    /// The highest derivative (x_τττ, or x_ττ for the second order) from the ODE at τ.
+    pub fn top_derivative(&self, lp: &Loop, tau: f64) -> f64 {
+        let input = lp.drive(tau) - lp.k * self.xk(lp);
         match lp.order {
-            Order::Third => -lp.two_zeta * self.s[2] - self.s[1] - lp.k * self.xk(lp),
-            Order::Second => -self.s[1] - lp.k * self.xk(lp),
+            Order::Third => -lp.two_zeta * self.s[2] - self.s[1] + input,
+            Order::Second => -self.s[1] + input,
         }
     }
 
-    /// x_τττ: the third derivative (for interpolation), given the mode's ẋ_k.
-    pub fn jerk(&self, lp: &Loop) -> f64 {
+    /// x_τττ at τ: the third derivative (for interpolation), given the mode's ẋ_k.
+    pub fn jerk(&self, lp: &Loop, tau: f64) -> f64 {
         match lp.order {
-            Order::Third => self.top_derivative(lp),
+            Order::Third => self.top_derivative(lp, tau),
             Order::Second => {
                 let xk_rate = match self.memory {
                     Memory::Gap(_) => 0.0,
                     _ => self.s[1],
                 };
-                -self.a(lp) - lp.k * xk_rate
+                -self.a(lp, tau) - lp.k * xk_rate + lp.k * lp.cmd.rate(tau)
             }
         }
     }
 
-    /// The forcing term of the current mode.
+    /// The constant forcing term of the current mode (a step command's k·A included).
     pub fn forcing(&self, lp: &Loop) -> f64 {
-        match self.memory {
+        let step = match lp.cmd {
+            NdCommand::Step { a } => lp.k * a,
+            _ => 0.0,
+        };
+        step + match self.memory {
             Memory::Up => lp.k * lp.h,
             Memory::Down => -lp.k * lp.h,
             Memory::Gap(c) => -lp.k * c,
@@ -141,9 +160,16 @@ impl HybridState {
         let x0 = scenario.x0;
         let xk0 = scenario.initial_output();
         let tol = 1e-12 * scenario.length_scale();
-        // With x' = x'' = 0 the first nonzero derivative is −k·x_k: x moves towards x_k = 0.
-        let moves_up = xk0 < 0.0;
-        let moves_down = xk0 > 0.0;
+        // With x' = x'' = 0 the first nonzero derivative is k·(x_a − x_k): x moves towards
+        // x_k = x_a(0); if x_a(0) = x_k, as the command moves (a ramp's or a sine's rate).
+        let offset = lp.cmd.value(0.0) - xk0;
+        let drive = if offset == 0.0 {
+            lp.cmd.rate(0.0)
+        } else {
+            offset
+        };
+        let moves_up = drive > 0.0;
+        let moves_down = drive < 0.0;
         let memory = if lp.h == 0.0 {
             if moves_down { Memory::Down } else { Memory::Up }
         } else if (xk0 - (x0 - lp.h)).abs() <= tol && !moves_down {
@@ -267,7 +293,8 @@ pub(crate) fn close_play(lp: &Loop, mut st: HybridState, to: Mode) -> HybridStat
     st
 }
 
-/// Whether `st` is finite and within the divergence limit.
-pub(crate) fn within(st: &HybridState, x_limit: f64) -> bool {
-    st.s.iter().all(|v| v.is_finite()) && st.s[0].abs() <= x_limit
+/// Whether `st` at τ is finite and within the divergence limit: |x − x_a(τ)| ≤ `x_limit`
+/// (without a command, |x|).
+pub(crate) fn within(lp: &Loop, st: &HybridState, tau: f64, x_limit: f64) -> bool {
+    st.s.iter().all(|v| v.is_finite()) && (st.s[0] - lp.cmd.value(tau)).abs() <= x_limit
 }

@@ -1,7 +1,9 @@
 //! Exact piecewise-linear propagation.
 //!
-//! Between switchings the loop is linear time-invariant with a constant forcing term, so
-//! over a time δ the state moves exactly as `s(δ) = Φ(δ)·s + γ(δ)·f`, where
+//! Between switchings the loop is linear time-invariant with a constant forcing term and
+//! the command's input k·x_a(τ). The command's response in the mode is a particular
+//! solution p(τ) in closed form ([`Particular`]), and the rest, q = s − p, moves with the
+//! constant forcing alone: over a time δ exactly as `q(δ) = Φ(δ)·q + γ(δ)·f`, where
 //! `[[Φ, γ], [0, 1]] = exp(M·δ)` for the augmented matrix `M = [[A, e], [0, 0]]` (nalgebra's
 //! matrix exponential). For each mode the propagator keeps a table of these maps for
 //! δ_j = Δ/2^j, j = 0…52. One step Δ is then one matrix–vector product, and an event
@@ -18,6 +20,7 @@ use std::ops::ControlFlow;
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
 use super::Order;
+use super::command::{NdCommand, Particular};
 use super::engine::{
     Engine, Halt, HybridState, Loop, Memory, RawEvent, RawKind, close_play, open_play, within,
 };
@@ -141,7 +144,8 @@ impl ExactPropagator {
     pub(crate) fn new(lp: Loop, sample_interval: Option<f64>) -> Self {
         let (a_engaged, a_gap, row) = matrices(&lp);
         let step = |a: &Matrix3<f64>| {
-            let rho = spectral_radius(a, lp.dim()).max(1e-3);
+            // A quarter radian of the fastest mode, or of the command's sine.
+            let rho = spectral_radius(a, lp.dim()).max(lp.cmd.omega()).max(1e-3);
             let mut base = (0.25 / rho).min(1.0);
             if let Some(dt) = sample_interval.filter(|dt| dt.is_finite() && *dt > 0.0) {
                 base = dt / (dt / base).ceil();
@@ -258,6 +262,23 @@ pub(crate) struct ExactEngine<'a> {
     state: HybridState,
     /// Sign of x' in the gap (the direction of the last motion), for gap reversals.
     dir: f64,
+    /// The command's particular solution in the current mode.
+    part: Particular,
+    /// The constant forcing of the current mode: the mode's, a step's, and a ramp's value
+    /// at the mode's start (its growth from there is in `part`).
+    f: f64,
+}
+
+/// a − b, componentwise.
+#[inline]
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// a + b, componentwise.
+#[inline]
+fn add(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 impl<'a> ExactEngine<'a> {
@@ -266,9 +287,9 @@ impl<'a> ExactEngine<'a> {
         let dir = if state.v() == 0.0 {
             // At rest in velocity: the motion starts in the direction of x'' or, if that is
             // zero too, of the next derivative.
-            let a = state.a(lp);
+            let a = state.a(lp, tau);
             if a == 0.0 {
-                let j = state.jerk(lp);
+                let j = state.jerk(lp, tau);
                 if j == 0.0 { 0.0 } else { j.signum() }
             } else {
                 a.signum()
@@ -276,12 +297,42 @@ impl<'a> ExactEngine<'a> {
         } else {
             state.v().signum()
         };
-        Self {
+        let mut engine = Self {
             prop,
             tau,
             state,
             dir,
+            part: Particular::Zero,
+            f: 0.0,
+        };
+        engine.rebase();
+        engine
+    }
+
+    /// Sets the particular solution and the constant forcing of the current mode, from now.
+    fn rebase(&mut self) {
+        let lp = &self.prop.lp;
+        let engaged = !matches!(self.state.memory, Memory::Gap(_));
+        self.part = Particular::new(lp.order, lp.k, lp.two_zeta, engaged, lp.cmd, self.tau);
+        let ramp = match lp.cmd {
+            NdCommand::Ramp { rho } => lp.k * rho * self.tau,
+            _ => 0.0,
+        };
+        self.f = self.state.forcing(lp) + ramp;
+    }
+
+    /// The state δ after τ + `t` from the state `s` at τ + `t`, by table level `level`.
+    #[inline]
+    fn moved(&self, table: &ModeTable, level: usize, s: &[f64; 3], t: f64) -> [f64; 3] {
+        if matches!(self.part, Particular::Zero) {
+            return table.apply(level, s, self.f);
         }
+        let at = self.tau + t;
+        let q = sub(s, &self.part.at(at));
+        add(
+            &table.apply(level, &q, self.f),
+            &self.part.at(at + table.delta(level)),
+        )
     }
 
     /// Which event, if any, `s` (in the current mode) is past.
@@ -308,13 +359,12 @@ impl<'a> ExactEngine<'a> {
     /// table and applies its switching.
     fn locate(&mut self, span: f64, seen: RawKind) -> RawEvent {
         let table = self.prop.table(self.state.memory);
-        let f = self.state.forcing(&self.prop.lp);
         let mut s = self.state.s;
         let mut t = 0.0;
         for j in 0..table.levels() {
             let d = table.delta(j);
             if t + d < span {
-                let cand = table.apply(j, &s, f);
+                let cand = self.moved(table, j, &s, t);
                 if self.event_at(&cand).is_none() {
                     s = cand;
                     t += d;
@@ -323,7 +373,7 @@ impl<'a> ExactEngine<'a> {
         }
         // The first state past the event, a step of δ_52 beyond the last one before it.
         let last = table.levels() - 1;
-        let past = table.apply(last, &s, f);
+        let past = self.moved(table, last, &s, t);
         let kind = self.event_at(&past).unwrap_or(seen);
         let lp = self.prop.lp;
         let at = HybridState {
@@ -348,6 +398,7 @@ impl<'a> ExactEngine<'a> {
         };
         self.tau += t + table.delta(last);
         self.state = state;
+        self.rebase();
         RawEvent {
             tau: self.tau,
             kind,
@@ -367,15 +418,18 @@ impl Engine for ExactEngine<'_> {
         x_limit: f64,
         on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
     ) -> Halt {
-        if !within(&self.state, x_limit) {
+        let lp = self.prop.lp;
+        if !within(&lp, &self.state, self.tau, x_limit) {
             return Halt::Diverged;
         }
         while self.tau < tau_target {
             let table = self.prop.table(self.state.memory);
-            let f = self.state.forcing(&self.prop.lp);
+            let f = self.f;
             let left = tau_target - self.tau;
+            // A varying command is a forcing that changes: no long monotone steps then.
             let creeping = table.up > 0
                 && left > 2.0 * table.base
+                && !lp.cmd.varies()
                 && self.prop.gap_is_monotone(&self.state.s, f);
             // A full step, unless the target is nearer (then land on it exactly); while x
             // creeps monotonically across the play, the longest doubling that fits.
@@ -385,13 +439,19 @@ impl Engine for ExactEngine<'_> {
                     .unwrap_or(table.up);
                 (table.apply(level, &self.state.s, f), table.delta(level))
             } else if left >= table.base * (1.0 - 1e-12) {
-                (table.apply(table.up, &self.state.s, f), table.base)
-            } else {
+                (self.moved(table, table.up, &self.state.s, 0.0), table.base)
+            } else if matches!(self.part, Particular::Zero) {
                 (table.advance(&self.state.s, f, left), left)
+            } else {
+                let q = sub(&self.state.s, &self.part.at(self.tau));
+                (
+                    add(&table.advance(&q, f, left), &self.part.at(self.tau + left)),
+                    left,
+                )
             };
             if let Some(seen) = self.event_at(&next) {
                 let event = self.locate(span, seen);
-                if !within(&self.state, x_limit) {
+                if !within(&lp, &self.state, self.tau, x_limit) {
                     return Halt::Diverged;
                 }
                 if on_event(&event).is_break() {
@@ -408,7 +468,7 @@ impl Engine for ExactEngine<'_> {
             } else {
                 self.tau + span
             };
-            if !within(&self.state, x_limit) {
+            if !within(&lp, &self.state, self.tau, x_limit) {
                 return Halt::Diverged;
             }
         }

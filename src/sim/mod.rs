@@ -8,7 +8,8 @@
 //!
 //! Layout:
 //! - [`params`]: physical data, the Table 1 formulas v → (T2, ζ, K), the Hurwitz boundary.
-//! - [`model`]: the loop (second or third order) with the backlash in its feedback path.
+//! - [`model`]: the loop (second or third order) with the backlash in its feedback path;
+//!   [`command`]: the command x_a(t) it follows (none, a step, a ramp, a sine).
 //! - [`exact`] and [`rk4`]: the exact piecewise-linear propagator and the paper's RK4.
 //! - [`simulate`](mod@simulate): trajectories with samples, an event log and a divergence guard;
 //!   [`trajectory`]: what a run is asked for and gives (options, samples, events).
@@ -20,6 +21,7 @@
 //! - [`speed`]: the core's speed figures, timed alike natively and in WebAssembly.
 
 pub mod analysis;
+pub mod command;
 pub mod describing;
 mod engine;
 mod error;
@@ -35,6 +37,7 @@ pub mod speed;
 pub mod sweep;
 pub mod trajectory;
 
+pub use command::Command;
 pub use error::SimError;
 pub use model::{InitialBacklash, Mode, Scenario};
 pub use params::{Order, PhysicalParams, Plant};

@@ -19,6 +19,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::command::Command;
+
 use super::{Plant, SimError};
 
 /// The mode of the backlash.
@@ -69,6 +71,9 @@ pub struct Scenario {
     pub x0: f64,
     /// Initial state of the backlash.
     pub initial_backlash: InitialBacklash,
+    /// The command x_a(t) the loop follows ([`Command::None`]: the paper's release).
+    #[serde(default)]
+    pub command: Command,
 }
 
 /// The largest |h| and |x0| accepted (m). The model is homogeneous, so this only guards
@@ -83,13 +88,21 @@ impl Scenario {
             backlash,
             x0,
             initial_backlash: InitialBacklash::FromBelow,
+            command: Command::None,
         }
     }
 
-    /// Checks the scenario: a valid plant, 0 ≤ h ≤ 10 m, |x0| ≤ 10 m, and an initial
-    /// backlash output within `[x0 − h, x0 + h]`.
+    /// The same scenario following `command`.
+    #[must_use]
+    pub fn with_command(self, command: Command) -> Self {
+        Self { command, ..self }
+    }
+
+    /// Checks the scenario: a valid plant, 0 ≤ h ≤ 10 m, |x0| ≤ 10 m, an initial
+    /// backlash output within `[x0 − h, x0 + h]`, and a valid command.
     pub fn validated(self) -> Result<Self, SimError> {
         self.plant.validated()?;
+        self.command.validated()?;
         SimError::check(
             "backlash h",
             self.backlash,
@@ -121,9 +134,13 @@ impl Scenario {
         }
     }
 
-    /// The length scale of the run, max(h, |x0|) (m), or 1 m if both are zero.
+    /// The length scale of the run, max(h, |x0|, the command's length) (m; see
+    /// [`Command::length_scale`]), or 1 m if all are zero.
     pub fn length_scale(&self) -> f64 {
-        let s = self.backlash.max(self.x0.abs());
+        let s = self
+            .backlash
+            .max(self.x0.abs())
+            .max(self.command.length_scale(self.plant.gain));
         if s > 0.0 { s } else { 1.0 }
     }
 }

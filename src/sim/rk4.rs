@@ -34,6 +34,7 @@ use std::ops::ControlFlow;
 use serde::{Deserialize, Serialize};
 
 use super::Order;
+use super::command::NdCommand;
 use super::engine::{Engine, Halt, HybridState, Loop, Memory, RawEvent, RawKind, within};
 use super::model::Mode;
 
@@ -179,28 +180,36 @@ impl Rk4Engine {
         self.dt
     }
 
-    /// One RK4 step of the continuous state with the backlash memory `c` = x_k(n);
-    /// `THIRD` and `HOLD` select the model and the backlash variant at compile time.
+    /// One RK4 step from τ of the continuous state with the backlash memory `c` = x_k(n),
+    /// the command taken at each stage's time; `THIRD` and `HOLD` select the model and the
+    /// backlash variant at compile time.
     #[inline(always)]
-    fn step<const THIRD: bool, const HOLD: bool>(&self, s: &[f64; 3], c: f64) -> [f64; 3] {
+    fn step<const THIRD: bool, const HOLD: bool>(
+        &self,
+        s: &[f64; 3],
+        c: f64,
+        tau: f64,
+    ) -> [f64; 3] {
         let (k, tz, hw) = (self.lp.k, self.lp.two_zeta, self.lp.h);
         let xk = |x: f64| if HOLD { c } else { c.clamp(x - hw, x + hw) };
-        let deriv = |s: &[f64; 3]| {
-            let f = xk(s[0]);
+        let deriv = |s: &[f64; 3], drive: f64| {
+            let f = drive - k * xk(s[0]);
             if THIRD {
-                [s[1], s[2], -tz * s[2] - s[1] - k * f]
+                [s[1], s[2], -tz * s[2] - s[1] + f]
             } else {
-                [s[1], -s[1] - k * f, 0.0]
+                [s[1], -s[1] + f, 0.0]
             }
         };
         let h = self.dt;
         let add = |a: &[f64; 3], b: &[f64; 3], w: f64| {
             [a[0] + w * b[0], a[1] + w * b[1], a[2] + w * b[2]]
         };
-        let k1 = deriv(s);
-        let k2 = deriv(&add(s, &k1, 0.5 * h));
-        let k3 = deriv(&add(s, &k2, 0.5 * h));
-        let k4 = deriv(&add(s, &k3, h));
+        let lp = &self.lp;
+        let (d0, d1) = (lp.drive(tau), lp.drive(tau + 0.5 * h));
+        let k1 = deriv(s, d0);
+        let k2 = deriv(&add(s, &k1, 0.5 * h), d1);
+        let k3 = deriv(&add(s, &k2, 0.5 * h), d1);
+        let k4 = deriv(&add(s, &k3, h), lp.drive(tau + h));
         let w = h / 6.0;
         [
             s[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -237,10 +246,10 @@ impl Rk4Engine {
             // ẋ changed sign in this step or, if not, in the one before.
             let (theta, st) = match self.prev {
                 Some(p) if a.v() * b.v() > 0.0 && p.v() * a.v() <= 0.0 => {
-                    let (theta, st) = self.hermite_root(&p, a, |s| s[1], 1);
+                    let (theta, st) = self.hermite_root(&p, a, tau_a - self.dt, |s| s[1], 1);
                     (theta - 1.0, st)
                 }
-                _ => self.hermite_root(a, b, |s| s[1], 1),
+                _ => self.hermite_root(a, b, tau_a, |s| s[1], 1),
             };
             let mut st = st;
             st.s[1] = 0.0;
@@ -258,7 +267,7 @@ impl Rk4Engine {
         };
         let closure = |c: f64, to: Mode| -> RawEvent {
             let edge = if to == Mode::Up { c + lp.h } else { c - lp.h };
-            let (theta, mut st) = self.hermite_root(a, b, |s| s[0] - edge, 0);
+            let (theta, mut st) = self.hermite_root(a, b, tau_a, |s| s[0] - edge, 0);
             st.s[0] = edge;
             st.memory = if to == Mode::Up {
                 Memory::Up
@@ -310,7 +319,7 @@ impl Rk4Engine {
     }
 
     fn gap_reversal(&self, a: &HybridState, b: &HybridState) -> RawEvent {
-        let (theta, mut st) = self.hermite_root(a, b, |s| s[1], 1);
+        let (theta, mut st) = self.hermite_root(a, b, self.tau(), |s| s[1], 1);
         st.s[1] = 0.0;
         st.memory = a.memory;
         RawEvent {
@@ -326,19 +335,21 @@ impl Rk4Engine {
         &self,
         a: &HybridState,
         b: &HybridState,
+        tau_a: f64,
         g: impl Fn(&[f64; 3]) -> f64,
         index: usize,
     ) -> (f64, HybridState) {
         let lp = &self.lp;
-        let da = derivs(a, lp);
-        let db = derivs(b, lp);
-        let (ga, gb) = (g(&values(a, lp)), g(&values(b, lp)));
+        let tau_b = tau_a + self.dt;
+        let da = derivs(a, lp, tau_a);
+        let db = derivs(b, lp, tau_b);
+        let (ga, gb) = (g(&values(a, lp, tau_a)), g(&values(b, lp, tau_b)));
         let h = self.dt;
         let interp = |i: usize, t: f64, va: &[f64; 3], vb: &[f64; 3]| {
             hermite(va[i], da[i] * h, vb[i], db[i] * h, t)
         };
-        let va = values(a, lp);
-        let vb = values(b, lp);
+        let va = values(a, lp, tau_a);
+        let vb = values(b, lp, tau_b);
         let shift = ga - va[index];
         let f = |t: f64| interp(index, t, &va, &vb) + shift;
         let theta = if ga == 0.0 {
@@ -367,14 +378,14 @@ impl Rk4Engine {
     }
 }
 
-/// (x, x', x'') of a state, with x'' derived for the second order.
-fn values(st: &HybridState, lp: &Loop) -> [f64; 3] {
-    [st.s[0], st.s[1], st.a(lp)]
+/// (x, x', x'') of a state at τ, with x'' derived for the second order.
+fn values(st: &HybridState, lp: &Loop, tau: f64) -> [f64; 3] {
+    [st.s[0], st.s[1], st.a(lp, tau)]
 }
 
-/// (x', x'', x''') of a state.
-fn derivs(st: &HybridState, lp: &Loop) -> [f64; 3] {
-    [st.s[1], st.a(lp), st.jerk(lp)]
+/// (x', x'', x''') of a state at τ.
+fn derivs(st: &HybridState, lp: &Loop, tau: f64) -> [f64; 3] {
+    [st.s[1], st.a(lp, tau), st.jerk(lp, tau)]
 }
 
 /// Cubic Hermite interpolation on [0, 1] with end values and (scaled) slopes.
@@ -416,7 +427,8 @@ impl Engine for Rk4Engine {
 }
 
 impl Rk4Engine {
-    /// The step as one linear map, if every stage stays in the mode of the step start.
+    /// The step as one linear map, if every stage stays in the mode of the step start and
+    /// the command does not vary within it (none, or a step: a constant forcing).
     #[inline(always)]
     fn fast_step<const HOLD: bool>(
         &self,
@@ -425,15 +437,20 @@ impl Rk4Engine {
         c: f64,
     ) -> Option<[f64; 3]> {
         let (k, h) = (self.lp.k, self.lp.h);
+        let step = match self.lp.cmd {
+            NdCommand::None => 0.0,
+            NdCommand::Step { a } => k * a,
+            NdCommand::Ramp { .. } | NdCommand::Sine { .. } => return None,
+        };
         if HOLD {
             // The feedback is c at every stage: the open-play map with f = −k·c.
-            return Some(self.open.step(s, -k * c));
+            return Some(self.open.step(s, step - k * c));
         }
         let x = s[0];
         let (map, f) = match memory {
-            Memory::Up => (&self.engaged, k * h),
-            Memory::Down => (&self.engaged, -k * h),
-            Memory::Gap(c) => (&self.open, -k * c),
+            Memory::Up => (&self.engaged, step + k * h),
+            Memory::Down => (&self.engaged, step - k * h),
+            Memory::Gap(c) => (&self.open, step - k * c),
         };
         let (lo, hi) = map.stage_range(s, f);
         let holds = match memory {
@@ -456,7 +473,8 @@ impl Rk4Engine {
         // rounding of the target itself).
         let slack = 1e-9 * self.dt;
         let last_step = ((tau_target - slack - self.tau0) / self.dt).ceil().max(0.0) as u64;
-        if !within(&self.state, x_limit) {
+        let lp = self.lp;
+        if !within(&lp, &self.state, self.tau(), x_limit) {
             return Halt::Diverged;
         }
         // The state lives in plain locals inside the loop (the continuous state and the
@@ -473,9 +491,10 @@ impl Rk4Engine {
         while steps < last_step {
             let (s0, m0) = (s, memory);
             let c = m0.output(s0[0], self.lp.h);
+            let tau = self.tau0 + self.dt * steps as f64;
             s = self
                 .fast_step::<HOLD>(&s0, m0, c)
-                .unwrap_or_else(|| self.step::<THIRD, HOLD>(&s0, c));
+                .unwrap_or_else(|| self.step::<THIRD, HOLD>(&s0, c, tau));
             memory = self.update_memory(m0, c, s[0], s[1]);
             if m0 != memory || s0[1] * s[1] <= 0.0 {
                 let before = HybridState { s: s0, memory: m0 };
@@ -501,9 +520,11 @@ impl Rk4Engine {
                 (prev_s, prev_memory, has_prev) = (s0, m0, true);
                 steps += 1;
             }
-            // |x| within the limit (false for NaN too); v and a follow x in a linear loop.
+            // |x − x_a| within the limit (false for NaN too); v and a follow x in a linear
+            // loop.
+            let off = s[0] - lp.cmd.value(tau + self.dt);
             if !matches!(
-                s[0].abs().partial_cmp(&x_limit),
+                off.abs().partial_cmp(&x_limit),
                 Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
             ) {
                 break;
@@ -515,7 +536,7 @@ impl Rk4Engine {
             s: prev_s,
             memory: prev_memory,
         });
-        if within(&self.state, x_limit) {
+        if within(&lp, &self.state, self.tau(), x_limit) {
             Halt::Reached
         } else {
             Halt::Diverged

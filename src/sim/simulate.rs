@@ -211,9 +211,10 @@ impl Simulation {
             t: tau * t,
             x: st.x(),
             v: st.v() / t,
-            a: st.a(&self.lp) / (t * t),
+            a: st.a(&self.lp, tau) / (t * t),
             xk: st.xk(&self.lp),
             mode: st.memory.mode(),
+            xa: self.lp.cmd.value(tau),
         }
     }
 
@@ -230,6 +231,7 @@ impl Simulation {
             v: s.v,
             a: s.a,
             xk: s.xk,
+            xa: s.xa,
         }
     }
 

@@ -121,28 +121,40 @@ pub struct Sample {
     pub xk: f64,
     /// Backlash mode.
     pub mode: Mode,
+    /// The command x_a (m) at t (0 without one). Left out of the JSON: the outputs that
+    /// have a command add it themselves.
+    #[serde(skip)]
+    pub xa: f64,
 }
 
 impl Sample {
     /// The jerk x⃛ (m/s³) of the loop at this sample, from its equation in the sample's
-    /// mode (exact, not differenced). Third order: T²·x⃛ + 2ζT·ẍ + ẋ + K·x_k = 0. Second
-    /// order, the equation differentiated: T·x⃛ + ẍ + K·ẋ_k = 0, with ẋ_k = ẋ while
-    /// engaged and 0 in the play.
+    /// mode (exact, not differenced), without a varying command. Third order:
+    /// T²·x⃛ + 2ζT·ẍ + ẋ = K·(x_a − x_k). Second order, the equation differentiated:
+    /// T·x⃛ + ẍ = K·(ẋ_a − ẋ_k), with ẋ_k = ẋ while engaged and 0 in the play, and ẋ_a = 0
+    /// (see [`Self::jerk_driven`] for a ramp or a sine).
     ///
     /// ```
     /// # use hydroservo::sim::{Mode, Plant, Sample};
     /// let p = Plant::third(1000.0, 5e-4, 0.25).unwrap();
-    /// let s = Sample { t: 0.0, x: 1e-4, v: 0.0, a: 0.0, xk: 8e-5, mode: Mode::Up };
+    /// let s = Sample { t: 0.0, x: 1e-4, v: 0.0, a: 0.0, xk: 8e-5, mode: Mode::Up, xa: 0.0 };
     /// // At rest, the jerk is −K·x_k/T².
     /// assert!((s.jerk(&p) + 1000.0 * 8e-5 / 2.5e-7).abs() < 1e-6);
     /// ```
     pub fn jerk(&self, plant: &Plant) -> f64 {
+        self.jerk_driven(plant, 0.0)
+    }
+
+    /// [`Self::jerk`] with the command's rate ẋ_a (m/s) at this sample.
+    pub fn jerk_driven(&self, plant: &Plant, command_rate: f64) -> f64 {
         let (k, t) = (plant.gain, plant.time_constant);
         match plant.order {
-            Order::Third => -(plant.two_zeta() * t * self.a + self.v + k * self.xk) / (t * t),
+            Order::Third => {
+                -(plant.two_zeta() * t * self.a + self.v + k * (self.xk - self.xa)) / (t * t)
+            }
             Order::Second => {
                 let xk_rate = if self.mode == Mode::Gap { 0.0 } else { self.v };
-                -(self.a + k * xk_rate) / t
+                -(self.a + k * (xk_rate - command_rate)) / t
             }
         }
     }
@@ -181,6 +193,9 @@ pub struct Event {
     pub a: f64,
     /// Backlash output x_k (m) after the event.
     pub xk: f64,
+    /// The command x_a (m) at t (0 without one; left out of the JSON, as the sample's).
+    #[serde(skip)]
+    pub xa: f64,
 }
 
 /// Why a run ended.

@@ -88,6 +88,7 @@ impl Flow {
             k: plant.kt(),
             two_zeta: plant.two_zeta(),
             h: 1.0,
+            cmd: crate::sim::command::NdCommand::None,
         };
         let kind = match method {
             Method::Exact => FlowKind::Exact(Box::new(ExactPropagator::new(lp, None))),
@@ -146,7 +147,7 @@ impl Flow {
         match (halt, found) {
             (_, Some((Mode::Down, tau, st))) => HalfCycle::Next {
                 a: -st.x(),
-                z: -st.a(&self.lp),
+                z: -st.a(&self.lp, tau),
                 tau,
             },
             (_, Some(_)) => HalfCycle::Creep,
@@ -300,6 +301,7 @@ impl Flow {
             backlash: 1.0,
             x0,
             initial_backlash: init,
+            command: crate::sim::Command::None,
         };
         let start = HybridState::initial(&plant_free);
         let mut engine = self.engine(start);
@@ -323,7 +325,7 @@ impl Flow {
                     }
                     if let Some(sd) = saddle {
                         let sign = if from == Mode::Up { 1.0 } else { -1.0 };
-                        let p = Vector2::new(sign * e.state.x(), sign * e.state.a(&lp));
+                        let p = Vector2::new(sign * e.state.x(), sign * e.state.a(&lp, e.tau));
                         let d = (p - sd.fixed).component_div(&sd.scale);
                         let u = sd.left.dot(&d);
                         let r = d.norm();

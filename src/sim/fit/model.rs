@@ -132,6 +132,7 @@ impl Layout {
             backlash: h,
             x0,
             initial_backlash: self.side,
+            command: crate::sim::Command::None,
         }
         .validated()?;
         Ok((scenario, v))

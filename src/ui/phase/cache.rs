@@ -141,6 +141,7 @@ mod tests {
                 a: 0.0,
                 xk: 0.0,
                 mode: crate::sim::Mode::Gap,
+                xa: 0.0,
             })
             .collect()
     }

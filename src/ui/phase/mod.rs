@@ -252,6 +252,7 @@ fn closures(session: &Session) -> Vec<Sample> {
                 a: e.a,
                 xk: e.xk,
                 mode: to,
+                xa: e.xa,
             }),
             _ => None,
         })

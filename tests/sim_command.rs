@@ -1,0 +1,383 @@
+//! Contract (issue 24, the core): the servo follows a command x_a(t) (a step, a ramp, a
+//! sine) with the exact method exact and RK4 converging to it.
+//! - With no play (h = 0) the loop is linear: the sine's steady state is the closed loop
+//!   K/(s(T²s² + 2ζTs + 1) + K) (or K/(s(Ts + 1) + K)) in gain to 1e-6 and in phase to
+//!   1e-4°; the step settles on A and the ramp lags by R/K; the second order's step
+//!   response is its closed form.
+//! - With play, the exact method agrees with an integrator written here from the
+//!   equations alone (fixed-step RK4 with the play operator at each stage, at a step
+//!   of T/4000), and the library's RK4 converges to it as its step shrinks.
+//! - No command, or a step of 0, is the paper's run bit for bit; samples and events carry
+//!   x_a; a ramp that is followed does not count as a divergence however far it goes.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // A panic in a test is a failed test.
+
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+#[cfg(target_arch = "wasm32")]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
+
+use hydroservo::sim::{
+    Command, Method, Order, Plant, Rk4Backlash, Sample, Scenario, SimOptions, StopReason, simulate,
+};
+
+/// A stable third-order element (Table 1's formulas at v = 1 %: 2ζ − K·T = +0.08).
+fn third() -> Plant {
+    Plant::third(992.56, 4.72e-4, 0.549_256 / 2.0).unwrap()
+}
+
+/// A second-order element (K·T = 0.5).
+fn second() -> Plant {
+    Plant::second(1000.0, 5e-4).unwrap()
+}
+
+fn run(plant: Plant, h: f64, x0: f64, command: Command, duration: f64, dt: f64) -> Vec<Sample> {
+    simulate(
+        &Scenario::new(plant, h, x0).with_command(command),
+        &SimOptions {
+            duration,
+            sample_interval: dt,
+            max_samples: 10_000_000,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap()
+    .samples
+}
+
+/// The closed loop without play at f (Hz): its complex gain x/x_a.
+fn closed_loop(p: &Plant, f: f64) -> (f64, f64) {
+    let w = std::f64::consts::TAU * f;
+    let (k, t, z) = (p.gain, p.time_constant, p.zeta);
+    // s = jω: D(s) = s·(T²s² + 2ζTs + 1) for the third order, s·(Ts + 1) for the second.
+    let (re, im) = match p.order {
+        Order::Third => (-2.0 * z * t * w * w, w - t * t * w * w * w),
+        Order::Second => (-t * w * w, w),
+    };
+    // G = K / (D + K).
+    let (dr, di) = (re + k, im);
+    let den = dr * dr + di * di;
+    (k * dr / den, -k * di / den)
+}
+
+/// The fundamental of x over the last `periods` whole periods of a sine of f (Hz): its
+/// gain and phase (rad) against x_a = A·sin(2πft).
+fn fundamental(samples: &[Sample], amplitude: f64, f: f64, periods: f64) -> (f64, f64) {
+    let t_end = samples.last().unwrap().t;
+    let t0 = t_end - periods / f;
+    let w = std::f64::consts::TAU * f;
+    let (mut s, mut c) = (0.0, 0.0);
+    let window: Vec<&Sample> = samples.iter().filter(|p| p.t >= t0 - 1e-12).collect();
+    // The trapezoid rule over whole periods of a smooth periodic signal is spectrally
+    // accurate.
+    for pair in window.windows(2) {
+        let dt = pair[1].t - pair[0].t;
+        for (wgt, p) in [(0.5, pair[0]), (0.5, pair[1])] {
+            s += wgt * dt * p.x * (w * p.t).sin();
+            c += wgt * dt * p.x * (w * p.t).cos();
+        }
+    }
+    let span = window.last().unwrap().t - window[0].t;
+    let (b, a) = (2.0 * s / span, 2.0 * c / span);
+    (b.hypot(a) / amplitude, a.atan2(b))
+}
+
+/// Contract: with no play the sine's steady state is the linear closed loop.
+#[test]
+fn without_play_a_sine_gives_the_closed_loop() {
+    for (plant, f, duration) in [
+        (third(), 80.0, 1.0),
+        (second(), 300.0, 0.2),
+        (third(), 400.0, 1.0),
+    ] {
+        let amplitude = 1e-4;
+        let command = Command::Sine {
+            amplitude,
+            frequency: f,
+        };
+        let dt = 1.0 / (f * 200.0);
+        let samples = run(plant, 0.0, 0.0, command, duration, dt);
+        let (gain, phase) = fundamental(&samples, amplitude, f, 4.0);
+        let (re, im) = closed_loop(&plant, f);
+        let (g0, p0) = (re.hypot(im), im.atan2(re));
+        assert!(
+            (gain - g0).abs() < 1e-6 * g0,
+            "{:?} at {f} Hz: gain {gain} against {g0}",
+            plant.order
+        );
+        assert!(
+            (phase - p0).to_degrees().abs() < 1e-4,
+            "{:?} at {f} Hz: phase {} against {}°",
+            plant.order,
+            phase.to_degrees(),
+            p0.to_degrees()
+        );
+        assert!(
+            samples
+                .iter()
+                .all(|s| (s.xa - command.at(s.t)).abs() < 1e-15)
+        );
+    }
+}
+
+/// Contract: with no play a step settles on A, a ramp lags by R/K, and the second-order
+/// step response is its closed form A·(1 − e^{−t/2T}(cos ωt + sin ωt/(2ωT))).
+#[test]
+fn without_play_step_and_ramp_are_their_closed_forms() {
+    let amplitude = 5e-5;
+    for plant in [third(), second()] {
+        let s = run(plant, 0.0, 0.0, Command::Step { amplitude }, 0.5, 1e-4);
+        let last = s.last().unwrap();
+        assert!(
+            (last.x - amplitude).abs() < 1e-9 * amplitude,
+            "{:?}: {}",
+            plant.order,
+            last.x
+        );
+        let rate = 2e-3;
+        let r = run(plant, 0.0, 0.0, Command::Ramp { rate }, 0.5, 1e-4);
+        let last = r.last().unwrap();
+        let lag = rate * last.t - last.x;
+        assert!(
+            (lag - rate / plant.gain).abs() < 1e-8 * rate / plant.gain,
+            "{:?}: lag {lag} against {}",
+            plant.order,
+            rate / plant.gain
+        );
+    }
+    // T·x'' + x' + K·x = K·A: roots −1/(2T) ± jω, ω = √(K/T − 1/(4T²)).
+    let p = second();
+    let (k, t) = (p.gain, p.time_constant);
+    let w = (k / t - 0.25 / (t * t)).sqrt();
+    let s = run(p, 0.0, 0.0, Command::Step { amplitude }, 0.02, 1e-5);
+    for smp in &s {
+        let decay = (-smp.t / (2.0 * t)).exp();
+        let want =
+            amplitude * (1.0 - decay * ((w * smp.t).cos() + (w * smp.t).sin() / (2.0 * w * t)));
+        assert!(
+            (smp.x - want).abs() < 1e-12 + 1e-10 * amplitude,
+            "at {}: {} against {want}",
+            smp.t,
+            smp.x
+        );
+    }
+}
+
+/// An integrator written from the equations alone: fixed-step RK4 of
+/// T²x''' + 2ζTx'' + x' = K(x_a − x_k) (or T·x'' + x' = K(x_a − x_k)), the play operator
+/// x_k = clamp(c, x − h, x + h) at each stage with c held from the step start and updated
+/// at its end, x_k(0) = x0 − h. Returns x at every step end.
+fn independent(p: &Plant, h: f64, x0: f64, command: Command, duration: f64, dt: f64) -> Vec<f64> {
+    let (k, t, z) = (p.gain, p.time_constant, p.zeta);
+    let third = p.order == Order::Third;
+    let f = |s: [f64; 3], c: f64, time: f64| {
+        let xk = c.clamp(s[0] - h, s[0] + h);
+        let input = k * (command.at(time) - xk);
+        if third {
+            [s[1], s[2], (input - s[1] - 2.0 * z * t * s[2]) / (t * t)]
+        } else {
+            [s[1], (input - s[1]) / t, 0.0]
+        }
+    };
+    let add =
+        |a: [f64; 3], b: [f64; 3], w: f64| [a[0] + w * b[0], a[1] + w * b[1], a[2] + w * b[2]];
+    let mut s = [x0, 0.0, 0.0];
+    let mut c = x0 - h;
+    let n = (duration / dt).round() as usize;
+    let mut out = vec![x0];
+    for i in 0..n {
+        let time = i as f64 * dt;
+        let k1 = f(s, c, time);
+        let k2 = f(add(s, k1, 0.5 * dt), c, time + 0.5 * dt);
+        let k3 = f(add(s, k2, 0.5 * dt), c, time + 0.5 * dt);
+        let k4 = f(add(s, k3, dt), c, time + dt);
+        for j in 0..3 {
+            s[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        c = c.clamp(s[0] - h, s[0] + h);
+        out.push(s[0]);
+    }
+    out
+}
+
+/// The cases with play: each command kind on both orders.
+fn cases() -> Vec<(Plant, f64, f64, Command)> {
+    let h = 2e-5;
+    vec![
+        (third(), h, 0.0, Command::Step { amplitude: 1e-4 }),
+        (third(), h, 3e-5, Command::Ramp { rate: 5e-3 }),
+        (
+            third(),
+            h,
+            0.0,
+            Command::Sine {
+                amplitude: 6e-5,
+                frequency: 150.0,
+            },
+        ),
+        (second(), h, 0.0, Command::Step { amplitude: -8e-5 }),
+        (second(), h, 0.0, Command::Ramp { rate: -4e-3 }),
+        (
+            second(),
+            h,
+            1e-5,
+            Command::Sine {
+                amplitude: 1e-4,
+                frequency: 400.0,
+            },
+        ),
+    ]
+}
+
+/// Contract: with play, the exact method is the independent integrator's motion to
+/// 1e-4 of the motion's size.
+#[test]
+fn with_play_exact_agrees_with_an_independent_integrator() {
+    for (plant, h, x0, command) in cases() {
+        let duration = 0.03;
+        let dt = plant.time_constant / 4000.0;
+        let reference = independent(&plant, h, x0, command, duration, dt);
+        let every = 40;
+        let exact = run(plant, h, x0, command, duration, dt * every as f64);
+        let scale = reference.iter().fold(h, |m, x| m.max(x.abs()));
+        let mut worst = 0.0_f64;
+        for (i, s) in exact.iter().enumerate() {
+            let Some(r) = reference.get(i * every) else {
+                break;
+            };
+            worst = worst.max((s.x - r).abs());
+        }
+        assert!(
+            worst < 1e-4 * scale,
+            "{:?} {command:?}: |Δx| up to {worst:e} of {scale:e}",
+            plant.order
+        );
+    }
+}
+
+/// Contract: the library's RK4 (play operator at each stage) converges to the exact
+/// motion with a command as its step shrinks: the observed order (the slope of the
+/// largest error over the step, from T/50 to T/400) is at least 1.
+#[test]
+fn with_play_rk4_converges_to_exact() {
+    for (plant, h, x0, command) in cases() {
+        let duration = 0.02;
+        let scenario = Scenario::new(plant, h, x0).with_command(command);
+        // Both sampled at the same instants: every 10 RK4 steps.
+        let error = |steps_per_t: f64| {
+            let dt = plant.time_constant / steps_per_t;
+            let by = |method| {
+                simulate(
+                    &scenario,
+                    &SimOptions {
+                        duration,
+                        sample_interval: 10.0 * dt,
+                        method,
+                        ..SimOptions::default()
+                    },
+                )
+                .unwrap()
+                .samples
+            };
+            let exact = by(Method::Exact);
+            let rk4 = by(Method::Rk4 {
+                dt,
+                backlash: Rk4Backlash::Clamp,
+            });
+            exact
+                .iter()
+                .zip(&rk4)
+                .map(|(a, b)| {
+                    assert!((a.t - b.t).abs() < 1e-9 * duration, "{} {}", a.t, b.t);
+                    (a.x - b.x).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let steps = [50.0, 100.0, 200.0, 400.0];
+        let errors: Vec<f64> = steps.map(error).to_vec();
+        // The order of convergence: the least-squares slope of log(error) over log(step).
+        let (xs, ys): (Vec<f64>, Vec<f64>) = steps
+            .iter()
+            .zip(&errors)
+            .map(|(n, e)| (-n.ln(), e.max(1e-300).ln()))
+            .unzip();
+        let (mx, my) = (xs.iter().sum::<f64>() / 4.0, ys.iter().sum::<f64>() / 4.0);
+        let slope = xs
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x - mx) * (y - my))
+            .sum::<f64>()
+            / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+        eprintln!(
+            "{:?} {command:?}: errors {errors:?}, order {slope:.2}",
+            plant.order
+        );
+        assert!(
+            slope >= 1.0 || errors[3] < 1e-12,
+            "{:?} {command:?}: errors {errors:?}, order {slope:.2}",
+            plant.order
+        );
+        assert!(errors[3] < 0.25 * errors[0], "{errors:?}");
+    }
+}
+
+/// Contract: no command and a step of 0 are the paper's run bit for bit; samples and
+/// events carry x_a.
+#[test]
+fn no_command_is_the_papers_run_and_x_a_rides_along() {
+    let p = third();
+    let paper = run(p, 2e-5, 1e-4, Command::None, 0.02, 2e-5);
+    let zero = run(p, 2e-5, 1e-4, Command::Step { amplitude: 0.0 }, 0.02, 2e-5);
+    assert_eq!(paper, zero);
+    assert!(paper.iter().all(|s| s.xa == 0.0));
+    let command = Command::Sine {
+        amplitude: 6e-5,
+        frequency: 150.0,
+    };
+    let t = simulate(
+        &Scenario::new(p, 2e-5, 0.0).with_command(command),
+        &SimOptions {
+            duration: 0.02,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(!t.events.is_empty());
+    for e in &t.events {
+        assert!((e.xa - command.at(e.t)).abs() < 1e-15, "{e:?}");
+    }
+    for s in &t.samples {
+        assert!((s.xa - command.at(s.t)).abs() < 1e-15, "{s:?}");
+    }
+}
+
+/// Contract: a ramp the loop follows runs to its end however far it goes (the guard
+/// watches x − x_a, not x), while an unstable loop with a command still stops.
+#[test]
+fn a_followed_ramp_is_not_a_divergence() {
+    let t = simulate(
+        &Scenario::new(third(), 2e-5, 0.0).with_command(Command::Ramp { rate: 0.05 }),
+        &SimOptions {
+            duration: 1.0,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(t.stop, StopReason::Completed, "{:?}", t.stop);
+    assert!(t.samples.last().unwrap().x > 0.04);
+    // v = 2 %: 2ζ − K·T < 0, the loop without play is unstable; a step makes it grow.
+    let unstable = Plant::third(997.55, 5.467e-4, 0.483_438 / 2.0).unwrap();
+    let u = simulate(
+        &Scenario::new(unstable, 0.0, 0.0).with_command(Command::Step { amplitude: 1e-4 }),
+        &SimOptions {
+            duration: 2.0,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        matches!(u.stop, StopReason::Diverged { .. }),
+        "{:?}",
+        u.stop
+    );
+}

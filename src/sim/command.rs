@@ -9,7 +9,7 @@
 //! With no command (x_a ≡ 0) this is the paper's release from x0. A step, a ramp and a
 //! sine are each the output of a small linear system, so between switchings of the
 //! backlash the loop is still linear, and the exact method stays exact: the response to
-//! the command is a particular solution in closed form ([`Particular`]) added to the
+//! the command is a particular solution in closed form (`Particular`) added to the
 //! constant-forcing propagation.
 //!
 //! A command is written as one spec string, the same in a link and on the command line

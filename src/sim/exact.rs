@@ -2,7 +2,7 @@
 //!
 //! Between switchings the loop is linear time-invariant with a constant forcing term and
 //! the command's input k·x_a(τ). The command's response in the mode is a particular
-//! solution p(τ) in closed form ([`Particular`]), and the rest, q = s − p, moves with the
+//! solution p(τ) in closed form (`Particular`), and the rest, q = s − p, moves with the
 //! constant forcing alone: over a time δ exactly as `q(δ) = Φ(δ)·q + γ(δ)·f`, where
 //! `[[Φ, γ], [0, 1]] = exp(M·δ)` for the augmented matrix `M = [[A, e], [0, 0]]` (nalgebra's
 //! matrix exponential). For each mode the propagator keeps a table of these maps for

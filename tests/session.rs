@@ -638,3 +638,55 @@ fn arriving_files_are_taken_in_or_refused_with_their_reason() {
     ));
     assert_eq!(*s.teaching().lecture(), lecture);
 }
+
+/// Contract (issue 24): a command is a link key (`command=sine:A:F`, SI units), written
+/// only when there is one, read back exactly; a bad one is refused by name and the rest of
+/// the link opens; a sine too fast for the run's samples is refused with what to change.
+#[test]
+fn a_command_is_a_link_key() {
+    use hydroservo::session::{Link, Session};
+    use hydroservo::sim::Command;
+    let base = Link::default();
+    assert!(!base.to_fragment().contains("command"));
+    let l = Link::parse("order=3&h=2e-5&x0=0&command=sine:0.0001:50", &base).unwrap();
+    assert_eq!(
+        l.settings.command,
+        Command::Sine {
+            amplitude: 1e-4,
+            frequency: 50.0
+        }
+    );
+    assert!(
+        l.to_fragment().ends_with("&command=sine%3A0.0001%3A50"),
+        "{}",
+        l.to_fragment()
+    );
+    assert_eq!(Link::parse(&l.to_fragment(), &base), Ok(l));
+    let mut s = Session::new(Settings::default());
+    s.open_link("h=3e-5&command=sine:1e-4&x0=0");
+    assert_eq!(s.bench().settings().h, 3e-5);
+    assert_eq!(s.bench().settings().command, Command::None);
+    let notice = s.view().notice().unwrap();
+    assert!(
+        notice.contains("“command” has the value “sine:1e-4”"),
+        "{notice}"
+    );
+    // 10 kHz over 10 s is 100 000 periods: more than the samples a run keeps can draw.
+    let fast = Settings {
+        command: Command::Sine {
+            amplitude: 1e-4,
+            frequency: 10_000.0,
+        },
+        duration: 10.0,
+        ..Settings::default()
+    };
+    let e = fast.validated().unwrap_err().to_string();
+    assert!(e.contains("shorten the duration"), "{e}");
+    let ok = Settings {
+        duration: 0.05,
+        ..fast
+    };
+    let (scenario, options) = ok.run_setup().unwrap();
+    assert_eq!(scenario.command, ok.command);
+    assert!(options.sample_interval <= 1.0 / (40.0 * 10_000.0) + 1e-18);
+}

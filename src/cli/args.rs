@@ -146,6 +146,16 @@ pub(super) struct SimulateArgs {
     pub rk4_backlash: Rk4Arg,
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     pub format: Format,
+    /// The command x_a(t) to follow: none, step:A, ramp:R or sine:A:F (A in m, R in m/s,
+    /// F in Hz), as the app's links write it. With one, the CSV has an xa_m column and the
+    /// JSON an xa key.
+    #[arg(long, value_parser = parse_command, default_value = "none", allow_hyphen_values = true)]
+    pub command: crate::sim::Command,
+}
+
+/// A `--command` spec ([`crate::sim::Command::parse`]).
+fn parse_command(spec: &str) -> Result<crate::sim::Command, String> {
+    crate::sim::Command::parse(spec).map_err(|e| e.to_string())
 }
 
 // `limit-cycle`.

@@ -48,7 +48,7 @@ pub(super) struct Simulated {
 /// `simulate`: one run.
 pub(super) fn simulate(a: &SimulateArgs) -> Result<Simulated, CliError> {
     let plant = a.plant.plant()?;
-    let mut scenario = Scenario::new(plant, a.h, a.x0);
+    let mut scenario = Scenario::new(plant, a.h, a.x0).with_command(a.command);
     if let Some(xk) = a.xk0 {
         scenario.initial_backlash = InitialBacklash::Output(xk);
     }

@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 use super::commands::Simulated;
 use crate::sim::analysis::{CriticalReport, LimitCycleReport};
 use crate::sim::paper::{self, Reproduction};
-use crate::sim::{Order, Plant, StopReason};
+use crate::sim::{Command, Order, Plant, StopReason};
 
 /// Pretty JSON and a newline.
 fn pretty(v: &Value) -> String {
@@ -74,9 +74,11 @@ pub(super) fn hurwitz(v: Option<f64>, json: bool) -> String {
 /// `simulate --format csv`: one line per sample; and the note for stderr when the run
 /// diverged.
 pub(super) fn trajectory_csv(s: &Simulated) -> (String, Option<String>) {
-    let mut out = String::from("t_s,x_m,v_m_per_s,a_m_per_s2,xk_m,mode\n");
+    let commanded = s.scenario.command != Command::None;
+    let mut out = String::from("t_s,x_m,v_m_per_s,a_m_per_s2,xk_m,mode");
+    out.push_str(if commanded { ",xa_m\n" } else { "\n" });
     for p in &s.run.samples {
-        writeln!(
+        write!(
             out,
             "{:e},{:e},{:e},{:e},{:e},{}",
             p.t,
@@ -87,6 +89,10 @@ pub(super) fn trajectory_csv(s: &Simulated) -> (String, Option<String>) {
             p.mode.name()
         )
         .ok();
+        if commanded {
+            write!(out, ",{:e}", p.xa).ok();
+        }
+        out.push('\n');
     }
     let note = matches!(s.run.stop, StopReason::Diverged { .. })
         .then(|| format!("note: {}", s.run.stop.describe()));
@@ -96,7 +102,7 @@ pub(super) fn trajectory_csv(s: &Simulated) -> (String, Option<String>) {
 /// `simulate --format json`: the plant, the scenario, the events and the samples.
 pub(super) fn trajectory_json(s: &Simulated, v: Option<f64>) -> String {
     let run = &s.run;
-    pretty(&json!({
+    let mut out = json!({
         "plant": plant_json(v, &s.plant),
         "h": s.scenario.backlash, "x0": s.scenario.x0, "xk0": s.scenario.initial_output(),
         "sample_interval": run.sample_interval,
@@ -105,7 +111,21 @@ pub(super) fn trajectory_json(s: &Simulated, v: Option<f64>) -> String {
         "events_total": run.events_total,
         "events": run.events,
         "samples": run.samples,
-    }))
+    });
+    // With a command, its spec, and x_a beside every sample and event.
+    if s.scenario.command != Command::None {
+        out["command"] = json!(s.scenario.command.spec());
+        let with_xa = |list: &mut Value, xa: &mut dyn Iterator<Item = f64>| {
+            if let Value::Array(items) = list {
+                for (item, x) in items.iter_mut().zip(xa) {
+                    item["xa"] = json!(x);
+                }
+            }
+        };
+        with_xa(&mut out["samples"], &mut run.samples.iter().map(|p| p.xa));
+        with_xa(&mut out["events"], &mut run.events.iter().map(|e| e.xa));
+    }
+    pretty(&out)
 }
 
 /// `limit-cycle`.

@@ -2,7 +2,8 @@
 //! place. A link states a scenario ([`Settings`], SI units, as the command-line tool takes
 //! them) and the view it is shown in (the tab and the analysis view).
 //!
-//! Keys: `order h v x0 start manual k t zeta method dt rk4 duration` for the settings,
+//! Keys: `order h v x0 start manual k t zeta method dt rk4 duration command` for the
+//! settings (`command` a spec: `step:A`, `ramp:R`, `sine:A:F`, SI units),
 //! `tab`, `view`, `axes` and `mode` (`live` or `instant`) for the view. Every number is
 //! written in Rust's shortest round-trip form, so a link read back gives exactly the same
 //! settings.
@@ -16,7 +17,8 @@
 
 use super::choice::{AnalysisView, PhaseAxes, Tab, ViewMode};
 use super::settings::{Integrator, Settings, StartBacklash};
-use crate::sim::{Order, Rk4Backlash, SimError};
+use crate::sim::command::CommandError;
+use crate::sim::{Command, Order, Rk4Backlash, SimError};
 
 /// The link values of the tabs (`tab=`).
 const TAB_KEYS: [(&str, Tab); 6] = [
@@ -101,8 +103,9 @@ pub enum LinkError {
 }
 
 /// The keys of the settings.
-const SETTING_KEYS: [&str; 13] = [
-    "order", "h", "v", "x0", "start", "manual", "k", "t", "zeta", "method", "dt", "rk4", "duration",
+const SETTING_KEYS: [&str; 14] = [
+    "order", "h", "v", "x0", "start", "manual", "k", "t", "zeta", "method", "dt", "rk4",
+    "duration", "command",
 ];
 
 fn start_key(s: StartBacklash) -> &'static str {
@@ -148,6 +151,11 @@ impl Settings {
             }
         }
         q.append_pair("duration", &self.duration.to_string());
+        // Written only when there is one: a link without a command is a release, as
+        // before commands were.
+        if self.command != Command::None {
+            q.append_pair("command", &self.command.spec());
+        }
         q.finish()
     }
 
@@ -227,6 +235,18 @@ impl Settings {
                 }
             }
             "duration" => self.duration = num()?,
+            "command" => {
+                self.command = Command::parse(value).map_err(|e| LinkError::BadValue {
+                    key: key.to_owned(),
+                    value: value.to_owned(),
+                    expected: match e {
+                        CommandError::Invalid(_) => {
+                            "a command within range: |A| ≤ 10 m, |R| ≤ 100 m/s, 0 < f ≤ 1 MHz"
+                        }
+                        _ => "none, step:A, ramp:R or sine:A:F (SI units)",
+                    },
+                })?;
+            }
             _ => return Err(LinkError::UnknownKey(key.to_owned())),
         }
         Ok(())

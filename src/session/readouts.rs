@@ -77,6 +77,7 @@ impl Readouts {
             dt: d.dt,
             rk4_backlash: d.rk4_backlash,
             duration: d.duration,
+            command: d.command,
             ..*settings
         }
     }
@@ -140,7 +141,10 @@ impl Readouts {
     /// An invalid setting gives the error naming it.
     pub fn with_fate(mut self, settings: &Settings) -> Result<Self, SimError> {
         let scenario = settings.validated().and_then(|s| s.scenario())?;
-        let fate = (settings.h > 0.0).then(|| analysis::classify(&scenario, Method::Exact));
+        // The fate is of a release; a run that follows a command has its own readouts.
+        let release = settings.command == crate::sim::Command::None;
+        let fate =
+            (settings.h > 0.0 && release).then(|| analysis::classify(&scenario, Method::Exact));
         let at = usize::from(self.hurwitz_margin.is_some());
         self.lines.insert(at, fate_line(fate.as_ref()));
         self.fate = fate;

@@ -5,8 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::sim::{
-    InitialBacklash, Method, Order, PhysicalParams, Plant, Rk4Backlash, Scenario, SimError,
-    SimOptions,
+    Command, InitialBacklash, Method, Order, PhysicalParams, Plant, Rk4Backlash, Scenario,
+    SimError, SimOptions,
 };
 
 /// How the backlash output x_k(0) is set at the start.
@@ -117,6 +117,8 @@ pub struct Settings {
     pub duration: f64,
     /// The physical data that Table 1's formulas turn into K, T, ζ.
     pub physical: PhysicalParams,
+    /// The command x_a(t) the servo follows (none: the paper's release from x0).
+    pub command: Command,
 }
 
 impl Default for Settings {
@@ -139,6 +141,7 @@ impl Default for Settings {
             rk4_backlash: Rk4Backlash::Clamp,
             duration: 0.03,
             physical: PhysicalParams::default(),
+            command: Command::None,
         }
     }
 }
@@ -193,6 +196,7 @@ impl Settings {
             "0.1 µs ≤ T ≤ 10 s",
         )?;
         range("damping ratio ζ", self.zeta, ZETA, "0.001 ≤ ζ ≤ 100")?;
+        self.command.validated()?;
         let plant = self.plant()?;
         self.options_for(&plant)?;
         Ok(self)
@@ -216,7 +220,7 @@ impl Settings {
             backlash: self.h,
             x0: self.x0,
             initial_backlash: self.initial_backlash(),
-            command: crate::sim::Command::None,
+            command: self.command,
         }
         .validated()
     }
@@ -233,10 +237,27 @@ impl Settings {
     }
 
     /// Options of a displayed run: the output interval is a twentieth of the loop's
-    /// fastest time scale ([`motion_time_scale`]), coarsened so that a run never exceeds
-    /// [`MAX_DISPLAY_SAMPLES`] samples.
+    /// fastest time scale ([`motion_time_scale`]) and a fortieth of a sine command's
+    /// period, coarsened so that a run never exceeds [`MAX_DISPLAY_SAMPLES`] samples (a
+    /// sine that then has fewer than four samples a period is refused by the core).
     pub fn options_for(&self, plant: &Plant) -> Result<SimOptions, SimError> {
-        let interval = (motion_time_scale(plant) / 20.0).max(self.duration / MAX_DISPLAY_SAMPLES);
+        let mut fine = motion_time_scale(plant) / 20.0;
+        if let Command::Sine { frequency, .. } = self.command {
+            fine = fine.min(1.0 / (40.0 * frequency));
+            // The samples a run keeps: a sine too fast for them over the whole duration.
+            let periods = self.duration * frequency;
+            if periods * 4.0 > MAX_DISPLAY_SAMPLES {
+                return Err(SimError::Invalid(format!(
+                    "a sine command of {frequency} Hz over {} s is {periods:.0} periods, more \
+                     than the {} samples a run keeps can draw at four a period: shorten the \
+                     duration to at most {:.3e} s or lower the frequency",
+                    self.duration,
+                    MAX_DISPLAY_SAMPLES,
+                    MAX_DISPLAY_SAMPLES / (4.0 * frequency)
+                )));
+            }
+        }
+        let interval = fine.max(self.duration / MAX_DISPLAY_SAMPLES);
         SimOptions {
             duration: self.duration,
             sample_interval: interval,

@@ -95,6 +95,16 @@ impl Simulation {
         let scenario = scenario.validated()?;
         let t_scale = scenario.plant.time_constant;
         let options = options.validated(t_scale)?;
+        if let crate::sim::Command::Sine { frequency, .. } = scenario.command
+            && options.sample_interval * frequency > 0.25
+        {
+            return Err(SimError::Invalid(format!(
+                "a sine command of {frequency} Hz needs at least four samples a period: a \
+                 sample interval of at most {:.3e} s, not {:.3e} s",
+                0.25 / frequency,
+                options.sample_interval
+            )));
+        }
         let lp = Loop::of(&scenario);
         let state = match from {
             None => HybridState::initial(&scenario),

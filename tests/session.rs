@@ -648,7 +648,7 @@ fn a_command_is_a_link_key() {
     use hydroservo::sim::Command;
     let base = Link::default();
     assert!(!base.to_fragment().contains("command"));
-    let l = Link::parse("order=3&h=2e-5&x0=0&command=sine:0.0001:50", &base).unwrap();
+    let l = Link::parse("order=3&h=2e-5&x0=0&command=sine:0.0001:50", &base).expect("a good link");
     assert_eq!(
         l.settings.command,
         Command::Sine {
@@ -666,7 +666,7 @@ fn a_command_is_a_link_key() {
     s.open_link("h=3e-5&command=sine:1e-4&x0=0");
     assert_eq!(s.bench().settings().h, 3e-5);
     assert_eq!(s.bench().settings().command, Command::None);
-    let notice = s.view().notice().unwrap();
+    let notice = s.view().notice().expect("a notice");
     assert!(
         notice.contains("“command” has the value “sine:1e-4”"),
         "{notice}"
@@ -680,13 +680,13 @@ fn a_command_is_a_link_key() {
         duration: 10.0,
         ..Settings::default()
     };
-    let e = fast.validated().unwrap_err().to_string();
+    let e = fast.validated().expect_err("too fast").to_string();
     assert!(e.contains("shorten the duration"), "{e}");
     let ok = Settings {
         duration: 0.05,
         ..fast
     };
-    let (scenario, options) = ok.run_setup().unwrap();
+    let (scenario, options) = ok.run_setup().expect("a good setup");
     assert_eq!(scenario.command, ok.command);
     assert!(options.sample_interval <= 1.0 / (40.0 * 10_000.0) + 1e-18);
 }

@@ -18,7 +18,8 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
 use hydroservo::sim::{
-    Command, Method, Order, Plant, Rk4Backlash, Sample, Scenario, SimOptions, StopReason, simulate,
+    Command, EventKind, Method, Order, Plant, Rk4Backlash, Sample, Scenario, SimOptions,
+    StopReason, simulate,
 };
 
 /// A stable third-order element (Table 1's formulas at v = 1 %: 2ζ − K·T = +0.08).
@@ -380,4 +381,190 @@ fn a_followed_ramp_is_not_a_divergence() {
         "{:?}",
         u.stop
     );
+}
+
+/// Contract: the frequency response by simulation to a periodic steady state is, without
+/// play, the closed loop (gain to 1e-6, phase to 1e-4°), at every frequency tried.
+#[test]
+fn the_simulated_frequency_response_without_play_is_the_closed_loop() {
+    use hydroservo::sim::analysis::forced::{SineSteady, frequency_response};
+    for plant in [third(), second()] {
+        for f in [20.0, 150.0, 700.0] {
+            let point = frequency_response(&Scenario::new(plant, 0.0, 0.0), 1e-4, f, Method::Exact)
+                .unwrap();
+            let SineSteady::Periodic(fund) = point.steady else {
+                panic!("{:?} at {f} Hz: {point:?}", plant.order);
+            };
+            let (re, im) = closed_loop(&plant, f);
+            let (g0, p0) = (re.hypot(im), im.atan2(re));
+            assert!(
+                (fund.gain - g0).abs() < 1e-6 * g0,
+                "{:?} {f} Hz: {} against {g0}",
+                plant.order,
+                fund.gain
+            );
+            assert!(
+                (fund.phase - p0).to_degrees().abs() < 1e-4,
+                "{:?} {f} Hz: {}° against {}°",
+                plant.order,
+                fund.phase.to_degrees(),
+                p0.to_degrees()
+            );
+            assert!(point.periods < 600, "{point:?}");
+        }
+    }
+}
+
+/// Contract: a step settles inside A ± h where the release would die out (x_k creeping
+/// towards A by ever slower crossings of the gap), and hunts on the limit cycle about A
+/// where the second-order loop has one (K·T > 3.0448).
+#[test]
+fn a_step_settles_in_its_dead_band_or_hunts() {
+    use hydroservo::sim::analysis::forced::{Hunting, step_report};
+    let h = 2e-5;
+    let amplitude = 3e-4;
+    let scenario = Scenario::new(second(), h, 0.0).with_command(Command::Step { amplitude });
+    let run = simulate(
+        &scenario,
+        &SimOptions {
+            duration: 0.1,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    let r = step_report(&scenario, &run).unwrap();
+    assert_eq!(r.hunting, Hunting::Settles);
+    let last = run.samples.last().unwrap();
+    assert!((last.x - amplitude).abs() <= h * (1.0 + 1e-9), "{}", last.x);
+    // At rest x_k would be A; the loop gets there by crossings of the gap, each slower
+    // (x creeps at K·(A − x_k)) and each leaving a smaller error.
+    let errors: Vec<f64> = run
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::Closure { .. }))
+        .map(|e| (amplitude - e.xk).abs())
+        .chain([(amplitude - last.xk).abs()])
+        .collect();
+    assert!(errors.len() >= 3, "{errors:?}");
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+    assert!((r.residual_error - (amplitude - last.xk)).abs() < 1e-18);
+    assert!((r.creep - second().gain * r.residual_error.abs()).abs() < 1e-15);
+    let t = r.settling_time.unwrap();
+    assert!(
+        run.samples
+            .iter()
+            .filter(|s| s.t >= t)
+            .all(|s| (s.x - amplitude).abs() <= h * (1.0 + 1e-9))
+    );
+    assert!(r.overshoot >= 0.0);
+    // K·T = 10: the release has a limit cycle, so the step hunts on it about A.
+    let hunting = Plant::second(1e4, 1e-3).unwrap();
+    let s2 = Scenario::new(hunting, h, 0.0).with_command(Command::Step { amplitude });
+    let run2 = simulate(
+        &s2,
+        &SimOptions {
+            duration: 0.2,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    let r2 = step_report(&s2, &run2).unwrap();
+    let lc = hydroservo::sim::analysis::limit_cycle(&hunting, h, Method::Exact)
+        .unwrap()
+        .cycle
+        .unwrap();
+    assert_eq!(
+        r2.hunting,
+        Hunting::Cycles {
+            amplitude: lc.amplitude
+        }
+    );
+    assert_eq!(r2.settling_time, None);
+    // The run's own swing about A at its end is the cycle's.
+    let tail = &run2.samples[run2.samples.len() * 3 / 4..];
+    let swing = tail
+        .iter()
+        .map(|s| (s.x - amplitude).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        (swing - lc.amplitude).abs() < 0.02 * lc.amplitude,
+        "{swing} {}",
+        lc.amplitude
+    );
+}
+
+/// Contract: a followed ramp lags by R/K − h·sign R; a loop that hunts sticks and slips
+/// on a slow ramp (x reverses while following it).
+#[test]
+fn a_ramp_lags_by_its_velocity_error_less_the_play() {
+    use hydroservo::sim::analysis::forced::ramp_report;
+    let h = 2e-5;
+    for (plant, rate) in [(second(), 4e-3), (third(), -2e-3)] {
+        let scenario = Scenario::new(plant, h, 0.0).with_command(Command::Ramp { rate });
+        let run = simulate(
+            &scenario,
+            &SimOptions {
+                duration: 0.3,
+                ..SimOptions::default()
+            },
+        )
+        .unwrap();
+        let r = ramp_report(&scenario, &run).unwrap();
+        assert!(
+            (r.error - r.expected_error).abs() < 1e-6 * r.expected_error.abs(),
+            "{:?}: {} against {}",
+            plant.order,
+            r.error,
+            r.expected_error
+        );
+        assert!((r.expected_error - (rate / plant.gain - h * rate.signum())).abs() < 1e-18);
+        assert_eq!(r.reversals, 0, "{:?}", plant.order);
+    }
+    let hunting = Plant::second(1e4, 1e-3).unwrap();
+    let scenario = Scenario::new(hunting, h, 0.0).with_command(Command::Ramp { rate: 1e-4 });
+    let run = simulate(
+        &scenario,
+        &SimOptions {
+            duration: 0.2,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    let r = ramp_report(&scenario, &run).unwrap();
+    assert!(r.reversals > 4, "{r:?}");
+}
+
+/// Contract: a sine's run too short to tell is "not settled", an unstable loop's is
+/// "unstable".
+#[test]
+fn a_sine_says_when_it_has_no_steady_state() {
+    use hydroservo::sim::analysis::forced::{SineSteady, sine_steady};
+    let command = Command::Sine {
+        amplitude: 1e-4,
+        frequency: 100.0,
+    };
+    let short = simulate(
+        &Scenario::new(third(), 2e-5, 0.0).with_command(command),
+        &SimOptions {
+            duration: 0.02,
+            sample_interval: 1e-4,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(matches!(
+        sine_steady(&short, 1e-4, 100.0, 1e-6),
+        SineSteady::NotSettled { .. }
+    ));
+    let unstable = Plant::third(997.55, 5.467e-4, 0.483_438 / 2.0).unwrap();
+    let run = simulate(
+        &Scenario::new(unstable, 0.0, 0.0).with_command(command),
+        &SimOptions {
+            duration: 2.0,
+            sample_interval: 1e-4,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(sine_steady(&run, 1e-4, 100.0, 1e-6), SineSteady::Unstable);
 }

@@ -43,6 +43,7 @@ use super::rk4::Rk4Engine;
 use super::{InitialBacklash, Method, Order, Plant, Scenario, SimError};
 
 mod critical;
+pub mod forced;
 mod limit_cycle;
 mod return_map;
 

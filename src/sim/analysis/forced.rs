@@ -1,0 +1,450 @@
+//! Runs that follow a command, read as an engineer reads them: a step's settling into its
+//! dead band and whether the loop hunts about the set point, a ramp's following error and
+//! whether the motion sticks and slips, a sine's periodic steady state (the gain and
+//! phase of its fundamental) or why it has none.
+//!
+//! A step of A is the release from x0 − A seen from A (the loop is the same under a shift
+//! of x, x_k and x_a together), so whether it hunts is the release's fate: a limit cycle
+//! (second order above K·T = 3.0448) hunts about A, a third-order loop from beyond its
+//! critical displacement grows, the rest settles. At rest no error drives the piston, so
+//! the backlash output equals A and x may sit anywhere within the play of it: the dead
+//! band is A ± h.
+//!
+//! A ramp of rate R is followed, once engaged, with x_k = x − h·sign R and the loop's
+//! velocity error R/K: x_a − x = R/K − h·sign R.
+//!
+//! A sine's steady state is decided from the run: the last period is compared with the
+//! one before (and with two and three before, for a sub-harmonic); when the largest
+//! difference is within a tolerance of the motion's size the run is periodic, and its
+//! fundamental is the Fourier coefficient over that period.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Fate, classify, limit_cycle};
+use crate::sim::{
+    Command, Method, Order, Sample, Scenario, SimError, SimOptions, StopReason, Trajectory,
+    simulate,
+};
+
+/// Whether a step's loop comes to rest.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Hunting {
+    /// It settles in the dead band.
+    Settles,
+    /// It hunts on a limit cycle about the set point, of this amplitude (m).
+    Cycles {
+        /// |x − A| at the cycle's reversals (m).
+        amplitude: f64,
+    },
+    /// The oscillation about the set point grows.
+    Grows,
+}
+
+/// A step response.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepReport {
+    /// The set point A (m).
+    pub set_point: f64,
+    /// The dead band's half-width h (m): x comes to rest within A ± h.
+    pub band: f64,
+    /// When x entered A ± h for good in the run (s): `None` where the loop hunts or
+    /// grows, or the run ends outside the band.
+    pub settling_time: Option<f64>,
+    /// How far x went beyond A, away from where it started (m, ≥ 0).
+    pub overshoot: f64,
+    /// Whether the loop comes to rest.
+    pub hunting: Hunting,
+    /// A − x_k at the run's end (m). Where the loop settles, x_k reaches A only by
+    /// crossings of the gap: the error K·(A − x_k) moves x through it at `creep`, and
+    /// each crossing leaves a smaller error and a slower next crossing.
+    pub residual_error: f64,
+    /// K·|A − x_k| at the run's end (m/s): how fast x creeps while in the gap.
+    pub creep: f64,
+}
+
+/// The step response of `run` (of `scenario`, a step command): the dead band, settling
+/// and overshoot read off the run, the hunting from the release it is.
+pub fn step_report(scenario: &Scenario, run: &Trajectory) -> Result<StepReport, SimError> {
+    let Command::Step { amplitude } = scenario.command else {
+        return Err(SimError::Invalid(
+            "a step report needs a step command".into(),
+        ));
+    };
+    let h = scenario.backlash;
+    let hunting = if h == 0.0 {
+        // No play: the linear loop settles on A or grows.
+        match scenario.plant.order {
+            Order::Second => Hunting::Settles,
+            Order::Third if scenario.plant.hurwitz_margin() > 0.0 => Hunting::Settles,
+            Order::Third => Hunting::Grows,
+        }
+    } else {
+        match scenario.plant.order {
+            Order::Second => match limit_cycle(&scenario.plant, h, Method::Exact)?.cycle {
+                Some(c) => Hunting::Cycles {
+                    amplitude: c.amplitude,
+                },
+                None => Hunting::Settles,
+            },
+            Order::Third => {
+                let release = Scenario {
+                    x0: scenario.x0 - amplitude,
+                    initial_backlash: crate::sim::InitialBacklash::Output(
+                        scenario.initial_output() - amplitude,
+                    ),
+                    command: Command::None,
+                    ..*scenario
+                };
+                match classify(&release, Method::Exact)? {
+                    Fate::Converged => Hunting::Settles,
+                    Fate::Diverged => Hunting::Grows,
+                    Fate::Undecided => Hunting::Cycles {
+                        amplitude: run
+                            .samples
+                            .iter()
+                            .rev()
+                            .take(run.samples.len() / 4)
+                            .map(|s| (s.x - amplitude).abs())
+                            .fold(0.0, f64::max),
+                    },
+                }
+            }
+        }
+    };
+    let start = scenario.x0;
+    let away = (amplitude - start).signum();
+    let overshoot = run
+        .samples
+        .iter()
+        .map(|s| away * (s.x - amplitude))
+        .fold(0.0, f64::max);
+    // The last sample outside the band; settled from the next one on.
+    let tol = 1e-9 * h.max(amplitude.abs());
+    // A loop that hunts or grows leaves the band again whenever the run ends.
+    let settling_time = match run
+        .samples
+        .iter()
+        .rposition(|s| (s.x - amplitude).abs() > h + tol)
+    {
+        _ if hunting != Hunting::Settles => None,
+        None => Some(0.0),
+        Some(i) if i + 1 < run.samples.len() && run.stop == StopReason::Completed => {
+            Some(run.samples[i + 1].t)
+        }
+        Some(_) => None,
+    };
+    let residual_error = run.samples.last().map_or(amplitude, |l| amplitude - l.xk);
+    Ok(StepReport {
+        set_point: amplitude,
+        band: h,
+        settling_time,
+        overshoot,
+        hunting,
+        residual_error,
+        creep: scenario.plant.gain * residual_error.abs(),
+    })
+}
+
+/// A ramp response.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RampReport {
+    /// The rate R (m/s).
+    pub rate: f64,
+    /// The steady following error x_a − x of the engaged loop, R/K − h·sign R (m).
+    pub expected_error: f64,
+    /// The mean x_a − x over the last quarter of the run (m).
+    pub error: f64,
+    /// The loop's own part of it, R/K (m).
+    pub velocity_error: f64,
+    /// Reversals of x in the second half of the run: the motion stops and restarts
+    /// (sticks and slips) while following the ramp.
+    pub reversals: usize,
+}
+
+/// The ramp response of `run` (of `scenario`, a ramp command).
+pub fn ramp_report(scenario: &Scenario, run: &Trajectory) -> Result<RampReport, SimError> {
+    let Command::Ramp { rate } = scenario.command else {
+        return Err(SimError::Invalid(
+            "a ramp report needs a ramp command".into(),
+        ));
+    };
+    let velocity_error = rate / scenario.plant.gain;
+    let expected_error = velocity_error - scenario.backlash * rate.signum();
+    let tail = &run.samples[run.samples.len() * 3 / 4..];
+    let error = if tail.is_empty() {
+        f64::NAN
+    } else {
+        tail.iter().map(|s| s.xa - s.x).sum::<f64>() / tail.len() as f64
+    };
+    let half = run.samples.last().map_or(0.0, |s| s.t) / 2.0;
+    let reversals = run
+        .events
+        .iter()
+        .filter(|e| {
+            e.t > half
+                && matches!(
+                    e.kind,
+                    crate::sim::EventKind::Reversal { .. } | crate::sim::EventKind::GapReversal
+                )
+        })
+        .count();
+    Ok(RampReport {
+        rate,
+        expected_error,
+        error,
+        velocity_error,
+        reversals,
+    })
+}
+
+/// The fundamental of a periodic response: x ≈ gain·A·sin(2πft + phase) + …
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Fundamental {
+    /// Its amplitude over the command's (x/x_a).
+    pub gain: f64,
+    /// Its phase against the command (rad; negative: x lags).
+    pub phase: f64,
+}
+
+/// What a sine's run came to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum SineSteady {
+    /// Periodic with the command's period, its fundamental.
+    Periodic(Fundamental),
+    /// Periodic with a multiple of the command's period (a sub-harmonic): its fundamental
+    /// at the command's frequency, and the multiple.
+    Subharmonic {
+        /// The response's fundamental at the command's frequency.
+        fundamental: Fundamental,
+        /// The response's period over the command's.
+        multiple: usize,
+    },
+    /// Not periodic within the run (still settling, or not periodic at all).
+    NotSettled {
+        /// The largest difference between the last period and the one before, over the
+        /// motion's size.
+        change: f64,
+    },
+    /// The run diverged.
+    Unstable,
+}
+
+/// x at `t` between the samples around it (linear), or `None` outside the run.
+fn x_at(samples: &[Sample], t: f64) -> Option<f64> {
+    let i = samples.partition_point(|s| s.t <= t);
+    let (a, b) = (samples.get(i.checked_sub(1)?)?, samples.get(i)?);
+    let f = (t - a.t) / (b.t - a.t);
+    Some(a.x + f * (b.x - a.x))
+}
+
+/// The sine steady state of `run`, whose command is a sine of `amplitude` (m) and
+/// `frequency` (Hz).
+///
+/// A transient that dies out by a factor ρ a period leaves, after a last difference c
+/// between consecutive periods, c·ρ/(1 − ρ) still to go; ρ is measured from the same
+/// difference four periods earlier. The run is periodic when what is left is at most
+/// `tol` of the motion's size. A transient whose own period is a multiple of the
+/// command's differs little from one such period to the next yet is not periodic with
+/// it; the estimate sees it die out and keeps it "not settled". A sub-harmonic (two or
+/// three of the command's periods) is a response that keeps its period-to-period
+/// difference (ρ ≈ 1) and repeats every two or three periods to `tol`. The fundamental
+/// is the Fourier coefficient over the last period (trapezoids over the samples). Needs
+/// six periods in the run (seven and eight for the sub-harmonics).
+pub fn sine_steady(run: &Trajectory, amplitude: f64, frequency: f64, tol: f64) -> SineSteady {
+    if matches!(run.stop, StopReason::Diverged { .. }) {
+        return SineSteady::Unstable;
+    }
+    let s = &run.samples;
+    let period = 1.0 / frequency;
+    let Some(t_end) = s.last().map(|l| l.t) else {
+        return SineSteady::NotSettled { change: f64::NAN };
+    };
+    // The samples of the period that ends `back` periods before the run's end.
+    let window_at = |back: f64| -> Vec<&Sample> {
+        let end = t_end - back * period;
+        // Half an interval of slack so that the sample at the window's start is in.
+        let slack = 0.5 * run.sample_interval.min(period / 8.0);
+        s.iter()
+            .filter(|p| p.t >= end - period - slack && p.t <= end + slack)
+            .collect()
+    };
+    let window = window_at(0.0);
+    if t_end < 6.0 * period || window.len() < 4 {
+        return SineSteady::NotSettled { change: f64::NAN };
+    }
+    let mean = window.iter().map(|p| p.x).sum::<f64>() / window.len() as f64;
+    let size = window
+        .iter()
+        .map(|p| (p.x - mean).abs())
+        .fold(0.0, f64::max)
+        .max(1e-15);
+    // The largest difference between the period ending `back` periods before the end
+    // and the one `n` periods before it, over the motion's size.
+    let change = |n: f64, back: f64| {
+        window_at(back)
+            .iter()
+            .filter_map(|p| x_at(s, p.t - n * period).map(|y| (p.x - y).abs()))
+            .fold(0.0, f64::max)
+            / size
+    };
+    // The difference still to come, from the last one and the one four periods before.
+    let left = |n: f64| {
+        let (now, then) = (change(n, 0.0), change(n, 4.0));
+        if now <= 1e-3 * tol {
+            return (now, 0.0);
+        }
+        let rho = (now / then).powf(0.25);
+        let left = if rho < 1.0 {
+            now * rho / (1.0 - rho)
+        } else {
+            f64::INFINITY
+        };
+        (now, left)
+    };
+    let fundamental = || {
+        let w = std::f64::consts::TAU * frequency;
+        let (mut sn, mut cs) = (0.0, 0.0);
+        for pair in window.windows(2) {
+            let dt = pair[1].t - pair[0].t;
+            for p in pair {
+                sn += 0.5 * dt * p.x * (w * p.t).sin();
+                cs += 0.5 * dt * p.x * (w * p.t).cos();
+            }
+        }
+        let span = window.last().map_or(0.0, |l| l.t) - window[0].t;
+        let (b, a) = (2.0 * sn / span, 2.0 * cs / span);
+        Fundamental {
+            gain: b.hypot(a) / amplitude.abs(),
+            phase: a.atan2(b)
+                + if amplitude < 0.0 {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                },
+        }
+    };
+    let (once, left_once) = left(1.0);
+    if once <= tol && left_once <= tol {
+        return SineSteady::Periodic(fundamental());
+    }
+    // A sub-harmonic keeps its period-to-period difference.
+    let then = change(1.0, 4.0);
+    let kept = once > 100.0 * tol && (once - then).abs() <= 0.01 * once;
+    if kept {
+        for multiple in [2, 3] {
+            let m = multiple as f64;
+            if t_end >= (m + 5.0) * period {
+                let (now, left_m) = left(m);
+                if now <= tol && left_m <= tol {
+                    return SineSteady::Subharmonic {
+                        fundamental: fundamental(),
+                        multiple,
+                    };
+                }
+            }
+        }
+    }
+    SineSteady::NotSettled {
+        change: once.max(left_once.min(f64::MAX)),
+    }
+}
+
+/// A point of the closed loop's frequency response, computed by simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ResponsePoint {
+    /// The command's frequency (Hz).
+    pub frequency: f64,
+    /// What the run from rest came to.
+    pub steady: SineSteady,
+    /// Periods simulated.
+    pub periods: usize,
+}
+
+/// Samples a period in [`frequency_response`]'s runs: the period is a whole number of
+/// sample intervals, so that the steady-state test compares samples with samples.
+pub const SAMPLES_PER_PERIOD: usize = 64;
+
+/// The relative change of a period that counts as a periodic steady state.
+pub const STEADY_TOL: f64 = 1e-6;
+
+/// The most periods [`frequency_response`] simulates before it says "not settled".
+pub const MAX_PERIODS: usize = 600;
+
+/// The steady response of `scenario`'s loop to a sine of `amplitude` (m) at `frequency`
+/// (Hz), from rest at x0: simulated 10 periods at a time until the last period repeats the
+/// one before to [`STEADY_TOL`] ([`sine_steady`]), at most [`MAX_PERIODS`].
+pub fn frequency_response(
+    scenario: &Scenario,
+    amplitude: f64,
+    frequency: f64,
+    method: Method,
+) -> Result<ResponsePoint, SimError> {
+    let command = Command::Sine {
+        amplitude,
+        frequency,
+    }
+    .validated()?;
+    let scenario = scenario.with_command(command).validated()?;
+    let period = 1.0 / frequency;
+    let options = SimOptions {
+        duration: MAX_PERIODS as f64 * period,
+        sample_interval: period / SAMPLES_PER_PERIOD as f64,
+        method,
+        max_samples: MAX_PERIODS * SAMPLES_PER_PERIOD + 8,
+        ..SimOptions::default()
+    };
+    let mut sim = crate::sim::simulate::Simulation::new(scenario, &options)?;
+    let mut samples = Vec::with_capacity(40 * SAMPLES_PER_PERIOD);
+    let mut periods = 0;
+    loop {
+        periods = (periods + 10).min(MAX_PERIODS);
+        let stop = sim.advance_to(
+            periods as f64 * period,
+            &mut |s| samples.push(s),
+            &mut |_| {},
+        );
+        // Keep the last nine periods: what the test compares.
+        let keep = 9 * SAMPLES_PER_PERIOD + 1;
+        if samples.len() > 2 * keep {
+            samples.drain(..samples.len() - keep);
+        }
+        let run = Trajectory {
+            samples: samples.clone(),
+            events: Vec::new(),
+            events_total: 0,
+            sample_interval: options.sample_interval,
+            stop: stop.unwrap_or(StopReason::Completed),
+        };
+        let steady = sine_steady(&run, amplitude, frequency, STEADY_TOL);
+        let done = !matches!(steady, SineSteady::NotSettled { .. }) || periods >= MAX_PERIODS;
+        if done {
+            return Ok(ResponsePoint {
+                frequency,
+                steady,
+                periods,
+            });
+        }
+    }
+}
+
+/// [`frequency_response`]'s run as one trajectory (for a plot of the settled response).
+pub fn settled_run(
+    scenario: &Scenario,
+    amplitude: f64,
+    frequency: f64,
+    periods: usize,
+) -> Result<Trajectory, SimError> {
+    let period = 1.0 / frequency;
+    simulate(
+        &scenario.with_command(Command::Sine {
+            amplitude,
+            frequency,
+        }),
+        &SimOptions {
+            duration: periods as f64 * period,
+            sample_interval: period / SAMPLES_PER_PERIOD as f64,
+            max_samples: periods * SAMPLES_PER_PERIOD + 8,
+            ..SimOptions::default()
+        },
+    )
+}

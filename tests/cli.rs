@@ -291,3 +291,126 @@ fn fit_reads_a_simulated_run_back() {
     assert!(err.contains("--order 4"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Contract: `bode --json` has one row per frequency, log-spaced from --from to --to, with
+/// the documented keys; without play the simulated gain and phase are the linear loop's
+/// (the closed loop K/(s(Ts+1)) + K worked here by hand) and the describing function's
+/// one solution is the same. Its CSV has the same numbers.
+#[test]
+fn bode_rows_without_play_are_the_linear_loop() {
+    let args = [
+        "bode",
+        "--order",
+        "2",
+        "--k",
+        "1000",
+        "--t",
+        "5e-4",
+        "--h",
+        "0",
+        "--amplitude",
+        "1e-4",
+        "--from",
+        "10",
+        "--to",
+        "1000",
+        "--points",
+        "5",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = json(&with_json);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 5);
+    for (i, row) in rows.iter().enumerate() {
+        for key in [
+            "f",
+            "gain",
+            "phase_deg",
+            "settled",
+            "linear_gain",
+            "linear_phase_deg",
+            "df",
+        ] {
+            assert!(row.get(key).is_some(), "row {i} lacks {key}: {row}");
+        }
+        let f = row["f"].as_f64().unwrap();
+        let expected = 10.0 * 10f64.powf(0.5 * i as f64);
+        assert!(
+            (f - expected).abs() < 1e-9 * expected,
+            "{f} against {expected}"
+        );
+        // G/(1 + G) with G = K/(jω(jωT + 1)): K/(K − ω²T + jω).
+        let w = std::f64::consts::TAU * f;
+        let (re, im) = (1000.0 - w * w * 5e-4, w);
+        let gain = 1000.0 / re.hypot(im);
+        let phase = -im.atan2(re).to_degrees();
+        assert_eq!(row["settled"], true, "{row}");
+        for (g, p) in [
+            (&row["gain"], &row["phase_deg"]),
+            (&row["linear_gain"], &row["linear_phase_deg"]),
+            (&row["df"][0]["gain"], &row["df"][0]["phase_deg"]),
+        ] {
+            let (g, p) = (g.as_f64().unwrap(), p.as_f64().unwrap());
+            assert!((g - gain).abs() < 1e-6 * gain, "{f} Hz: {g} against {gain}");
+            assert!((p - phase).abs() < 1e-4, "{f} Hz: {p}° against {phase}°");
+        }
+        assert_eq!(row["df"].as_array().unwrap().len(), 1);
+    }
+    let out = cli(&args);
+    assert!(out.status.success());
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for (line, row) in lines.zip(rows) {
+        let cells: Vec<&str> = line.split(',').collect();
+        for key in ["f", "gain", "phase_deg", "linear_gain"] {
+            let cell: f64 = cells[col(key)].parse().unwrap();
+            assert_eq!(cell, row[key].as_f64().unwrap(), "{key}");
+        }
+    }
+}
+
+/// Contract: `bode` refuses a range that is not 0 < from < to, a command amplitude that is
+/// not positive and a count outside 2–10000, each by name.
+#[test]
+fn bode_refuses_bad_ranges() {
+    let base = ["bode", "--v", "0.01", "--h", "2e-5"];
+    for (extra, word) in [
+        (
+            &["--amplitude", "1e-5", "--from", "300", "--to", "30"][..],
+            "from",
+        ),
+        (
+            &["--amplitude", "1e-5", "--from", "-1", "--to", "30"][..],
+            "from",
+        ),
+        (
+            &["--amplitude", "0", "--from", "10", "--to", "30"][..],
+            "amplitude",
+        ),
+        (
+            &["--amplitude", "nan", "--from", "10", "--to", "30"][..],
+            "amplitude",
+        ),
+        (
+            &[
+                "--amplitude",
+                "1e-5",
+                "--from",
+                "10",
+                "--to",
+                "30",
+                "--points",
+                "1",
+            ][..],
+            "points",
+        ),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        let err = fails(&args);
+        assert!(err.contains(word), "{args:?}: {err}");
+    }
+}

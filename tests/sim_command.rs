@@ -403,8 +403,11 @@ fn the_simulated_frequency_response_without_play_is_the_closed_loop() {
                 plant.order,
                 fund.gain
             );
+            // The same angle: the difference taken round the circle.
+            let d = (fund.phase - p0 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
             assert!(
-                (fund.phase - p0).to_degrees().abs() < 1e-4,
+                d.to_degrees().abs() < 1e-4,
                 "{:?} {f} Hz: {}° against {}°",
                 plant.order,
                 fund.phase.to_degrees(),
@@ -567,4 +570,110 @@ fn a_sine_says_when_it_has_no_steady_state() {
     )
     .unwrap();
     assert_eq!(sine_steady(&run, 1e-4, 100.0, 1e-6), SineSteady::Unstable);
+}
+
+/// Contract: well above the play (A = 20·h) the describing function's one solution is the
+/// simulated fundamental to 3 % in gain and 3° in phase across the band, for both orders.
+/// It departs as A comes down to the play (A = 2·h: the motion spends much of each period
+/// crossing the gap, x_k is far from a sine and its harmonics, which the describing
+/// function drops, feed back; the response may even repeat only every third period or
+/// not at all), and the test shows the departure grows.
+#[test]
+fn the_describing_function_predicts_the_fundamental_well_above_the_play() {
+    use hydroservo::sim::analysis::forced::{SineSteady, frequency_response};
+    use hydroservo::sim::describing::forced;
+    let h = 2e-5;
+    for plant in [third(), second()] {
+        let mut worst = [0.0f64; 2];
+        for (i, ratio) in [20.0, 2.0].into_iter().enumerate() {
+            let a = ratio * h;
+            for f in [10.0, 50.0, 100.0, 200.0, 300.0] {
+                let df = forced(&plant, h, a, f).unwrap();
+                assert_eq!(
+                    df.len(),
+                    1,
+                    "{:?} A/h = {ratio} at {f} Hz: {df:?}",
+                    plant.order
+                );
+                let point =
+                    frequency_response(&Scenario::new(plant, h, 0.0), a, f, Method::Exact).unwrap();
+                let sim = match point.steady {
+                    SineSteady::Periodic(sim) => sim,
+                    // Near the play the response need not be periodic (the element's own
+                    // ringing in the gap moves the reversals from period to period).
+                    SineSteady::NotSettled { change } if i == 1 && change > 1e-3 => continue,
+                    // Or periodic over three of the command's periods, which the
+                    // describing function cannot represent at all.
+                    SineSteady::Subharmonic { fundamental, .. } if i == 1 => fundamental,
+                    _ => panic!("{:?} A/h = {ratio} at {f} Hz: {point:?}", plant.order),
+                };
+                let gain = (df[0].gain - sim.gain).abs() / sim.gain;
+                let phase = (df[0].phase - sim.phase).to_degrees().abs();
+                if i == 0 {
+                    assert!(
+                        gain < 0.03 && phase < 3.0,
+                        "{:?} at {f} Hz: DF {:?}, simulated {sim:?}",
+                        plant.order,
+                        df[0]
+                    );
+                }
+                worst[i] = worst[i].max(gain);
+            }
+        }
+        assert!(worst[1] > 2.0 * worst[0], "{:?}: {worst:?}", plant.order);
+    }
+}
+
+/// Contract: where the describing function has three solutions (a command about as large
+/// as the play, near the resonance) the loop has two periodic responses and which one it
+/// takes depends on where it starts: the jump. Each is within 5 % of a stable branch of
+/// the prediction, and they differ by more than a factor of 2.
+#[test]
+fn inside_the_jump_band_the_loop_has_two_responses() {
+    use hydroservo::sim::InitialBacklash;
+    use hydroservo::sim::analysis::forced::{SineSteady, frequency_response};
+    use hydroservo::sim::describing::{forced, jump_frequencies};
+    let h = 2e-5;
+    let plant = third();
+    let jumps = jump_frequencies(&plant, h, h, 100.0, 1000.0, 200).unwrap();
+    assert_eq!(jumps.len(), 2, "{jumps:?}");
+    let f = (jumps[0] * jumps[1]).sqrt();
+    let df = forced(&plant, h, h, f).unwrap();
+    assert_eq!(df.len(), 3, "{df:?}");
+    assert_eq!(
+        df.iter().map(|s| s.stable).collect::<Vec<_>>(),
+        [true, false, true]
+    );
+    let mut seen = Vec::new();
+    for (x0, start) in [
+        (0.0, InitialBacklash::FromBelow),
+        (1e-4, InitialBacklash::FromAbove),
+    ] {
+        let mut scenario = Scenario::new(plant, h, x0);
+        scenario.initial_backlash = start;
+        let point = frequency_response(&scenario, h, f, Method::Exact).unwrap();
+        let fund = match point.steady {
+            SineSteady::Periodic(fund)
+            | SineSteady::Subharmonic {
+                fundamental: fund, ..
+            } => fund,
+            other => panic!("from {x0}: {other:?}"),
+        };
+        let branch = df
+            .iter()
+            .filter(|s| s.stable)
+            .min_by(|a, b| {
+                (a.gain - fund.gain)
+                    .abs()
+                    .total_cmp(&(b.gain - fund.gain).abs())
+            })
+            .unwrap();
+        assert!(
+            (branch.gain - fund.gain).abs() < 0.05 * branch.gain,
+            "from {x0}: {fund:?} against {df:?}"
+        );
+        seen.push(fund.gain);
+    }
+    let (lo, hi) = (seen[0].min(seen[1]), seen[0].max(seen[1]));
+    assert!(hi > 2.0 * lo, "{seen:?}");
 }

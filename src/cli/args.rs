@@ -61,6 +61,12 @@ pub(super) enum Verb {
     /// are). The release is the file's first sample, from rest.
     #[command(allow_negative_numbers = true)]
     Fit(FitArgs),
+    /// The closed loop's frequency response to a sine command of one amplitude: per
+    /// frequency the simulated fundamental's gain and phase (a run from x0 at rest to a
+    /// periodic steady state), the linear loop's (h = 0) and every describing-function
+    /// solution. CSV, or JSON with --json.
+    #[command(allow_negative_numbers = true)]
+    Bode(BodeArgs),
     /// The core's speed: the median time of critical, a limit cycle, RK4 steps and a
     /// 20-period exact run, timed as the web page times them (its `speed()`), so that the
     /// two divide into a wasm/native ratio. Build with --release for figures that mean
@@ -156,6 +162,36 @@ pub(super) struct SimulateArgs {
 /// A `--command` spec ([`crate::sim::Command::parse`]).
 fn parse_command(spec: &str) -> Result<crate::sim::Command, String> {
     crate::sim::Command::parse(spec).map_err(|e| e.to_string())
+}
+
+// `bode`.
+#[derive(Args)]
+pub(super) struct BodeArgs {
+    #[command(flatten)]
+    pub plant: PlantArgs,
+    /// Backlash half-width h (m).
+    #[arg(long, allow_hyphen_values = true)]
+    pub h: f64,
+    /// The command's amplitude A (m).
+    #[arg(long, allow_hyphen_values = true)]
+    pub amplitude: f64,
+    /// The lowest frequency (Hz).
+    #[arg(long)]
+    pub from: f64,
+    /// The highest frequency (Hz).
+    #[arg(long)]
+    pub to: f64,
+    /// How many frequencies, log-spaced from --from to --to.
+    #[arg(long, default_value_t = 30)]
+    pub points: usize,
+    /// The run's initial displacement x0 (m); the backlash starts as --initial says.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub x0: f64,
+    /// The backlash's state at the start.
+    #[arg(long, value_enum, default_value_t = InitialArg::Below)]
+    pub initial: InitialArg,
+    #[arg(long)]
+    pub json: bool,
 }
 
 // `limit-cycle`.

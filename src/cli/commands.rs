@@ -10,6 +10,7 @@ use super::args::{
 use crate::session::settings::limits;
 use crate::session::studies::{self, Sweep, spaced, spec};
 use crate::session::table::Table;
+use crate::sim::analysis::forced::{self, BodeRow};
 use crate::sim::analysis::{self, CriticalReport, LimitCycleReport};
 use crate::sim::paper::{self, Reproduction};
 use crate::sim::{
@@ -186,6 +187,30 @@ pub(super) fn fit(a: &super::args::FitArgs) -> Result<crate::sim::fit::Fit, CliE
         polished: a.starts,
     };
     Ok(fit::fit(&data, &options)?)
+}
+
+/// `bode`: the frequency response at one amplitude, one row per frequency.
+pub(super) fn bode(a: &super::args::BodeArgs) -> Result<Vec<BodeRow>, CliError> {
+    if !(2..=10_000).contains(&a.points) {
+        return Err(CliError::Input(format!(
+            "--points {}: expected 2 to 10000 frequencies",
+            a.points
+        )));
+    }
+    let plant = a.plant.plant()?;
+    let mut scenario = Scenario::new(plant, a.h, a.x0);
+    scenario.initial_backlash = a.initial.into();
+    let scenario = scenario.validated()?;
+    if !(a.amplitude.is_finite() && a.amplitude > 0.0) {
+        return Err(CliError::Input(format!(
+            "--amplitude {}: expected a positive amplitude in m",
+            a.amplitude
+        )));
+    }
+    forced::log_frequencies(a.from, a.to, a.points)?
+        .into_iter()
+        .map(|f| Ok(forced::bode_row(&scenario, a.amplitude, f, Method::Exact)?))
+        .collect()
 }
 
 /// `speed`: the core's cases timed by the process's clock.

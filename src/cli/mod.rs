@@ -111,6 +111,7 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
             let fit = commands::fit(a)?;
             output::fit(&fit, a.json).into()
         }
+        Verb::Bode(a) => output::bode(&commands::bode(a)?, a.json).into(),
         Verb::Speed(a) => output::speed(&commands::speed(a)?, a.json).into(),
     })
 }

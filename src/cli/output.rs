@@ -6,9 +6,51 @@ use std::fmt::Write as _;
 use serde_json::{Value, json};
 
 use super::commands::Simulated;
+use crate::session::table::Table;
+use crate::sim::analysis::forced::{BodeRow, SineSteady};
 use crate::sim::analysis::{CriticalReport, LimitCycleReport};
 use crate::sim::paper::{self, Reproduction};
 use crate::sim::{Command, Order, Plant, StopReason};
+
+/// `bode`: CSV (the table the app's Frequency response view exports) or JSON, whose
+/// `df` lists every describing-function solution.
+pub(super) fn bode(rows: &[BodeRow], json: bool) -> String {
+    if !json {
+        return Table::of_bode(rows).to_csv();
+    }
+    let rows: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            let fund = r.fundamental();
+            let (steady, multiple, change) = match r.simulated.steady {
+                SineSteady::Periodic(_) => ("periodic", Some(1), None),
+                SineSteady::Subharmonic { multiple, .. } => ("subharmonic", Some(multiple), None),
+                SineSteady::NotSettled { change } => ("not settled", None, Some(change)),
+                SineSteady::Unstable => ("unstable", None, None),
+            };
+            json!({
+                "f": r.frequency,
+                "amplitude": r.amplitude,
+                "gain": fund.map(|f| f.gain),
+                "phase_deg": fund.map(|f| f.phase.to_degrees()),
+                "settled": fund.is_some(),
+                "steady": steady,
+                "period_multiple": multiple,
+                "change": change.filter(|c| c.is_finite()),
+                "periods": r.simulated.periods,
+                "linear_gain": r.linear.gain,
+                "linear_phase_deg": r.linear.phase.to_degrees(),
+                "df": r.df.iter().map(|s| json!({
+                    "gain": s.gain,
+                    "phase_deg": s.phase.to_degrees(),
+                    "amplitude_ratio": s.amplitude_ratio.is_finite().then_some(s.amplitude_ratio),
+                    "stable": s.stable,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    pretty(&Value::Array(rows))
+}
 
 /// Pretty JSON and a newline.
 fn pretty(v: &Value) -> String {

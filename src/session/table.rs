@@ -6,9 +6,14 @@
 //! header.
 
 use crate::sim::SimError;
+use crate::sim::analysis::forced::{BodeRow, SineSteady};
 use crate::sim::paper::Reproduction;
 use crate::sim::sweep::{KtRow, VRow};
 use crate::sim::{Event, EventKind, Mode, Sample};
+
+/// How many describing-function solutions a Bode table has columns for (three: the two
+/// stable branches of a jump and the unstable one between them).
+pub const BODE_DF_COLUMNS: usize = 3;
 
 /// A table of numbers with named columns, the form every export takes (CSV).
 #[derive(Debug, Clone, PartialEq)]
@@ -173,6 +178,67 @@ impl Table {
                 })
                 .collect(),
         }
+    }
+
+    /// A frequency response, the columns named as `hydroservo-cli bode` names them (f in
+    /// Hz, amplitude in m, phases in degrees, negative for a lag): per frequency the
+    /// simulated fundamental (empty where the run did not settle), whether it settled (1
+    /// or 0) and over how many of the command's periods it repeats, the periods
+    /// simulated, the linear loop's, and the describing function's solutions (up to
+    /// [`BODE_DF_COLUMNS`]; `df_count` counts them all).
+    pub fn of_bode(rows: &[BodeRow]) -> Self {
+        let mut headers: Vec<String> = [
+            "f",
+            "amplitude",
+            "gain",
+            "phase_deg",
+            "settled",
+            "period_multiple",
+            "periods",
+            "linear_gain",
+            "linear_phase_deg",
+            "df_count",
+        ]
+        .map(str::to_owned)
+        .to_vec();
+        for i in 1..=BODE_DF_COLUMNS {
+            headers.push(format!("df{i}_gain"));
+            headers.push(format!("df{i}_phase_deg"));
+            headers.push(format!("df{i}_stable"));
+        }
+        let rows = rows
+            .iter()
+            .map(|r| {
+                let fund = r.fundamental();
+                let multiple = match r.simulated.steady {
+                    SineSteady::Periodic(_) => Some(1.0),
+                    SineSteady::Subharmonic { multiple, .. } => Some(multiple as f64),
+                    SineSteady::NotSettled { .. } | SineSteady::Unstable => None,
+                };
+                let mut out = vec![
+                    Some(r.frequency),
+                    Some(r.amplitude),
+                    fund.map(|f| f.gain),
+                    fund.map(|f| f.phase.to_degrees()),
+                    Some(if fund.is_some() { 1.0 } else { 0.0 }),
+                    multiple,
+                    Some(r.simulated.periods as f64),
+                    Some(r.linear.gain),
+                    Some(r.linear.phase.to_degrees()),
+                    Some(r.df.len() as f64),
+                ];
+                for i in 0..BODE_DF_COLUMNS {
+                    let s = r.df.get(i);
+                    out.extend([
+                        s.map(|s| s.gain),
+                        s.map(|s| s.phase.to_degrees()),
+                        s.map(|s| if s.stable { 1.0 } else { 0.0 }),
+                    ]);
+                }
+                out
+            })
+            .collect();
+        Self { headers, rows }
     }
 
     /// The stability map at these h: for each v, the critical x0 (µm) at each h (µm);

@@ -12,6 +12,13 @@
 //! and frequency of periodic orbits. It overestimates amplitudes by about 1–3 % and gets
 //! periods within about 1 %; in the second-order loop it also has a spurious root near
 //! A ≈ h that the exact map does not have.
+//!
+//! Driven by a command x_a = A·sin ωt, the loop's harmonic balance for x = X·sin(ωt + φ)
+//! is `X·e^{jφ}·(1 + G·N(X/h)) = G·A`, so X solves `X·|1 + G·N(X/h)| = |G|·A` and the
+//! closed loop's describing gain is `G/(1 + G·N)` ([`forced`]). Where the motion stays
+//! within the play (X ≤ h) N is 0: the backlash output stands still and x follows the
+//! open loop, X = |G|·A. Several roots at one frequency are the jump: the response
+//! leaps between branches as the frequency sweeps past a fold ([`jump_frequencies`]).
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
@@ -139,6 +146,188 @@ pub fn predict(plant: &Plant) -> Result<Vec<Prediction>, SimError> {
         }
         prev = r.map(|r| (a, r));
         a *= 1.05;
+    }
+    Ok(out)
+}
+
+/// A phase (rad) wrapped into (−300°, 60°]: the third-order loop's lag approaches 270° at
+/// high frequency, and the lead the play gives at low frequency (x_k lags x, so x leads
+/// x_a) stays below 60° unless the motion barely exceeds the play.
+///
+/// ```
+/// # use hydroservo::sim::describing::wrap_phase;
+/// let deg = |d: f64| d.to_radians();
+/// assert!((wrap_phase(deg(124.0)) - deg(-236.0)).abs() < 1e-12);
+/// assert!((wrap_phase(deg(-10.0)) - deg(-10.0)).abs() < 1e-12);
+/// assert!((wrap_phase(deg(-400.0)) - deg(-40.0)).abs() < 1e-12);
+/// ```
+pub fn wrap_phase(phase: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let top = 60f64.to_radians();
+    top - (top - phase).rem_euclid(TAU)
+}
+
+/// One harmonic-balance solution of the loop driven by a sine.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ForcedSolution {
+    /// X/A: the fundamental's amplitude over the command's.
+    pub gain: f64,
+    /// The fundamental's phase against the command (rad; negative: x lags), wrapped by
+    /// [`wrap_phase`].
+    pub phase: f64,
+    /// X/h (∞ without play).
+    pub amplitude_ratio: f64,
+    /// Whether the branch can be seen: `X·|1 + G·N|` grows with X through the root (a
+    /// slightly larger response is pulled back). The middle root of three is not. This
+    /// is the jump's criterion only: a loop unstable on its own (a third order beyond its
+    /// critical amplitude) grows whatever this says.
+    pub stable: bool,
+}
+
+/// The harmonic-balance residual X·|1 + G·N(X/h)| − |G|·A at X (m).
+fn forced_residual(g: Complex<f64>, h: f64, amplitude: f64, x: f64) -> f64 {
+    let n = if h > 0.0 {
+        backlash_df(x / h)
+    } else {
+        Complex::new(1.0, 0.0)
+    };
+    x * (1.0 + g * n).norm() - g.norm() * amplitude
+}
+
+/// Every harmonic-balance solution of `plant`'s loop, backlash half-width `h` (m), driven
+/// by a sine of `amplitude` (m, > 0) at `frequency` (Hz): smallest response first.
+///
+/// Without play the one solution is the linear closed loop G/(1 + G):
+///
+/// ```
+/// # use hydroservo::sim::{Plant, describing::{forced, plant_response}};
+/// let plant = Plant::third(992.56, 4.72e-4, 0.2746).unwrap();
+/// let f = 150.0;
+/// let s = forced(&plant, 0.0, 1e-4, f).unwrap();
+/// let g = plant_response(&plant, std::f64::consts::TAU * f * plant.time_constant);
+/// let cl = g / (1.0 + g);
+/// assert_eq!(s.len(), 1);
+/// assert!((s[0].gain - cl.norm()).abs() < 1e-12);
+/// assert!((s[0].phase - hydroservo::sim::describing::wrap_phase(cl.arg())).abs() < 1e-12);
+/// ```
+pub fn forced(
+    plant: &Plant,
+    h: f64,
+    amplitude: f64,
+    frequency: f64,
+) -> Result<Vec<ForcedSolution>, SimError> {
+    let plant = plant.validated()?;
+    if !(amplitude.is_finite() && amplitude > 0.0) {
+        return Err(SimError::Invalid(format!(
+            "the command's amplitude must be positive and finite (got {amplitude} m)"
+        )));
+    }
+    if !(frequency.is_finite() && frequency > 0.0) {
+        return Err(SimError::Invalid(format!(
+            "the command's frequency must be positive and finite (got {frequency} Hz)"
+        )));
+    }
+    if !(h.is_finite() && h >= 0.0) {
+        return Err(SimError::Invalid(format!(
+            "the backlash half-width must be ≥ 0 and finite (got {h} m)"
+        )));
+    }
+    let g = plant_response(
+        &plant,
+        std::f64::consts::TAU * frequency * plant.time_constant,
+    );
+    let solution = |x: f64| {
+        let n = if h > 0.0 {
+            backlash_df(x / h)
+        } else {
+            Complex::new(1.0, 0.0)
+        };
+        let cl = g / (1.0 + g * n);
+        // The slope of the residual through the root, by a difference of 1e-6 of X.
+        let d = 1e-6 * x;
+        let stable =
+            forced_residual(g, h, amplitude, x + d) > forced_residual(g, h, amplitude, x - d);
+        ForcedSolution {
+            gain: cl.norm(),
+            phase: wrap_phase(cl.arg()),
+            amplitude_ratio: if h > 0.0 { x / h } else { f64::INFINITY },
+            stable,
+        }
+    };
+    if h == 0.0 {
+        let x = (g / (1.0 + g)).norm() * amplitude;
+        return Ok(vec![solution(x)]);
+    }
+    let mut out = Vec::new();
+    // Within the play: the open loop, if it stays there.
+    let open = g.norm() * amplitude;
+    if open <= h {
+        out.push(solution(open));
+    }
+    // Beyond it: scan X/h from 1 to far past the largest the balance allows, a root in
+    // every change of sign.
+    let linear = (g / (1.0 + g)).norm() * amplitude;
+    let top = 1e4 * (open.max(linear).max(h) / h);
+    let f = |a: f64| forced_residual(g, h, amplitude, a * h);
+    let mut a = 1.0;
+    let mut fa = f(a);
+    while a < top {
+        let b = (a * 1.01).max(a + 1e-9);
+        let fb = f(b);
+        if fa == 0.0 && a > 1.0 {
+            out.push(solution(a * h));
+        } else if fa * fb < 0.0
+            && let Ok(root) = roots::brent(f, a, b, 1e-14 * b, 200)
+        {
+            out.push(solution(root * h));
+        }
+        (a, fa) = (b, fb);
+    }
+    Ok(out)
+}
+
+/// The frequencies (Hz) in [`from`, `to`] where the number of harmonic-balance solutions
+/// changes (folds of the response curve: where a sweep jumps), located by bisection to a
+/// part in 1e9. Scanned at `points` log-spaced frequencies; folds closer together than a
+/// step of the scan can be missed.
+pub fn jump_frequencies(
+    plant: &Plant,
+    h: f64,
+    amplitude: f64,
+    from: f64,
+    to: f64,
+    points: usize,
+) -> Result<Vec<f64>, SimError> {
+    if !(from > 0.0 && to > from && to.is_finite()) || points < 2 {
+        return Err(SimError::Invalid(format!(
+            "the frequency range must satisfy 0 < from < to (got {from} to {to} Hz, {points} points)"
+        )));
+    }
+    let count = |f: f64| forced(plant, h, amplitude, f).map(|s| s.len());
+    let mut out = Vec::new();
+    let ratio = (to / from).powf(1.0 / (points - 1) as f64);
+    let mut lo = from;
+    let mut n_lo = count(lo)?;
+    for i in 1..points {
+        let hi = if i + 1 == points {
+            to
+        } else {
+            from * ratio.powf(i as f64)
+        };
+        let n_hi = count(hi)?;
+        if n_hi != n_lo {
+            let (mut a, mut b) = (lo, hi);
+            while b - a > 1e-9 * b {
+                let m = (a * b).sqrt();
+                if count(m)? == n_lo {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            out.push(0.5 * (a + b));
+        }
+        (lo, n_lo) = (hi, n_hi);
     }
     Ok(out)
 }

@@ -202,7 +202,8 @@ pub fn ramp_report(scenario: &Scenario, run: &Trajectory) -> Result<RampReport, 
 pub struct Fundamental {
     /// Its amplitude over the command's (x/x_a).
     pub gain: f64,
-    /// Its phase against the command (rad; negative: x lags).
+    /// Its phase against the command (rad; negative: x lags), wrapped into (−300°, 60°]
+    /// as [`crate::sim::describing::wrap_phase`] does.
     pub phase: f64,
 }
 
@@ -344,9 +345,7 @@ pub fn sine_steady(run: &Trajectory, amplitude: f64, frequency: f64, tol: f64) -
             }
         }
     }
-    SineSteady::NotSettled {
-        change: once.max(left_once.min(f64::MAX)),
-    }
+    SineSteady::NotSettled { change: once }
 }
 
 /// A point of the closed loop's frequency response, computed by simulation.
@@ -447,4 +446,86 @@ pub fn settled_run(
             ..SimOptions::default()
         },
     )
+}
+
+/// One frequency of a Bode diagram: the simulated response beside the linear loop's
+/// (h = 0) and every describing-function solution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodeRow {
+    /// The command's frequency (Hz).
+    pub frequency: f64,
+    /// The command's amplitude (m).
+    pub amplitude: f64,
+    /// The run from the scenario's initial state, to a periodic steady state or not.
+    pub simulated: ResponsePoint,
+    /// The closed loop without play, G/(1 + G).
+    pub linear: Fundamental,
+    /// The harmonic balance's solutions, smallest response first (several: the jump).
+    pub df: Vec<crate::sim::describing::ForcedSolution>,
+}
+
+impl BodeRow {
+    /// The simulated fundamental, periodic or sub-harmonic; `None` when the run did not
+    /// settle or diverged.
+    pub fn fundamental(&self) -> Option<Fundamental> {
+        match self.simulated.steady {
+            SineSteady::Periodic(f) | SineSteady::Subharmonic { fundamental: f, .. } => Some(f),
+            SineSteady::NotSettled { .. } | SineSteady::Unstable => None,
+        }
+    }
+}
+
+/// The Bode row of `scenario`'s loop at `frequency` (Hz) for a command of `amplitude` (m).
+pub fn bode_row(
+    scenario: &Scenario,
+    amplitude: f64,
+    frequency: f64,
+    method: Method,
+) -> Result<BodeRow, SimError> {
+    use crate::sim::describing::forced;
+    let simulated = frequency_response(scenario, amplitude.abs(), frequency, method)?;
+    let linear = forced(&scenario.plant, 0.0, amplitude.abs(), frequency)?
+        .first()
+        .map(|s| Fundamental {
+            gain: s.gain,
+            phase: s.phase,
+        })
+        .ok_or_else(|| SimError::Invalid("the linear loop has no response".into()))?;
+    let df = forced(
+        &scenario.plant,
+        scenario.backlash,
+        amplitude.abs(),
+        frequency,
+    )?;
+    Ok(BodeRow {
+        frequency,
+        amplitude: amplitude.abs(),
+        simulated,
+        linear,
+        df,
+    })
+}
+
+/// `points` frequencies (Hz) spaced evenly in log from `from` to `to`, both included.
+pub fn log_frequencies(from: f64, to: f64, points: usize) -> Result<Vec<f64>, SimError> {
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && to > from) {
+        return Err(SimError::Invalid(format!(
+            "the frequencies must satisfy 0 < from < to (got {from} Hz to {to} Hz)"
+        )));
+    }
+    if !(2..=10_000).contains(&points) {
+        return Err(SimError::Invalid(format!(
+            "the number of frequencies must be between 2 and 10000 (got {points})"
+        )));
+    }
+    let step = (to / from).ln() / (points - 1) as f64;
+    Ok((0..points)
+        .map(|i| {
+            if i + 1 == points {
+                to
+            } else {
+                from * (step * i as f64).exp()
+            }
+        })
+        .collect())
 }

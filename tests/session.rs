@@ -9,7 +9,7 @@ wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
 use hydroservo::session::run::Run;
 use hydroservo::session::settings::{Settings, StartBacklash};
-use hydroservo::session::{Integrator, LinkError, Readouts, Status, presets};
+use hydroservo::session::{Integrator, LinkError, Readouts, Session, Status, presets};
 use hydroservo::sim::{Order, Rk4Backlash, simulate};
 use proptest::prelude::*;
 
@@ -320,7 +320,7 @@ fn presets_are_valid_and_named_right() {
 /// its scenario), and the next good link clears the notice.
 #[test]
 fn a_link_keeps_the_keys_it_can_read() {
-    use hydroservo::session::{AnalysisView, Session, Tab};
+    use hydroservo::session::{AnalysisView, Tab};
     let mut s = Session::new(Settings::default());
     s.open_link("order=2&h=3.5e-5&x0=abc&colour=red&zoom=2&tab=analysis&view=sweeps");
     assert_eq!(s.bench().settings().order, Order::Second);
@@ -352,7 +352,6 @@ fn a_link_keeps_the_keys_it_can_read() {
 /// each change equal a fresh computation, errors included.
 #[test]
 fn the_readouts_of_the_plant_do_not_depend_on_x0() {
-    use hydroservo::session::{Readouts, Session};
     let bases = [
         "order=3&h=2e-5&v=0.02",
         "order=3&h=2e-5&v=0.012&start=centred",
@@ -689,4 +688,92 @@ fn a_command_is_a_link_key() {
     let (scenario, options) = ok.run_setup().expect("a good setup");
     assert_eq!(scenario.command, ok.command);
     assert!(options.sample_interval <= 1.0 / (40.0 * 10_000.0) + 1e-18);
+}
+
+/// The tracking readouts of `preset`'s run, run to its end (from `x0` when given).
+fn tracked(preset: &str, x0: Option<f64>) -> hydroservo::session::tracking::Tracking {
+    let mut settings = presets::all()
+        .into_iter()
+        .find(|p| p.name == preset)
+        .unwrap_or_else(|| panic!("no preset {preset}"))
+        .settings;
+    if let Some(x0) = x0 {
+        settings.x0 = x0;
+    }
+    let mut s = Session::new(settings);
+    s.bench_mut().run_mut().run_to_end();
+    s.bench_mut()
+        .tracking()
+        .cloned()
+        .expect("a command's readouts")
+}
+
+/// Contract: each command preset does what its description says, read by the readouts
+/// the page shows: the step settles inside A ± h; the second-order step hunts on the
+/// limit cycle; the ramp's error is the one expected; the sine has two responses, the
+/// large one from rest and the small one from x0 = 100 µm.
+#[test]
+fn the_command_presets_do_what_they_say() {
+    use hydroservo::session::tracking::Tracked;
+    use hydroservo::sim::analysis::forced::{Hunting, SineSteady};
+    let Tracked::Step(step) = tracked("Step: the dead band", None).measured else {
+        panic!("a step");
+    };
+    assert_eq!(step.hunting, Hunting::Settles);
+    assert!(step.settling_time.is_some(), "{step:?}");
+    assert!(step.residual_error.abs() < step.band, "{step:?}");
+    let Tracked::Step(hunt) = tracked("Step: hunting (2nd order)", None).measured else {
+        panic!("a step");
+    };
+    assert!(matches!(hunt.hunting, Hunting::Cycles { .. }), "{hunt:?}");
+    assert_eq!(hunt.settling_time, None);
+    let Tracked::Ramp(ramp) = tracked("Ramp: following error", None).measured else {
+        panic!("a ramp");
+    };
+    assert!(
+        (ramp.error - ramp.expected_error).abs() < 1e-3 * ramp.expected_error.abs(),
+        "{ramp:?}"
+    );
+    assert_eq!(ramp.reversals, 0);
+    let gain = |x0| match tracked("Sine: the jump", x0).measured {
+        Tracked::Sine(SineSteady::Periodic(f) | SineSteady::Subharmonic { fundamental: f, .. }) => {
+            f.gain
+        }
+        other => panic!("from {x0:?}: {other:?}"),
+    };
+    let (large, small) = (gain(None), gain(Some(100e-6)));
+    assert!(
+        (large - 5.5).abs() < 0.1 && (small - 0.95).abs() < 0.05,
+        "{large} {small}"
+    );
+}
+
+/// Contract: with a command the readouts have no fate of a release but what the command
+/// expects (a ramp's following error R/K − h·sign R), and the page's readouts of the run
+/// fill in as the live run plays.
+#[test]
+fn a_command_has_its_own_readouts() {
+    let settings = Settings::from_query(
+        "order=3&h=2e-5&v=0.01&x0=0&command=ramp:-0.004&duration=0.05",
+        &Settings::default(),
+    )
+    .unwrap();
+    let r = Readouts::compute(&settings).unwrap();
+    assert!(r.fate.is_none());
+    assert!(!r.lines.iter().any(|l| l.label == "Run from x0"));
+    let expected = r
+        .lines
+        .iter()
+        .find(|l| l.label.starts_with("Expected following error"))
+        .expect("the ramp's line");
+    let value: f64 = expected.value.parse().unwrap();
+    let k = r.plant.gain;
+    let want = (-0.004 / k + 2e-5) * 1e6;
+    assert!((value - want).abs() < 1e-3, "{value} against {want}");
+    let mut s = Session::new(settings);
+    s.bench_mut().run_mut().advance_by(0.01);
+    let early = s.bench_mut().tracking().cloned().unwrap();
+    s.bench_mut().run_mut().run_to_end();
+    let late = s.bench_mut().tracking().cloned().unwrap();
+    assert_ne!(early, late, "the readouts follow the run");
 }

@@ -423,7 +423,7 @@ fn the_simulated_frequency_response_without_play_is_the_closed_loop() {
 /// where the second-order loop has one (K·T > 3.0448).
 #[test]
 fn a_step_settles_in_its_dead_band_or_hunts() {
-    use hydroservo::sim::analysis::forced::{Hunting, step_report};
+    use hydroservo::sim::analysis::forced::{Hunting, hunting, step_report};
     let h = 2e-5;
     let amplitude = 3e-4;
     let scenario = Scenario::new(second(), h, 0.0).with_command(Command::Step { amplitude });
@@ -435,7 +435,13 @@ fn a_step_settles_in_its_dead_band_or_hunts() {
         },
     )
     .unwrap();
-    let r = step_report(&scenario, &run).unwrap();
+    let r = step_report(
+        &scenario,
+        hunting(&scenario).unwrap(),
+        &run.samples,
+        run.stop == StopReason::Completed,
+    )
+    .unwrap();
     assert_eq!(r.hunting, Hunting::Settles);
     let last = run.samples.last().unwrap();
     assert!((last.x - amplitude).abs() <= h * (1.0 + 1e-9), "{}", last.x);
@@ -461,8 +467,8 @@ fn a_step_settles_in_its_dead_band_or_hunts() {
     );
     assert!(r.overshoot >= 0.0);
     // K·T = 10: the release has a limit cycle, so the step hunts on it about A.
-    let hunting = Plant::second(1e4, 1e-3).unwrap();
-    let s2 = Scenario::new(hunting, h, 0.0).with_command(Command::Step { amplitude });
+    let hunter = Plant::second(1e4, 1e-3).unwrap();
+    let s2 = Scenario::new(hunter, h, 0.0).with_command(Command::Step { amplitude });
     let run2 = simulate(
         &s2,
         &SimOptions {
@@ -471,8 +477,8 @@ fn a_step_settles_in_its_dead_band_or_hunts() {
         },
     )
     .unwrap();
-    let r2 = step_report(&s2, &run2).unwrap();
-    let lc = hydroservo::sim::analysis::limit_cycle(&hunting, h, Method::Exact)
+    let r2 = step_report(&s2, hunting(&s2).unwrap(), &run2.samples, true).unwrap();
+    let lc = hydroservo::sim::analysis::limit_cycle(&hunter, h, Method::Exact)
         .unwrap()
         .cycle
         .unwrap();
@@ -512,7 +518,7 @@ fn a_ramp_lags_by_its_velocity_error_less_the_play() {
             },
         )
         .unwrap();
-        let r = ramp_report(&scenario, &run).unwrap();
+        let r = ramp_report(&scenario, &run.samples, &run.events).unwrap();
         assert!(
             (r.error - r.expected_error).abs() < 1e-6 * r.expected_error.abs(),
             "{:?}: {} against {}",
@@ -533,7 +539,7 @@ fn a_ramp_lags_by_its_velocity_error_less_the_play() {
         },
     )
     .unwrap();
-    let r = ramp_report(&scenario, &run).unwrap();
+    let r = ramp_report(&scenario, &run.samples, &run.events).unwrap();
     assert!(r.reversals > 4, "{r:?}");
 }
 
@@ -556,7 +562,7 @@ fn a_sine_says_when_it_has_no_steady_state() {
     )
     .unwrap();
     assert!(matches!(
-        sine_steady(&short, 1e-4, 100.0, 1e-6),
+        sine_steady(&short.samples, 1e-4, false, 1e-4, 100.0, 1e-6),
         SineSteady::NotSettled { .. }
     ));
     let unstable = Plant::third(997.55, 5.467e-4, 0.483_438 / 2.0).unwrap();
@@ -569,7 +575,12 @@ fn a_sine_says_when_it_has_no_steady_state() {
         },
     )
     .unwrap();
-    assert_eq!(sine_steady(&run, 1e-4, 100.0, 1e-6), SineSteady::Unstable);
+    let diverged = matches!(run.stop, StopReason::Diverged { .. });
+    assert!(diverged, "{:?}", run.stop);
+    assert_eq!(
+        sine_steady(&run.samples, 1e-4, diverged, 1e-4, 100.0, 1e-6),
+        SineSteady::Unstable
+    );
 }
 
 /// Contract: well above the play (A = 20·h) the describing function's one solution is the

@@ -191,7 +191,11 @@ fn sliders_change_parameters_and_trajectory() {
 #[test]
 fn presets_set_documented_values() {
     let all = presets::all();
-    assert_eq!(all.len(), 7, "Figs. 7a–c, Table 4, Figs. 13a–c");
+    assert_eq!(
+        all.len(),
+        11,
+        "Figs. 7a–c, Table 4, Figs. 13a–c, a step, a hunting step, a ramp, a sine"
+    );
     for p in &all {
         let mut h = harness();
         h.step();
@@ -231,6 +235,18 @@ fn presets_set_documented_values() {
         (100e-6, 4813.39e-6, hydroservo::sim::Order::Second)
     );
     assert!((f7b.gain * f7b.time_constant - 1488.0).abs() < 1.0);
+    let sine = by_name("Sine: the jump").expect("the sine preset");
+    assert_eq!(
+        (sine.h, sine.v, sine.command),
+        (
+            20e-6,
+            0.01,
+            hydroservo::sim::Command::Sine {
+                amplitude: 20e-6,
+                frequency: 305.0
+            }
+        )
+    );
 }
 
 /// Contract: while playing, each frame advances simulated time by frame time × speed;

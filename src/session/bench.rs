@@ -14,6 +14,7 @@ use super::prefs::Prefs;
 use super::readouts::Readouts;
 use super::run::{Run, sample_at};
 use super::settings::{Settings, motion_time_scale};
+use super::tracking::Tracking;
 use crate::sim::analysis::{self, ReturnMap};
 use crate::sim::{Event, Method, Mode, Plant, Sample, SimError};
 
@@ -51,6 +52,8 @@ pub struct Bench {
     return_map: Keyed<Result<Plant, SimError>, Result<ReturnMap, SimError>>,
     /// The run's hysteresis path, thinned, per (run generation, samples).
     hysteresis: Keyed<(u64, usize), ModePath>,
+    /// What the run did under its command, per (run generation, samples, finished).
+    tracking: Keyed<(u64, usize, bool), Option<Tracking>>,
 }
 
 impl Bench {
@@ -70,6 +73,7 @@ impl Bench {
             ghosts: Ghosts::default(),
             return_map: Keyed::default(),
             hysteresis: Keyed::default(),
+            tracking: Keyed::default(),
         }
     }
 
@@ -267,6 +271,24 @@ impl Bench {
                 .or_else(|_| Readouts::of_plant(&settings))
                 .and_then(|r| r.with_fate(&settings))
         })
+    }
+
+    /// What the run shown did under its command so far (settling, following error, the
+    /// sine's steady state), or `None` without one; recomputed as the run grows.
+    pub fn tracking(&mut self) -> Option<&Tracking> {
+        let expected = match self.readouts() {
+            Ok(r) => r.expected.clone()?,
+            Err(_) => return None,
+        };
+        // The run follows the settings but for a drag's coarse frame or "keep running".
+        if self.run.settings().command != self.settings.command {
+            return None;
+        }
+        let run = &self.run;
+        let key = (run.generation(), run.samples().len(), run.finished());
+        self.tracking
+            .get_or_compute(key, || Tracking::of(run, &expected))
+            .as_ref()
     }
 
     /// The return map of the run's linear element (exact method), computed once for it.

@@ -44,6 +44,7 @@ mod state;
 pub mod studies;
 pub mod table;
 pub mod teach;
+pub mod tracking;
 pub mod view;
 
 pub use bench::{Bench, INSTANT_CALLS_PER_FRAME, MAX_FRAME_DT, THIS_RUN};

@@ -9,7 +9,7 @@ use super::readouts::Readouts;
 use super::run::Run;
 use super::settings::Settings;
 use crate::sim::analysis::Fate;
-use crate::sim::{Event, EventKind, Mode, Order, Sample};
+use crate::sim::{Command, Event, EventKind, Mode, Order, Sample};
 
 /// An engaged reversal of a run: where |x| peaked with the feedback engaged, the points
 /// of the return map's section.
@@ -167,12 +167,26 @@ pub fn mode_in_words(mode: Mode, v: f64) -> &'static str {
 }
 
 /// A caption of the run in words, computed from it: the mode now, the amplitude in units
-/// of h and its growth or decay per cycle, the period, and the fate.
+/// of h and its growth or decay per cycle, the period, and the fate; for a run that
+/// follows a command, the mode and how far x is behind x_a now.
 pub fn caption(run: &Run, readouts: Option<&Readouts>) -> Vec<String> {
     let s = run.settings();
     let mut lines = Vec::new();
     if let Some(now) = run.current() {
         lines.push(format!("Now: {}.", mode_in_words(now.mode, now.v)));
+    }
+    if s.command != Command::None {
+        // A run that follows a command: how far behind it x is now.
+        if let Some(now) = run.current() {
+            lines.push(format!(
+                "Following the {} command: x_a = {:.3} µm, x = {:.3} µm, error x_a − x = {:+.3} µm.",
+                s.command.kind(),
+                now.xa * 1e6,
+                now.x * 1e6,
+                (now.xa - now.x) * 1e6
+            ));
+        }
+        return lines;
     }
     let rev = reversals(run.events());
     if s.h > 0.0

@@ -63,6 +63,8 @@ pub struct Prefs {
     pub keep_running: bool,
     /// Draw x_k(t) over x(t).
     pub show_xk: bool,
+    /// Draw the following error x_a − x over x(t), when the run follows a command.
+    pub show_error: bool,
     /// While playing, the plots follow the last `window` seconds.
     pub rolling: bool,
     /// Rolling window length (s); `None` picks 60 time scales of the loop's motion.
@@ -104,6 +106,7 @@ impl Default for Prefs {
             mode: ViewMode::Live,
             keep_running: false,
             show_xk: true,
+            show_error: false,
             rolling: true,
             window: None,
             tab: Tab::Both,

@@ -1,4 +1,5 @@
-//! The paper's cases as presets, each named after its figure or table.
+//! The paper's cases as presets, each named after its figure or table, and one case for
+//! each kind of command.
 //!
 //! Second order (Figs. 7a–c, 8, 9): the paper's runs used K·T ≈ 1488 (see
 //! [`crate::sim::paper::second_order_runs`]), h = 0.01 cm = 100 µm and x0 = 0.2, 0.481339
@@ -12,7 +13,7 @@
 
 use super::settings::{Settings, StartBacklash};
 use crate::sim::paper::{PaperValues, second_order_runs};
-use crate::sim::{Order, Plant};
+use crate::sim::{Command, Order, Plant};
 
 /// A named case of the paper.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,5 +118,71 @@ pub fn all() -> Vec<Preset> {
             settings: Settings { x0, ..third },
         });
     }
+    command_presets(&mut out);
     out
+}
+
+/// One preset per kind of command, on the stable third-order loop at v = 1 % (the
+/// physical data's formulas) with h = 20 µm, and the second-order loop of the paper's
+/// runs for the hunting.
+fn command_presets(out: &mut Vec<Preset>) {
+    let stable = Settings {
+        order: Order::Third,
+        v: 0.01,
+        h: 20e-6,
+        x0: 0.0,
+        start: StartBacklash::FromBelow,
+        ..Settings::default()
+    };
+    out.push(Preset {
+        name: "Step: the dead band",
+        description: "Third order at v = 1 %, h = 20 µm, a step of 200 µm: x settles anywhere \
+                      within A ± h, and x_k creeps to A by ever slower crossings of the gap.",
+        settings: Settings {
+            command: Command::Step { amplitude: 200e-6 },
+            duration: 0.1,
+            ..stable
+        },
+    });
+    if let Ok(plant) = second_order_runs() {
+        out.push(Preset {
+            name: "Step: hunting (2nd order)",
+            description: "Second order of the paper's runs (K·T ≈ 1488 > 3.0448), h = 100 µm, \
+                          a step of 5000 µm: the loop never rests, it hunts on the limit cycle \
+                          about A.",
+            settings: Settings {
+                h: 100e-6,
+                x0: 0.0,
+                command: Command::Step { amplitude: 5000e-6 },
+                duration: 40.0 * plant.time_constant,
+                ..manual(plant, Order::Second)
+            },
+        });
+    }
+    out.push(Preset {
+        name: "Ramp: following error",
+        description: "Third order at v = 1 %, h = 20 µm, a ramp of 5 mm/s: x follows behind \
+                      x_a by the velocity error R/K less the play's lag h.",
+        settings: Settings {
+            command: Command::Ramp { rate: 5e-3 },
+            duration: 0.1,
+            ..stable
+        },
+    });
+    out.push(Preset {
+        name: "Sine: the jump",
+        description: "Third order at v = 1 %, h = 20 µm, a sine of 20 µm at 305 Hz: two \
+                      periodic responses exist, about ×5.5 and ×0.95 (repeating every third \
+                      period); from rest the loop takes the large one, from x0 = 100 µm the \
+                      small one.",
+        settings: Settings {
+            command: Command::Sine {
+                amplitude: 20e-6,
+                frequency: 305.0,
+            },
+            // The small response takes about 220 periods to settle from x0 = 100 µm.
+            duration: 1.0,
+            ..stable
+        },
+    });
 }

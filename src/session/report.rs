@@ -16,7 +16,9 @@ use super::fit::FitView;
 use super::readouts::{NO_BACKLASH, Readouts};
 use super::settings::Settings;
 use super::state::Session;
-use crate::sim::EventKind;
+use super::tracking::Tracked;
+use crate::sim::analysis::forced::SineSteady;
+use crate::sim::{Command, EventKind};
 
 /// What the session shows, for the test hook.
 #[derive(Debug, Clone, Serialize)]
@@ -53,6 +55,76 @@ pub struct Report {
     pub mode: &'static str,
     /// The Fit to data view: the record loaded, the fit's progress and result.
     pub fit: FitReport,
+    /// The command the run follows, or `None` (a release from x0).
+    pub command: Option<CommandReport>,
+    /// A sine command's steady response so far, read off the run shown.
+    pub response: Option<ResponseReport>,
+}
+
+/// The command, SI units; the values its kind has, the others `None`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CommandReport {
+    /// "step", "ramp" or "sine".
+    pub kind: &'static str,
+    /// A (m), of a step or a sine.
+    pub amplitude: Option<f64>,
+    /// R (m/s), of a ramp.
+    pub rate: Option<f64>,
+    /// f (Hz), of a sine.
+    pub frequency: Option<f64>,
+}
+
+impl CommandReport {
+    /// The report of `command`; `None` for none.
+    pub fn of(command: Command) -> Option<Self> {
+        let (amplitude, rate, frequency) = match command {
+            Command::None => return None,
+            Command::Step { amplitude } => (Some(amplitude), None, None),
+            Command::Ramp { rate } => (None, Some(rate), None),
+            Command::Sine {
+                amplitude,
+                frequency,
+            } => (Some(amplitude), None, Some(frequency)),
+        };
+        Some(Self {
+            kind: command.kind(),
+            amplitude,
+            rate,
+            frequency,
+        })
+    }
+}
+
+/// A sine's response: the fundamental of the periodic steady state, once there is one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResponseReport {
+    /// x's fundamental over A (`None` until settled).
+    pub gain: Option<f64>,
+    /// Its phase against x_a (degrees, negative: x lags; `None` until settled).
+    pub phase_deg: Option<f64>,
+    /// Whether the run reached a periodic steady state (with the command's period or a
+    /// multiple of it).
+    pub settled: bool,
+    /// "periodic", "subharmonic", "not settled" or "unstable".
+    pub steady: &'static str,
+}
+
+impl ResponseReport {
+    /// The report of a steady state.
+    pub fn of(steady: &SineSteady) -> Self {
+        let (fund, word) = match *steady {
+            SineSteady::Periodic(f) => (Some(f), "periodic"),
+            SineSteady::Subharmonic { fundamental, .. } => (Some(fundamental), "subharmonic"),
+            SineSteady::NotSettled { .. } => (None, "not settled"),
+            SineSteady::Unstable => (None, "unstable"),
+        };
+        Self {
+            gain: fund.map(|f| f.gain),
+            phase_deg: fund.map(|f| f.phase.to_degrees()),
+            settled: fund.is_some(),
+            steady: word,
+        }
+    }
 }
 
 /// The scenario of the settings, in SI units.
@@ -182,6 +254,10 @@ impl Report {
             .as_ref()
             .map(ReadoutValues::of)
             .map_err(ToString::to_string);
+        let response = match session.bench_mut().tracking().map(|t| &t.measured) {
+            Some(Tracked::Sine(steady)) => Some(ResponseReport::of(steady)),
+            _ => None,
+        };
         let bench = session.bench();
         let view = session.view();
         let teaching = session.teaching();
@@ -242,6 +318,8 @@ impl Report {
                 ViewMode::Instant => "instant",
             },
             fit: FitReport::of(&view.analysis().fit),
+            command: CommandReport::of(bench.settings().command),
+            response,
         }
     }
 }
@@ -349,6 +427,57 @@ mod tests {
         assert_eq!(r.fit, FitReport::default());
     }
 
+    /// Contract: the command is reported with its kind's values (none for a release), and
+    /// a sine's response once the run settles: the simulated fundamental, the one the
+    /// core's frequency response finds for the same run.
+    #[test]
+    fn the_command_and_the_response_are_reported() {
+        let mut s = Session::new(Settings::default());
+        s.frame(0.016);
+        let r = Report::of(&mut s);
+        assert!(r.command.is_none() && r.response.is_none());
+        s.open_link("order=3&h=2e-5&v=0.01&x0=0&command=sine:4e-5:100&duration=0.2&mode=instant");
+        for _ in 0..50 {
+            s.frame(0.016);
+        }
+        let r = Report::of(&mut s);
+        assert_eq!(
+            r.command,
+            Some(CommandReport {
+                kind: "sine",
+                amplitude: Some(4e-5),
+                rate: None,
+                frequency: Some(100.0)
+            })
+        );
+        let response = r.response.expect("a sine's response");
+        assert!(response.settled, "{response:?}");
+        let scenario = s.bench().settings().scenario().unwrap();
+        let point = crate::sim::analysis::forced::frequency_response(
+            &scenario,
+            4e-5,
+            100.0,
+            crate::sim::Method::Exact,
+        )
+        .unwrap();
+        let SineSteady::Periodic(f) = point.steady else {
+            panic!("{point:?}");
+        };
+        let gain = response.gain.unwrap();
+        assert!(
+            (gain - f.gain).abs() < 1e-5 * f.gain,
+            "{gain} against {}",
+            f.gain
+        );
+        s.open_link("order=2&h=2e-5&command=ramp:0.003");
+        let r = Report::of(&mut s);
+        assert_eq!(
+            r.command.map(|c| (c.kind, c.rate)),
+            Some(("ramp", Some(0.003)))
+        );
+        assert!(r.response.is_none());
+    }
+
     /// Contract: a lesson's step, a question's hidden run and a refused record are
     /// reported; the JSON has the keys the browser tests read.
     #[test]
@@ -390,6 +519,8 @@ mod tests {
             "notice",
             "events",
             "cursor",
+            "command",
+            "response",
             "lessons",
             "lesson",
             "projector",

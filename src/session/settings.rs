@@ -239,7 +239,8 @@ impl Settings {
     /// Options of a displayed run: the output interval is a twentieth of the loop's
     /// fastest time scale ([`motion_time_scale`]) and a fortieth of a sine command's
     /// period, coarsened so that a run never exceeds [`MAX_DISPLAY_SAMPLES`] samples (a
-    /// sine that then has fewer than four samples a period is refused by the core).
+    /// sine that then has fewer than four samples a period is refused by the core); for a
+    /// sine, then shortened to divide the period.
     pub fn options_for(&self, plant: &Plant) -> Result<SimOptions, SimError> {
         let mut fine = motion_time_scale(plant) / 20.0;
         if let Command::Sine { frequency, .. } = self.command {
@@ -257,7 +258,13 @@ impl Settings {
                 )));
             }
         }
-        let interval = fine.max(self.duration / MAX_DISPLAY_SAMPLES);
+        let mut interval = fine.max(self.duration / MAX_DISPLAY_SAMPLES);
+        if let Command::Sine { frequency, .. } = self.command {
+            // A whole number of intervals a period, so that one period's samples fall where
+            // the one before's did and the steady state is judged sample against sample.
+            let period = 1.0 / frequency;
+            interval = period / (period / interval).floor().max(1.0);
+        }
         SimOptions {
             duration: self.duration,
             sample_interval: interval,

@@ -330,6 +330,17 @@ impl Table {
                 .collect(),
         }
     }
+
+    /// [`Self::of_samples`] with the command x_a (µm) as a sixth column, for a run that
+    /// follows one.
+    pub fn of_commanded_samples(samples: &[Sample]) -> Self {
+        let mut t = Self::of_samples(samples);
+        t.headers.push("x_a (um)".to_owned());
+        for (row, s) in t.rows.iter_mut().zip(samples) {
+            row.push(Some(s.xa * 1e6));
+        }
+        t
+    }
 }
 
 #[cfg(test)]

@@ -163,7 +163,9 @@ impl App {
                         && !self.session.teaching().outcome_hidden()
                     {
                         ui.separator();
-                        controls::readouts(ui, self.session.bench_mut().readouts());
+                        let bench = self.session.bench_mut();
+                        let tracking = bench.tracking().cloned();
+                        controls::readouts(ui, bench.readouts(), tracking.as_ref());
                     }
                 });
             });

@@ -26,6 +26,8 @@ const V_SCALE: f64 = 1e3;
 pub struct PlotSetup<'a> {
     /// Overlay x_k(t) on x(t).
     pub show_xk: &'a mut bool,
+    /// Overlay the following error x_a − x on x(t) (a run that follows a command).
+    pub show_error: &'a mut bool,
     /// Follow the newest samples while playing.
     pub rolling: &'a mut bool,
     /// The run is playing live and the window should follow it.
@@ -53,11 +55,14 @@ type GhostKey = (u64, u64, u64, usize);
 /// A series ready for egui_plot.
 type Series = Vec<PlotPoint>;
 
+/// The run's series: x, x_k, ẋ, ẍ, x_a and x_a − x.
+const SERIES: usize = 6;
+
 /// The decimated series of the last frame, reused while nothing changed, and lent to the
 /// plots (no copy a frame).
 #[derive(Default)]
 pub struct PlotCache {
-    series: Keyed<SeriesKey, [Series; 4]>,
+    series: Keyed<SeriesKey, [Series; SERIES]>,
     /// Each ghost's x, ẋ, ẍ series, and the keys they were made for (a ghost keeps its
     /// series while the others come and go).
     ghosts: Vec<[Series; 3]>,
@@ -82,7 +87,8 @@ fn series_of(
 }
 
 impl PlotCache {
-    /// The run's four series (x, x_k, ẋ, ẍ) and each ghost's three (x, ẋ, ẍ) in display
+    /// The run's six series (x, x_k, ẋ, ẍ, x_a, x_a − x; the last two empty without a
+    /// command) and each ghost's three (x, ẋ, ẍ) in display
     /// units over run time `[lo, hi]` (s): the run's thinned to about 4 × `buckets`
     /// points, the ghosts' (drawn faint and thin) to a quarter of that.
     pub fn frame(
@@ -91,7 +97,7 @@ impl PlotCache {
         ghosts: &Ghosts,
         (lo, hi): (f64, f64),
         buckets: usize,
-    ) -> (&[Series; 4], &[[Series; 3]]) {
+    ) -> (&[Series; SERIES], &[[Series; 3]]) {
         let samples = run.samples();
         let key = (
             run.generation(),
@@ -100,12 +106,22 @@ impl PlotCache {
             hi.to_bits(),
             buckets,
         );
+        let command = run.settings().command != crate::sim::Command::None;
         let series = self.series.get_or_compute(key, || {
+            let of_command = |f: fn(&Sample) -> f64| {
+                if command {
+                    series_of(samples, lo, hi, buckets, f)
+                } else {
+                    Vec::new()
+                }
+            };
             [
                 series_of(samples, lo, hi, buckets, |s| s.x * X_SCALE),
                 series_of(samples, lo, hi, buckets, |s| s.xk * X_SCALE),
                 series_of(samples, lo, hi, buckets, |s| s.v * V_SCALE),
                 series_of(samples, lo, hi, buckets, |s| s.a),
+                of_command(|s| s.xa * X_SCALE),
+                of_command(|s| (s.xa - s.x) * X_SCALE),
             ]
         });
         let few = (buckets / 4).max(50);
@@ -153,14 +169,16 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
         ui.horizontal(|ui| {
             if ui
                 .small_button("CSV of this run")
-                .on_hover_text("Save t, x, y, z, x_k of the run shown (run.csv)")
+                .on_hover_text("Save t, x, y, z, x_k (and x_a) of the run shown (run.csv)")
                 .clicked()
             {
-                export::save_table(
-                    note,
-                    "run.csv",
-                    &Table::of_samples(session.bench().run().samples()),
-                );
+                let run = session.bench().run();
+                let table = if run.settings().command == crate::sim::Command::None {
+                    Table::of_samples(run.samples())
+                } else {
+                    Table::of_commanded_samples(run.samples())
+                };
+                export::save_table(note, "run.csv", &table);
             }
             if ui
                 .small_button("PNG of the plots")
@@ -189,6 +207,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
             cache,
             &mut PlotSetup {
                 show_xk: &mut prefs.show_xk,
+                show_error: &mut prefs.show_error,
                 rolling: &mut prefs.rolling,
                 follow,
                 window,
@@ -221,6 +240,12 @@ pub fn show(
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(view.show_xk, "Show x_k")
             .on_hover_text("Overlay the backlash output x_k(t), the position the feedback sees");
+        if run.settings().command != crate::sim::Command::None {
+            ui.checkbox(view.show_error, "Show error x_a − x")
+                .on_hover_text(
+                    "Overlay the following error: how far x is from the command x_a (µm)",
+                );
+        }
         ui.checkbox(view.rolling, "Rolling window")
             .on_hover_text("While the live run plays, the plots follow its last stretch of time");
         ui.label(
@@ -258,7 +283,7 @@ pub fn show(
         ui,
         &frame,
         (run, series),
-        *view.show_xk,
+        (*view.show_xk, *view.show_error),
         &ghost_of(0),
         (view.marks, view.points),
     );
@@ -413,18 +438,29 @@ impl LessonMarks<'_> {
     }
 }
 
-/// x(t) with x_k(t), the dead zone ±h and the current point; its legend under it. Returns
-/// the instant hovered (ms).
+/// x(t) with x_k(t), the command x_a(t) and the error x_a − x, the dead zone ±h (A ± h
+/// for a step; none for a moving command) and the current point; its legend under it.
+/// Returns the instant hovered (ms).
 fn x_plot(
     ui: &mut Ui,
     f: &Frame,
-    (run, series): (&Run, &[Series; 4]),
-    show_xk: bool,
+    (run, series): (&Run, &[Series; SERIES]),
+    (show_xk, show_error): (bool, bool),
     ghosts: &[&[PlotPoint]],
     (marks, points): (&[Level], &[MarkPoints]),
 ) -> Option<f64> {
-    let [x, xk, ..] = series;
+    let [x, xk, _, _, xa, error] = series;
+    let command = run.settings().command;
     let h = run.settings().h * X_SCALE;
+    // Where the loop can come to rest: ±h about 0 after a release, A ± h after a step.
+    let rest_band = match command {
+        crate::sim::Command::None => Some((0.0, "dead zone ±h")),
+        crate::sim::Command::Step { amplitude } => Some((amplitude * X_SCALE, "dead band A ± h")),
+        crate::sim::Command::Ramp { .. } | crate::sim::Command::Sine { .. } => None,
+    };
+    let command_color = ui.visuals().text_color().gamma_multiply(0.8);
+    let error_color = Color32::from_rgb(150, 90, 200);
+    let show_error = show_error && !error.is_empty();
     let accent = ui.visuals().hyperlink_color;
     let xk_color = Color32::from_rgb(230, 140, 40);
     let band = ui.visuals().selection.bg_fill.gamma_multiply(0.35);
@@ -434,8 +470,14 @@ fn x_plot(
     if show_xk {
         keys.push(Entry::new("x_k", xk_color, Mark::Line));
     }
-    if h > 0.0 {
-        keys.push(Entry::new("dead zone ±h", band_edge, Mark::Band));
+    if !xa.is_empty() {
+        keys.push(Entry::new("x_a (command)", command_color, Mark::Dashed));
+    }
+    if show_error {
+        keys.push(Entry::new("x_a − x", error_color, Mark::Line));
+    }
+    if let (true, Some((_, name))) = (h > 0.0, rest_band) {
+        keys.push(Entry::new(name, band_edge, Mark::Band));
     }
     if !ghosts.is_empty() {
         keys.push(Entry::new(
@@ -455,13 +497,31 @@ fn x_plot(
         .label_formatter(hover_label("µm"));
     let resp = plot.show(ui, |pu| {
         f.decorate(pu, ghosts);
-        if h > 0.0 {
-            // The rest positions: with x_k = 0 the loop is at rest anywhere in ±h.
+        if let (true, Some((c, name))) = (h > 0.0, rest_band) {
+            // The rest positions: with x_k at the set point c the loop rests anywhere in c ± h.
             let (t0, t1) = (0.0, f.t_end);
             pu.add(
-                Polygon::new("dead zone ±h", vec![[t0, -h], [t1, -h], [t1, h], [t0, h]])
-                    .fill_color(band)
-                    .stroke(egui::Stroke::new(1.0, band_edge)),
+                Polygon::new(
+                    name,
+                    vec![[t0, c - h], [t1, c - h], [t1, c + h], [t0, c + h]],
+                )
+                .fill_color(band)
+                .stroke(egui::Stroke::new(1.0, band_edge)),
+            );
+        }
+        if !xa.is_empty() {
+            pu.add(
+                Line::new("x_a (command)", PlotPoints::Borrowed(xa))
+                    .color(command_color)
+                    .style(egui_plot::LineStyle::Dashed { length: 6.0 })
+                    .width(theme::line(pu.ctx(), 1.2)),
+            );
+        }
+        if show_error {
+            pu.add(
+                Line::new("x_a − x", PlotPoints::Borrowed(error))
+                    .color(error_color)
+                    .width(theme::line(pu.ctx(), 1.2)),
             );
         }
         if show_xk {

@@ -8,7 +8,9 @@
 //! (second order above K·T = 3.0448) hunts about A, a third-order loop from beyond its
 //! critical displacement grows, the rest settles. At rest no error drives the piston, so
 //! the backlash output equals A and x may sit anywhere within the play of it: the dead
-//! band is A ± h.
+//! band is A ± h. The loop gets there slowly: while x crosses the gap x_k stands still
+//! and the error A − x_k moves x at K·(A − x_k); each crossing leaves a smaller error
+//! and the next crossing is slower, so x_k reaches A only in the limit.
 //!
 //! A ramp of rate R is followed, once engaged, with x_k = x − h·sign R and the loop's
 //! velocity error R/K: x_a − x = R/K − h·sign R.
@@ -22,8 +24,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{Fate, classify, limit_cycle};
 use crate::sim::{
-    Command, Method, Order, Sample, Scenario, SimError, SimOptions, StopReason, Trajectory,
-    simulate,
+    Command, Event, EventKind, Method, Order, Sample, Scenario, SimError, SimOptions, StopReason,
+    Trajectory, simulate,
 };
 
 /// Whether a step's loop comes to rest.
@@ -38,11 +40,14 @@ pub enum Hunting {
     },
     /// The oscillation about the set point grows.
     Grows,
+    /// A third-order oscillation about the set point that neither dies out nor runs
+    /// away within the classification's horizon.
+    Sustained,
 }
 
 /// A step response.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StepReport {
+pub struct StepResponse {
     /// The set point A (m).
     pub set_point: f64,
     /// The dead band's half-width h (m): x comes to rest within A ± h.
@@ -62,16 +67,16 @@ pub struct StepReport {
     pub creep: f64,
 }
 
-/// The step response of `run` (of `scenario`, a step command): the dead band, settling
-/// and overshoot read off the run, the hunting from the release it is.
-pub fn step_report(scenario: &Scenario, run: &Trajectory) -> Result<StepReport, SimError> {
+/// Whether a step on `scenario`'s loop comes to rest: the fate of the release it is
+/// (exact method). A property of the settings; [`step_report`] reads the run.
+pub fn hunting(scenario: &Scenario) -> Result<Hunting, SimError> {
     let Command::Step { amplitude } = scenario.command else {
         return Err(SimError::Invalid(
-            "a step report needs a step command".into(),
+            "hunting is the question of a step command".into(),
         ));
     };
     let h = scenario.backlash;
-    let hunting = if h == 0.0 {
+    Ok(if h == 0.0 {
         // No play: the linear loop settles on A or grows.
         match scenario.plant.order {
             Order::Second => Hunting::Settles,
@@ -98,43 +103,48 @@ pub fn step_report(scenario: &Scenario, run: &Trajectory) -> Result<StepReport, 
                 match classify(&release, Method::Exact)? {
                     Fate::Converged => Hunting::Settles,
                     Fate::Diverged => Hunting::Grows,
-                    Fate::Undecided => Hunting::Cycles {
-                        amplitude: run
-                            .samples
-                            .iter()
-                            .rev()
-                            .take(run.samples.len() / 4)
-                            .map(|s| (s.x - amplitude).abs())
-                            .fold(0.0, f64::max),
-                    },
+                    Fate::Undecided => Hunting::Sustained,
                 }
             }
         }
+    })
+}
+
+/// The step response of a run's `samples` (of `scenario`, a step command; `completed`:
+/// the run reached its duration): the dead band, settling and overshoot read off the
+/// samples, `hunting` as [`hunting`] found it.
+pub fn step_report(
+    scenario: &Scenario,
+    hunting: Hunting,
+    samples: &[Sample],
+    completed: bool,
+) -> Result<StepResponse, SimError> {
+    let Command::Step { amplitude } = scenario.command else {
+        return Err(SimError::Invalid(
+            "a step report needs a step command".into(),
+        ));
     };
+    let h = scenario.backlash;
     let start = scenario.x0;
     let away = (amplitude - start).signum();
-    let overshoot = run
-        .samples
+    let overshoot = samples
         .iter()
         .map(|s| away * (s.x - amplitude))
         .fold(0.0, f64::max);
     // The last sample outside the band; settled from the next one on.
     let tol = 1e-9 * h.max(amplitude.abs());
     // A loop that hunts or grows leaves the band again whenever the run ends.
-    let settling_time = match run
-        .samples
+    let settling_time = match samples
         .iter()
         .rposition(|s| (s.x - amplitude).abs() > h + tol)
     {
-        _ if hunting != Hunting::Settles => None,
+        _ if hunting != Hunting::Settles || samples.is_empty() => None,
         None => Some(0.0),
-        Some(i) if i + 1 < run.samples.len() && run.stop == StopReason::Completed => {
-            Some(run.samples[i + 1].t)
-        }
+        Some(i) if i + 1 < samples.len() && completed => Some(samples[i + 1].t),
         Some(_) => None,
     };
-    let residual_error = run.samples.last().map_or(amplitude, |l| amplitude - l.xk);
-    Ok(StepReport {
+    let residual_error = samples.last().map_or(amplitude, |l| amplitude - l.xk);
+    Ok(StepResponse {
         set_point: amplitude,
         band: h,
         settling_time,
@@ -147,7 +157,7 @@ pub fn step_report(scenario: &Scenario, run: &Trajectory) -> Result<StepReport, 
 
 /// A ramp response.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RampReport {
+pub struct RampResponse {
     /// The rate R (m/s).
     pub rate: f64,
     /// The steady following error x_a − x of the engaged loop, R/K − h·sign R (m).
@@ -161,8 +171,12 @@ pub struct RampReport {
     pub reversals: usize,
 }
 
-/// The ramp response of `run` (of `scenario`, a ramp command).
-pub fn ramp_report(scenario: &Scenario, run: &Trajectory) -> Result<RampReport, SimError> {
+/// The ramp response of a run's `samples` and `events` (of `scenario`, a ramp command).
+pub fn ramp_report(
+    scenario: &Scenario,
+    samples: &[Sample],
+    events: &[Event],
+) -> Result<RampResponse, SimError> {
     let Command::Ramp { rate } = scenario.command else {
         return Err(SimError::Invalid(
             "a ramp report needs a ramp command".into(),
@@ -170,25 +184,20 @@ pub fn ramp_report(scenario: &Scenario, run: &Trajectory) -> Result<RampReport, 
     };
     let velocity_error = rate / scenario.plant.gain;
     let expected_error = velocity_error - scenario.backlash * rate.signum();
-    let tail = &run.samples[run.samples.len() * 3 / 4..];
+    let tail = &samples[samples.len() * 3 / 4..];
     let error = if tail.is_empty() {
         f64::NAN
     } else {
         tail.iter().map(|s| s.xa - s.x).sum::<f64>() / tail.len() as f64
     };
-    let half = run.samples.last().map_or(0.0, |s| s.t) / 2.0;
-    let reversals = run
-        .events
+    let half = samples.last().map_or(0.0, |s| s.t) / 2.0;
+    let reversals = events
         .iter()
         .filter(|e| {
-            e.t > half
-                && matches!(
-                    e.kind,
-                    crate::sim::EventKind::Reversal { .. } | crate::sim::EventKind::GapReversal
-                )
+            e.t > half && matches!(e.kind, EventKind::Reversal { .. } | EventKind::GapReversal)
         })
         .count();
-    Ok(RampReport {
+    Ok(RampResponse {
         rate,
         expected_error,
         error,
@@ -238,8 +247,9 @@ fn x_at(samples: &[Sample], t: f64) -> Option<f64> {
     Some(a.x + f * (b.x - a.x))
 }
 
-/// The sine steady state of `run`, whose command is a sine of `amplitude` (m) and
-/// `frequency` (Hz).
+/// The sine steady state of a run's `samples` (taken every `sample_interval`, s; `diverged`:
+/// the run stopped unstable), whose command is a sine of `amplitude` (m) and `frequency`
+/// (Hz).
 ///
 /// A transient that dies out by a factor ρ a period leaves, after a last difference c
 /// between consecutive periods, c·ρ/(1 − ρ) still to go; ρ is measured from the same
@@ -251,11 +261,18 @@ fn x_at(samples: &[Sample], t: f64) -> Option<f64> {
 /// difference (ρ ≈ 1) and repeats every two or three periods to `tol`. The fundamental
 /// is the Fourier coefficient over the last period (trapezoids over the samples). Needs
 /// six periods in the run (seven and eight for the sub-harmonics).
-pub fn sine_steady(run: &Trajectory, amplitude: f64, frequency: f64, tol: f64) -> SineSteady {
-    if matches!(run.stop, StopReason::Diverged { .. }) {
+pub fn sine_steady(
+    samples: &[Sample],
+    sample_interval: f64,
+    diverged: bool,
+    amplitude: f64,
+    frequency: f64,
+    tol: f64,
+) -> SineSteady {
+    if diverged {
         return SineSteady::Unstable;
     }
-    let s = &run.samples;
+    let s = samples;
     let period = 1.0 / frequency;
     let Some(t_end) = s.last().map(|l| l.t) else {
         return SineSteady::NotSettled { change: f64::NAN };
@@ -264,7 +281,7 @@ pub fn sine_steady(run: &Trajectory, amplitude: f64, frequency: f64, tol: f64) -
     let window_at = |back: f64| -> Vec<&Sample> {
         let end = t_end - back * period;
         // Half an interval of slack so that the sample at the window's start is in.
-        let slack = 0.5 * run.sample_interval.min(period / 8.0);
+        let slack = 0.5 * sample_interval.min(period / 8.0);
         s.iter()
             .filter(|p| p.t >= end - period - slack && p.t <= end + slack)
             .collect()
@@ -328,20 +345,22 @@ pub fn sine_steady(run: &Trajectory, amplitude: f64, frequency: f64, tol: f64) -
     if once <= tol && left_once <= tol {
         return SineSteady::Periodic(fundamental());
     }
-    // A sub-harmonic keeps its period-to-period difference.
-    let then = change(1.0, 4.0);
-    let kept = once > 100.0 * tol && (once - then).abs() <= 0.01 * once;
-    if kept {
+    // A sub-harmonic of m periods keeps its period-to-period difference from one m
+    // periods to the next (compared 2·m periods back, the same place in its cycle), and
+    // repeats itself every m periods.
+    if once > 100.0 * tol {
         for multiple in [2, 3] {
             let m = multiple as f64;
-            if t_end >= (m + 5.0) * period {
-                let (now, left_m) = left(m);
-                if now <= tol && left_m <= tol {
-                    return SineSteady::Subharmonic {
-                        fundamental: fundamental(),
-                        multiple,
-                    };
-                }
+            if t_end < (2.0 * m + 2.0).max(m + 5.0) * period {
+                continue;
+            }
+            let kept = (once - change(1.0, 2.0 * m)).abs() <= 0.01 * once;
+            let (now, left_m) = left(m);
+            if kept && now <= tol && left_m <= tol {
+                return SineSteady::Subharmonic {
+                    fundamental: fundamental(),
+                    multiple,
+                };
             }
         }
     }
@@ -407,14 +426,15 @@ pub fn frequency_response(
         if samples.len() > 2 * keep {
             samples.drain(..samples.len() - keep);
         }
-        let run = Trajectory {
-            samples: samples.clone(),
-            events: Vec::new(),
-            events_total: 0,
-            sample_interval: options.sample_interval,
-            stop: stop.unwrap_or(StopReason::Completed),
-        };
-        let steady = sine_steady(&run, amplitude, frequency, STEADY_TOL);
+        let diverged = matches!(stop, Some(StopReason::Diverged { .. }));
+        let steady = sine_steady(
+            &samples,
+            options.sample_interval,
+            diverged,
+            amplitude,
+            frequency,
+            STEADY_TOL,
+        );
         let done = !matches!(steady, SineSteady::NotSettled { .. }) || periods >= MAX_PERIODS;
         if done {
             return Ok(ResponsePoint {

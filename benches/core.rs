@@ -137,6 +137,49 @@ fn studies(c: &mut Criterion) {
     g.finish();
 }
 
+/// Following a command: one sine run of 40 periods (exact method, 64 samples a period),
+/// a Bode diagram of 30 frequencies at one amplitude (each simulated to its periodic
+/// steady state, with the describing function beside it), and the describing function's
+/// harmonic balance at one frequency.
+fn commands(c: &mut Criterion) {
+    use hydroservo::sim::analysis::forced;
+    use hydroservo::sim::{Command, describing};
+    // The stable third-order loop at v = 1 %.
+    let plant = Plant::third(992.568, 4.7206e-4, 0.274_628).unwrap();
+    let h = 20e-6;
+    let mut g = c.benchmark_group("commands");
+    g.bench_function("sine run, 40 periods at 100 Hz", |b| {
+        let scenario = Scenario::new(plant, h, 0.0).with_command(Command::Sine {
+            amplitude: 4e-5,
+            frequency: 100.0,
+        });
+        let opts = SimOptions {
+            duration: 0.4,
+            sample_interval: 0.01 / 64.0,
+            ..SimOptions::default()
+        };
+        b.iter(|| simulate(black_box(&scenario), &opts).unwrap());
+    });
+    for ratio in [5.0, 20.0] {
+        g.bench_function(
+            format!("Bode, 30 frequencies 8–1350 Hz, A = {ratio}·h"),
+            |b| {
+                let scenario = Scenario::new(plant, h, 0.0);
+                let fs = forced::log_frequencies(8.0, 1350.0, 30).unwrap();
+                b.iter(|| {
+                    for &f in &fs {
+                        forced::bode_row(&scenario, ratio * h, f, Method::Exact).unwrap();
+                    }
+                });
+            },
+        );
+    }
+    g.bench_function("describing function, forced, one frequency", |b| {
+        b.iter(|| describing::forced(black_box(&plant), h, h, 305.0).unwrap());
+    });
+    g.finish();
+}
+
 /// Identification: a fit to 1,500 noisy samples (30 ms, σ = 0.3 µm) for each parameter
 /// set, from the record alone (screening, polishing, deviations).
 fn identification(c: &mut Criterion) {
@@ -192,6 +235,6 @@ fn identification(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
-    targets = steps, analyses, studies, identification
+    targets = steps, analyses, studies, commands, identification
 }
 criterion_main!(benches);

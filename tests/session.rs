@@ -743,7 +743,7 @@ fn the_command_presets_do_what_they_say() {
     };
     let (large, small) = (gain(None), gain(Some(100e-6)));
     assert!(
-        (large - 5.5).abs() < 0.1 && (small - 0.95).abs() < 0.05,
+        (large - 5.5).abs() < 0.1 && (small - 0.99).abs() < 0.02,
         "{large} {small}"
     );
 }
@@ -757,8 +757,8 @@ fn a_command_has_its_own_readouts() {
         "order=3&h=2e-5&v=0.01&x0=0&command=ramp:-0.004&duration=0.05",
         &Settings::default(),
     )
-    .unwrap();
-    let r = Readouts::compute(&settings).unwrap();
+    .expect("a valid link");
+    let r = Readouts::compute(&settings).expect("the readouts");
     assert!(r.fate.is_none());
     assert!(!r.lines.iter().any(|l| l.label == "Run from x0"));
     let expected = r
@@ -766,14 +766,14 @@ fn a_command_has_its_own_readouts() {
         .iter()
         .find(|l| l.label.starts_with("Expected following error"))
         .expect("the ramp's line");
-    let value: f64 = expected.value.parse().unwrap();
+    let value: f64 = expected.value.parse().expect("a number");
     let k = r.plant.gain;
     let want = (-0.004 / k + 2e-5) * 1e6;
     assert!((value - want).abs() < 1e-3, "{value} against {want}");
     let mut s = Session::new(settings);
     s.bench_mut().run_mut().advance_by(0.01);
-    let early = s.bench_mut().tracking().cloned().unwrap();
+    let early = s.bench_mut().tracking().cloned().expect("tracking early");
     s.bench_mut().run_mut().run_to_end();
-    let late = s.bench_mut().tracking().cloned().unwrap();
+    let late = s.bench_mut().tracking().cloned().expect("tracking late");
     assert_ne!(early, late, "the readouts follow the run");
 }

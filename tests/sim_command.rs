@@ -598,7 +598,9 @@ fn the_describing_function_predicts_the_fundamental_well_above_the_play() {
         let mut worst = [0.0f64; 2];
         for (i, ratio) in [20.0, 2.0].into_iter().enumerate() {
             let a = ratio * h;
-            for f in [10.0, 50.0, 100.0, 200.0, 300.0] {
+            // 700 Hz: above the resonance, where the phase is past −180° and both are
+            // wrapped the same way.
+            for f in [10.0, 50.0, 100.0, 200.0, 300.0, 700.0] {
                 let df = forced(&plant, h, a, f).unwrap();
                 assert_eq!(
                     df.len(),

@@ -65,10 +65,11 @@ fn app(size: egui::Vec2, link: &str, tab: Tab, view: AnalysisView) -> Harness<'s
 
 /// The views and their links: the third-order default scenario at a growing x0, and the
 /// second-order limit cycle of Fig. 7b; the Motion tab; the 3D view on the literal axes
-/// (x, ẍ, x⃛) with the switching surface.
+/// (x, ẍ, x⃛) with the switching surface; a sine command and the frequency response.
 fn views() -> Vec<(&'static str, &'static str, Tab, AnalysisView)> {
     let third = "order=3&h=2e-5&v=0.02&x0=1.4e-4";
     let second = "order=2&h=1e-4&x0=4.81339e-3&manual=1&k=6226000&t=2.39e-4&duration=0.00956";
+    let sine = "order=3&h=2e-5&v=0.01&x0=0&command=sine:4e-5:100&duration=0.06";
     vec![
         ("time_third", third, Tab::Time, AnalysisView::Paper),
         ("time_second", second, Tab::Time, AnalysisView::Paper),
@@ -81,6 +82,10 @@ fn views() -> Vec<(&'static str, &'static str, Tab, AnalysisView)> {
         ("sweeps", third, Tab::Analysis, AnalysisView::Sweeps),
         ("describing", third, Tab::Analysis, AnalysisView::Describing),
         ("motion", third, Tab::Motion, AnalysisView::Paper),
+        // A sine command on the v = 1 % plant: x_a dashed, x settled to its steady state;
+        // the frequency response of the same plant, simulated over the describing function.
+        ("time_sine", sine, Tab::Time, AnalysisView::Paper),
+        ("bode", sine, Tab::Analysis, AnalysisView::Bode),
         (
             "phase_literal_surface",
             "order=3&h=2e-5&v=0.02&x0=1.4e-4&axes=literal",

@@ -7,7 +7,7 @@ use super::choice::AnalysisView;
 use super::keyed::Keyed;
 use super::progressive::{Budget, Progressive};
 use super::settings::Settings;
-use super::studies::{self, DfPart, PaperPart, Sweep, spec};
+use super::studies::{self, BodePart, BodePlan, DfPart, PaperPart, Sweep, spec};
 use crate::sim::paper::PaperValues;
 use crate::sim::sweep::{KtRow, VRow};
 use crate::sim::{InitialBacklash, PhysicalParams, Plant, SimError, sweep};
@@ -23,6 +23,12 @@ pub type KtJob = Sweep<KtRow>;
 pub type PaperJob = Progressive<Result<PaperPart, SimError>>;
 /// The describing-function view: the picture, then the exact amplitude.
 pub type DfJob = Progressive<Result<DfPart, SimError>>;
+/// The frequency-response view: each amplitude's curves, then the simulated points.
+pub type BodeJob = Progressive<Result<BodePart, SimError>>;
+
+/// What the frequency response depends on: the plant, h (bits) and the initial backlash
+/// rule (the runs start from rest at x0 = 0).
+type BodeKey = (Result<Plant, SimError>, u64, crate::session::StartBacklash);
 
 /// Physical data, v (bits) and initial backlash of a critical row.
 type AtVKey = (PhysicalParams, u64, InitialBacklash);
@@ -41,6 +47,7 @@ pub struct Analysis {
     kt_sweep: Keyed<(), KtJob>,
     at_v: Keyed<AtVKey, Result<VRow, SimError>>,
     df: Keyed<Result<Plant, SimError>, Result<DfJob, SimError>>,
+    bode: Keyed<BodeKey, Result<(BodePlan, BodeJob), SimError>>,
 }
 
 impl Analysis {
@@ -86,6 +93,26 @@ impl Analysis {
             .map_err(|e| &*e)
     }
 
+    /// The frequency-response view's plan and job for the settings' loop (from rest at
+    /// x0 = 0 with the settings' initial backlash).
+    pub fn bode_job(&mut self, s: &Settings) -> Result<(&BodePlan, &mut BodeJob), &SimError> {
+        let key = (s.plant(), s.h.to_bits(), s.start);
+        let settings = Settings {
+            x0: 0.0,
+            command: crate::sim::Command::None,
+            ..*s
+        };
+        self.bode
+            .get_or_compute(key, || {
+                let scenario = settings.validated().and_then(|s| s.scenario())?;
+                let plan = BodePlan::for_plant(&scenario.plant, scenario.backlash)?;
+                Ok((plan.clone(), studies::bode_study(scenario, plan)))
+            })
+            .as_mut()
+            .map(|(plan, job)| (&*plan, job))
+            .map_err(|e| &*e)
+    }
+
     /// Advances the jobs of the view shown by one frame's `budget`; true while work is
     /// left (the caller asks for another frame).
     pub fn advance(&mut self, s: &Settings, budget: Budget) -> bool {
@@ -103,6 +130,10 @@ impl Analysis {
                 step(Ok(self.kt_job()), budget) || v_left
             }
             AnalysisView::Describing => step(self.df_job(s), budget),
+            AnalysisView::Bode => {
+                let df_left = step(self.df_job(s), budget);
+                step(self.bode_job(s).map(|(_, job)| job), budget) || df_left
+            }
             AnalysisView::Fit => self.fit.advance(budget),
         }
     }

@@ -37,6 +37,9 @@ pub enum AnalysisView {
     Sweeps,
     /// The Nyquist curve and −1/N(A).
     Describing,
+    /// The closed loop's frequency response to a sine command at several amplitudes,
+    /// simulated, beside the linear loop and the describing function.
+    Bode,
     /// Identification: h, v (or K, T, ζ) and x0 fitted to a measured response.
     Fit,
 }

@@ -35,11 +35,12 @@ const AXES_KEYS: [(&str, PhaseAxes); 2] =
     [("paper", PhaseAxes::Paper), ("literal", PhaseAxes::Literal)];
 
 /// The link values of the analysis views (`view=`).
-const VIEW_KEYS: [(&str, AnalysisView); 5] = [
+const VIEW_KEYS: [(&str, AnalysisView); 6] = [
     ("paper", AnalysisView::Paper),
     ("map", AnalysisView::Map),
     ("sweeps", AnalysisView::Sweeps),
     ("describing", AnalysisView::Describing),
+    ("bode", AnalysisView::Bode),
     ("fit", AnalysisView::Fit),
 ];
 

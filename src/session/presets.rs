@@ -172,7 +172,7 @@ fn command_presets(out: &mut Vec<Preset>) {
     out.push(Preset {
         name: "Sine: the jump",
         description: "Third order at v = 1 %, h = 20 µm, a sine of 20 µm at 305 Hz: two \
-                      periodic responses exist, about ×5.5 and ×0.95 (repeating every third \
+                      periodic responses exist, about ×5.5 and ×0.99 (repeating every third \
                       period); from rest the loop takes the large one, from x0 = 100 µm the \
                       small one.",
         settings: Settings {

@@ -282,3 +282,107 @@ pub fn df_study(plant: Plant) -> Progressive<Result<DfPart, SimError>> {
         Ok(DfPart::Exact(exact))
     })
 }
+
+/// The frequency-response view's plan: the frequencies simulated and those the describing
+/// function is drawn at (Hz), and the command amplitudes (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodePlan {
+    /// The frequencies of the simulated points, log-spaced.
+    pub frequencies: Vec<f64>,
+    /// The frequencies of the describing-function and linear curves, log-spaced, denser.
+    pub curve_frequencies: Vec<f64>,
+    /// The command amplitudes (m): [`BODE_RATIOS`] × h, or 100 µm without play.
+    pub amplitudes: Vec<f64>,
+}
+
+/// The command amplitudes of the frequency-response view, in units of h: about the play
+/// (where the jump is), twice it, and well above it.
+pub const BODE_RATIOS: [f64; 4] = [1.0, 2.0, 5.0, 20.0];
+
+/// Simulated frequencies per amplitude in the frequency-response view.
+pub const BODE_POINTS: usize = 30;
+
+/// Frequencies of the describing-function curves per amplitude.
+pub const BODE_CURVE_POINTS: usize = 160;
+
+impl BodePlan {
+    /// The plan for `plant` with play `h` (m): from a twentieth of the lower of K and 1/T
+    /// (rad/s, as Hz) to four times the higher, where the loop's gain has fallen far below
+    /// one.
+    pub fn for_plant(plant: &Plant, h: f64) -> Result<Self, SimError> {
+        let plant = plant.validated()?;
+        let (a, b) = (plant.gain, 1.0 / plant.time_constant);
+        let tau = std::f64::consts::TAU;
+        let (from, to) = (a.min(b) / tau / 20.0, a.max(b) / tau * 4.0);
+        let amplitudes = if h > 0.0 {
+            BODE_RATIOS.iter().map(|r| r * h).collect()
+        } else {
+            vec![100e-6]
+        };
+        Ok(Self {
+            frequencies: analysis::forced::log_frequencies(from, to, BODE_POINTS)?,
+            curve_frequencies: analysis::forced::log_frequencies(from, to, BODE_CURVE_POINTS)?,
+            amplitudes,
+        })
+    }
+}
+
+/// The describing function's and the linear loop's curves at one amplitude.
+#[derive(Debug, Clone)]
+pub struct BodeCurves {
+    /// The command amplitude (m).
+    pub amplitude: f64,
+    /// Per frequency (Hz): every harmonic-balance solution, smallest response first.
+    pub df: Vec<(f64, Vec<describing::ForcedSolution>)>,
+    /// The frequencies (Hz) where the number of solutions changes: the jumps.
+    pub jumps: Vec<f64>,
+}
+
+/// One part of the frequency-response view.
+#[derive(Debug, Clone)]
+pub enum BodePart {
+    /// An amplitude's describing-function curves and jumps.
+    Curves(BodeCurves),
+    /// A simulated frequency of an amplitude.
+    Row(analysis::forced::BodeRow),
+}
+
+/// The frequency-response view of `scenario`'s loop (from rest at x0 = 0, the scenario's
+/// initial backlash): first each amplitude's describing-function curves (one item
+/// each), then the simulated points, frequency by frequency across the amplitudes.
+pub fn bode_study(scenario: Scenario, plan: BodePlan) -> Progressive<Result<BodePart, SimError>> {
+    let amps = plan.amplitudes.len();
+    let n = amps * (1 + plan.frequencies.len());
+    let scenario = Scenario {
+        x0: 0.0,
+        command: crate::sim::Command::None,
+        ..scenario
+    };
+    Progressive::new(n, move |i| {
+        if i < amps {
+            let amplitude = plan.amplitudes[i];
+            let h = scenario.backlash;
+            let df = plan
+                .curve_frequencies
+                .iter()
+                .map(|&f| Ok((f, describing::forced(&scenario.plant, h, amplitude, f)?)))
+                .collect::<Result<Vec<_>, SimError>>()?;
+            let scan: Vec<(f64, usize)> = df.iter().map(|(f, s)| (*f, s.len())).collect();
+            let jumps = describing::jumps_along(&scenario.plant, h, amplitude, &scan)?;
+            return Ok(BodePart::Curves(BodeCurves {
+                amplitude,
+                df,
+                jumps,
+            }));
+        }
+        let k = i - amps;
+        let (fi, ai) = (k / amps, k % amps);
+        analysis::forced::bode_row(
+            &scenario,
+            plan.amplitudes[ai],
+            plan.frequencies[fi],
+            Method::Exact,
+        )
+        .map(BodePart::Row)
+    })
+}

@@ -303,31 +303,43 @@ pub fn jump_frequencies(
             "the frequency range must satisfy 0 < from < to (got {from} to {to} Hz, {points} points)"
         )));
     }
-    let count = |f: f64| forced(plant, h, amplitude, f).map(|s| s.len());
-    let mut out = Vec::new();
     let ratio = (to / from).powf(1.0 / (points - 1) as f64);
-    let mut lo = from;
-    let mut n_lo = count(lo)?;
-    for i in 1..points {
-        let hi = if i + 1 == points {
-            to
-        } else {
-            from * ratio.powf(i as f64)
-        };
-        let n_hi = count(hi)?;
-        if n_hi != n_lo {
-            let (mut a, mut b) = (lo, hi);
-            while b - a > 1e-9 * b {
-                let m = (a * b).sqrt();
-                if count(m)? == n_lo {
-                    a = m;
-                } else {
-                    b = m;
-                }
-            }
-            out.push(0.5 * (a + b));
+    let scan = (0..points)
+        .map(|i| {
+            let f = if i + 1 == points {
+                to
+            } else {
+                from * ratio.powf(i as f64)
+            };
+            Ok((f, forced(plant, h, amplitude, f)?.len()))
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
+    jumps_along(plant, h, amplitude, &scan)
+}
+
+/// The jumps along a scan already made: (frequency in Hz, number of solutions) in
+/// increasing frequency; each change of the count located by bisection to a part in 1e9.
+pub fn jumps_along(
+    plant: &Plant,
+    h: f64,
+    amplitude: f64,
+    scan: &[(f64, usize)],
+) -> Result<Vec<f64>, SimError> {
+    let mut out = Vec::new();
+    for pair in scan.windows(2) {
+        let ((mut lo, n_lo), (mut hi, n_hi)) = (pair[0], pair[1]);
+        if n_lo == n_hi {
+            continue;
         }
-        (lo, n_lo) = (hi, n_hi);
+        while hi - lo > 1e-9 * hi {
+            let m = (lo * hi).sqrt();
+            if forced(plant, h, amplitude, m)?.len() == n_lo {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        out.push(0.5 * (lo + hi));
     }
     Ok(out)
 }

@@ -98,7 +98,12 @@ pub fn placed(width: f32, series: &[&[[f64; 2]]]) -> Option<Legend> {
     if width < WIDE {
         return None;
     }
-    quiet_corner(series).map(|corner| Legend::default().position(corner).background_alpha(0.85))
+    quiet_corner(series).map(|corner| {
+        Legend::default()
+            .position(corner)
+            .background_alpha(0.85)
+            .follow_insertion_order(true)
+    })
 }
 
 /// Whether a plot's legend goes under it: narrow, or no quiet corner (see [`placed`]).

@@ -16,9 +16,13 @@
 //! velocity error R/K: x_a − x = R/K − h·sign R.
 //!
 //! A sine's steady state is decided from the run: the last period is compared with the
-//! one before (and with two and three before, for a sub-harmonic); when the largest
-//! difference is within a tolerance of the motion's size the run is periodic, and its
-//! fundamental is the Fourier coefficient over that period.
+//! one before (and with two and three before, for a sub-harmonic), up to a shift of the
+//! whole period; when the largest difference, and what a dying transient has still to
+//! go, are within a tolerance of the motion's size the run is periodic, and its
+//! fundamental is the Fourier coefficient over that period. The shift is set aside
+//! because a response smaller than the play never settles in its mean: x_k stands still,
+//! x drifts at K·(mean x_a − x_k) until it touches the play's edge and nudges x_k, ever
+//! more slowly, and that creep moves no harmonic.
 
 use serde::{Deserialize, Serialize};
 
@@ -224,7 +228,7 @@ pub enum SineSteady {
     /// Periodic with a multiple of the command's period (a sub-harmonic): its fundamental
     /// at the command's frequency, and the multiple.
     Subharmonic {
-        /// The response's fundamental at the command's frequency.
+        /// The response's fundamental at the command's frequency, over its whole period.
         fundamental: Fundamental,
         /// The response's period over the command's.
         multiple: usize,
@@ -259,7 +263,9 @@ fn x_at(samples: &[Sample], t: f64) -> Option<f64> {
 /// it; the estimate sees it die out and keeps it "not settled". A sub-harmonic (two or
 /// three of the command's periods) is a response that keeps its period-to-period
 /// difference (ρ ≈ 1) and repeats every two or three periods to `tol`. The fundamental
-/// is the Fourier coefficient over the last period (trapezoids over the samples). Needs
+/// is the Fourier coefficient at the command's frequency over the response's last period
+/// (one of the command's, or m of them for a sub-harmonic: over one of its periods the
+/// coefficient would depend on which ends the run; trapezoids over the samples). Needs
 /// six periods in the run (seven and eight for the sub-harmonics).
 pub fn sine_steady(
     samples: &[Sample],
@@ -297,13 +303,19 @@ pub fn sine_steady(
         .fold(0.0, f64::max)
         .max(1e-15);
     // The largest difference between the period ending `back` periods before the end
-    // and the one `n` periods before it, over the motion's size.
+    // and the one `n` periods before it, over the motion's size, the whole period's shift
+    // set aside: in the play x_k stands still and the mean of x creeps, which moves no
+    // harmonic.
     let change = |n: f64, back: f64| {
-        window_at(back)
+        let d: Vec<f64> = window_at(back)
             .iter()
-            .filter_map(|p| x_at(s, p.t - n * period).map(|y| (p.x - y).abs()))
-            .fold(0.0, f64::max)
-            / size
+            .filter_map(|p| x_at(s, p.t - n * period).map(|y| p.x - y))
+            .collect();
+        if d.is_empty() {
+            return f64::INFINITY;
+        }
+        let shift = d.iter().sum::<f64>() / d.len() as f64;
+        d.iter().map(|d| (d - shift).abs()).fold(0.0, f64::max) / size
     };
     // The difference still to come, from the last one and the one four periods before.
     let left = |n: f64| {
@@ -319,7 +331,14 @@ pub fn sine_steady(
         };
         (now, left)
     };
-    let fundamental = || {
+    // Over the response's whole period, `m` of the command's: over one of a sub-harmonic's
+    // periods the coefficient would depend on which one ends the run.
+    let fundamental = |m: f64| {
+        let slack = 0.5 * sample_interval.min(period / 8.0);
+        let window: Vec<&Sample> = s
+            .iter()
+            .filter(|p| p.t >= t_end - m * period - slack)
+            .collect();
         let w = std::f64::consts::TAU * frequency;
         let (mut sn, mut cs) = (0.0, 0.0);
         for pair in window.windows(2) {
@@ -333,17 +352,19 @@ pub fn sine_steady(
         let (b, a) = (2.0 * sn / span, 2.0 * cs / span);
         Fundamental {
             gain: b.hypot(a) / amplitude.abs(),
-            phase: a.atan2(b)
-                + if amplitude < 0.0 {
-                    std::f64::consts::PI
-                } else {
-                    0.0
-                },
+            phase: crate::sim::describing::wrap_phase(
+                a.atan2(b)
+                    + if amplitude < 0.0 {
+                        std::f64::consts::PI
+                    } else {
+                        0.0
+                    },
+            ),
         }
     };
     let (once, left_once) = left(1.0);
     if once <= tol && left_once <= tol {
-        return SineSteady::Periodic(fundamental());
+        return SineSteady::Periodic(fundamental(1.0));
     }
     // A sub-harmonic of m periods keeps its period-to-period difference from one m
     // periods to the next (compared 2·m periods back, the same place in its cycle), and
@@ -358,7 +379,7 @@ pub fn sine_steady(
             let (now, left_m) = left(m);
             if kept && now <= tol && left_m <= tol {
                 return SineSteady::Subharmonic {
-                    fundamental: fundamental(),
+                    fundamental: fundamental(m),
                     multiple,
                 };
             }

@@ -52,6 +52,23 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
     nyquist_plot(ui, pic);
 }
 
+/// The Nyquist picture of the settings' linear element alone (the frequency-response
+/// view shows it under its charts), once the describing-function job has made it.
+pub(super) fn nyquist_of(ui: &mut Ui, a: &mut Analysis, s: &Settings) {
+    let job = match a.df_job(s) {
+        Ok(job) => job,
+        Err(e) => return error_label(ui, e),
+    };
+    let picture = job.results().iter().find_map(|part| match part {
+        Ok(DfPart::Picture(p)) => Some(p),
+        _ => None,
+    });
+    match picture {
+        Some(p) => nyquist_plot(ui, p),
+        None => progress(ui, "Describing function", job),
+    }
+}
+
 /// The predictions beside the exact amplitude.
 fn predictions_table(ui: &mut Ui, pic: &DfPicture, exact: Option<ExactAmplitude>) {
     // The table scrolls sideways on a narrow screen.
@@ -149,6 +166,22 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
                 .radius(5.0)
                 .color(SERIES[3]),
         );
+        // Each intersection named: the oscillation it predicts.
+        for (p, m) in pic.predictions.iter().zip(&pic.meetings) {
+            let label = format!(
+                "  A/h = {:.3}, {}",
+                p.amplitude_ratio,
+                if p.stable { "stable" } else { "unstable" }
+            );
+            pu.add(
+                egui_plot::Text::new(
+                    "intersection label",
+                    egui_plot::PlotPoint::new(m[0], m[1]),
+                    RichText::new(label).color(SERIES[3]),
+                )
+                .anchor(egui::Align2::LEFT_BOTTOM),
+            );
+        }
     });
     if under {
         legend::keys_row(

@@ -1,7 +1,7 @@
 //! The Analysis tab: the paper's tables and figures computed from the model ([`paper`]),
 //! the stability map ([`map`]), the sweeps with the describing-function prediction
-//! ([`sweeps`]), the Nyquist picture ([`describing`]) and the fit to a measured response
-//! ([`fit`]). The computations are the
+//! ([`sweeps`]), the Nyquist picture ([`describing`]), the frequency response to a sine
+//! command ([`bode`]) and the fit to a measured response ([`fit`]). The computations are the
 //! session's ([`crate::session::analysis`]), advanced a few milliseconds per frame; each
 //! view here only draws what is done so far, and forwards a cancel, a click and the CSV
 //! exports.
@@ -14,13 +14,14 @@ use crate::ui::theme;
 use egui::{Color32, Ui};
 use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points, VLine};
 
-use super::axis::{Axes, Scale};
+use super::axis::{Axes, AxisSpec, Scale};
 use super::export::{self, Note};
 use super::legend::{self, Entry, Mark};
 use crate::session::progressive::Progressive;
 use crate::session::table::Table;
 use crate::session::{AnalysisView, Session, Settings};
 
+pub mod bode;
 pub mod describing;
 pub mod fit;
 pub mod map;
@@ -63,6 +64,11 @@ pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Request> {
                 "Nyquist curve of the linear element with the −1/N(A) locus of the backlash",
             ),
             (
+                AnalysisView::Bode,
+                "Frequency response",
+                "Gain and phase of the closed loop following a sine, at several amplitudes, simulated beside the describing function and the linear loop",
+            ),
+            (
                 AnalysisView::Fit,
                 "Fit to data",
                 "Fit h, v (or K, T, ζ) and x0 to a measured response read from a CSV file",
@@ -92,6 +98,7 @@ pub fn ui(ui: &mut Ui, session: &mut Session, note: &Note) -> Option<Request> {
                 AnalysisView::Map => action = map::ui(ui, a, &settings, note),
                 AnalysisView::Sweeps => sweeps::ui(ui, a, &settings, note),
                 AnalysisView::Describing => describing::ui(ui, a, &settings),
+                AnalysisView::Bode => bode::ui(ui, a, &settings, note),
                 AnalysisView::Fit => action = fit::ui(ui, a, &settings),
             }
         });
@@ -105,6 +112,7 @@ fn file_stem(v: AnalysisView) -> &'static str {
         AnalysisView::Map => "stability-map",
         AnalysisView::Sweeps => "sweeps",
         AnalysisView::Describing => "describing-function",
+        AnalysisView::Bode => "frequency-response",
         AnalysisView::Fit => "fit",
     }
 }
@@ -223,6 +231,8 @@ pub(super) struct Chart {
     pub markers: Vec<Marker>,
     /// A group of figures whose x axes and cursors move together.
     pub link_x: Option<egui::Id>,
+    /// Whether it draws its legend (a figure under another with the same series need not).
+    pub legend: bool,
 }
 
 impl Chart {
@@ -235,6 +245,7 @@ impl Chart {
             series: Vec::new(),
             markers: Vec::new(),
             link_x: None,
+            legend: true,
         }
     }
 
@@ -259,7 +270,15 @@ impl Chart {
         self
     }
 
-    /// Draws the figure.
+    /// The figure without its legend: the one above it names the same series.
+    #[must_use]
+    pub fn without_legend(mut self) -> Self {
+        self.legend = false;
+        self
+    }
+
+    /// Draws the figure. Series and markers of the same name share one legend entry (and
+    /// are hidden together).
     pub fn show(self, ui: &mut Ui) -> egui::Response {
         let width = ui.available_width();
         let (ax, ay) = (self.axes.x.clone(), self.axes.y.clone());
@@ -274,41 +293,16 @@ impl Chart {
             })
             .collect();
         let refs: Vec<&[[f64; 2]]> = plotted.iter().map(Vec::as_slice).collect();
-        let (tx, ty) = (ax.title.clone(), ay.title.clone());
-        let (sx, sy) = (ax.scale, ay.scale);
-        let real = |scale: Scale, v: f64| match scale {
-            Scale::Linear => v,
-            Scale::Log10 => 10f64.powf(v),
-        };
         let mut plot = Plot::new(&self.id)
             .height(self.height)
-            .label_formatter(move |hover| {
-                let (name, p) = match hover {
-                    egui_plot::HoverPosition::NearDataPoint {
-                        plot_name,
-                        position,
-                        ..
-                    } => (*plot_name, *position),
-                    egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
-                };
-                let head = if name.is_empty() {
-                    String::new()
-                } else {
-                    format!("{name}\n")
-                };
-                Some(format!(
-                    "{head}{tx} = {:.5}\n{ty} = {:.5}",
-                    real(sx, p.x),
-                    real(sy, p.y)
-                ))
-            });
+            .label_formatter(hover_label(&ax, &ay));
         if let Some(link) = self.link_x {
             plot = plot
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false]);
         }
-        let under = legend::under(width, &refs);
-        if let Some(l) = legend::placed(width, &refs) {
+        let under = self.legend && legend::under(width, &refs);
+        if let Some(l) = legend::placed(width, &refs).filter(|_| self.legend) {
             plot = plot.legend(l);
         }
         let mut axes = self.axes;
@@ -320,8 +314,13 @@ impl Chart {
         let mut keys = Vec::new();
         let response = plot
             .show(ui, |pu| {
+                let mut key = |entry: Entry| {
+                    if !keys.iter().any(|k: &Entry| k.name == entry.name) {
+                        keys.push(entry);
+                    }
+                };
                 for (s, pts) in self.series.iter().zip(plotted) {
-                    keys.push(Entry::new(s.name.clone(), s.color, s.mark));
+                    key(Entry::new(s.name.clone(), s.color, s.mark));
                     match s.mark {
                         Mark::Dot => pu.add(
                             Points::new(s.name.clone(), PlotPoints::from(pts))
@@ -345,7 +344,7 @@ impl Chart {
                         continue;
                     };
                     let mark = if m.dashed { Mark::Dashed } else { Mark::Line };
-                    keys.push(Entry::new(m.name.clone(), m.color, mark));
+                    key(Entry::new(m.name.clone(), m.color, mark));
                     let line = VLine::new(m.name.clone(), x).color(m.color);
                     pu.add(if m.dashed {
                         line.style(LineStyle::Dashed { length: 4.0 })
@@ -359,5 +358,39 @@ impl Chart {
             legend::keys_row(ui, &keys);
         }
         response
+    }
+}
+
+/// The hover readout of a chart: the series' name, then x and y in the values shown (a
+/// log axis's plotted exponent turned back into its value).
+fn hover_label(
+    ax: &AxisSpec,
+    ay: &AxisSpec,
+) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> + 'static {
+    let (tx, ty) = (ax.title.clone(), ay.title.clone());
+    let (sx, sy) = (ax.scale, ay.scale);
+    let real = |scale: Scale, v: f64| match scale {
+        Scale::Linear => v,
+        Scale::Log10 => 10f64.powf(v),
+    };
+    move |hover| {
+        let (name, p) = match hover {
+            egui_plot::HoverPosition::NearDataPoint {
+                plot_name,
+                position,
+                ..
+            } => (*plot_name, *position),
+            egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
+        };
+        let head = if name.is_empty() {
+            String::new()
+        } else {
+            format!("{name}\n")
+        };
+        Some(format!(
+            "{head}{tx} = {:.5}\n{ty} = {:.5}",
+            real(sx, p.x),
+            real(sy, p.y)
+        ))
     }
 }

@@ -24,7 +24,16 @@ fn the_lessons_read() {
         assert!(r.is_ok(), "{name}: {}", r.unwrap_err());
     }
     let ids: Vec<&str> = lessons::all().iter().map(|l| l.id.as_str()).collect();
-    assert_eq!(ids, ["backlash", "second-order", "third-order", "paper"]);
+    assert_eq!(
+        ids,
+        [
+            "backlash",
+            "second-order",
+            "third-order",
+            "paper",
+            "command"
+        ]
+    );
     for l in lessons::all() {
         assert!(
             (3..=8).contains(&l.scenes.len()),
@@ -472,4 +481,107 @@ fn the_documented_example_reads() {
         s.teaching().outcome_hidden(),
         "a fate question hides the run"
     );
+}
+
+/// The run of lesson `id`'s step `i` played to its end, and what it did under its command.
+fn tracked(id: &str, i: usize) -> (Session, hydroservo::session::tracking::Tracked) {
+    let mut s = Session::new(Settings::default());
+    assert!(s.open_lesson(id, i), "{id} step {}", i + 1);
+    s.bench_mut().run_mut().run_to_end();
+    let t = s
+        .bench_mut()
+        .tracking()
+        .unwrap_or_else(|| panic!("{id} step {}: no command", i + 1))
+        .measured
+        .clone();
+    (s, t)
+}
+
+/// Contract: lesson 5's numbers (following a command) are what its runs do: the step
+/// stops in A ± h; the ramp's answer key R/K − h·sign R is the simulated x_a − x and its
+/// caption's K the loop's; the second-order step hunts on the ±48.13·h cycle; the
+/// describing function's band of three solutions at A = h is 292.2 … 320.3 Hz; from rest
+/// the 305 Hz sine settles on the large response (×5.5), from x0 = 100 µm on the small
+/// one (×0.99, every third period) beside the DF's small branch 0.98.
+#[test]
+fn the_command_lessons_numbers_are_the_models() {
+    use hydroservo::session::readouts::Expected;
+    use hydroservo::session::tracking::Tracked;
+    use hydroservo::sim::analysis::forced::{Hunting, SineSteady};
+    use hydroservo::sim::describing;
+    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
+    let l = lessons::find("command").unwrap();
+    // The step: settled within A ± h (180 … 220 µm).
+    let (_, Tracked::Step(step)) = tracked("command", 0) else {
+        panic!("step 1 is a step");
+    };
+    assert_eq!((step.set_point, step.band), (200e-6, 20e-6));
+    assert!(step.settling_time.is_some(), "{step:?}");
+    assert_eq!(step.hunting, Hunting::Settles);
+    // The ramp: the caption's K, the answer key, the simulated error.
+    let (s, Tracked::Ramp(ramp)) = tracked("command", 1) else {
+        panic!("step 2 is a ramp");
+    };
+    let settings = *s.bench().settings();
+    let r = Readouts::compute(&settings).unwrap();
+    assert!(close(r.plant.gain, 992.6, 0.05), "K = {}", r.plant.gain);
+    assert!(l.scenes[1].caption.contains("K = 992.6 1/s"));
+    let q = l.scenes[1].question.as_ref().unwrap();
+    let Answer::Number(key) = truth(q.ask, &settings, &r).unwrap().value else {
+        panic!("a number");
+    };
+    let want = (5e-3 / r.plant.gain - 20e-6) * 1e6;
+    assert!(close(key, want, 1e-9), "{key} against {want}");
+    assert!(
+        close(ramp.error * 1e6, key, 0.02 * key.abs()),
+        "simulated {} µm against {key} µm",
+        ramp.error * 1e6
+    );
+    // Hunting: K·T ≈ 1488, the cycle ±48.13·h about A, and the run never settles.
+    let (s, Tracked::Step(hunt)) = tracked("command", 2) else {
+        panic!("step 3 is a step");
+    };
+    let settings = *s.bench().settings();
+    let r = Readouts::compute(&settings).unwrap();
+    assert!(close(r.plant.kt(), 1488.0, 0.5));
+    let Some(Expected::Step {
+        hunting: Ok(Hunting::Cycles { amplitude }),
+        ..
+    }) = r.expected
+    else {
+        panic!("the second order hunts: {:?}", r.expected);
+    };
+    assert!(close(amplitude / settings.h, 48.13, 0.005), "{amplitude}");
+    assert_eq!(hunt.settling_time, None, "{hunt:?}");
+    // The band of three solutions at A = h.
+    let settings = Link::parse(&l.scenes[3].link, &Link::default())
+        .unwrap()
+        .settings;
+    let plant = settings.plant().unwrap();
+    let jumps = describing::jump_frequencies(&plant, 20e-6, 20e-6, 200.0, 400.0, 400).unwrap();
+    assert_eq!(jumps.len(), 2, "{jumps:?}");
+    assert!(
+        close(jumps[0], 292.2, 0.05) && close(jumps[1], 320.3, 0.05),
+        "{jumps:?}"
+    );
+    // The jump: from rest the large response, from x0 = 100 µm the small one.
+    let (_, Tracked::Sine(SineSteady::Periodic(large))) = tracked("command", 4) else {
+        panic!("step 5 settles with the command's period");
+    };
+    assert!(close(large.gain, 5.5, 0.05), "{large:?}");
+    let (
+        _,
+        Tracked::Sine(SineSteady::Subharmonic {
+            fundamental,
+            multiple,
+        }),
+    ) = tracked("command", 5)
+    else {
+        panic!("step 6 settles every third period");
+    };
+    assert_eq!(multiple, 3);
+    assert!(close(fundamental.gain, 0.99, 0.01), "{fundamental:?}");
+    let df = describing::forced(&plant, 20e-6, 20e-6, 305.0).unwrap();
+    assert_eq!(df.len(), 3, "{df:?}");
+    assert!(close(df[0].gain, 0.98, 0.005), "{df:?}");
 }

@@ -1,6 +1,7 @@
 //! The app's lessons: scene sequences (`assets/lessons/*.json`, the format of
 //! [`super::scene`]) built into the app, in the order of the model's progression: the
-//! backlash alone, the second-order loop, the third-order loop, the paper's figures.
+//! backlash alone, the second-order loop, the third-order loop, the paper's figures, the
+//! loop following a command.
 //!
 //! They are data, the same kind of file a lecturer exports; `tests/lessons.rs` checks that
 //! each reads, that every step opens its scenario and view, and that every question has an
@@ -11,7 +12,7 @@ use std::sync::OnceLock;
 use super::scene::{SceneError, Sequence};
 
 /// The lesson files, in order (file name, text).
-const FILES: [(&str, &str); 4] = [
+const FILES: [(&str, &str); 5] = [
     (
         "1-backlash.json",
         include_str!("../../assets/lessons/1-backlash.json"),
@@ -27,6 +28,10 @@ const FILES: [(&str, &str); 4] = [
     (
         "4-paper.json",
         include_str!("../../assets/lessons/4-paper.json"),
+    ),
+    (
+        "5-command.json",
+        include_str!("../../assets/lessons/5-command.json"),
     ),
 ];
 

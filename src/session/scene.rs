@@ -140,6 +140,8 @@ pub enum Quantity {
     CriticalAmplitude,
     /// The third-order critical x0, in units of h.
     CriticalX0,
+    /// A ramp command's following error x_a − x once the loop follows, in µm.
+    FollowingError,
 }
 
 impl Quantity {
@@ -147,8 +149,15 @@ impl Quantity {
     pub fn unit(self) -> &'static str {
         match self {
             Self::CyclePeriod => "ms",
+            Self::FollowingError => "µm",
             Self::CycleAmplitude | Self::CriticalAmplitude | Self::CriticalX0 => "× h",
         }
+    }
+
+    /// Whether the answer may be negative or zero (an error with its sign); the others
+    /// are sizes, positive.
+    pub fn signed(self) -> bool {
+        matches!(self, Self::FollowingError)
     }
 }
 

@@ -197,7 +197,7 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
                 .with(session.teaching().scene_generation());
             let mut text = ui.data_mut(|d| d.get_temp::<String>(id).unwrap_or_default());
             let value = text.trim().replace(',', ".").parse::<f64>().ok();
-            let ok = value.is_some_and(|v| v.is_finite() && v > 0.0);
+            let ok = value.is_some_and(|v| v.is_finite() && (quantity.signed() || v > 0.0));
             ui.allocate_ui(egui::vec2(240.0, 30.0), |ui| {
                 ui.horizontal(|ui| {
                     let edit = ui.add(
@@ -218,7 +218,12 @@ fn answer_ui(ui: &mut Ui, session: &mut Session, q: &Question) {
                 })
             });
             if !ok && !text.trim().is_empty() {
-                ui.colored_label(ui.visuals().error_fg_color, "Enter a positive number.");
+                let want = if quantity.signed() {
+                    "Enter a number (with its sign)."
+                } else {
+                    "Enter a positive number."
+                };
+                ui.colored_label(ui.visuals().error_fg_color, want);
             }
             ui.data_mut(|d| d.insert_temp(id, text));
         }

@@ -5,7 +5,7 @@
 //! scenario the student is looking at (the readouts' fate, limit cycle and critical
 //! values), so that a lesson stays right for any scenario it is given.
 
-use crate::session::readouts::Readouts;
+use crate::session::readouts::{Expected, Readouts};
 use crate::session::scene::{Ask, Cause, Finding, Overlay, Quantity};
 use crate::session::settings::{Integrator, Settings};
 use crate::sim::analysis::{self, Fate};
@@ -240,6 +240,26 @@ fn number_truth(
                 format!("x0_c/h = {v:.3} depends only on the linear element (K, T, ζ), not on h"),
             )
         }
+        Quantity::FollowingError => {
+            let Some(Expected::Ramp {
+                following_error,
+                velocity_error,
+                ..
+            }) = r.expected
+            else {
+                return Err(Unanswerable::NoSuch("ramp command"));
+            };
+            (
+                following_error * 1e6,
+                format!(
+                    "x_a − x = R/K − h·sign R: the velocity error R/K = {:+.3} µm of the loop \
+                     without play, less h·sign R = {:+.3} µm (the feedback x_k trails x by the \
+                     play, x_k = x − h·sign R)",
+                    velocity_error * 1e6,
+                    (following_error - velocity_error) * -1e6
+                ),
+            )
+        }
     };
     Ok(Truth {
         value: Answer::Number(v),
@@ -420,7 +440,8 @@ pub fn marks(verdict: &Verdict, ask: Ask, h: f64) -> Vec<Level> {
                 lengths(p * h, t * h, ["your amplitude", "critical amplitude A*"])
             }
             Quantity::CriticalX0 => lengths(p * h, t * h, ["your x0_c", "critical x0"]),
-            Quantity::CyclePeriod => Vec::new(),
+            // Not a level of x: x_a − x rides on the ramp.
+            Quantity::CyclePeriod | Quantity::FollowingError => Vec::new(),
         },
         _ => Vec::new(),
     }

@@ -113,6 +113,54 @@ fn frames(c: &mut Criterion) {
         h.step();
         assert!(h.state().session().bench().run().samples().len() > 8000);
     }
+    // Issue 24: a sine command's frequency dragged to and fro with the pointer (the
+    // readouts' linear loop and describing function anew, a new run each frame, its
+    // steady state read), live and in the instant view of the jump preset's 1 s run (305
+    // periods at 305 Hz).
+    for (name, mode) in [
+        ("sine frequency drag, live", ViewMode::Live),
+        ("sine frequency drag, instant 1 s", ViewMode::Instant),
+    ] {
+        let mut h = harness(mode);
+        let base = Settings::from_query(
+            "order=3&h=2e-5&v=0.01&x0=0&command=sine:2e-5:305&duration=1",
+            &Settings::default(),
+        )
+        .unwrap();
+        h.state_mut().session_mut().set_settings(base);
+        h.step();
+        let rect = h
+            .get_by_role_and_label(Role::Slider, "Sine frequency f (Hz)")
+            .rect();
+        let y = rect.center().y;
+        let at = |u: f32| egui::pos2(rect.left() + u * rect.width(), y);
+        h.event(egui::Event::PointerMoved(at(0.75)));
+        h.event(egui::Event::PointerButton {
+            pos: at(0.75),
+            button: egui::PointerButton::Primary,
+            pressed: true,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.step();
+        let mut i = 0u32;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = i.wrapping_add(1);
+                h.event(egui::Event::PointerMoved(
+                    at(0.7 + 0.0025 * (i % 40) as f32),
+                ));
+                frame(&mut h);
+            });
+        });
+        let command = h.state().session().bench().settings().command;
+        assert!(
+            matches!(command, hydroservo::sim::Command::Sine { frequency, .. }
+                if (100.0..1000.0).contains(&frequency) && frequency != 305.0),
+            "the drag set {command:?}"
+        );
+        release(&mut h);
+        h.step();
+    }
     let mut h = harness(ViewMode::Live);
     g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
     assert!(h.state().session().bench().run().time() > 0.0);

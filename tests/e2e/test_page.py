@@ -536,6 +536,33 @@ def final_equal(browser, server):
         print(f"    last sample {page} (page) vs {last} (CLI)")
 
 
+@test("sine_response_equals_the_cli")
+def sine_equal(browser, server):
+    # A sine command on the v = 1 % loop, computed whole: the page's steady state read off
+    # its run against the CLI's frequency response (a run to 600 periods at 64 samples a
+    # period: another sample grid, so the fundamental agrees to its quadrature, 1e-5).
+    link = "order=3&h=2e-5&v=0.01&x0=0&command=sine:4e-5:100&duration=0.2&mode=instant"
+    with Page(browser, server.url(link)) as p:
+        r = p.wait(lambda q: q["run"]["finished"] and q["response"] and q["response"]["settled"],
+                   "the sine's steady state", timeout=60)
+        c = r["command"]
+        check(c["kind"] == "sine" and c["amplitude"] == 4e-5 and c["frequency"] == 100.0,
+              f"command {c}")
+        page = r["response"]
+        native = json.loads(cli("bode", "--v", "0.01", "--h", "2e-5", "--amplitude", "4e-5",
+                                "--from", "100", "--to", "200", "--points", "2", "--json"))
+        row = native[0]
+        check(row["f"] == 100.0, f"the CLI's first row is at {row['f']} Hz")
+        check(row["steady"] == "periodic" and page["steady"] == "periodic",
+              f"page {page['steady']}, CLI {row['steady']}")
+        check(rel(page["gain"], row["gain"]) <= 1e-5,
+              f"gain: page {page['gain']!r}, CLI {row['gain']!r}")
+        check(abs(page["phase_deg"] - row["phase_deg"]) <= 1e-3,
+              f"phase: page {page['phase_deg']!r}°, CLI {row['phase_deg']!r}°")
+        print(f"    gain {page['gain']!r} (page) vs {row['gain']!r} (CLI), phase "
+              f"{page['phase_deg']:.4f}° vs {row['phase_deg']:.4f}°")
+
+
 @test("events_equal_the_cli")
 def events_equal(browser, server):
     # The run's switchings, as the page's event log has them, against the CLI's JSON.
@@ -776,7 +803,7 @@ def main():
         try:
             tests = [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
-                     events_equal, recovers, lesson_steps, projector, question,
+                     sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, instant_drag_frame_times, core_speed, session_memory,
                      offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts

@@ -113,10 +113,37 @@ fn frames(c: &mut Criterion) {
         h.step();
         assert!(h.state().session().bench().run().samples().len() > 8000);
     }
-    // Issue 24: a sine command's frequency dragged to and fro with the pointer (the
-    // readouts' linear loop and describing function anew, a new run each frame, its
-    // steady state read), live and in the instant view of the jump preset's 1 s run (305
-    // periods at 305 Hz).
+    sine_drag(&mut g);
+    let mut h = harness(ViewMode::Live);
+    g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
+    assert!(h.state().session().bench().run().time() > 0.0);
+
+    // The instant view computing the longest run at the smallest RK4 step (10 s at
+    // 10 ns, 10⁹ steps) a bounded part per frame: the frame cost while it works. The run
+    // is restarted whenever it nears its end, so that every measured frame computes.
+    let long = Settings::from_query(
+        "order=3&h=2e-5&v=0.02&x0=1e-4&method=rk4&dt=1e-8&duration=10",
+        &Settings::default(),
+    )
+    .unwrap();
+    let mut h = harness(ViewMode::Instant);
+    h.state_mut().session_mut().set_settings(long);
+    g.bench_function("instant view, 10 s at a 10 ns RK4 step", |b| {
+        b.iter(|| {
+            if h.state().session().bench().run().time() > 9.0 {
+                h.state_mut().session_mut().restart();
+            }
+            frame(&mut h);
+        });
+    });
+    assert!(!h.state().session().bench().run().finished());
+    g.finish();
+}
+
+/// Issue 24: a sine command's frequency dragged to and fro with the pointer (the readouts'
+/// linear loop and describing function anew, a new run each frame, its steady state read),
+/// live and in the instant view of the jump preset's 1 s run (305 periods at 305 Hz).
+fn sine_drag(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     for (name, mode) in [
         ("sine frequency drag, live", ViewMode::Live),
         ("sine frequency drag, instant 1 s", ViewMode::Instant),
@@ -161,30 +188,6 @@ fn frames(c: &mut Criterion) {
         release(&mut h);
         h.step();
     }
-    let mut h = harness(ViewMode::Live);
-    g.bench_function("playing", |b| b.iter(|| frame(&mut h)));
-    assert!(h.state().session().bench().run().time() > 0.0);
-
-    // The instant view computing the longest run at the smallest RK4 step (10 s at
-    // 10 ns, 10⁹ steps) a bounded part per frame: the frame cost while it works. The run
-    // is restarted whenever it nears its end, so that every measured frame computes.
-    let long = Settings::from_query(
-        "order=3&h=2e-5&v=0.02&x0=1e-4&method=rk4&dt=1e-8&duration=10",
-        &Settings::default(),
-    )
-    .unwrap();
-    let mut h = harness(ViewMode::Instant);
-    h.state_mut().session_mut().set_settings(long);
-    g.bench_function("instant view, 10 s at a 10 ns RK4 step", |b| {
-        b.iter(|| {
-            if h.state().session().bench().run().time() > 9.0 {
-                h.state_mut().session_mut().restart();
-            }
-            frame(&mut h);
-        });
-    });
-    assert!(!h.state().session().bench().run().finished());
-    g.finish();
 }
 
 /// Presses the pointer on the v slider and keeps it down: returns where the pointer goes

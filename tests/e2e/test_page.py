@@ -43,9 +43,19 @@ VIEWPORT = {"width": 1280, "height": 800}
 # identification (issue 16: the fit core, the least-squares solver, the CSV reader and the
 # Fit to data view) added about 180 KB (3,938,329 -> 4,116,984 bytes; putting the solver's
 # and the CSV reader's crates at opt-level z changed nothing, their code being generic and
-# built in this crate): 4,200,000 now, a deliberate step for a capability, not a drift.
+# built in this crate): 4,200,000 then. The commands (issue 24: the command's solution in
+# the exact method, the forced describing function, the frequency-response view, the
+# tracking readouts, lesson 5) added about 117 KB (4,139,963 -> 4,256,928). Tried:
+# egui_plot, eframe and the GL painter at opt-level s, 4,243,037 (14 KB: not worth the
+# plots' frame time); fat LTO,
+# 4,547,717 (larger: inlining across crates at level 3); vello_cpu, vello_common,
+# fearless_simd and kurbo at z, 6,146,881 (their SIMD fallbacks rely on inlining); this
+# crate at s, 3,995,137, but the core 1.9-3.0x slower in the page (exact run of 20
+# periods 1.90 ms against 0.63 ms): not taken. 4,300,000 now, again a step for a
+# capability. Issue 28 asks for the page under 4,000,000; the lead is the core in a crate
+# of its own at level 3 with the UI at s (this whole crate at s gives 3,995,137).
 FIRST_FRAME_BUDGET_MS = 1500.0
-WASM_BUDGET_BYTES = 4_200_000
+WASM_BUDGET_BYTES = 4_300_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
 
@@ -408,6 +418,18 @@ def session_memory(browser, server):
         # Passes go on while another fits in SESSION_SECONDS (from the page's start).
         while not cycles or 2 * cycles[-1][0] - (cycles[-2][0] if len(cycles) > 1 else
                                                  curve[0][0]) <= SESSION_SECONDS:
+            # Every pass starts from the same state (tab, mode, scenario), so that a pass
+            # played again meets the same drawings: the state a pass ends in is not the
+            # state the first began in, and a heavy run shown first in another tab would
+            # raise the high-water mark once, late, without any leak.
+            for step in (("tab", TABS[-1]), ("mode", "Instant"), ("preset", presets[0])):
+                w = p.report()["widgets"]
+                if step[0] == "preset":
+                    p.press(centre(w["Preset"]))
+                    p.press(centre(p.report()["widgets"][step[1]]))
+                else:
+                    p.press(centre(w[f"{step[0]} {step[1]}"]))
+                p.next_frames()
             for step, frames in script:
                 w = p.report()["widgets"]
                 kind = step[0]

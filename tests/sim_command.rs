@@ -690,3 +690,70 @@ fn inside_the_jump_band_the_loop_has_two_responses() {
     let (lo, hi) = (seen[0].min(seen[1]), seen[0].max(seen[1]));
     assert!(hi > 2.0 * lo, "{seen:?}");
 }
+
+/// x ≈ c0 + c1·t + b·sin ωt + a·cos ωt by least squares over `samples`: the fundamental's
+/// gain over `amplitude` and its phase (rad), with the mean's drift fitted beside it.
+fn fitted_fundamental(samples: &[Sample], amplitude: f64, f: f64) -> (f64, f64) {
+    let w = std::f64::consts::TAU * f;
+    let t0 = samples[0].t;
+    let m = nalgebra::DMatrix::from_fn(samples.len(), 4, |i, j| {
+        let t = samples[i].t;
+        match j {
+            0 => 1.0,
+            1 => t - t0,
+            2 => (w * t).sin(),
+            _ => (w * t).cos(),
+        }
+    });
+    let x = nalgebra::DVector::from_iterator(samples.len(), samples.iter().map(|s| s.x));
+    let c = m.svd(true, true).solve(&x, 1e-15).unwrap();
+    (c[2].hypot(c[3]) / amplitude, c[3].atan2(c[2]))
+}
+
+/// Contract: a response smaller than the play never settles in its mean (x_k stands still
+/// while x drifts at K·(mean x_a − x_k), nudging x_k ever more slowly), here by a few to
+/// 80 % of the motion a period when the harmonics have settled; the frequency response
+/// takes that creep out of the fundamental. Its gain and phase equal a least-squares fit
+/// of a drifting mean and a sine over the last ten periods of a run ten times longer, to
+/// 1e-4 and 0.02°, where a plain Fourier coefficient of the same run is off by more than
+/// 5 % or 1°.
+#[test]
+fn the_mean_creeping_in_the_play_is_not_the_fundamental() {
+    use hydroservo::sim::analysis::forced::{SineSteady, frequency_response};
+    let plant = third();
+    let h = 2e-5;
+    for (ratio, f) in [(1.0, 800.0), (2.0, 1000.0)] {
+        let a = ratio * h;
+        let point = frequency_response(&Scenario::new(plant, h, 0.0), a, f, Method::Exact).unwrap();
+        let SineSteady::Periodic(fund) = point.steady else {
+            panic!("A/h = {ratio} at {f} Hz: {point:?}");
+        };
+        let periods = 10.0 * point.periods as f64;
+        let dt = 1.0 / (64.0 * f);
+        let command = Command::Sine {
+            amplitude: a,
+            frequency: f,
+        };
+        let s = run(plant, h, 0.0, command, periods / f, dt);
+        let tail = &s[s.len() - 641..];
+        let (gain, phase) = fitted_fundamental(tail, a, f);
+        let d = (fund.phase - phase + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(
+            (fund.gain - gain).abs() < 1e-4 * gain && d.to_degrees().abs() < 0.02,
+            "A/h = {ratio} at {f} Hz: {fund:?} against {gain} and {}°",
+            phase.to_degrees()
+        );
+        // The same frequency response without the creep taken out: the plain coefficient
+        // over the last period of the run it stopped at.
+        let short = run(plant, h, 0.0, command, point.periods as f64 / f, dt);
+        let (plain, plain_phase) = fundamental(&short, a, f, 1.0);
+        let d = (plain_phase - phase + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(
+            (plain - gain).abs() > 0.05 * gain || d.to_degrees().abs() > 1.0,
+            "A/h = {ratio} at {f} Hz: the plain coefficient {plain}, {}° is already right",
+            plain_phase.to_degrees()
+        );
+    }
+}

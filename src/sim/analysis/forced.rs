@@ -331,37 +331,7 @@ pub fn sine_steady(
         };
         (now, left)
     };
-    // Over the response's whole period, `m` of the command's: over one of a sub-harmonic's
-    // periods the coefficient would depend on which one ends the run.
-    let fundamental = |m: f64| {
-        let slack = 0.5 * sample_interval.min(period / 8.0);
-        let window: Vec<&Sample> = s
-            .iter()
-            .filter(|p| p.t >= t_end - m * period - slack)
-            .collect();
-        let w = std::f64::consts::TAU * frequency;
-        let (mut sn, mut cs) = (0.0, 0.0);
-        for pair in window.windows(2) {
-            let dt = pair[1].t - pair[0].t;
-            for p in pair {
-                sn += 0.5 * dt * p.x * (w * p.t).sin();
-                cs += 0.5 * dt * p.x * (w * p.t).cos();
-            }
-        }
-        let span = window.last().map_or(0.0, |l| l.t) - window[0].t;
-        let (b, a) = (2.0 * sn / span, 2.0 * cs / span);
-        Fundamental {
-            gain: b.hypot(a) / amplitude.abs(),
-            phase: crate::sim::describing::wrap_phase(
-                a.atan2(b)
-                    + if amplitude < 0.0 {
-                        std::f64::consts::PI
-                    } else {
-                        0.0
-                    },
-            ),
-        }
-    };
+    let fundamental = |m: f64| fundamental_of(s, sample_interval, amplitude, frequency, m);
     let (once, left_once) = left(1.0);
     if once <= tol && left_once <= tol {
         return SineSteady::Periodic(fundamental(1.0));
@@ -386,6 +356,63 @@ pub fn sine_steady(
         }
     }
     SineSteady::NotSettled { change: once }
+}
+
+/// The fundamental at `frequency` (Hz) of the last `m` periods of `s` (taken every
+/// `sample_interval`, s), over the command's `amplitude` (m): over the response's whole
+/// period, `m` of the command's (over one of a sub-harmonic's periods the coefficient
+/// would depend on which one ends the run). The mean's creep (the shift the steady-state
+/// test sets aside) is taken out first as a straight line through the window: left in, a
+/// drift of c of the motion a period would add about c/π of it to the sine coefficient.
+fn fundamental_of(
+    s: &[Sample],
+    sample_interval: f64,
+    amplitude: f64,
+    frequency: f64,
+    m: f64,
+) -> Fundamental {
+    let period = 1.0 / frequency;
+    let t_end = s.last().map_or(0.0, |l| l.t);
+    let slack = 0.5 * sample_interval.min(period / 8.0);
+    let window: Vec<&Sample> = s
+        .iter()
+        .filter(|p| p.t >= t_end - m * period - slack)
+        .collect();
+    let back: Vec<f64> = window
+        .iter()
+        .filter_map(|p| x_at(s, p.t - m * period).map(|y| p.x - y))
+        .collect();
+    let slope = if back.is_empty() {
+        0.0
+    } else {
+        back.iter().sum::<f64>() / back.len() as f64 / (m * period)
+    };
+    // The caller has checked that the window holds samples (at least four).
+    let t0 = window.first().map_or(t_end, |p| p.t);
+    let mid = 0.5 * (t0 + t_end);
+    let w = std::f64::consts::TAU * frequency;
+    let (mut sn, mut cs) = (0.0, 0.0);
+    for pair in window.windows(2) {
+        let dt = pair[1].t - pair[0].t;
+        for p in pair {
+            let x = p.x - slope * (p.t - mid);
+            sn += 0.5 * dt * x * (w * p.t).sin();
+            cs += 0.5 * dt * x * (w * p.t).cos();
+        }
+    }
+    let span = t_end - t0;
+    let (b, a) = (2.0 * sn / span, 2.0 * cs / span);
+    Fundamental {
+        gain: b.hypot(a) / amplitude.abs(),
+        phase: crate::sim::describing::wrap_phase(
+            a.atan2(b)
+                + if amplitude < 0.0 {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                },
+        ),
+    }
 }
 
 /// A point of the closed loop's frequency response, computed by simulation.

@@ -57,7 +57,9 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
          x0 = 0, simulated with the exact method until its last period repeats the one before \
          to 1e-6 of the motion, counting what a geometrically dying transient has still to go \
          (estimated from the same difference four periods earlier), at most 600 periods; its \
-         fundamental is the Fourier coefficient over the last period. A response that repeats \
+         fundamental is the Fourier coefficient over the last period, the mean's creep taken \
+         out (below the play x drifts while x_k stands still, and settles in its mean only \
+         ever more slowly). A response that repeats \
          only every second or third period (a sub-harmonic) is drawn too; one that never \
          repeats is listed below. Dashed: the describing function's harmonic balance \
          X·|1 + G·N(X/h)| = |G|·A, every solution; where it has \

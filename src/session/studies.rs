@@ -284,7 +284,8 @@ pub fn df_study(plant: Plant) -> Progressive<Result<DfPart, SimError>> {
 }
 
 /// The frequency-response view's plan: the frequencies simulated and those the describing
-/// function is drawn at (Hz), and the command amplitudes (m).
+/// function is drawn at (Hz), the command amplitudes (m), and the loop without play at the
+/// curves' frequencies (a closed form, whatever the amplitude).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodePlan {
     /// The frequencies of the simulated points, log-spaced.
@@ -293,6 +294,8 @@ pub struct BodePlan {
     pub curve_frequencies: Vec<f64>,
     /// The command amplitudes (m): [`BODE_RATIOS`] × h, or 100 µm without play.
     pub amplitudes: Vec<f64>,
+    /// The linear loop (h = 0) at each of `curve_frequencies`: (f, its gain and phase).
+    pub linear: Vec<(f64, describing::ForcedSolution)>,
 }
 
 /// The command amplitudes of the frequency-response view, in units of h: about the play
@@ -319,15 +322,23 @@ impl BodePlan {
         } else {
             vec![100e-6]
         };
+        let curve_frequencies = analysis::forced::log_frequencies(from, to, BODE_CURVE_POINTS)?;
+        let mut linear = Vec::with_capacity(curve_frequencies.len());
+        for &f in &curve_frequencies {
+            if let Some(&s) = describing::forced(&plant, 0.0, 1.0, f)?.first() {
+                linear.push((f, s));
+            }
+        }
         Ok(Self {
             frequencies: analysis::forced::log_frequencies(from, to, BODE_POINTS)?,
-            curve_frequencies: analysis::forced::log_frequencies(from, to, BODE_CURVE_POINTS)?,
+            curve_frequencies,
             amplitudes,
+            linear,
         })
     }
 }
 
-/// The describing function's and the linear loop's curves at one amplitude.
+/// The describing function's curves at one amplitude.
 #[derive(Debug, Clone)]
 pub struct BodeCurves {
     /// The command amplitude (m).

@@ -601,19 +601,7 @@ fn scrubber(ui: &mut Ui, session: &mut Session) {
 /// The hover readout: the series' name, the time (ms) and the value in `unit`.
 fn hover_label(unit: &'static str) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> {
     move |hover| {
-        let (name, p) = match hover {
-            egui_plot::HoverPosition::NearDataPoint {
-                plot_name,
-                position,
-                ..
-            } => (*plot_name, *position),
-            egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
-        };
-        let head = if name.is_empty() {
-            String::new()
-        } else {
-            format!("{name}\n")
-        };
+        let (head, p) = super::axis::hover_head(hover);
         Some(format!("{head}t = {:.4} ms\n{:.4} {unit}", p.x, p.y))
     }
 }

@@ -10,11 +10,10 @@ use crate::session::analysis::Analysis;
 use crate::session::studies::{BodeCurves, BodePart, BodePlan};
 use crate::session::table::Table;
 use crate::session::{AnalysisView, Settings};
-use crate::sim::Plant;
 use crate::sim::analysis::forced::{
     BodeRow, MAX_PERIODS, SAMPLES_PER_PERIOD, STEADY_TOL, SineSteady,
 };
-use crate::sim::describing::{self, ForcedSolution};
+use crate::sim::describing::ForcedSolution;
 use crate::ui::axis::{Axes, AxisSpec};
 use crate::ui::export::Note;
 use crate::ui::theme::SERIES;
@@ -69,12 +68,8 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) {
     );
     let h = s.h;
     let link = egui::Id::unique("bode frequency axis");
-    let plant = match s.plant() {
-        Ok(p) => p,
-        Err(e) => return error_label(ui, &e),
-    };
     let chart = |id: &str, y: AxisSpec, pick: Pick| {
-        bode_chart(id, y, pick, (&plant, &plan, &curves, &rows), h).linked(link)
+        bode_chart(id, y, pick, (&plan, &curves, &rows), h).linked(link)
     };
     chart("bode gain", AxisSpec::log("gain |X/A|"), |g, _| g).show(ui);
     chart("bode phase", AxisSpec::linear("phase (deg)"), |_, p| {
@@ -113,17 +108,14 @@ fn bode_chart(
     id: &str,
     y: AxisSpec,
     pick: Pick,
-    (plant, plan, curves, rows): (&Plant, &BodePlan, &[&BodeCurves], &[&BodeRow]),
+    (plan, curves, rows): (&BodePlan, &[&BodeCurves], &[&BodeRow]),
     h: f64,
 ) -> Chart {
     let mut chart = Chart::new(id, Axes::new(AxisSpec::log("f (Hz)"), y), 260.0);
     let linear: Vec<[f64; 2]> = plan
-        .curve_frequencies
+        .linear
         .iter()
-        .filter_map(|&f| {
-            let s = *describing::forced(plant, 0.0, 1.0, f).ok()?.first()?;
-            Some([f, pick(s.gain, s.phase)])
-        })
+        .map(|(f, s)| [*f, pick(s.gain, s.phase)])
         .collect();
     if !linear.is_empty() {
         chart = chart.with(Series::line("linear loop (h = 0)", linear, LINEAR));

@@ -374,19 +374,7 @@ fn hover_label(
         Scale::Log10 => 10f64.powf(v),
     };
     move |hover| {
-        let (name, p) = match hover {
-            egui_plot::HoverPosition::NearDataPoint {
-                plot_name,
-                position,
-                ..
-            } => (*plot_name, *position),
-            egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
-        };
-        let head = if name.is_empty() {
-            String::new()
-        } else {
-            format!("{name}\n")
-        };
+        let (head, p) = super::axis::hover_head(hover);
         Some(format!(
             "{head}{tx} = {:.5}\n{ty} = {:.5}",
             real(sx, p.x),

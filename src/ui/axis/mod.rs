@@ -13,7 +13,7 @@ use std::ops::RangeInclusive;
 use std::rc::Rc;
 
 use egui::Ui;
-use egui_plot::{AxisHints, GridInput, GridMark, Plot};
+use egui_plot::{AxisHints, GridInput, GridMark, HoverPosition, Plot, PlotPoint};
 
 #[cfg(test)]
 mod tests;
@@ -186,4 +186,19 @@ fn spacer(scale: Scale, dir: Direction, metrics: TextMetrics) -> (Spacer, Format
             .unwrap_or_default()
     };
     (Box::new(spacer), Box::new(format))
+}
+
+/// The head of a plot's hover readout and where the pointer is (plot units): the series'
+/// name and a line break near a named data point, nothing elsewhere.
+pub fn hover_head(hover: &HoverPosition<'_>) -> (String, PlotPoint) {
+    match hover {
+        HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } if !plot_name.is_empty() => (format!("{plot_name}\n"), *position),
+        HoverPosition::NearDataPoint { position, .. } | HoverPosition::Elsewhere { position } => {
+            (String::new(), *position)
+        }
+    }
 }

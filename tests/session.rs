@@ -777,3 +777,35 @@ fn a_command_has_its_own_readouts() {
     let late = s.bench_mut().tracking().cloned().expect("tracking late");
     assert_ne!(early, late, "the readouts follow the run");
 }
+
+/// Contract: a drag's ghosts stay while the scenario is varied (a slider, a typed value)
+/// and are forgotten when another scenario is shown (a preset, a link).
+#[test]
+fn a_new_scenario_forgets_the_ghosts() {
+    let base = Settings::default();
+    let drag = |s: &mut Session| {
+        s.bench_mut().set_dragging(true);
+        for i in 1..=3 {
+            s.set_settings(Settings {
+                x0: base.x0 * (1.0 + 0.1 * f64::from(i)),
+                ..base
+            });
+        }
+        s.bench_mut().set_dragging(false);
+        assert_eq!(s.bench().ghosts().len(), 3, "the drag's runs replaced");
+    };
+    let mut s = Session::new(base);
+    drag(&mut s);
+    s.set_settings(Settings {
+        h: 2.0 * base.h,
+        ..base
+    });
+    assert_eq!(s.bench().ghosts().len(), 3, "a typed value keeps them");
+    let preset = presets::all()[1].settings;
+    s.load_preset(preset);
+    assert!(s.bench().ghosts().is_empty(), "a preset forgets them");
+    assert_eq!(*s.bench().settings(), preset);
+    drag(&mut s);
+    s.open_link("order=2&h=1e-5&v=0&x0=1e-4");
+    assert!(s.bench().ghosts().is_empty(), "a link forgets them");
+}

@@ -105,9 +105,12 @@ impl Bench {
         }
     }
 
-    /// Shows `settings` afresh: the run restarted in the mode `prefs` say, its play state
-    /// kept; no ghost is left.
+    /// Shows `settings` afresh, a new scenario (a link, a preset, a point of a map): the
+    /// run restarted in the mode `prefs` say, its play state kept; the last drag's ghosts
+    /// are forgotten (they were variations of another scenario, and drawn at the new
+    /// one's scale they would only mislead), and no new ghost is left.
     pub(super) fn load(&mut self, settings: Settings, prefs: &Prefs) {
+        self.ghosts.clear();
         self.settings = settings;
         self.follow_settings(prefs, true);
     }

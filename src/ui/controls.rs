@@ -86,10 +86,11 @@ pub fn x0_span(h: f64) -> f64 {
     (80.0 * h * 1e6).max(200.0)
 }
 
-/// Draws the controls and edits `s` in place.
-pub fn show(ui: &mut Ui, s: &mut Settings) {
+/// Draws the controls and edits `s` in place; true if a preset was chosen (a new
+/// scenario rather than a variation of the one shown).
+pub fn show(ui: &mut Ui, s: &mut Settings) -> bool {
     ui.heading("Scenario");
-    preset_menu(ui, s);
+    let preset = preset_menu(ui, s);
     scenario_editor(ui, s);
 
     ui.separator();
@@ -117,6 +118,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings) {
     {
         *s = Settings::default();
     }
+    preset
 }
 
 /// The model order, h, v, x0 and the initial backlash.
@@ -355,8 +357,10 @@ fn integration_editor(ui: &mut Ui, s: &mut Settings) {
     );
 }
 
-fn preset_menu(ui: &mut Ui, s: &mut Settings) {
+/// The preset menu; true if a preset was chosen.
+fn preset_menu(ui: &mut Ui, s: &mut Settings) -> bool {
     let all = presets::all();
+    let mut chosen = false;
     let current = all.iter().find(|p| p.settings == *s).map(|p| p.name);
     let combo = ComboBox::from_label("Preset")
         .selected_text(current.unwrap_or("(custom)"))
@@ -370,6 +374,7 @@ fn preset_menu(ui: &mut Ui, s: &mut Settings) {
                 super::hook::note_rect(ui.ctx(), &format!("preset {}", p.name), item.rect);
                 if item.clicked() {
                     *s = p.settings;
+                    chosen = true;
                 }
             }
         })
@@ -379,6 +384,7 @@ fn preset_menu(ui: &mut Ui, s: &mut Settings) {
     if let Some(p) = all.iter().find(|p| p.settings == *s) {
         ui.label(egui::RichText::new(p.description).small().weak());
     }
+    chosen
 }
 
 fn plant_editor(ui: &mut Ui, s: &mut Settings) {

@@ -346,7 +346,6 @@ fn paint_ghosts(
     ghosts: &[Curve<'_>],
 ) {
     let q_norm = f64::from(GHOST_CELL) / (3f64.sqrt() * f64::from(f.scale) * f.options.camera.zoom);
-    let want = [0, 1, 2].map(|k| q_norm * f.bounds.half_extent(k));
     cache.align(ghosts.iter().map(|g| g.samples));
     let n = ghosts.len();
     for (i, g) in ghosts.iter().enumerate() {
@@ -356,6 +355,7 @@ fn paint_ghosts(
         let Some(entry) = cache.entry(i, g.samples, &point) else {
             continue;
         };
+        let want = ghost_voxels(q_norm, f.bounds, entry.bounds);
         let thinned = entry.thinned(g.samples, want, point);
         let tail = thinned.tail();
         let mut cov = Coverage::new(f.rect, GHOST_CELL);
@@ -366,6 +366,23 @@ fn paint_ghosts(
         }
     }
 }
+
+/// A ghost's level of detail: its voxels (SI per axis) are the traces' (`q_norm` of the
+/// view's half extents), or, for a ghost larger than [`GHOST_REACH`] times the view, those
+/// that cover the ghost's own extent with as many voxels as that reach would: a ghost
+/// 1,000× the view (a drag that went far) is thinned as coarsely as one 4× it, not with
+/// the millions of voxels the view's own resolution would mark over it. Its part inside
+/// the view is drawn coarser then, a faint line of context.
+fn ghost_voxels(q_norm: f64, view: &Bounds, ghost: Option<Bounds>) -> [f64; 3] {
+    [0, 1, 2].map(|k| {
+        let own = ghost.map_or(0.0, |g| g.half_extent(k) / GHOST_REACH);
+        q_norm * view.half_extent(k).max(own)
+    })
+}
+
+/// How much larger than the view (per axis) a ghost is thinned at the view's own
+/// resolution: see [`ghost_voxels`].
+const GHOST_REACH: f64 = 4.0;
 
 /// The live point and the cursor's marker (a ring, grabbable).
 fn paint_markers(

@@ -3,30 +3,69 @@
 # doctests); the core's tests again on wasm32 in headless Chromium; the release web build
 # (installing trunk and wasm-bindgen-cli when missing) and its checks; and the browser
 # end-to-end tests of that page. Installs Chromium, chromedriver and playwright when they
-# are missing. Ends with the line "N passed, N failed".
+# are missing. Prints how long each stage took and ends with the line "N passed, N failed".
+#
+#   ./scripts/test.sh          the full run (the README's test command)
+#   ./scripts/test.sh --long   the full run and the long browser test (a five-minute
+#                              session of random use whose memory must stay flat): CI
+#   ./scripts/test.sh --quick  the Rust tests and a smoke test of an unoptimised page
+#                              (scripts/build-web.sh --quick): a few minutes, for a
+#                              change in progress; the full run still decides
 set -uo pipefail
 cd "$(dirname "$0")/.."
+set_=full
+case "${1:-}" in
+    "") ;;
+    --quick) set_=quick ;;
+    --long) set_=long ;;
+    *) echo "usage: $0 [--quick | --long]" >&2; exit 2 ;;
+esac
 log=$(mktemp)
+times=$(mktemp)
 status=0
+stage_start=$(date +%s)
+stage() { # the stage that just ended
+    local now
+    now=$(date +%s)
+    printf '  %-22s %5d s\n' "$1" $((now - stage_start)) >> "$times"
+    stage_start=$now
+}
+fail() { # a stage that failed before any test could report
+    echo "test $1 ... FAILED" | tee -a "$log"
+    echo "test result: FAILED. 0 passed; 1 failed" | tee -a "$log"
+    status=1
+}
 
 cargo test 2>&1 | tee "$log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+stage "Rust tests"
 
-./scripts/test-wasm.sh 2>&1 | tee -a "$log"
-if [ "${PIPESTATUS[0]}" -ne 0 ]; then
-    status=1
-    grep -q '^test result: FAILED' "$log" || echo "test result: FAILED. 0 passed; 1 failed" | tee -a "$log"
-fi
-
-if ./scripts/build-web.sh 2>&1 | tee -a "$log"; then
-    python3 scripts/check_dist.py dist 2>&1 | tee -a "$log"
-    [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
-    ./scripts/test-e2e.sh 2>&1 | tee -a "$log"
-    [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+if [ "$set_" = quick ]; then
+    if ./scripts/build-web.sh --quick 2>&1 | tee -a "$log"; then
+        stage "quick web build"
+        HYDROSERVO_E2E_SET=quick ./scripts/test-e2e.sh 2>&1 | tee -a "$log"
+        [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+        stage "browser smoke tests"
+    else
+        fail web::quick_build
+    fi
 else
-    echo "test web::release_build ... FAILED" | tee -a "$log"
-    echo "test result: FAILED. 0 passed; 1 failed" | tee -a "$log"
-    status=1
+    ./scripts/test-wasm.sh 2>&1 | tee -a "$log"
+    if [ "${PIPESTATUS[0]}" -ne 0 ]; then
+        status=1
+        grep -q '^test result: FAILED' "$log" || echo "test result: FAILED. 0 passed; 1 failed" | tee -a "$log"
+    fi
+    stage "wasm32 tests"
+    if ./scripts/build-web.sh 2>&1 | tee -a "$log"; then
+        stage "release web build"
+        python3 scripts/check_dist.py dist 2>&1 | tee -a "$log"
+        [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+        HYDROSERVO_E2E_SET=$set_ ./scripts/test-e2e.sh 2>&1 | tee -a "$log"
+        [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+        stage "browser tests"
+    else
+        fail web::release_build
+    fi
 fi
 
 passed=$(grep -E '^test result:' "$log" | sed -E 's/.* ([0-9]+) passed.*/\1/' | awk '{s+=$1} END {print s+0}')
@@ -34,6 +73,8 @@ failed=$(grep -E '^test result:' "$log" | sed -E 's/.* ([0-9]+) failed.*/\1/' | 
 if [ "$status" -ne 0 ] && [ "$failed" -eq 0 ]; then
     failed=1 # a build failed before any test could report
 fi
-rm -f "$log"
+echo "time by stage ($set_ run):"
+cat "$times"
+rm -f "$log" "$times"
 echo "$passed passed, $failed failed"
 exit "$status"

@@ -11,6 +11,7 @@ fn main() -> eframe::Result {
             .with_min_inner_size([360.0, 400.0]),
         ..Default::default()
     };
+    hydroservo::ui::install_crash_notice();
     eframe::run_native(
         "hydroservo",
         options,
@@ -35,7 +36,11 @@ fn main() {
             log::error!("hydroservo: the page has no canvas #the_canvas_id");
             return;
         };
-        let result = eframe::WebRunner::new()
+        // eframe's runner installs its panic hook (the console, the runner stopped); the
+        // app's crash notice goes after it.
+        let runner = eframe::WebRunner::new();
+        hydroservo::ui::install_crash_notice();
+        let result = runner
             .start(
                 canvas,
                 eframe::WebOptions::default(),

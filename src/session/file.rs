@@ -29,6 +29,28 @@ impl FileKind {
         });
         if record { Self::Record } else { Self::Scenes }
     }
+
+    /// The most bytes a file of this kind may have: a record of
+    /// [`crate::sim::fit::MAX_SAMPLES`] rows of two long numbers fits in 64 MiB, a scene
+    /// file of [`super::scene::MAX_SCENES`] scenes of the longest texts in 8 MiB. A larger
+    /// file is refused before it is read, so that a mistaken drop (a video, a disk image)
+    /// cannot exhaust the page's memory.
+    pub fn max_bytes(self) -> u64 {
+        match self {
+            Self::Record => 64 << 20,
+            Self::Scenes => 8 << 20,
+        }
+    }
+
+    /// `Ok` if a file of `bytes` may be read as this kind, else why not.
+    pub fn check_size(self, bytes: u64) -> Result<(), ReadError> {
+        let limit = self.max_bytes();
+        if bytes > limit {
+            Err(ReadError::TooLarge { bytes, limit })
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// A file that arrived: its name, what it is for, and its bytes or why they could not be
@@ -49,9 +71,22 @@ pub enum ReadError {
     /// The system or the browser could not read it (their words).
     #[error("it could not be read ({0})")]
     Unreadable(String),
-    /// Its bytes are not UTF-8 text.
-    #[error("it is not UTF-8 text")]
+    /// Its bytes are not text (UTF-8, or UTF-16 with a byte-order mark).
+    #[error("it is not UTF-8 or UTF-16 text")]
     NotText,
+    /// It is larger than a file of its kind may be ([`FileKind::max_bytes`]).
+    #[error("it is {} MB, more than the {} MB a file of this kind may be", mb(*bytes), mb(*limit))]
+    TooLarge {
+        /// Its size.
+        bytes: u64,
+        /// The most its kind may have.
+        limit: u64,
+    },
+}
+
+/// Bytes in MB (10^6), to one decimal.
+fn mb(bytes: u64) -> String {
+    format!("{:.1}", bytes as f64 / 1e6)
 }
 
 /// Why a record was not loaded (what was loaded before stays).
@@ -86,9 +121,14 @@ pub enum Received {
 }
 
 impl Arrived {
-    /// The contents as text, for a scene file.
+    /// The contents as text, for a scene file: UTF-8, or UTF-16 with a byte-order mark
+    /// ([`crate::sim::fit::decode_text`]).
     pub fn text(self) -> Result<String, ReadError> {
-        String::from_utf8(self.contents?).map_err(|_| ReadError::NotText)
+        let bytes = self.contents?;
+        self.kind.check_size(bytes.len() as u64)?;
+        crate::sim::fit::decode_text(&bytes)
+            .map(std::borrow::Cow::into_owned)
+            .map_err(|_| ReadError::NotText)
     }
 }
 
@@ -119,7 +159,29 @@ mod tests {
             contents,
         };
         assert_eq!(file(Ok(b"{}".to_vec())).text(), Ok("{}".to_owned()));
-        assert_eq!(file(Ok(vec![0xff, 0xfe])).text(), Err(ReadError::NotText));
+        assert_eq!(file(Ok(vec![0xc3, 0x28])).text(), Err(ReadError::NotText));
+        assert_eq!(
+            file(Ok(vec![0xff, 0xfe, 0x7b])).text(),
+            Err(ReadError::NotText)
+        );
+        let utf16: Vec<u8> = [0xfeff_u16, u16::from(b'{'), 0xb5, u16::from(b'}')]
+            .iter()
+            .flat_map(|u| u.to_le_bytes())
+            .collect();
+        assert_eq!(file(Ok(utf16)).text(), Ok("{\u{b5}}".to_owned()));
+        assert_eq!(
+            file(Ok(b"\xef\xbb\xbf{}".to_vec())).text(),
+            Ok("{}".to_owned())
+        );
+        let limit = FileKind::Scenes.max_bytes();
+        assert_eq!(FileKind::Scenes.check_size(limit), Ok(()));
+        assert_eq!(
+            FileKind::Scenes
+                .check_size(3 * limit)
+                .unwrap_err()
+                .to_string(),
+            "it is 25.2 MB, more than the 8.4 MB a file of this kind may be"
+        );
         let e = file(Err(ReadError::Unreadable("permission denied".into())))
             .text()
             .unwrap_err();

@@ -59,6 +59,17 @@ pub struct Report {
     pub command: Option<CommandReport>,
     /// A sine command's steady response so far, read off the run shown.
     pub response: Option<ResponseReport>,
+    /// The lecturer's scenes: the lecture's title and each scene's.
+    pub lecture: LectureReport,
+}
+
+/// The lecturer's scenes, by title.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LectureReport {
+    /// The lecture's title.
+    pub title: String,
+    /// The scenes' titles, in order.
+    pub scenes: Vec<String>,
 }
 
 /// The command, SI units; the values its kind has, the others `None`.
@@ -320,6 +331,15 @@ impl Report {
             fit: FitReport::of(&view.analysis().fit),
             command: CommandReport::of(bench.settings().command),
             response,
+            lecture: LectureReport {
+                title: teaching.lecture().title.clone(),
+                scenes: teaching
+                    .lecture()
+                    .scenes
+                    .iter()
+                    .map(|sc| sc.title.clone())
+                    .collect(),
+            },
         }
     }
 }

@@ -189,6 +189,12 @@ impl Session {
         self.bench.set_settings(settings, self.view.prefs());
     }
 
+    /// Shows a preset's settings: a new scenario, so the last drag's ghosts are forgotten
+    /// (a typed value or a slider keeps them: a variation of the scenario shown).
+    pub fn load_preset(&mut self, settings: Settings) {
+        self.bench.load(settings, self.view.prefs());
+    }
+
     /// Changes the view preferences; a change of mode restarts the run in that mode.
     pub fn set_prefs(&mut self, prefs: Prefs) {
         let mode_changed = prefs.mode != self.view.prefs().mode;
@@ -267,6 +273,11 @@ impl Session {
     /// to the Fit to data view (which shows it, or says why it was refused), a scene file
     /// becomes the lecture. Says what became of it.
     pub fn receive(&mut self, file: Arrived) -> Received {
+        let contents = file.contents.and_then(|bytes| {
+            file.kind.check_size(bytes.len() as u64)?;
+            Ok(bytes)
+        });
+        let file = Arrived { contents, ..file };
         match file.kind {
             FileKind::Record => Received::Record(match file.contents {
                 Ok(bytes) => self.load_record(&file.name, &bytes),

@@ -7,7 +7,7 @@ use super::export::{self, Note};
 use super::hook::{self, PageReport, Telemetry};
 use super::keys::{self, KeyAction};
 use super::scenes::{self, ScenesUi};
-use super::{bars, controls, files, phase, plots, teach, theme, web};
+use super::{bars, controls, crash, files, phase, plots, teach, theme, web};
 use crate::session::file::Received;
 use crate::session::{Prefs, Session, Settings, Stored, Tab};
 
@@ -37,6 +37,8 @@ pub struct App {
     telemetry: Telemetry,
     /// When the address bar follows the link (web).
     link_writer: web::LinkWriter,
+    /// When the settings and scenes are saved as they change.
+    autosave: crash::Autosave,
 }
 
 impl App {
@@ -51,7 +53,11 @@ impl App {
             .and_then(|s| s.get_string(STORAGE_KEY))
             .and_then(|text| serde_json::from_str(&text).ok())
             .unwrap_or_default();
-        Self::with_session(Session::restore(stored, web::page_link().as_deref()))
+        let mut app = Self::with_session(Session::restore(stored, web::page_link().as_deref()));
+        if let Ok(text) = serde_json::to_string(&app.session.stored()) {
+            app.autosave.saved(text);
+        }
+        app
     }
 
     /// An app with these settings and the default view preferences, not tied to any
@@ -72,6 +78,7 @@ impl App {
             export_note: Note::default(),
             telemetry: Telemetry::default(),
             link_writer: web::LinkWriter::default(),
+            autosave: crash::Autosave::default(),
         }
     }
 
@@ -87,7 +94,10 @@ impl App {
 
     /// What the app shows now, for the test hook.
     pub fn report(&mut self, ctx: &egui::Context) -> PageReport {
-        PageReport::of(&mut self.session, &self.telemetry, ctx)
+        PageReport {
+            scenes_message: self.scenes.message().cloned(),
+            ..PageReport::of(&mut self.session, &self.telemetry, ctx)
+        }
     }
 
     /// The central area: the tab bar, then the tab (or, while a lesson's question is
@@ -156,8 +166,11 @@ impl App {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let mut settings = *self.session.bench().settings();
-                    controls::show(ui, &mut settings);
-                    self.session.set_settings(settings);
+                    if controls::show(ui, &mut settings) {
+                        self.session.load_preset(settings);
+                    } else {
+                        self.session.set_settings(settings);
+                    }
                     // The readouts would give a lesson's answer away before it is asked.
                     if self.session.view().panels().readouts
                         && !self.session.teaching().outcome_hidden()
@@ -219,11 +232,13 @@ impl App {
     /// Keeps the page's address bar on the current link (web), at a bounded rate
     /// ([`web::LinkWriter`]).
     fn sync_link(&mut self, ctx: &egui::Context) {
+        let link = self.session.link();
+        crash::remember_link(&link);
         let Some(now) = web::now_ms() else {
             return;
         };
         let dragging = ctx.dragged_id().is_some();
-        match self.link_writer.next(self.session.link(), now, dragging) {
+        match self.link_writer.next(link, now, dragging) {
             web::LinkWrite::Nothing => {}
             web::LinkWrite::Now(link) => web::set_page_link(&link),
             web::LinkWrite::After(ms) => {
@@ -231,10 +246,28 @@ impl App {
             }
         }
     }
+
+    /// Saves the settings and scenes when they have changed (see [`crash::Autosave`]), so
+    /// that a crash or a closed tab loses nothing.
+    fn autosave(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
+        let Some(storage) = frame.storage_mut() else {
+            return;
+        };
+        let (now, dragging) = (ctx.input(|i| i.time), ctx.dragged_id().is_some());
+        let session = &self.session;
+        let due = self.autosave.due(now, dragging, || {
+            serde_json::to_string(&session.stored()).ok()
+        });
+        if let Some(text) = due {
+            storage.set_string(STORAGE_KEY, text);
+            storage.flush();
+        }
+    }
 }
 
 impl eframe::App for App {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
+        crash::panic_if_requested();
         self.telemetry.frame_started();
         self.telemetry.frame_cost(frame.info().cpu_usage);
         for action in keys::pressed(ctx) {
@@ -246,7 +279,7 @@ impl eframe::App for App {
         }
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let prefs = *self.session.view().prefs();
         theme::apply_look(ui.ctx(), &mut self.look, prefs.projector, prefs.scale);
         egui::Panel::top("top_bar").show(ui, |ui| {
@@ -281,6 +314,7 @@ impl eframe::App for App {
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
         keys::help_window(&ctx, &mut self.toggles.help);
         self.sync_link(ui.ctx());
+        self.autosave(ui.ctx(), frame);
         self.telemetry.frame_laid_out();
         if cfg!(target_arch = "wasm32") {
             let start = web::now_ms();

@@ -42,7 +42,11 @@ pub fn take_dropped(ctx: &egui::Context) {
         let kind = FileKind::of_name(&name);
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let contents = f.bytes().map_err(ReadError::Unreadable);
+            // A file too large for its kind is not read (see FileKind::max_bytes).
+            let size = std::fs::metadata(f.path()).map_or(0, |m| m.len());
+            let contents = kind
+                .check_size(size)
+                .and_then(|()| f.bytes().map_err(ReadError::Unreadable));
             inbox.lock().push(Arrived {
                 name,
                 kind,
@@ -52,8 +56,12 @@ pub fn take_dropped(ctx: &egui::Context) {
         #[cfg(target_arch = "wasm32")]
         {
             let (inbox, ctx) = (inbox.clone(), ctx.clone());
+            let size = f.web_file().map_or(0.0, |w| w.size()) as u64;
             wasm_bindgen_futures::spawn_local(async move {
-                let contents = f.bytes_async().await.map_err(ReadError::Unreadable);
+                let contents = match kind.check_size(size) {
+                    Ok(()) => f.bytes_async().await.map_err(ReadError::Unreadable),
+                    Err(e) => Err(e),
+                };
                 inbox.lock().push(Arrived {
                     name,
                     kind,
@@ -98,7 +106,10 @@ pub fn choose(ctx: &egui::Context, kind: FileKind) {
                 || "the file".to_owned(),
                 |n| n.to_string_lossy().into_owned(),
             );
-            let contents = std::fs::read(&path).map_err(|e| ReadError::Unreadable(e.to_string()));
+            let size = std::fs::metadata(&path).map_or(0, |m| m.len());
+            let contents = kind.check_size(size).and_then(|()| {
+                std::fs::read(&path).map_err(|e| ReadError::Unreadable(e.to_string()))
+            });
             inbox(ctx).lock().push(Arrived {
                 name,
                 kind,
@@ -116,11 +127,11 @@ pub fn choose(ctx: &egui::Context, kind: FileKind) {
         let accept: Vec<String> = endings.iter().map(|e| format!(".{e}")).collect();
         let accept = format!("{},{mime}", accept.join(","));
         let (inbox, ctx) = (inbox(ctx), ctx.clone());
-        super::web::choose_file(&accept, move |name, bytes| {
+        super::web::choose_file(&accept, kind, move |name, contents| {
             inbox.lock().push(Arrived {
                 name,
                 kind,
-                contents: bytes.map_err(ReadError::Unreadable),
+                contents,
             });
             ctx.request_repaint();
         });

@@ -54,6 +54,9 @@ pub struct PageReport {
     /// The size of the WebAssembly memory (bytes): its high-water mark, since a wasm
     /// memory only grows. `None` natively.
     pub wasm_memory_bytes: Option<u64>,
+    /// What the scenes dialog last said (an import, a copy, an export): whether it is an
+    /// error, and its words.
+    pub scenes_message: Option<(bool, String)>,
 }
 
 /// Frame CPU times (ms) over the last 120 frames (`FRAME_WINDOW`).
@@ -254,6 +257,7 @@ impl PageReport {
             app_ms: FrameTimes::of(telemetry.app_ms.iter().copied()),
             hook_ms: FrameTimes::of(telemetry.hook_ms.iter().copied()),
             wasm_memory_bytes: wasm_memory_bytes(),
+            scenes_message: None,
         }
     }
 }
@@ -297,6 +301,19 @@ pub fn report_json() -> String {
             .unwrap_or_else(|e| format!("{{\"frames\":0,\"error\":{:?}}}", e.to_string())),
         None => "{\"frames\":0}".to_owned(),
     })
+}
+
+/// `hydroservo.panicForTest()`: makes the next frame panic, to test the crash notice;
+/// true if it will. Only a page served from the loopback address (the browser tests')
+/// honours it: elsewhere it does nothing and returns false.
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen::prelude::wasm_bindgen(js_name = panicForTest)]
+pub fn panic_for_test() -> bool {
+    let local = super::crash::served_locally();
+    if local {
+        super::crash::request_panic();
+    }
+    local
 }
 
 /// `window.hydroservo.speed(budget)`: the core's speed cases ([`crate::sim::speed`]) timed

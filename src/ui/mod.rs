@@ -28,6 +28,7 @@ mod axis;
 mod bars;
 mod clip;
 mod controls;
+mod crash;
 mod export;
 mod files;
 mod hook;
@@ -43,6 +44,7 @@ mod theme;
 mod web;
 
 pub use app::App;
+pub use crash::install as install_crash_notice;
 pub use export::{Note, png_bytes};
 pub use hook::{FrameTimes, PageReport, PlotFrame};
 pub use keys::{SHORTCUTS, Shortcut};

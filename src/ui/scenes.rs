@@ -25,6 +25,11 @@ pub struct ScenesUi {
 }
 
 impl ScenesUi {
+    /// The outcome of the last import, copy or export: whether it is an error, its words.
+    pub fn message(&self) -> Option<&(bool, String)> {
+        self.message.as_ref()
+    }
+
     /// Says the outcome of an action in the window.
     fn say(&mut self, error: bool, text: impl Into<String>) {
         self.message = Some((error, text.into()));

@@ -181,9 +181,15 @@ pub fn toggle_fullscreen(ctx: &egui::Context) {
 
 /// Opens the browser's file chooser for one file matching `accept` (an `accept`
 /// attribute: extensions and MIME types); once the user has chosen one and the browser has
-/// read it, calls `done` with its name and bytes. Nothing happens if the user cancels.
+/// read it, calls `done` with its name and bytes (a file too large for `kind` unread,
+/// refused). Nothing happens if the user cancels.
 #[cfg(target_arch = "wasm32")]
-pub fn choose_file(accept: &str, done: impl FnOnce(String, Result<Vec<u8>, String>) + 'static) {
+pub fn choose_file(
+    accept: &str,
+    kind: crate::session::file::FileKind,
+    done: impl FnOnce(String, Result<Vec<u8>, crate::session::file::ReadError>) + 'static,
+) {
+    use crate::session::file::ReadError;
     use wasm_bindgen::JsCast as _;
     let Some(doc) = web_sys::window().and_then(|w| w.document()) else {
         return;
@@ -204,11 +210,16 @@ pub fn choose_file(accept: &str, done: impl FnOnce(String, Result<Vec<u8>, Strin
             return;
         };
         let name = file.name();
+        // A file too large for its kind is not read (see FileKind::max_bytes).
+        if let Err(e) = kind.check_size(file.size() as u64) {
+            done(name, Err(e));
+            return;
+        }
         wasm_bindgen_futures::spawn_local(async move {
             let bytes = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
                 .await
                 .map(|buf| js_sys::Uint8Array::new(&buf).to_vec())
-                .map_err(|e| format!("{e:?}"));
+                .map_err(|e| ReadError::Unreadable(format!("{e:?}")));
             done(name, bytes);
         });
     });

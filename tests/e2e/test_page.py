@@ -188,13 +188,15 @@ def centre(rect):
 def test(name):
     def wrap(f):
         def run(*a):
+            start = time.monotonic()
             try:
                 f(*a)
                 results.append(True)
-                print(f"test e2e::{name} ... ok", flush=True)
+                print(f"test e2e::{name} ... ok ({time.monotonic() - start:.1f} s)", flush=True)
             except Exception as e:  # noqa: BLE001 - a failed test, reported
                 results.append(False)
-                print(f"test e2e::{name} ... FAILED\n    {e}", flush=True)
+                print(f"test e2e::{name} ... FAILED ({time.monotonic() - start:.1f} s)\n    {e}",
+                      flush=True)
                 traceback.print_exc(limit=3)
         run.test_name = name
         return run
@@ -786,6 +788,209 @@ def fit_in_page(browser, server):
         check(not p.errors, f"console errors {p.errors}")
 
 
+# A file dropped on the canvas, as the browser delivers one: made in the page from a spec
+# (so that large files need not cross from Python): "text" (a string), "b64" (bytes),
+# "repeat" (a string n times), "utf16" (a string as UTF-16 LE with its byte-order mark),
+# "rows" (n rows of a release record in t_s,x_m).
+DROP_JS = """([name, kind, a, n]) => {
+    let body;
+    if (kind === "text") body = [a];
+    else if (kind === "b64") body = [Uint8Array.from(atob(a), (c) => c.charCodeAt(0))];
+    else if (kind === "repeat") body = [a.repeat(n)];
+    else if (kind === "utf16") {
+        const u = new Uint16Array(a.length + 1);
+        u[0] = 0xfeff;
+        for (let i = 0; i < a.length; i++) u[i + 1] = a.charCodeAt(i);
+        body = [u];
+    } else if (kind === "rows") {
+        const lines = ["t_s,x_m"];
+        for (let i = 0; i < n; i++) {
+            const t = i * 2e-5;
+            lines.push(`${t},${(1e-4 * Math.exp(-t / 0.01) * Math.cos(2000 * t)).toExponential(9)}`);
+        }
+        body = [lines.join("\\n") + "\\n"];
+    }
+    const dt = new DataTransfer();
+    dt.items.add(new File(body, name));
+    const canvas = document.querySelector("canvas");
+    for (const type of ["dragenter", "dragover", "drop"]) {
+        canvas.dispatchEvent(new DragEvent(type, {dataTransfer: dt, bubbles: true, cancelable: true}));
+    }
+}"""
+
+
+def drop(p, name, kind, a="", n=0):
+    p.page.evaluate(DROP_JS, [name, kind, a, n])
+
+
+def scene_file(titles, crlf=False):
+    text = json.dumps({"format": "hydroservo-scenes/1", "id": "lecture", "title": "Fuzz lecture",
+                       "scenes": [{"title": t, "caption": f"The scene {t}.",
+                                   "link": "order=3&h=2e-5&v=0.01&x0=1e-4"} for t in titles]},
+                      indent=2)
+    return text.replace("\n", "\r\n") if crlf else text
+
+
+@test("a_panic_shows_a_notice_and_loses_nothing")
+def crash_notice(browser, server):
+    """Issue 28: a panic while running (made by the test hook, which only a page served
+    from the loopback address honours) shows a notice over the canvas in words, with the
+    link of the scenario that was open and a reload button; the settings and the scenes,
+    saved as they changed, are there again after the reload."""
+    with Page(browser, server.url("order=3&h=2e-5&v=0.01&x0=1e-4")) as p:
+        r = p.started()
+        rect = r["widgets"]["Backlash h (µm)"]
+        y = (rect[1] + rect[3]) / 2
+        p.drag((rect[0] + 25, y), (rect[0] + 60, y))
+        p.wait(lambda q: q["scenario"]["h"] != 2e-5, "h to change")
+        # Then the scenes (their dialog opens over the controls).
+        drop(p, "lecture.json", "text", scene_file(["First look", "Second look"]))
+        r = p.wait(lambda q: q["lecture"]["scenes"] == ["First look", "Second look"], "the scenes")
+        link = r["link"]
+        time.sleep(1.0)  # the store follows within AUTOSAVE_S (0.5 s)
+        stored = p.page.evaluate("() => localStorage.getItem('hydroservo')")
+        check(stored and "Second look" in stored, f"the store: {str(stored)[:200]}")
+        check(p.page.evaluate("() => hydroservo.panicForTest()") is True, "the hook refused")
+        p.page.wait_for_selector("#crash", timeout=10000)
+        text = p.page.inner_text("#crash")
+        check("stopped" in text and "Reload" in text, f"the notice says: {text[:300]}")
+        check(p.page.get_attribute("#crash", "role") == "alertdialog", "the notice's role")
+        href = p.page.get_attribute("#crash_link", "href")
+        check(href.endswith("#" + link), f"the notice's link {href}, the app's {link}")
+        message = p.page.text_content("#crash_message")
+        check("panicForTest" in message, f"the message: {message}")
+        frames = p.report()["frames"]
+        time.sleep(0.3)
+        check(p.report()["frames"] == frames, "the app still draws after the panic")
+        p.errors.clear()  # the panic is logged as an error, as it should be
+        p.page.click("#crash_reload")
+        r = p.wait(lambda q: q["frames"] >= 3 and q["lecture"]["scenes"], "the reloaded app")
+        check(r["lecture"]["scenes"] == ["First look", "Second look"], f"scenes {r['lecture']}")
+        check(r["link"] == link, f"link {r['link']} against {link}")
+        check(rel(r["scenario"]["h"], float(dict(urllib.parse.parse_qsl(link))["h"])) < 1e-12,
+              f"scenario {r['scenario']}")
+        check(p.page.query_selector("#crash") is None, "the notice is still there")
+        check(not p.errors, f"console errors after the reload: {p.errors}")
+
+
+@test("hostile_files_are_refused_in_words")
+def hostile_files(browser, server):
+    """Issue 28: malformed scene files and records dropped on the canvas (random bytes,
+    mutated scene files, files too large, deep JSON, 100,000 rows, UTF-16, a BOM, CRLF) and
+    malformed lesson links: each is read or refused in words; none panics, freezes the
+    page or loses what was loaded before."""
+    rng = random.Random(28)
+    good = scene_file(["Kept one", "Kept two"])
+    counts = {"read": 0, "refused": 0}
+    with Page(browser, server.url("order=3&h=2e-5&v=0.01&x0=1e-4")) as p:
+        p.started()
+        drop(p, "base.json", "text", good)
+        p.wait(lambda q: q["lecture"]["scenes"] == ["Kept one", "Kept two"], "the lecture")
+        drop(p, "base.csv", "rows", n=2000)
+        p.wait(lambda q: q["fit"]["record"] and q["fit"]["record"][0] == "base.csv", "the record")
+        scenes, record = ["Kept one", "Kept two"], ["base.csv", 2000]
+
+        def outcome(name, is_record, timeout=30.0):
+            """Waits for the app's word on `name`: True read, False refused."""
+            def said(q):
+                if is_record:
+                    rec, refused = q["fit"]["record"], q["fit"]["refused"] or ""
+                    return (rec and rec[0] == name) or name in refused
+                msg = q["scenes_message"]
+                return msg is not None and name in msg[1]
+            q = p.wait(said, f"a word on {name}", timeout=timeout)
+            if is_record:
+                read = q["fit"]["record"][0] == name
+                words = q["fit"]["refused"]
+            else:
+                read = not q["scenes_message"][0]
+                words = q["scenes_message"][1]
+            check(read or (words and len(words) > len(name) + 10), f"{name}: no reason: {words}")
+            return q, read
+
+        def check_kept(q, name):
+            check(q["lecture"]["scenes"] == scenes, f"{name}: the scenes became {q['lecture']}")
+            check(q["fit"]["record"] == record, f"{name}: the record became {q['fit']['record']}")
+            check(p.page.query_selector("#crash") is None, f"{name}: the page panicked")
+            check(not p.errors, f"{name}: console errors {p.errors[:2]}")
+
+        def scene_case(name, kind, a="", n=0, expect=None):
+            nonlocal scenes
+            drop(p, name, kind, a, n)
+            q, read = outcome(name, False)
+            if expect is not None:
+                check(read == expect, f"{name}: read {read}, expected {expect}: "
+                                      f"{q['scenes_message']}")
+            counts["read" if read else "refused"] += 1
+            if read:
+                scenes = q["lecture"]["scenes"]
+            check_kept(q, name)
+
+        def record_case(name, kind, a="", n=0, expect=None, timeout=30.0):
+            nonlocal record
+            drop(p, name, kind, a, n)
+            q, read = outcome(name, True, timeout)
+            if expect is not None:
+                check(read == expect, f"{name}: read {read}, expected {expect}: {q['fit']}")
+            counts["read" if read else "refused"] += 1
+            if read:
+                record = q["fit"]["record"]
+            check_kept(q, name)
+
+        b64 = lambda data: __import__("base64").b64encode(data).decode()  # noqa: E731
+        for i in range(12):
+            size = rng.choice([1, 7, 100, 4096, 65536])
+            scene_case(f"random{i}.json", "b64", b64(rng.randbytes(size)), expect=False)
+            record_case(f"random{i}.csv", "b64", b64(rng.randbytes(size)), expect=False)
+        raw = bytearray(good.encode())
+        for i in range(24):
+            m = bytearray(raw)
+            for _ in range(rng.randint(1, 6)):
+                j = rng.randrange(len(m))
+                m[j] = rng.choice([rng.randrange(256), ord('"'), ord("{"), ord("]"), 0])
+            scene_case(f"mutated{i}.json", "b64", b64(bytes(m)))
+        scene_case("empty.json", "text", "", expect=False)
+        scene_case("truncated.json", "text", good[: len(good) // 2], expect=False)
+        scene_case("deep.json", "repeat", "[", 200000, expect=False)
+        scene_case("deep-object.json", "repeat", '{"a":', 100000, expect=False)
+        scene_case("huge.json", "repeat", " ", 9 << 20, expect=False)
+        scene_case("other-format.json", "text", '{"format": "something-else/1"}', expect=False)
+        scene_case("many.json", "text", scene_file([f"s{i}" for i in range(65)]), expect=False)
+        scene_case("long-title.json", "text", scene_file(["x" * 5000]), expect=False)
+        scene_case("utf16.json", "utf16", scene_file(["UTF-16 one"]), expect=True)
+        scene_case("bom.json", "text", "\ufeff" + scene_file(["BOM one"]), expect=True)
+        scene_case("crlf.json", "text", scene_file(["CRLF one", "CRLF two"], crlf=True),
+                   expect=True)
+        check(scenes == ["CRLF one", "CRLF two"], f"the last lecture read: {scenes}")
+        csv = cli("simulate", "--v", "0.01", "--h", "2e-5", "--x0", "1e-4", "--t-end", "0.01",
+                  "--sample", "2e-5")
+        record_case("rows.csv", "rows", n=100000, expect=True, timeout=60)
+        check(record == ["rows.csv", 100000], f"record {record}")
+        record_case("utf16.csv", "utf16", csv, expect=True)
+        record_case("bom.csv", "text", "\ufeff" + csv, expect=True)
+        record_case("crlf.csv", "text", csv.replace("\n", "\r\n"), expect=True)
+        record_case("nan.csv", "text", "t_s,x_m\n" + "".join(f"{i}e-5,NaN\n" for i in range(50)),
+                    expect=False)
+        record_case("one-line.csv", "repeat", "1,", 3 << 20, expect=False)
+        record_case("huge.csv", "repeat", "0,0\n", 17 << 20, expect=False)
+        record_case("header-only.csv", "text", "t_s,x_m\n", expect=False)
+        print(f"    {counts['read']} files read, {counts['refused']} refused in words; "
+              f"the lecture and the record kept through each refusal")
+        figures["hostile_files"] = counts
+    # Malformed lesson and scene links: each opens a valid scenario with a notice.
+    links = ["lesson=nosuch&step=1", "lesson=backlash&step=999", "lesson=backlash&step=-1",
+             "scenes=!!!notbase64", "scenes=" + "A" * 5000, "lesson=backlash&step=1&h=oops",
+             "%ZZ%", "&&&==&", "x0=1e308&h=-1", "order=3&order=2"]
+    for link in links:
+        with Page(browser, server.url(link)) as p:
+            r = p.started()
+            check(r["scenario"]["order"] in (2, 3), f"{link}: scenario {r['scenario']}")
+            check(r["notice"], f"{link}: no notice")
+            check(not p.errors, f"{link}: console errors {p.errors[:2]}")
+    figures["hostile_links"] = len(links)
+    print(f"    {len(links)} malformed links opened a valid scenario with a notice")
+
+
 @test("works_offline_after_the_first_visit")
 def offline(browser, server):
     with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=1e-4")) as p:
@@ -817,6 +1022,15 @@ def offline(browser, server):
         check(not p.errors, f"console errors: {p.errors}")
 
 
+# The quick set (scripts/test.sh --quick): the page starts, draws, opens a link, takes a
+# drag, equals the CLI, and shows the crash notice. No budget: its page is not optimised.
+QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_its_scenario",
+         "slider_drag_changes_h", "critical_values_equal_the_cli",
+         "a_panic_shows_a_notice_and_loses_nothing"}
+# The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
+LONG = {"memory_is_bounded_over_a_session"}
+
+
 def main():
     check(DIST.joinpath("index.html").exists(), f"{DIST} has no index.html: build the page first")
     server = Server()
@@ -826,13 +1040,23 @@ def main():
             tests = [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
-                     fit_in_page, instant_drag_frame_times, core_speed, session_memory,
-                     offline]  # offline last: it stops the server
+                     fit_in_page, crash_notice, hostile_files, instant_drag_frame_times,
+                     core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts
-            # speed.sh and soak.sh run one each).
+            # speed.sh and soak.sh run one each); else HYDROSERVO_E2E_SET: "full" (all but
+            # LONG), "long" (all) or "quick" (QUICK, on an unoptimised page).
             only = [n for n in os.environ.get("HYDROSERVO_E2E_ONLY", "").split(",") if n]
+            chosen = os.environ.get("HYDROSERVO_E2E_SET", "full")
+            check(chosen in ("full", "long", "quick"), f"HYDROSERVO_E2E_SET={chosen}")
             for t in tests:
-                if not only or getattr(t, "test_name", t.__name__) in only:
+                name = getattr(t, "test_name", t.__name__)
+                if only:
+                    run = name in only
+                elif chosen == "quick":
+                    run = name in QUICK
+                else:
+                    run = chosen == "long" or name not in LONG
+                if run:
                     t(browser, server)
         finally:
             browser.close()

@@ -256,15 +256,43 @@ fn cell(
     Ok(si)
 }
 
+/// A text file's bytes as text: UTF-8, with or without a byte-order mark, or UTF-16 with
+/// one (little- or big-endian, as spreadsheets save "Unicode text"); `Err` with the byte
+/// offset where it stops being text.
+pub fn decode_text(bytes: &[u8]) -> Result<std::borrow::Cow<'_, str>, usize> {
+    let utf16 = |rest: &[u8], unit: fn([u8; 2]) -> u16| {
+        if !rest.len().is_multiple_of(2) {
+            return Err(bytes.len() - 1);
+        }
+        let units = rest.chunks_exact(2).map(|c| unit([c[0], c[1]]));
+        char::decode_utf16(units)
+            .enumerate()
+            .map(|(i, c)| c.map_err(|_| 2 + 2 * i))
+            .collect::<Result<String, usize>>()
+            .map(std::borrow::Cow::Owned)
+    };
+    match bytes {
+        [0xef, 0xbb, 0xbf, rest @ ..] => std::str::from_utf8(rest)
+            .map(std::borrow::Cow::Borrowed)
+            .map_err(|e| 3 + e.valid_up_to()),
+        [0xff, 0xfe, rest @ ..] => utf16(rest, u16::from_le_bytes),
+        [0xfe, 0xff, rest @ ..] => utf16(rest, u16::from_be_bytes),
+        _ => std::str::from_utf8(bytes)
+            .map(std::borrow::Cow::Borrowed)
+            .map_err(|e| e.valid_up_to()),
+    }
+}
+
 impl Measured {
     /// Reads a measured response from the bytes of a CSV file: as [`Self::from_csv`],
-    /// after checking that the bytes are UTF-8 text.
+    /// after reading the bytes as text ([`decode_text`]: UTF-8, or UTF-16 with a
+    /// byte-order mark).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, DataError> {
-        let text = std::str::from_utf8(bytes).map_err(|e| DataError::Format {
-            line: 1 + bytes[..e.valid_up_to()].split(|&b| b == b'\n').count() - 1,
-            reason: "not UTF-8 text (is it a CSV file?)".into(),
+        let text = decode_text(bytes).map_err(|at| DataError::Format {
+            line: bytes[..at.min(bytes.len())].split(|&b| b == b'\n').count(),
+            reason: "not UTF-8 or UTF-16 text (is it a CSV file?)".into(),
         })?;
-        Self::from_csv(text)
+        Self::from_csv(&text)
     }
 
     /// Reads a measured response from CSV text (see the module's documentation).

@@ -39,7 +39,7 @@ mod model;
 mod solve;
 pub mod start;
 
-pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured};
+pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
 pub use solve::{Fitter, Progress, fit};
 pub use start::Features;
 

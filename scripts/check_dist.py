@@ -40,6 +40,15 @@ try:
     check("manifest_icons_are_png", ok)
 except (OSError, ValueError, KeyError) as e:
     check("manifest_valid", False, str(e))
+# The text face the app fetches at its start (src/main.rs): beside the page, preloaded by
+# it, the same bytes as the asset, with its licence, and in the offline cache's list.
+font = dist / "UbuntuLight-hydroservo.ttf"
+asset = Path(__file__).resolve().parent.parent / "assets/fonts/UbuntuLight-hydroservo.ttf"
+check("font_beside_the_page", font.exists() and font.read_bytes() == asset.read_bytes())
+check("font_licence_beside_it", (dist / "UFL.txt").exists())
+check("font_preloaded", 'rel="preload" href="UbuntuLight-hydroservo.ttf"' in html)
+sw = (dist / "sw.js").read_text(encoding="utf-8") if (dist / "sw.js").exists() else ""
+check("font_cached_offline", '"./UbuntuLight-hydroservo.ttf"' in sw)
 check("favicon_linked", re.search(r'rel="icon"[^>]*href="[^"]+\.png"', html) is not None)
 
 passed = sum(results)

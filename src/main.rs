@@ -36,6 +36,22 @@ fn main() {
             log::error!("hydroservo: the page has no canvas #the_canvas_id");
             return;
         };
+        // The text face is a file beside the page (index.html preloads it while the wasm
+        // loads), not in the wasm.
+        let font = match fetch_bytes(hydroservo::ui::TEXT_FONT_FILE).await {
+            Ok(bytes) => bytes,
+            Err(why) => {
+                log::error!("hydroservo could not load its font: {why}");
+                if let Some(loading) = document.get_element_by_id("loading_text") {
+                    loading.set_inner_html(&format!(
+                        "<p>hydroservo could not load its font ({why}). Check the connection \
+                         and reload the page.</p>"
+                    ));
+                }
+                return;
+            }
+        };
+        let fonts = hydroservo::ui::fonts_with(egui::FontData::from_owned(font));
         // eframe's runner installs its panic hook (the console, the runner stopped); the
         // app's crash notice goes after it.
         let runner = eframe::WebRunner::new();
@@ -44,7 +60,7 @@ fn main() {
             .start(
                 canvas,
                 eframe::WebOptions::default(),
-                Box::new(|cc| Ok(Box::new(hydroservo::App::new(cc)))),
+                Box::new(|cc| Ok(Box::new(hydroservo::App::with_fonts(cc, fonts)))),
             )
             .await;
         if let Some(loading) = document.get_element_by_id("loading_text") {
@@ -59,4 +75,26 @@ fn main() {
             }
         }
     });
+}
+
+/// The bytes of the file at `url` (relative to the page), or why not in words.
+#[cfg(target_arch = "wasm32")]
+async fn fetch_bytes(url: &str) -> Result<Vec<u8>, String> {
+    use eframe::wasm_bindgen::JsCast as _;
+    use wasm_bindgen_futures::JsFuture;
+    let words =
+        |e: eframe::wasm_bindgen::JsValue| e.as_string().unwrap_or_else(|| format!("{e:?}"));
+    let window = web_sys::window().ok_or("no window")?;
+    let response: web_sys::Response = JsFuture::from(window.fetch_with_str(url))
+        .await
+        .map_err(words)?
+        .dyn_into()
+        .map_err(words)?;
+    if !response.ok() {
+        return Err(format!("{url}: HTTP {}", response.status()));
+    }
+    let buffer = JsFuture::from(response.array_buffer().map_err(words)?)
+        .await
+        .map_err(words)?;
+    Ok(js_sys::Uint8Array::new(&buffer).to_vec())
 }

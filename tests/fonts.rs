@@ -5,6 +5,8 @@
 //! Contract: within those ranges it has every glyph the original has, each laid out to the
 //! same advance and kerning, so that the app draws exactly what it drew with the whole
 //! font; and it carries the renamed family the Ubuntu Font Licence asks of a modified font.
+//! (Native only: the page's wasm does not carry the face, it fetches the same file.)
+#![cfg(not(target_arch = "wasm32"))]
 
 use egui::epaint::text::{FontData, FontDefinitions, Fonts, TextOptions};
 use egui::{Color32, FontFamily, FontId};

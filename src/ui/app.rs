@@ -45,8 +45,15 @@ impl App {
     /// Starts the app: settings from the page's link (web) if it has one, else from the
     /// last visit, else the defaults. A link that cannot be read in full opens what it
     /// can, with a notice.
+    #[cfg(any(not(target_arch = "wasm32"), test))]
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
-        cc.egui_ctx.set_fonts(theme::fonts());
+        Self::with_fonts(cc, theme::fonts())
+    }
+
+    /// Starts the app as `new` does, with these fonts (the page's: its text face is
+    /// fetched beside it, [`crate::ui::TEXT_FONT_FILE`]).
+    pub fn with_fonts(cc: &eframe::CreationContext<'_>, fonts: egui::FontDefinitions) -> Self {
+        cc.egui_ctx.set_fonts(fonts);
         // JSON (serde_json is here anyway), not eframe's RON, which the page leaves out.
         let stored: Stored = cc
             .storage

@@ -51,4 +51,6 @@ pub use keys::{SHORTCUTS, Shortcut};
 pub use motion::motion_ui;
 pub use phase::{Curve, Drawing, phase_space_ui, projections_ui, view_3d};
 pub use plots::{PlotCache, time_view};
-pub use theme::{PALETTE, TEXT_FONT};
+pub use theme::{PALETTE, TEXT_FONT_FILE, fonts_with};
+#[cfg(any(not(target_arch = "wasm32"), test))]
+pub use theme::{TEXT_FONT, fonts};

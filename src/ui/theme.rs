@@ -43,20 +43,31 @@ pub fn theme_choice(ui: &mut egui::Ui) {
 
 /// The app's one text face: egui's Ubuntu Light without the scripts and tables the app has
 /// no use for (270 KB instead of 362 KB; `scripts/subset-font.sh` makes it and says what
-/// it keeps, `tests/fonts.rs` checks it glyph for glyph against the original).
+/// it keeps, `tests/fonts.rs` checks it glyph for glyph against the original). Built into
+/// the desktop app; the page fetches it beside its wasm ([`TEXT_FONT_FILE`]), which is
+/// 270 KB smaller for it, and keeps it in the browser's cache across releases.
+#[cfg(any(not(target_arch = "wasm32"), test))]
 pub const TEXT_FONT: &[u8] = include_bytes!("../../assets/fonts/UbuntuLight-hydroservo.ttf");
 
-/// The app's fonts: [`TEXT_FONT`] for all text, monospace included, and egui's icons.
-/// egui's monospace font (Hack, 309 KB) is left out to keep the page's wasm under its
-/// 4 MB budget; the app shows no code, and the text face has every glyph the UI uses (the
-/// UI tests fail on a missing glyph).
+/// The text face's file beside the page (index.html copies it there and preloads it).
+pub const TEXT_FONT_FILE: &str = "UbuntuLight-hydroservo.ttf";
+
+/// The app's fonts, with [`TEXT_FONT`].
+#[cfg(any(not(target_arch = "wasm32"), test))]
 pub fn fonts() -> egui::FontDefinitions {
+    fonts_with(egui::FontData::from_static(TEXT_FONT))
+}
+
+/// The app's fonts: `text` (the bytes of [`TEXT_FONT`]) for all text, monospace
+/// included, and egui's icons. egui's monospace font (Hack, 309 KB) is left out to keep
+/// the page's wasm small; the app shows no code, and the text face has every glyph the UI
+/// uses (the UI tests fail on a missing glyph).
+pub fn fonts_with(text: egui::FontData) -> egui::FontDefinitions {
     use egui::epaint::text::{FontData, FontTweak};
     let mut fonts = egui::FontDefinitions::empty();
-    fonts.font_data.insert(
-        "Ubuntu-Light".into(),
-        std::sync::Arc::new(FontData::from_static(TEXT_FONT)),
-    );
+    fonts
+        .font_data
+        .insert("Ubuntu-Light".into(), std::sync::Arc::new(text));
     fonts.font_data.insert(
         "egui-icons".into(),
         std::sync::Arc::new(

@@ -54,8 +54,15 @@ VIEWPORT = {"width": 1280, "height": 800}
 # periods 1.90 ms against 0.63 ms): not taken. 4,300,000 now, again a step for a
 # capability. Issue 28 asks for the page under 4,000,000; the lead is the core in a crate
 # of its own at level 3 with the UI at s (this whole crate at s gives 3,995,137).
+# Issue 28 asked for 4,000,000 again: the text face (270 KB) is now a file beside the page
+# that the app fetches at its start (cached across releases), 4,271,023 -> 4,037,889.
+# Tried beside it: this crate at opt-level 2, 4,034,847 (3 KB); wasm-opt -Oz --converge,
+# 4,034,841 (3 KB, twice the build time); read-fonts, skrifa and harfrust at s instead of
+# z, 4,112,182 (74 KB more, and the first frame no quicker within the noise). The budget
+# is what is reached; the lead for the rest is the core in a crate of its own at level 3
+# with the UI at s (this whole crate at s was 262 KB smaller).
 FIRST_FRAME_BUDGET_MS = 1500.0
-WASM_BUDGET_BYTES = 4_300_000
+WASM_BUDGET_BYTES = 4_045_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
 
@@ -112,12 +119,15 @@ def cli(*args):
 class Page:
     """One fresh browser context (no cache, no stored settings) at one URL."""
 
-    def __init__(self, browser, url, offline_ok=False):
+    def __init__(self, browser, url, offline_ok=False, before=None):
+        """`before(page)`, if given, runs before the page is opened (to route requests)."""
         self.context = browser.new_context(viewport=VIEWPORT, service_workers="allow")
         self.page = self.context.new_page()
         self.errors = []
         self.page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        if before:
+            before(self.page)
         self.page.goto(url)
 
     def report(self):
@@ -240,6 +250,24 @@ def wasm_size(browser, server):
     figures["wasm_gzip"] = gz
     print(f"    {wasm.name}: {len(data)} bytes raw, {gz} gzipped (budget {WASM_BUDGET_BYTES} raw)")
     check(len(data) <= WASM_BUDGET_BYTES, f"{len(data)} bytes")
+
+
+@test("a_missing_font_is_said_in_words")
+def missing_font(browser, server):
+    """The text face is fetched at the start: when it cannot be had, the page says so in
+    place of the loading text (no frozen spinner, no panic)."""
+    def no_font(page):
+        page.route("**/UbuntuLight-hydroservo.ttf", lambda route: route.fulfill(status=404))
+
+    with Page(browser, server.url(), before=no_font) as p:
+        p.page.wait_for_function(
+            "() => (document.getElementById('loading_text') || {}).innerText?.includes('font')",
+            timeout=30000)
+        text = p.page.inner_text("#loading_text")
+        check("could not load its font" in text and "404" in text, f"the page says: {text}")
+        # The console has the 404 and the app's own line; nothing else.
+        others = [e for e in p.errors if "404" not in e and "could not load its font" not in e]
+        check(not others, f"errors: {others}")
 
 
 @test("canvas_is_drawn")
@@ -1037,7 +1065,7 @@ def main():
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
         try:
-            tests = [page_starts, first_frame, wasm_size, canvas_drawn, link_opens, bad_link,
+            tests = [page_starts, first_frame, wasm_size, missing_font, canvas_drawn, link_opens, bad_link,
                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, instant_drag_frame_times,

@@ -258,7 +258,8 @@ fn cell(
 
 /// A text file's bytes as text: UTF-8, with or without a byte-order mark, or UTF-16 with
 /// one (little- or big-endian, as spreadsheets save "Unicode text"); `Err` with the byte
-/// offset where it stops being text.
+/// offset where it stops being text (in UTF-16, of the character that is not one,
+/// counted as if each took two bytes: what the error's line number needs).
 pub fn decode_text(bytes: &[u8]) -> Result<std::borrow::Cow<'_, str>, usize> {
     let utf16 = |rest: &[u8], unit: fn([u8; 2]) -> u16| {
         if !rest.len().is_multiple_of(2) {

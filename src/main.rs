@@ -43,10 +43,10 @@ fn main() {
             Err(why) => {
                 log::error!("hydroservo could not load its font: {why}");
                 if let Some(loading) = document.get_element_by_id("loading_text") {
-                    loading.set_inner_html(&format!(
-                        "<p>hydroservo could not load its font ({why}). Check the connection \
-                         and reload the page.</p>"
-                    ));
+                    loading.set_text_content(Some(&format!(
+                        "hydroservo could not load its font ({why}). Check the connection \
+                         and reload the page."
+                    )));
                 }
                 return;
             }

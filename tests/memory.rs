@@ -104,9 +104,10 @@ fn drag_x0(h: &mut Harness<'_, App>, values: &[f64], last: f64) {
     settle(h);
 }
 
-/// The bytes held after `sequence`, above those of the idle app before it, and the
-/// high-water mark above idle while it ran.
-fn held_by(sequence: impl FnOnce(&mut Harness<'_, App>)) -> (usize, usize, usize) {
+/// Runs `sequence` on the idle app and checks what it leaves: eight ghosts, and less than
+/// [`BOUND`] held above the idle app's bytes (printed, with the high-water mark while it
+/// ran).
+fn holds_little(sequence: impl FnOnce(&mut Harness<'_, App>)) {
     let _one = ONE_AT_A_TIME
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
@@ -124,21 +125,6 @@ fn held_by(sequence: impl FnOnce(&mut Harness<'_, App>)) -> (usize, usize, usize
         peak as f64 / MB
     );
     drop(h);
-    (held, peak, ghosts)
-}
-
-/// Contract: a drag of x0 out to ±1.6 mm and back, then a run at x0 = 0.11 mm shown in the
-/// 3D view with the drag's ghosts (up to 15× larger than it), holds less than
-/// [`BOUND`] above the idle app. (Before the ghosts' level of detail, 18.6 MB.)
-#[test]
-fn a_drag_to_large_x0_holds_little() {
-    let (held, _peak, ghosts) = held_by(|h| {
-        let values: Vec<f64> = [0.4, 0.8, 1.2, 1.6, -1.6, -1.2, -0.8, -0.4, 1.6]
-            .iter()
-            .map(|mm| mm * 1e-3)
-            .collect();
-        drag_x0(h, &values, 0.11e-3);
-    });
     assert_eq!(ghosts, 8, "the drag leaves eight ghosts");
     assert!(
         held < BOUND,
@@ -147,10 +133,24 @@ fn a_drag_to_large_x0_holds_little() {
     );
 }
 
+/// Contract: a drag of x0 out to ±1.6 mm and back, then a run at x0 = 0.11 mm shown in the
+/// 3D view with the drag's ghosts (up to 15× larger than it), holds less than
+/// [`BOUND`] above the idle app. (Before the ghosts' level of detail, 18.6 MB.)
+#[test]
+fn a_drag_to_large_x0_holds_little() {
+    holds_little(|h| {
+        let values: Vec<f64> = [0.4, 0.8, 1.2, 1.6, -1.6, -1.2, -0.8, -0.4, 1.6]
+            .iter()
+            .map(|mm| mm * 1e-3)
+            .collect();
+        drag_x0(h, &values, 0.11e-3);
+    });
+}
+
 /// Eight ghosts `ratio` times the run shown (x0 = 90 µm, a plant that decays at v = 1 %),
-/// shown in the 3D view, the projections and the time plots: the bytes held above idle.
-fn ghosts_times_the_view(ratio: f64) -> usize {
-    let (held, _peak, ghosts) = held_by(|h| {
+/// shown in the 3D view, the projections and the time plots, hold little ([`holds_little`]).
+fn ghosts_times_the_view_hold_little(ratio: f64) {
+    holds_little(|h| {
         let s = *h.state().session().bench().settings();
         h.state_mut()
             .session_mut()
@@ -165,20 +165,13 @@ fn ghosts_times_the_view(ratio: f64) -> usize {
             settle(h);
         }
     });
-    assert_eq!(ghosts, 8, "the drag leaves eight ghosts");
-    held
 }
 
 /// Contract: eight ghosts 1,000× the run shown hold less than [`BOUND`] above the idle
 /// app (a segment of such a ghost spans more voxels than the thinning looks into).
 #[test]
 fn eight_ghosts_a_thousand_times_the_view_hold_little() {
-    let held = ghosts_times_the_view(1000.0);
-    assert!(
-        held < BOUND,
-        "held {:.1} MB above the idle app",
-        held as f64 / MB
-    );
+    ghosts_times_the_view_hold_little(1000.0);
 }
 
 /// Contract: eight ghosts 100× the run shown, the worst of sizes for the thinning at the
@@ -186,10 +179,5 @@ fn eight_ghosts_a_thousand_times_the_view_hold_little() {
 /// [`BOUND`] above the idle app. (Before the ghosts' level of detail, 102.5 MB.)
 #[test]
 fn eight_ghosts_a_hundred_times_the_view_hold_little() {
-    let held = ghosts_times_the_view(100.0);
-    assert!(
-        held < BOUND,
-        "held {:.1} MB above the idle app",
-        held as f64 / MB
-    );
+    ghosts_times_the_view_hold_little(100.0);
 }

@@ -122,10 +122,10 @@ pub enum Received {
 
 impl Arrived {
     /// The contents as text, for a scene file: UTF-8, or UTF-16 with a byte-order mark
-    /// ([`crate::sim::fit::decode_text`]).
+    /// ([`crate::sim::fit::decode_text`]). (Its size is checked where every file is taken
+    /// in, [`crate::session::Session::receive`].)
     pub fn text(self) -> Result<String, ReadError> {
         let bytes = self.contents?;
-        self.kind.check_size(bytes.len() as u64)?;
         crate::sim::fit::decode_text(&bytes)
             .map(std::borrow::Cow::into_owned)
             .map_err(|_| ReadError::NotText)

@@ -802,14 +802,7 @@ def fit_in_page(browser, server):
                 print(f"    the load button's press {attempt + 1} did not take; pressed again")
         check(rel(r["scenario"]["v"], expected["v"]) < 1e-9, f"scenario {r['scenario']}")
         # A bad file dropped on the canvas: refused with its line, the record stays.
-        p.page.evaluate("""() => {
-            const dt = new DataTransfer();
-            dt.items.add(new File(["t_s,x_m\\n0,1e-4\\n1e-4,oops\\n"], "bad.csv", {type: "text/csv"}));
-            const canvas = document.querySelector("canvas");
-            for (const type of ["dragenter", "dragover", "drop"]) {
-                canvas.dispatchEvent(new DragEvent(type, {dataTransfer: dt, bubbles: true, cancelable: true}));
-            }
-        }""")
+        drop(p, "bad.csv", "text", "t_s,x_m\n0,1e-4\n1e-4,oops\n")
         r = p.wait(lambda q: q["fit"]["refused"], "the dropped file refused")
         check("line 3" in r["fit"]["refused"], r["fit"]["refused"])
         check(r["fit"]["record"][0] == "record.csv", f"record {r['fit']['record']}")

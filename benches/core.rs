@@ -93,8 +93,8 @@ fn analyses(c: &mut Criterion) {
 }
 
 /// The analysis views' work: the whole Paper tab (every table and figure; the K·T fit of
-/// the second-order element to Fig. 8 is cached after its first use, so it is measured on
-/// its own, as is the fit of Table 4's clock), and the stability map's 50 v values (one
+/// the second-order element to Fig. 8 is cached after its first use, which is the presets'
+/// first frame, so it is measured on its own, as is the fit of Table 4's clock), and the stability map's 50 v values (one
 /// `critical` each).
 fn studies(c: &mut Criterion) {
     use hydroservo::session::studies;
@@ -107,7 +107,7 @@ fn studies(c: &mut Criterion) {
             assert!(job.results().iter().all(Result::is_ok));
         });
     });
-    g.bench_function("K·T fit to Fig. 8 (first Paper tab only)", |b| {
+    g.bench_function("K·T fit to Fig. 8 (once: the presets' first frame)", |b| {
         b.iter(|| paper::kt_for_ratio(black_box(paper::FIG8_RATIO)).unwrap());
     });
     // Table 4's clock: the fit of K, 2ζ, T2 to the rows (too slow for a frame: the app keeps

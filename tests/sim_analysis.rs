@@ -255,8 +255,15 @@ fn papers_own_second_order_values_have_no_limit_cycle() {
 
 #[test]
 fn existence_threshold_is_3_0448() {
+    // The search against the independent value, and the value the app keeps against the
+    // search (to the search's 1e-11).
     let r = reference();
-    let k = analysis::limit_cycle_threshold();
+    let k = analysis::limit_cycle_threshold_search();
+    assert!(
+        (analysis::limit_cycle_threshold() - k).abs() < 1e-10,
+        "kept {} against searched {k}",
+        analysis::limit_cycle_threshold()
+    );
     assert!(
         (k - num(&r["independent"]["limit_cycle_threshold_kt"])).abs() < 2e-4,
         "{k}"

@@ -275,14 +275,18 @@ impl App {
 impl eframe::App for App {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
         crash::panic_if_requested();
-        self.telemetry.frame_started();
-        self.telemetry.frame_cost(frame.info().cpu_usage);
+        self.telemetry
+            .pass_started(ctx.cumulative_frame_nr(), frame.info().cpu_usage);
         for action in keys::pressed(ctx) {
             self.shortcut(ctx, action);
         }
-        let dt = ctx.input(|i| f64::from(i.stable_dt));
-        if self.session.frame(dt) {
-            ctx.request_repaint();
+        // egui runs a frame twice when a widget asks for a second layout pass (the second
+        // pass gets no input events); the run advances once a frame.
+        if ctx.current_pass_index() == 0 {
+            let dt = ctx.input(|i| f64::from(i.stable_dt));
+            if self.session.frame(dt) {
+                ctx.request_repaint();
+            }
         }
     }
 
@@ -322,7 +326,7 @@ impl eframe::App for App {
         keys::help_window(&ctx, &mut self.toggles.help);
         self.sync_link(ui.ctx());
         self.autosave(ui.ctx(), frame);
-        self.telemetry.frame_laid_out();
+        self.telemetry.pass_laid_out(ui.ctx().cumulative_frame_nr());
         if cfg!(target_arch = "wasm32") {
             let start = web::now_ms();
             let report = self.report(ui.ctx());

@@ -159,22 +159,30 @@ pub fn widgets(ctx: &egui::Context) -> BTreeMap<String, Rect> {
 
 /// How many frames the app has drawn, when the first was laid out and painted (ms after
 /// the page's navigation; web only), and what the last frames cost.
+///
+/// A frame is egui's (`Context::cumulative_frame_nr`), not a call of the app: egui runs the
+/// app twice in one frame when a widget asks for a second layout pass (a new `Grid` does on
+/// its first frame), and the first frame is painted only after its last pass.
 #[derive(Debug, Clone, Default)]
 pub struct Telemetry {
     /// Frames drawn so far.
     pub frames: u64,
-    /// When the first frame had been laid out.
+    /// When the first frame had been laid out (the end of its last pass).
     pub first_frame_ms: Option<f64>,
     /// When the second frame started (the first has been painted by then).
     pub first_paint_ms: Option<f64>,
     /// The CPU times (ms) of the last [`FRAME_WINDOW`] frames, oldest first.
     pub frame_ms: std::collections::VecDeque<f64>,
-    /// The app's own times (ms) of the last frames: logic and layout.
+    /// The app's own times (ms) of the last frames: logic and layout, every pass of a
+    /// frame.
     pub app_ms: std::collections::VecDeque<f64>,
     /// What building the report cost (ms), over the last frames.
     pub hook_ms: std::collections::VecDeque<f64>,
-    /// When this frame's logic started (ms after navigation; web).
-    started: Option<f64>,
+    /// The frame being drawn (egui's number) and when its first pass started (ms after
+    /// navigation; web).
+    started: Option<(u64, Option<f64>)>,
+    /// The last frame laid out (egui's number), and whether its time is in `app_ms`.
+    laid_out: Option<(u64, bool)>,
 }
 
 /// Appends `ms` to `window`, keeping the last [`FRAME_WINDOW`].
@@ -194,6 +202,15 @@ fn span(start: Option<f64>, end: Option<f64>) -> Option<f64> {
 }
 
 impl Telemetry {
+    /// Notes the start of a pass of frame `frame` (egui's number): the frame's CPU time
+    /// before it (eframe's `frame.info().cpu_usage`, s) and the clock, at its first pass.
+    pub fn pass_started(&mut self, frame: u64, cpu_s: Option<f32>) {
+        if self.started.is_none_or(|(f, _)| f != frame) {
+            self.frame_cost(cpu_s);
+        }
+        self.pass_started_at(frame, super::web::now_ms());
+    }
+
     /// Notes the CPU time of the frame before (eframe's `frame.info().cpu_usage`, s).
     pub fn frame_cost(&mut self, cpu_s: Option<f32>) {
         if let Some(s) = cpu_s.filter(|s| s.is_finite() && *s >= 0.0) {
@@ -201,15 +218,15 @@ impl Telemetry {
         }
     }
 
-    /// Notes the start of a frame (the first frame is painted once the second starts).
-    pub fn frame_started(&mut self) {
-        self.frame_started_at(super::web::now_ms());
-    }
-
-    /// Notes the start of a frame at `now` (ms after navigation, if known).
-    pub fn frame_started_at(&mut self, now: Option<f64>) {
-        self.started = now;
-        if self.frames == 1 && self.first_paint_ms.is_none() {
+    /// Notes the start of a pass of frame `frame` at `now` (ms after navigation, if
+    /// known). A frame starts at its first pass; the first frame has been painted when
+    /// a later one starts.
+    pub fn pass_started_at(&mut self, frame: u64, now: Option<f64>) {
+        if self.started.is_some_and(|(f, _)| f == frame) {
+            return;
+        }
+        self.started = Some((frame, now));
+        if frame >= 1 && self.frames >= 1 && self.first_paint_ms.is_none() {
             self.first_paint_ms = now;
             if let Some(ms) = self.first_paint_ms {
                 log::info!("hydroservo: first frame painted {ms:.0} ms after navigation");
@@ -217,20 +234,36 @@ impl Telemetry {
         }
     }
 
-    /// Notes the end of a frame's layout.
-    pub fn frame_laid_out(&mut self) {
-        self.frame_laid_out_at(super::web::now_ms());
+    /// Notes the end of a pass's layout.
+    pub fn pass_laid_out(&mut self, frame: u64) {
+        self.pass_laid_out_at(frame, super::web::now_ms());
     }
 
-    /// Notes the end of a frame's layout at `now` (ms after navigation, if known).
-    pub fn frame_laid_out_at(&mut self, now: Option<f64>) {
-        self.frames += 1;
+    /// Notes the end of a pass's layout of frame `frame` at `now` (ms after navigation,
+    /// if known). A second pass of the same frame replaces what the first noted.
+    pub fn pass_laid_out_at(&mut self, frame: u64, now: Option<f64>) {
+        let noted = match self.laid_out {
+            Some((f, noted)) if f == frame => noted,
+            _ => {
+                self.frames += 1;
+                false
+            }
+        };
         if self.frames == 1 {
             self.first_frame_ms = now;
         }
-        if let Some(ms) = span(self.started, now) {
+        let start = self
+            .started
+            .filter(|(f, _)| *f == frame)
+            .and_then(|(_, t)| t);
+        let ms = span(start, now);
+        if let Some(ms) = ms {
+            if noted {
+                self.app_ms.pop_back();
+            }
             keep_last(&mut self.app_ms, ms);
         }
+        self.laid_out = Some((frame, noted || ms.is_some()));
     }
 
     /// Notes what building the report cost, from `start` to `end` (ms, if known).
@@ -360,31 +393,51 @@ mod tests {
         assert!((tel.frame_ms[0] - 30.0).abs() < 1e-3, "{}", tel.frame_ms[0]);
     }
 
-    /// Contract: the app's part of a frame runs from its start to its layout's end, the
-    /// hook's from the report's start to its end; an unknown clock or a clock that went
-    /// back notes nothing.
+    /// Contract: the app's part of a frame runs from the start of its first pass to the
+    /// end of its last pass's layout, the hook's from the report's start to its end; an
+    /// unknown clock or a clock that went back notes nothing.
     #[test]
     fn the_parts_of_a_frame_are_spans_of_its_clock() {
         let mut tel = Telemetry::default();
-        tel.frame_started_at(Some(100.0));
-        tel.frame_laid_out_at(Some(103.5));
+        tel.pass_started_at(0, Some(100.0));
+        tel.pass_laid_out_at(0, Some(103.5));
         tel.report_built(Some(103.5), Some(103.75));
         assert_eq!(tel.frames, 1);
         assert_eq!(tel.first_frame_ms, Some(103.5));
         assert_eq!(Vec::from(tel.app_ms.clone()), [3.5]);
         assert_eq!(Vec::from(tel.hook_ms.clone()), [0.25]);
-        tel.frame_started_at(Some(200.0));
+        tel.pass_started_at(1, Some(200.0));
         assert_eq!(tel.first_paint_ms, Some(200.0));
-        tel.frame_laid_out_at(Some(199.0));
+        tel.pass_laid_out_at(1, Some(199.0));
         tel.report_built(None, Some(1.0));
-        tel.frame_started_at(None);
-        tel.frame_laid_out_at(Some(300.0));
+        tel.pass_started_at(2, None);
+        tel.pass_laid_out_at(2, Some(300.0));
         assert_eq!((tel.frames, tel.app_ms.len(), tel.hook_ms.len()), (3, 1, 1));
         for i in 0..FRAME_WINDOW + 5 {
-            tel.frame_started_at(Some(0.0));
-            tel.frame_laid_out_at(Some(i as f64));
+            tel.pass_started_at(3 + i as u64, Some(0.0));
+            tel.pass_laid_out_at(3 + i as u64, Some(i as f64));
         }
         assert_eq!(tel.app_ms.len(), FRAME_WINDOW);
         assert_eq!(tel.app_ms[0], 5.0);
+    }
+
+    /// Contract: a frame that egui runs twice (a second layout pass) is one frame: it is
+    /// painted only after its last pass, so the first paint is the start of the next
+    /// frame, not of the second pass; its time runs over both passes.
+    #[test]
+    fn a_second_pass_is_the_same_frame() {
+        let mut tel = Telemetry::default();
+        tel.pass_started_at(0, Some(400.0));
+        tel.pass_laid_out_at(0, Some(700.0));
+        tel.pass_started_at(0, Some(710.0));
+        assert_eq!(tel.first_paint_ms, None, "the second pass is not a paint");
+        tel.pass_laid_out_at(0, Some(720.0));
+        assert_eq!((tel.frames, tel.first_frame_ms), (1, Some(720.0)));
+        assert_eq!(Vec::from(tel.app_ms.clone()), [320.0]);
+        tel.pass_started_at(1, Some(900.0));
+        assert_eq!(tel.first_paint_ms, Some(900.0));
+        tel.pass_laid_out_at(1, Some(905.0));
+        assert_eq!(tel.frames, 2);
+        assert_eq!(Vec::from(tel.app_ms.clone()), [320.0, 5.0]);
     }
 }

@@ -60,9 +60,10 @@ VIEWPORT = {"width": 1280, "height": 800}
 # 4,034,841 (3 KB, twice the build time); read-fonts, skrifa and harfrust at s instead of
 # z, 4,112,182 (74 KB more, and the first frame no quicker within the noise). The budget
 # is what is reached; the lead for the rest is the core in a crate of its own at level 3
-# with the UI at s (this whole crate at s was 262 KB smaller).
+# with the UI at s (this whole crate at s was 262 KB smaller). The log crate's records
+# below info are compiled out of the page (release_max_level_info): 4,037,878 -> 4,030,032.
 FIRST_FRAME_BUDGET_MS = 1500.0
-WASM_BUDGET_BYTES = 4_045_000
+WASM_BUDGET_BYTES = 4_035_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
 

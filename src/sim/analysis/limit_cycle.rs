@@ -1,8 +1,6 @@
 //! The second-order limit cycle: the fixed point of the half-cycle map A → A', its
 //! stability, and the existence threshold K·T > 3.0448.
 
-use std::sync::OnceLock;
-
 use super::{Flow, HalfCycle, LimitCycle, LimitCycleReport};
 use crate::sim::{Method, Order, Plant, SimError};
 
@@ -158,25 +156,35 @@ impl Flow {
     }
 }
 
-/// The smallest K·T for which the second-order loop has a limit cycle (computed once by
-/// bisection on the exact half-cycle map; 3.0448).
+/// The smallest K·T for which the second-order loop has a limit cycle: 3.0448. It is a
+/// constant of the loop (K·T is its only parameter once x is measured in h), so it is
+/// kept as found by [`limit_cycle_threshold_search`] rather than searched for at every
+/// start (7 ms natively, several times that in the page's first frame); a test checks
+/// that the search still finds it.
 pub fn limit_cycle_threshold() -> f64 {
-    static THRESHOLD: OnceLock<f64> = OnceLock::new();
-    *THRESHOLD.get_or_init(|| {
-        let has_cycle = |k: f64| {
-            Plant::second(k, 1.0)
-                .and_then(|p| Flow::new(&p, Method::Exact))
-                .is_ok_and(|f| matches!(f.second_order_cycle(), CycleSearch::Found { .. }))
-        };
-        let (mut lo, mut hi) = (1.0, 10.0);
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if has_cycle(mid) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
+    LIMIT_CYCLE_THRESHOLD
+}
+
+/// [`limit_cycle_threshold`]'s value, as [`limit_cycle_threshold_search`] finds it.
+const LIMIT_CYCLE_THRESHOLD: f64 = 3.044_811_643_877_892_5;
+
+/// The smallest K·T for which the second-order loop has a limit cycle, searched for: a
+/// bisection over [1, 10] on whether the exact half-cycle map has an attracting fixed
+/// point, to 1e-11.
+pub fn limit_cycle_threshold_search() -> f64 {
+    let has_cycle = |k: f64| {
+        Plant::second(k, 1.0)
+            .and_then(|p| Flow::new(&p, Method::Exact))
+            .is_ok_and(|f| matches!(f.second_order_cycle(), CycleSearch::Found { .. }))
+    };
+    let (mut lo, mut hi) = (1.0, 10.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if has_cycle(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
         }
-        0.5 * (lo + hi)
-    })
+    }
+    0.5 * (lo + hi)
 }

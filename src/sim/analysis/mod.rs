@@ -48,7 +48,7 @@ mod limit_cycle;
 mod return_map;
 
 pub use critical::{critical, critical_orbit};
-pub use limit_cycle::{limit_cycle, limit_cycle_threshold};
+pub use limit_cycle::{limit_cycle, limit_cycle_threshold, limit_cycle_threshold_search};
 pub use return_map::{ReturnMap, return_map};
 
 /// |x| beyond which a run has diverged, in units of h.

@@ -296,8 +296,11 @@ pub fn table1(phys: &PhysicalParams) -> Result<Reproduction, SimError> {
     })
 }
 
-/// K·T of the second-order loop whose limit cycle has A/h = `ratio` (bisection on the
-/// exact limit-cycle amplitude, which increases with K·T).
+/// K·T of the second-order loop whose limit cycle has A/h = `ratio`: a root of the exact
+/// limit-cycle amplitude, which increases with K·T, bracketed and then found by the
+/// Illinois variant of regula falsi in ln K·T. For Fig. 8's ratio that is 14 limit cycles
+/// (6 of them to bracket) where a bisection to the same 1e-12 took 46; the app's presets
+/// need it in their first frame.
 pub fn kt_for_ratio(ratio: f64) -> Result<f64, SimError> {
     SimError::check(
         "amplitude ratio",
@@ -305,33 +308,57 @@ pub fn kt_for_ratio(ratio: f64) -> Result<f64, SimError> {
         |r| r > 1.3 && r < 1e4,
         "1.3 < A/h < 1e4",
     )?;
-    let amp = |kt: f64| -> f64 {
-        Plant::second(kt, 1.0)
+    // A/h − ratio at K·T = e^u; below the threshold there is no cycle (A = 0).
+    let f = |u: f64| -> f64 {
+        Plant::second(u.exp(), 1.0)
             .and_then(|p| analysis::limit_cycle(&p, 1.0, Method::Exact))
             .ok()
             .and_then(|r| r.cycle)
             .map_or(0.0, |c| c.amplitude)
+            - ratio
     };
-    let (mut lo, mut hi) = (analysis::limit_cycle_threshold(), 10.0);
-    while amp(hi) < ratio {
-        lo = hi;
-        hi *= 4.0;
-        if hi > 1e9 {
+    let (mut a, mut b) = (analysis::limit_cycle_threshold().ln(), 10f64.ln());
+    let (mut fa, mut fb) = (f(a), f(b));
+    while fb < 0.0 {
+        (a, fa) = (b, fb);
+        b += 4f64.ln();
+        if b > 1e9f64.ln() {
             return Err(SimError::Invalid(format!("no K·T gives A/h = {ratio}")));
         }
+        fb = f(b);
     }
-    for _ in 0..100 {
-        let mid = (lo * hi).sqrt();
-        if amp(mid) < ratio {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi / lo - 1.0 < 1e-12 {
+    // Illinois: the secant of the bracket's ends, halving the value kept at an end that
+    // stays twice in a row, so that both ends close in.
+    let mut kept = 0i8;
+    for _ in 0..200 {
+        if b - a < 1e-12 {
             break;
         }
+        let c = if fb > fa {
+            (a * fb - b * fa) / (fb - fa)
+        } else {
+            0.5 * (a + b)
+        };
+        let c = c.clamp(a, b);
+        let fc = f(c);
+        if fc == 0.0 {
+            return Ok(c.exp());
+        }
+        if fc < 0.0 {
+            (a, fa) = (c, fc);
+            if kept == -1 {
+                fb *= 0.5;
+            }
+            kept = -1;
+        } else {
+            (b, fb) = (c, fc);
+            if kept == 1 {
+                fa *= 0.5;
+            }
+            kept = 1;
+        }
     }
-    Ok((lo * hi).sqrt())
+    Ok((0.5 * (a + b)).exp())
 }
 
 /// The second-order element the paper's runs behaved as: K·T fitted to Fig. 8's ratio
@@ -631,6 +658,24 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// Contract: the K·T found for a ratio gives a limit cycle of that ratio, to the
+    /// search's 1e-12 in K·T (so 1e-9 in A/h at most), over ratios from near the
+    /// threshold to far above the paper's; ratios out of range are refused.
+    #[test]
+    fn kt_for_ratio_gives_the_asked_cycle() {
+        for ratio in [1.5, 4.0, 48.1339, 700.0] {
+            let kt = kt_for_ratio(ratio).unwrap();
+            let a = analysis::limit_cycle(&Plant::second(kt, 1.0).unwrap(), 1.0, Method::Exact)
+                .unwrap()
+                .cycle
+                .unwrap()
+                .amplitude;
+            assert!((a - ratio).abs() < 1e-9 * ratio, "A/h = {a} for {ratio}");
+        }
+        assert!(kt_for_ratio(1.0).is_err());
+        assert!(kt_for_ratio(f64::NAN).is_err());
+    }
 
     /// Contract: Table 3 as meant is ten times the printed amplitudes, and so read it is
     /// the model's limit cycle at K·T ≈ 1488 to 1 % on every row (as printed it is off by

@@ -54,6 +54,9 @@ impl App {
     /// fetched beside it, [`crate::ui::TEXT_FONT_FILE`]).
     pub fn with_fonts(cc: &eframe::CreationContext<'_>, fonts: egui::FontDefinitions) -> Self {
         cc.egui_ctx.set_fonts(fonts);
+        // The page's accessibility tree (natively eframe gives AccessKit to the system).
+        #[cfg(target_arch = "wasm32")]
+        cc.egui_ctx.add_plugin(super::a11y::dom::Layer);
         // JSON (serde_json is here anyway), not eframe's RON, which the page leaves out.
         let stored: Stored = cc
             .storage

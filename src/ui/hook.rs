@@ -51,6 +51,9 @@ pub struct PageReport {
     pub app_ms: Option<FrameTimes>,
     /// What building this report cost, each frame (web, ms).
     pub hook_ms: Option<FrameTimes>,
+    /// The page's accessibility tree (web): how many nodes it mirrors, and what mirroring
+    /// each of the last frames' trees cost (ms).
+    pub a11y: Option<A11yFigures>,
     /// The size of the WebAssembly memory (bytes): its high-water mark, since a wasm
     /// memory only grows. `None` natively.
     pub wasm_memory_bytes: Option<u64>,
@@ -134,6 +137,19 @@ fn plots_id() -> egui::Id {
 }
 
 /// Notes where the plot `name` is this frame and what it shows (see [`PageReport::plots`]).
+/// Notes a plot shown (as [`note_plot`]) and names it for a screen reader by what it
+/// shows (`described`).
+pub fn note_shown_plot<R>(
+    ctx: &egui::Context,
+    name: &str,
+    shown: &egui_plot::PlotResponse<R>,
+    described: &str,
+) {
+    note_plot(ctx, name, &shown.transform);
+    super::a11y::name_image(&shown.response, described);
+}
+
+/// Notes a plot shown, by name: where it is and what it shows.
 pub fn note_plot(ctx: &egui::Context, name: &str, transform: &egui_plot::PlotTransform) {
     let frame = transform.frame();
     let b = transform.bounds();
@@ -155,6 +171,28 @@ pub fn plots(ctx: &egui::Context) -> BTreeMap<String, PlotFrame> {
 /// The widgets noted so far.
 pub fn widgets(ctx: &egui::Context) -> BTreeMap<String, Rect> {
     ctx.data(|d| d.get_temp(rects_id()).unwrap_or_default())
+}
+
+/// The page's accessibility tree, as [`PageReport::a11y`] gives it.
+#[derive(Debug, Clone, Serialize)]
+pub struct A11yFigures {
+    /// The AccessKit nodes mirrored into the DOM.
+    pub nodes: usize,
+    /// What mirroring the last frames' trees cost (ms).
+    pub ms: Option<FrameTimes>,
+}
+
+/// The accessibility tree's figures (web; `None` natively, where the system has it).
+fn a11y_figures() -> Option<A11yFigures> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        super::a11y::dom::figures().map(|(nodes, ms)| A11yFigures {
+            nodes,
+            ms: FrameTimes::of(ms),
+        })
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    None
 }
 
 /// How many frames the app has drawn, when the first was laid out and painted (ms after
@@ -289,6 +327,7 @@ impl PageReport {
             frame_ms: FrameTimes::of(telemetry.frame_ms.iter().copied()),
             app_ms: FrameTimes::of(telemetry.app_ms.iter().copied()),
             hook_ms: FrameTimes::of(telemetry.hook_ms.iter().copied()),
+            a11y: a11y_figures(),
             wasm_memory_bytes: wasm_memory_bytes(),
             scenes_message: None,
         }

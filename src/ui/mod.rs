@@ -22,6 +22,7 @@
 //! - `web`: what only the browser has (the address bar, its clock, downloads).
 //! - `hook`: the page's test hook, the session's report with what the UI knows.
 
+mod a11y;
 mod analysis;
 mod app;
 mod axis;

@@ -159,7 +159,12 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
             );
         }
     });
-    super::hook::note_plot(ui.ctx(), "Hysteresis loop", &response.transform);
+    super::hook::note_shown_plot(
+        ui.ctx(),
+        "Hysteresis loop",
+        &response,
+        "Hysteresis loop: x_k against x (µm)",
+    );
     legend::keys_row(
         ui,
         &[
@@ -179,6 +184,9 @@ fn mode_name(mode: Mode) -> &'static str {
         Mode::Gap => "play open",
     }
 }
+
+/// The return map's name for a screen reader.
+const RETURN_MAP_NAME: &str = "Return map: each amplitude against the one before";
 
 /// The return map: A_n+1/h against A_n/h on the reversal section, with the diagonal, the
 /// map's curve (exact), its fixed point and slope, the run's points and their cobweb.
@@ -272,7 +280,7 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
             );
         }
     });
-    super::hook::note_plot(ui.ctx(), "Return map", &response.transform);
+    super::hook::note_shown_plot(ui.ctx(), "Return map", &response, RETURN_MAP_NAME);
     legend::keys_row(
         ui,
         &[

@@ -547,7 +547,7 @@ fn x_plot(
         pu.pointer_coordinate().map(|p| p.x)
     });
     super::hook::note_rect(ui.ctx(), "x(t) plot", resp.response.rect);
-    super::hook::note_plot(ui.ctx(), "x(t)", &resp.transform);
+    super::hook::note_shown_plot(ui.ctx(), "x(t)", &resp, "x(t): position against time");
     legend::keys_row(ui, &keys);
     resp.inner.filter(|_| resp.response.hovered())
 }
@@ -569,6 +569,7 @@ fn one_series_plot<'a>(
             pu.add(line);
             pu.pointer_coordinate().map(|p| p.x)
         });
+    super::a11y::name_image(&resp.response, &format!("{name} against time"));
     resp.inner.filter(|_| resp.response.hovered())
 }
 

@@ -1043,12 +1043,90 @@ def offline(browser, server):
         check(r["scenario"]["x0"] == 1e-4, f"scenario {r['scenario']}")
         check(not p.errors, f"console errors: {p.errors}")
 
+# The controls panel's controls, by role and accessible name, as a screen reader finds
+# them in the page's accessibility tree (src/ui/a11y).
+PANEL_CONTROLS = [
+    ("combobox", "Preset"), ("radio", "2nd (incompressible)"), ("radio", "3rd (compressible)"),
+    ("slider", "Backlash h (µm)"), ("spinbutton", "Backlash h (µm)"),
+    ("slider", "Air volume ratio v (%)"), ("spinbutton", "Air volume ratio v (%)"),
+    ("slider", "Initial displacement x0 (µm)"), ("spinbutton", "Initial displacement x0 (µm)"),
+    ("combobox", "Initial backlash"), ("combobox", "Command"),
+    ("checkbox", "Set K, T, ζ by hand"), ("combobox", "Integrator"),
+    ("spinbutton", "Duration (ms)"), ("button", "Reset to defaults"),
+]
+INTERACTIVE = ("button", "slider", "spinbutton", "checkbox", "radio", "combobox", "textbox",
+               "tab", "link", "switch", "menuitem")
+
+
+@test("screen_readers_find_every_control")
+def screen_readers_find_every_control(browser, server):
+    with Page(browser, server.url()) as p:
+        p.started()
+        time.sleep(0.3)
+        r = p.report()
+        tree = p.page.locator("#a11y_layer").aria_snapshot()
+        lines = [line.strip() for line in tree.splitlines()]
+        for role, name in PANEL_CONTROLS:
+            check(f'- {role} "{name}"' in " ".join(lines) or
+                  any(line.startswith(f'- {role} "{name}"') for line in lines),
+                  f"no {role} named {name!r} in the tree:\n{tree[:1500]}")
+        unnamed = [line for line in lines
+                   if any(line == f"- {role}" or line.startswith(f"- {role} [")
+                          or line == f"- {role}:" for role in INTERACTIVE)]
+        check(not unnamed, f"controls without a name: {unnamed}")
+        named = sum(1 for line in lines
+                    if any(line.startswith(f'- {role} "') for role in INTERACTIVE))
+        # The values are the app's: v in %, h in µm.
+        v = p.page.get_by_role("slider", name="Air volume ratio v (%)")
+        now = float(v.get_attribute("aria-valuenow"))
+        check(abs(now - r["scenario"]["v"] * 100) < 1e-9, f"v slider at {now}, v = {r['scenario']['v']}")
+        h = p.page.get_by_role("slider", name="Backlash h (µm)")
+        check(abs(float(h.get_attribute("aria-valuenow")) - r["scenario"]["h"] * 1e6) < 1e-6,
+              "h slider's value")
+        # A readout is text a screen reader reads.
+        check(any(line.startswith("- text:") and "Fate" in line for line in lines),
+              "the fate readout is not text in the tree")
+        figures["a11y_named_controls"] = named
+        figures["a11y_nodes"] = r["a11y"]["nodes"]
+        print(f"    {named} named controls, {r['a11y']['nodes']} nodes mirrored")
+        check(not p.errors, f"console errors: {p.errors}")
+
+
+@test("keyboard_alone_reaches_and_changes_v")
+def keyboard_alone_reaches_and_changes_v(browser, server):
+    with Page(browser, server.url()) as p:
+        r0 = p.started()
+        v = p.page.get_by_role("slider", name="Air volume ratio v (%)")
+        presses = 0
+        while presses < 80 and not v.evaluate("e => e === document.activeElement"):
+            p.page.keyboard.press("Tab")
+            presses += 1
+        check(v.evaluate("e => e === document.activeElement"),
+              f"the v slider not reached in {presses} presses of Tab")
+        p.page.keyboard.press("ArrowRight")
+        r1 = p.wait(lambda r: r["scenario"]["v"] != r0["scenario"]["v"], "v to change by a key")
+        check(r1["scenario"]["v"] > r0["scenario"]["v"], f"ArrowRight: v {r1['scenario']['v']}")
+        p.page.keyboard.press("PageDown")
+        r2 = p.wait(lambda r: r["scenario"]["v"] < r1["scenario"]["v"], "v to step down by ten")
+        up = r1["scenario"]["v"] - r0["scenario"]["v"]
+        down = r1["scenario"]["v"] - r2["scenario"]["v"]
+        # Ten of egui's steps (each rounded to the slider's precision): far more than one.
+        check(8 * up < down < 12 * up, f"Page Down moved {down}, one step {up}")
+        check(p.page.get_by_role("slider", name="Air volume ratio v (%)")
+              .get_attribute("aria-valuenow") == f"{r2['scenario']['v'] * 100:g}"
+              or abs(float(v.get_attribute("aria-valuenow")) - r2["scenario"]["v"] * 100) < 1e-9,
+              "the tree says the new value")
+        figures["a11y_presses_to_v"] = presses + 1
+        print(f"    v reached by {presses} presses of Tab and changed by one more")
+        check(not p.errors, f"console errors: {p.errors}")
+
 
 # The quick set (scripts/test.sh --quick): the page starts, draws, opens a link, takes a
-# drag, equals the CLI, and shows the crash notice. No budget: its page is not optimised.
+# drag, equals the CLI, shows the crash notice, and is read and operated without a pointer. No budget: its page is not optimised.
 QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_its_scenario",
          "slider_drag_changes_h", "critical_values_equal_the_cli",
-         "a_panic_shows_a_notice_and_loses_nothing"}
+         "a_panic_shows_a_notice_and_loses_nothing", "screen_readers_find_every_control",
+         "keyboard_alone_reaches_and_changes_v"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
 
@@ -1062,7 +1140,8 @@ def main():
             tests = [page_starts, first_frame, wasm_size, missing_font, canvas_drawn, link_opens, bad_link,
                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
-                     fit_in_page, crash_notice, hostile_files, instant_drag_frame_times,
+                     fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
+                     keyboard_alone_reaches_and_changes_v, instant_drag_frame_times,
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts
             # speed.sh and soak.sh run one each); else HYDROSERVO_E2E_SET: "full" (all but

@@ -153,7 +153,7 @@ fn plane_plot(
         }
         pu.pointer_coordinate()
     });
-    crate::ui::hook::note_plot(ui.ctx(), "Stability map", &resp.transform);
+    crate::ui::hook::note_shown_plot(ui.ctx(), "Stability map", &resp, "Critical x0 against h");
     if under {
         legend::keys_row(ui, &keys);
     }

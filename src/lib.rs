@@ -10,13 +10,16 @@
 //!   presets, the live run, the readouts), still without any UI dependency.
 //! - [`ui`], the egui/eframe app drawn over the session, for the web and the desktop.
 //!
+//! The first two are the crate `hydroservo-core` (its root is `src/core.rs`, its manifest
+//! `core/Cargo.toml`), which the page builds at full speed while it builds this one for
+//! size.
+//!
 //! `cli` is the command-line program `hydroservo-cli` over the first two, compiled natively
 //! only: the page carries no command-line parser.
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
-pub mod session;
-pub mod sim;
+pub use hydroservo_core::{session, sim};
 pub mod ui;
 
 pub use ui::App;

@@ -7,7 +7,7 @@
 /// shorter than that is returned whole.
 ///
 /// ```
-/// # use hydroservo::session::decimate::min_max;
+/// # use hydroservo_core::session::decimate::min_max;
 /// let pts: Vec<[f64; 2]> = (0..10_000).map(|i| [i as f64, ((i * 7919) % 1000) as f64]).collect();
 /// let thin = min_max(&pts, 100);
 /// assert!(thin.len() <= 400);

@@ -4,7 +4,7 @@
 /// A value and the key it was computed for (the settings, the physical data…).
 ///
 /// ```
-/// use hydroservo::session::keyed::Keyed;
+/// use hydroservo_core::session::keyed::Keyed;
 /// let mut squares = Keyed::default();
 /// let mut calls = 0;
 /// for k in [3, 3, 4] {

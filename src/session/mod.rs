@@ -1,5 +1,5 @@
 //! The state of one session of the app, with no UI. [`Session`] holds it and owns every
-//! computation the app makes; the egui layer ([`crate::ui`]) only draws it and forwards
+//! computation the app makes; the egui layer (`hydroservo_core::ui`) only draws it and forwards
 //! the user's input, so all of the behaviour here is tested natively without a window.
 //!
 //! [`Session`] is a thin front over three parts, each owning its state and its verbs:

@@ -62,8 +62,13 @@ VIEWPORT = {"width": 1280, "height": 800}
 # is what is reached; the lead for the rest is the core in a crate of its own at level 3
 # with the UI at s (this whole crate at s was 262 KB smaller). The log crate's records
 # below info are compiled out of the page (release_max_level_info): 4,037,878 -> 4,030,032.
+# The accessibility tree (issue 25: the DOM mirror and egui's AccessKit nodes, now built
+# every frame) added 38.6 KB (4,069,529). The simulation core and the session became a
+# crate of their own (hydroservo-core, at opt-level 3) and the UI is built at s:
+# 3,998,438, the core as fast as before (wasm/native 0.94-1.15) and the drag's frames too
+# (median 3.4-3.6 ms against 3.5-3.7). 4,000,000 again, as issue 28 asked.
 FIRST_FRAME_BUDGET_MS = 1500.0
-WASM_BUDGET_BYTES = 4_035_000
+WASM_BUDGET_BYTES = 4_000_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
 
@@ -393,10 +398,12 @@ def instant_drag_frame_times(browser, server):
                    "the address bar on the link after the drag")
             figures[f"instant_drag_{duration}s"] = {"samples": samples, "drawn": drawn,
                                                    **r2["frame_ms"], "app": r2.get("app_ms"),
-                                                   "hook": r2.get("hook_ms"), "hover": hover}
+                                                   "hook": r2.get("hook_ms"), "hover": hover,
+                                                   "a11y": (r2.get("a11y") or {}).get("ms")}
             print(f"    instant drag, {duration} s run ({samples} samples, {drawn} drawn while "
                   f"dragged): frame ms {ms_text(r2['frame_ms'])}; the app's part "
                   f"{ms_text(r2.get('app_ms'))}; the report's {ms_text(r2.get('hook_ms'))}; "
+                  f"the accessibility tree's {ms_text((r2.get('a11y') or {}).get('ms'))}; "
                   f"the same path hovered, not dragged: frame ms {ms_text(hover)}", flush=True)
 
 

@@ -24,8 +24,8 @@ pub use thin::{Piece, Thinned, split_dashed};
 /// jerk drawn as 0.
 ///
 /// ```
-/// # use hydroservo::session::{PhaseAxes, phase::phase_point};
-/// # use hydroservo::sim::{Mode, Plant, Sample};
+/// # use hydroservo_core::session::{PhaseAxes, phase::phase_point};
+/// # use hydroservo_core::sim::{Mode, Plant, Sample};
 /// let p = Plant::third(1000.0, 5e-4, 0.25).unwrap();
 /// let s = Sample { t: 0.0, x: 1e-4, v: 2e-3, a: 3.0, xk: 8e-5, mode: Mode::Up, xa: 0.0 };
 /// assert_eq!(phase_point(PhaseAxes::Paper, &s, Some(&p)), [1e-4, 2e-3, 3.0]);

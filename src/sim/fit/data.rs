@@ -299,7 +299,7 @@ impl Measured {
     /// Reads a measured response from CSV text (see the module's documentation).
     ///
     /// ```
-    /// # use hydroservo::sim::fit::Measured;
+    /// # use hydroservo_core::sim::fit::Measured;
     /// let m = Measured::from_csv("t (ms),x (um)\n0,100\n0.5,99.5\n").unwrap_err();
     /// assert!(m.to_string().contains("2 samples"));
     /// ```

@@ -480,8 +480,8 @@ impl Fitter {
 /// Fits a measured response (see the [module documentation](super)).
 ///
 /// ```
-/// # use hydroservo::sim::fit::{fit, FitModel, FitOptions, Key, Measured};
-/// # use hydroservo::sim::{simulate, PhysicalParams, Scenario, SimOptions};
+/// # use hydroservo_core::sim::fit::{fit, FitModel, FitOptions, Key, Measured};
+/// # use hydroservo_core::sim::{simulate, PhysicalParams, Scenario, SimOptions};
 /// let plant = PhysicalParams::default().third_order(0.012).unwrap();
 /// let run = simulate(
 ///     &Scenario::new(plant, 20e-6, 100e-6),

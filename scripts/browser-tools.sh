@@ -28,3 +28,13 @@ if ! "$VENV/bin/python" -c "import playwright, PIL" >/dev/null 2>&1; then
     "$VENV/bin/pip" install -q "playwright==$PLAYWRIGHT_VERSION" "pillow==$PILLOW_VERSION"
 fi
 export E2E_PYTHON="$VENV/bin/python"
+
+# axe-core (npm), the accessibility checker that the browser tests run in the page.
+AXE_VERSION=4.14.1
+AXE_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/.tools"
+if ! grep -q "\"version\": \"$AXE_VERSION\"" "$AXE_DIR/node_modules/axe-core/package.json" 2>/dev/null; then
+    echo "installing axe-core $AXE_VERSION (npm, once)" >&2
+    mkdir -p "$AXE_DIR"
+    npm install --silent --prefix "$AXE_DIR" "axe-core@$AXE_VERSION" >/dev/null
+fi
+export HYDROSERVO_AXE_JS="$AXE_DIR/node_modules/axe-core/axe.min.js"

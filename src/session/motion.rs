@@ -215,8 +215,9 @@ pub fn caption(run: &Run, readouts: Option<&Readouts>) -> Vec<String> {
     lines
 }
 
-/// The fate of the run from x0, with the threshold it is measured against.
-fn fate_in_words(r: &Readouts, s: &Settings) -> Option<String> {
+/// The fate of the run from x0, with the threshold it is measured against ("Fate: dies
+/// out inside the play: x0 is 0.448 × the critical x0.").
+pub fn fate_in_words(r: &Readouts, s: &Settings) -> Option<String> {
     let fate = r.fate.as_ref()?.as_ref().ok()?;
     let verb = match fate {
         Fate::Converged => "dies out inside the play",

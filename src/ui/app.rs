@@ -39,6 +39,8 @@ pub struct App {
     link_writer: web::LinkWriter,
     /// When the settings and scenes are saved as they change.
     autosave: crash::Autosave,
+    /// What the page's live region says (a change of the run's fate).
+    announcer: super::a11y::Announcer,
 }
 
 impl App {
@@ -87,6 +89,7 @@ impl App {
             plot_cache: plots::PlotCache::default(),
             export_note: Note::default(),
             telemetry: Telemetry::default(),
+            announcer: super::a11y::Announcer::default(),
             link_writer: web::LinkWriter::default(),
             autosave: crash::Autosave::default(),
         }
@@ -275,6 +278,32 @@ impl App {
     }
 }
 
+impl App {
+    /// Says a change of the run's fate in the page's live region, once a drag has ended.
+    fn announce(&mut self, ctx: &egui::Context) {
+        if ctx.current_pass_index() != 0 {
+            return;
+        }
+        let settings = *self.session.bench().run().settings();
+        let fate = match self.session.bench_mut().readouts() {
+            Ok(r) => r
+                .fate
+                .as_ref()
+                .and_then(|f| f.as_ref().ok())
+                .map(|f| format!("{f:?}"))
+                .zip(crate::session::motion::fate_in_words(r, &settings)),
+            Err(_) => None,
+        };
+        let said = self.announcer.next(fate, ctx.dragged_id().is_some());
+        #[cfg(target_arch = "wasm32")]
+        if let Some(text) = said {
+            super::a11y::dom::announce(&text);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        let _ = said;
+    }
+}
+
 impl eframe::App for App {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
         crash::panic_if_requested();
@@ -328,6 +357,7 @@ impl eframe::App for App {
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
         keys::help_window(&ctx, &mut self.toggles.help);
         self.sync_link(ui.ctx());
+        self.announce(ui.ctx());
         self.autosave(ui.ctx(), frame);
         self.telemetry.pass_laid_out(ui.ctx().cumulative_frame_nr());
         if cfg!(target_arch = "wasm32") {

@@ -1125,7 +1125,81 @@ def keyboard_alone_reaches_and_changes_v(browser, server):
               "the tree says the new value")
         figures["a11y_presses_to_v"] = presses + 1
         print(f"    v reached by {presses} presses of Tab and changed by one more")
+        # On to x0 (past v's typed field), to its far end: the run that died out in the play
+        # now does not, which the live region says once (it said nothing at the start).
+        status = p.page.locator("#a11y_status")
+        check(status.count() == 0 or not status.text_content(), "the live region spoke at the start")
+        x0 = p.page.get_by_role("slider", name="Initial displacement x0 (µm)")
+        for _ in range(4):
+            if x0.evaluate("e => e === document.activeElement"):
+                break
+            p.page.keyboard.press("Tab")
+        check(x0.evaluate("e => e === document.activeElement"), "Tab did not go on to x0")
+        p.page.keyboard.press("End")
+        p.wait(lambda r: r["scenario"]["x0"] > 1e-3, "x0 at its end")
+        said = ""
+        end = time.monotonic() + 10
+        while time.monotonic() < end and not said:
+            said = (status.text_content() or "") if status.count() else ""
+            time.sleep(0.1)
+        check(said.startswith("Fate: ") and "dies out" not in said,
+              f"the live region says {said!r}")
+        print(f"    the live region said {said!r}")
+        check(status.get_attribute("aria-live") == "polite", "the live region is not polite")
         check(not p.errors, f"console errors: {p.errors}")
+
+# The page's main states for axe-core: each tab, a lesson step with its question, a dialog.
+AXE_STATES = [
+    ("default page", ""),
+    ("Time plots tab", "#tab=time"),
+    ("Phase space tab", "#tab=phase"),
+    ("Projections tab", "#tab=projections"),
+    ("Motion tab", "#tab=motion"),
+    ("Analysis tab", "#tab=analysis"),
+    ("stability map", "#order=3&h=0.00004&v=0.02&x0=0.0001&duration=0.1&tab=analysis&view=map"),
+    ("lesson step", "#lesson=second-order&step=2"),
+]
+
+
+def axe_violations(page):
+    """axe-core's serious and critical violations on the page, as (rule, count, example)."""
+    path = os.environ.get("HYDROSERVO_AXE_JS", "")
+    check(path and Path(path).is_file(),
+          "axe-core is missing (scripts/browser-tools.sh installs it: HYDROSERVO_AXE_JS)")
+    page.add_script_tag(content=Path(path).read_text())
+    found = page.evaluate("""async () => {
+        const r = await axe.run(document, {resultTypes: ['violations']});
+        return r.violations.map(v => [v.id, v.impact, v.nodes.length,
+                                      v.nodes[0].html.slice(0, 160)]);
+    }""")
+    return [(rule, n, html) for rule, impact, n, html in found
+            if impact in ("serious", "critical")], len(found)
+
+
+@test("axe_finds_no_serious_violation")
+def axe_finds_no_serious_violation(browser, server):
+    summary = {}
+    bad = []
+    for name, fragment in AXE_STATES + [("keyboard shortcuts dialog", None)]:
+        with Page(browser, server.url() + (fragment or "")) as p:
+            p.started()
+            if fragment is None:
+                p.page.locator("canvas").focus()
+                p.page.keyboard.type("?")
+                p.wait(lambda r: True, "a frame")
+                time.sleep(0.3)
+            time.sleep(0.3)
+            if fragment is None:
+                check(p.page.get_by_role("dialog").count() >= 1, "the dialog did not open")
+            if "lesson=" in (fragment or ""):
+                check(p.report().get("lesson"), "the lesson did not open")
+            serious, total = axe_violations(p.page)
+            summary[name] = {"serious_or_critical": len(serious), "all": total}
+            bad += [f"{name}: {rule} x{n} ({html})" for rule, n, html in serious]
+    figures["axe"] = summary
+    print(f"    axe-core per state (serious or critical / all rules violated): "
+          + "; ".join(f"{k} {v['serious_or_critical']}/{v['all']}" for k, v in summary.items()))
+    check(not bad, "serious or critical violations:\n  " + "\n  ".join(bad))
 
 
 # The quick set (scripts/test.sh --quick): the page starts, draws, opens a link, takes a
@@ -1133,7 +1207,7 @@ def keyboard_alone_reaches_and_changes_v(browser, server):
 QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_its_scenario",
          "slider_drag_changes_h", "critical_values_equal_the_cli",
          "a_panic_shows_a_notice_and_loses_nothing", "screen_readers_find_every_control",
-         "keyboard_alone_reaches_and_changes_v"}
+         "keyboard_alone_reaches_and_changes_v", "axe_finds_no_serious_violation"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
 
@@ -1148,7 +1222,8 @@ def main():
                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
-                     keyboard_alone_reaches_and_changes_v, instant_drag_frame_times,
+                     keyboard_alone_reaches_and_changes_v, axe_finds_no_serious_violation,
+                     instant_drag_frame_times,
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts
             # speed.sh and soak.sh run one each); else HYDROSERVO_E2E_SET: "full" (all but

@@ -70,6 +70,7 @@ impl egui::Plugin for Layer {
         };
         let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio()) as f32;
         let css_per_point = output.pixels_per_point / dpr.max(1e-3);
+        name_text_agent();
         // Tab on the canvas moved egui's focus: the page's focus follows it into the layer,
         // from where the browser's Tab order (the tree's) goes on.
         let tabbed = ctx.input(|i| i.key_pressed(egui::Key::Tab));
@@ -97,6 +98,47 @@ impl egui::Plugin for Layer {
                 dom.costs.push_back(ms);
             }
         });
+    }
+}
+
+/// Names eframe's text agent (the hidden input that takes typing into egui's text
+/// fields), which eframe leaves unnamed, once it exists.
+fn name_text_agent() {
+    thread_local! {
+        static NAMED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+    if NAMED.get() {
+        return;
+    }
+    let agent = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| {
+            d.query_selector("input[autocapitalize]:not([id^='a11y-'])")
+                .ok()
+        })
+        .flatten();
+    if let Some(agent) = agent {
+        agent.set_attribute("aria-label", "Text entry").ok();
+        NAMED.set(true);
+    }
+}
+
+/// Says `text` in the page's polite live region (`#a11y_status`, made in the layer).
+pub fn announce(text: &str) {
+    let Some(document) = web_sys::window().and_then(|w| w.document()) else {
+        return;
+    };
+    let status = document.get_element_by_id("a11y_status").or_else(|| {
+        let layer = document.get_element_by_id("a11y_layer")?;
+        let s = document.create_element("div").ok()?;
+        s.set_id("a11y_status");
+        s.set_attribute("role", "status").ok()?;
+        s.set_attribute("aria-live", "polite").ok()?;
+        layer.prepend_with_node_1(&s).ok()?;
+        Some(s)
+    });
+    if let Some(status) = status {
+        status.set_text_content(Some(text));
     }
 }
 

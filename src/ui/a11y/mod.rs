@@ -29,6 +29,34 @@ use std::collections::HashMap;
 
 use egui::accesskit::{Action, ActionData, ActionRequest, Node, NodeId, Role, Toggled, TreeId};
 
+/// What the page's live region says: the run's fate when it changes (dies out, grows,
+/// keeps oscillating), once the drag that changed it has ended, not every value a drag
+/// passes through; nothing at the start, where the page itself is read.
+#[derive(Debug, Default)]
+pub struct Announcer {
+    /// The fate last said (or found at the start), by its kind.
+    said: Option<String>,
+}
+
+impl Announcer {
+    /// What to say now, given the run's fate (`kind`, and its `words`) and whether a
+    /// widget is being dragged.
+    pub fn next(&mut self, fate: Option<(String, String)>, dragging: bool) -> Option<String> {
+        let (kind, words) = fate?;
+        match &self.said {
+            None => {
+                self.said = Some(kind);
+                None
+            }
+            Some(said) if *said == kind || dragging => None,
+            Some(_) => {
+                self.said = Some(kind);
+                Some(words)
+            }
+        }
+    }
+}
+
 /// Names a plot or a view for a screen reader: an image named `name`, which says what it
 /// shows (egui_plot's plots have no name of their own).
 pub fn name_image(response: &egui::Response, name: &str) {
@@ -160,21 +188,26 @@ pub fn element_of(id: NodeId, node: &Node) -> Element {
         Role::TextInput | Role::SearchInput | Role::MultilineTextInput
     );
     let tag = if text_field { "input" } else { "div" };
-    if let Some(r) = aria_role(role) {
+    // A range without a value (egui's scroll bars) says nothing a reader could use, and
+    // ARIA requires the value: it is left a plain element.
+    if let Some(r) = aria_role(role).filter(|_| !ranges(role) || node.numeric_value().is_some()) {
         attrs.push(("role", r.to_owned()));
     }
     // egui puts a label's words in its value (or in text runs, its children), and a
     // control's name in its label.
     let words = matches!(role, Role::Label | Role::TextRun);
-    let text = words
+    // A combo box shows its selected text, as a collapsed select does.
+    let combo = matches!(role, Role::ComboBox | Role::EditableComboBox);
+    let text = (words || combo)
         .then(|| node.value().map(str::to_owned))
         .flatten()
         .filter(|_| node.children().is_empty());
     if !words && let Some(label) = node.label().filter(|l| !l.is_empty()) {
         attrs.push(("aria-label", label.to_owned()));
     }
-    if aria_role(role).is_none() && !words && node.supports_action(Action::Click) {
-        // A clickable widget without a role of its own (a collapsing header).
+    let named = node.label().is_some_and(|l| !l.is_empty()) || !node.labelled_by().is_empty();
+    if aria_role(role).is_none() && !words && named && node.supports_action(Action::Click) {
+        // A named clickable widget without a role of its own (a collapsing header).
         attrs.push(("role", "button".to_owned()));
     }
     if !node.labelled_by().is_empty() {
@@ -204,9 +237,6 @@ pub fn element_of(id: NodeId, node: &Node) -> Element {
         if let Some(p) = node.placeholder() {
             attrs.push(("placeholder", p.to_owned()));
         }
-    } else if !words && let Some(v) = node.value().filter(|v| !v.is_empty()) {
-        // A combo box's selected text, a button's value: read after its name.
-        attrs.push(("aria-valuetext", v.to_owned()));
     }
     if let Some(t) = node.toggled() {
         let state = match t {
@@ -223,7 +253,8 @@ pub fn element_of(id: NodeId, node: &Node) -> Element {
         };
         attrs.push((name, state.to_owned()));
     }
-    if let Some(e) = node.is_expanded() {
+    if let Some(e) = node.is_expanded().or(combo.then_some(false)) {
+        // A combo box says whether its list is open (ARIA requires it).
         attrs.push(("aria-expanded", e.to_string()));
     }
     if let Some(level) = node.level() {
@@ -231,7 +262,8 @@ pub fn element_of(id: NodeId, node: &Node) -> Element {
     }
     if node.is_disabled() {
         attrs.push(("aria-disabled", "true".to_owned()));
-    } else if node.supports_action(Action::Focus) {
+    } else if node.supports_action(Action::Focus) && (named || aria_role(role).is_some()) {
+        // In the Tab order: what a reader can name (an unnamed plot is no stop).
         attrs.push(("tabindex", "0".to_owned()));
     }
     Element { tag, attrs, text }
@@ -277,6 +309,13 @@ pub fn key_actions(id: NodeId, node: &Node, key: &str, shift: bool) -> Option<Ve
         return Some(vec![request(Action::Click, None)]);
     }
     None
+}
+
+/// Whether `node` is a dialog with no name of its own.
+fn unnamed_dialog(node: &Node) -> bool {
+    matches!(node.role(), Role::Dialog | Role::AlertDialog)
+        && node.label().is_none()
+        && node.labelled_by().is_empty()
 }
 
 /// One change the DOM needs after a tree update.
@@ -325,6 +364,49 @@ impl Mirror {
         self.nodes.len()
     }
 
+    /// Names each unnamed dialog by its title, the first text inside it (egui's windows
+    /// give their title no relation to the window), updating its element if that changed.
+    fn name_dialogs(&mut self, changes: &mut Vec<Change>) {
+        let unnamed: Vec<NodeId> = self
+            .nodes
+            .iter()
+            .filter(|(_, h)| unnamed_dialog(&h.node))
+            .map(|(id, _)| *id)
+            .collect();
+        for id in unnamed {
+            let mut queue: std::collections::VecDeque<NodeId> =
+                self.nodes[&id].node.children().iter().copied().collect();
+            let mut title = None;
+            while let Some(n) = queue.pop_front() {
+                let Some(h) = self.nodes.get(&n) else {
+                    continue;
+                };
+                if matches!(h.node.role(), Role::Label | Role::TextRun) && h.node.value().is_some()
+                {
+                    title = Some(n);
+                    break;
+                }
+                queue.extend(h.node.children().iter().copied());
+            }
+            let Some(title) = title else { continue };
+            let held = self.nodes.get_mut(&id).expect("an unnamed dialog is held");
+            let mut element = element_of(id, &held.node);
+            element.attrs.push(("aria-labelledby", dom_id(title)));
+            if held.element != element {
+                held.element = element.clone();
+                changes.retain(|c| !matches!(c, Change::Update(i, _) if *i == id));
+                if let Some(Change::Create(_, e)) = changes
+                    .iter_mut()
+                    .find(|c| matches!(c, Change::Create(i, _) if *i == id))
+                {
+                    *e = element;
+                } else {
+                    changes.push(Change::Update(id, element));
+                }
+            }
+        }
+    }
+
     /// Applies a tree update (`nodes`, the tree's root if given, the focus), with
     /// `css_per_point` CSS pixels to egui's point; returns what the DOM must change, in an
     /// order it can apply them: elements made before they are placed in a parent,
@@ -342,8 +424,14 @@ impl Mirror {
         }
         let mut relinked = Vec::new();
         for (id, node) in nodes {
-            let element = element_of(id, &node);
+            let mut element = element_of(id, &node);
             if let Some(held) = self.nodes.get_mut(&id) {
+                // A dialog keeps the title it was named by ([`Self::name_dialogs`]).
+                if unnamed_dialog(&node)
+                    && let Some(title) = held.element.attr("aria-labelledby")
+                {
+                    element.attrs.push(("aria-labelledby", title.to_owned()));
+                }
                 if held.node.children() != node.children() {
                     relinked.push(id);
                 }
@@ -369,6 +457,7 @@ impl Mirror {
             let children = self.nodes[&id].node.children().to_vec();
             changes.push(Change::Children(id, children));
         }
+        self.name_dialogs(&mut changes);
         // Placement, from the root down; what the walk does not reach is gone.
         let mut reached = std::collections::HashSet::new();
         if let Some(root) = self.root.filter(|r| self.nodes.contains_key(r)) {
@@ -488,11 +577,27 @@ mod tests {
         );
         let mut header = Node::new(Role::Unknown);
         header.add_action(Action::Click);
+        header.add_action(Action::Focus);
+        let e = element_of(NodeId(8), &header);
+        assert_eq!(
+            (e.attr("role"), e.attr("tabindex")),
+            (None, None),
+            "unnamed: no stop"
+        );
+        header.set_label("Physical data");
         header.set_expanded(false);
         let e = element_of(NodeId(8), &header);
         assert_eq!(
             (e.attr("role"), e.attr("aria-expanded")),
             (Some("button"), Some("false"))
+        );
+        assert_eq!(e.attr("tabindex"), Some("0"));
+        let mut bar = Node::new(Role::ScrollBar);
+        bar.add_action(Action::Focus);
+        assert_eq!(
+            element_of(NodeId(11), &bar).attr("role"),
+            None,
+            "a range needs a value"
         );
 
         let mut check = Node::new(Role::CheckBox);
@@ -521,6 +626,19 @@ mod tests {
         assert_eq!(
             (e.attr("aria-disabled"), e.attr("tabindex")),
             (Some("true"), None)
+        );
+
+        let mut combo = Node::new(Role::ComboBox);
+        combo.set_value("from below");
+        let e = element_of(NodeId(10), &combo);
+        assert_eq!(
+            (
+                e.text.as_deref(),
+                e.attr("aria-expanded"),
+                e.attr("aria-valuetext")
+            ),
+            (Some("from below"), Some("false"), None),
+            "a combo box shows its choice and says it is closed"
         );
 
         let mut field = Node::new(Role::TextInput);
@@ -619,6 +737,51 @@ mod tests {
         assert!(gone.contains(&Change::Remove(NodeId(7))));
         assert_eq!(m.nodes_held(), 1);
         assert!(m.node(NodeId(7)).is_none());
+    }
+
+    /// Contract: the fate is said when its kind changes, not at the start, not during a
+    /// drag (but once it ends), and not again while it stays.
+    #[test]
+    fn the_fate_is_said_when_it_changes() {
+        let mut a = Announcer::default();
+        let f = |k: &str| Some((k.to_owned(), format!("Fate: {k}.")));
+        assert_eq!(a.next(f("decays"), false), None, "not at the start");
+        assert_eq!(a.next(f("decays"), false), None);
+        assert_eq!(a.next(f("grows"), true), None, "not during a drag");
+        assert_eq!(a.next(f("grows"), false).as_deref(), Some("Fate: grows."));
+        assert_eq!(a.next(f("grows"), false), None, "said once");
+        assert_eq!(a.next(None, false), None, "no fate yet");
+        assert_eq!(a.next(f("decays"), false).as_deref(), Some("Fate: decays."));
+    }
+
+    /// Contract: a dialog without a name of its own is named by the first text inside it.
+    #[test]
+    fn a_dialog_is_named_by_its_title() {
+        let mut dialog = Node::new(Role::Dialog);
+        dialog.set_children(vec![NodeId(3)]);
+        let mut bar = Node::new(Role::GenericContainer);
+        bar.set_children(vec![NodeId(4)]);
+        let mut title = Node::new(Role::Label);
+        title.set_value("Keyboard shortcuts");
+        let mut m = Mirror::default();
+        let c = m.apply(
+            vec![
+                (NodeId(0), root(&[2])),
+                (NodeId(2), dialog.clone()),
+                (NodeId(3), bar),
+                (NodeId(4), title),
+            ],
+            Some(NodeId(0)),
+            NodeId(0),
+            1.0,
+        );
+        let made = c.iter().find_map(|c| match c {
+            Change::Create(NodeId(2), e) => Some(e.clone()),
+            _ => None,
+        });
+        assert_eq!(made.unwrap().attr("aria-labelledby"), Some("a11y-4"));
+        let again = m.apply(vec![(NodeId(2), dialog)], None, NodeId(0), 1.0);
+        assert_eq!(again, [], "the same dialog again changes nothing");
     }
 
     /// Contract: a child is placed relative to its parent's element, and a node without

@@ -175,14 +175,24 @@ pub fn pressed(ctx: &egui::Context) -> Vec<KeyAction> {
     out
 }
 
+/// How the keyboard moves through the controls (the page's accessibility tree, which a
+/// screen reader uses too): keys and what they do.
+pub const NAVIGATION: [(&str, &str); 4] = [
+    ("Tab, Shift+Tab", "The next or the previous control"),
+    ("Arrows", "Move the focused slider one step (ten with Shift, or Page Up/Down)"),
+    ("Home, End", "Move the focused slider to its ends"),
+    ("Enter, Space", "Press the focused button, tick the focused box"),
+];
+
 /// The overlay listing the shortcuts (while `open`).
 pub fn help_window(ctx: &egui::Context, open: &mut bool) {
     super::popup::dialog(ctx, "Keyboard shortcuts", open, 560.0, |ui| {
         if ui.available_width() < 440.0 {
             // A phone: the keys above what they do, wrapped to the screen.
-            for s in &SHORTCUTS {
-                ui.label(egui::RichText::new(s.keys).strong());
-                ui.indent(s.keys, |ui| ui.label(s.what));
+            let rows = SHORTCUTS.iter().map(|s| (s.keys, s.what)).chain(NAVIGATION);
+            for (keys, what) in rows {
+                ui.label(egui::RichText::new(keys).strong());
+                ui.indent(keys, |ui| ui.label(what));
                 ui.add_space(2.0);
             }
             return;
@@ -194,6 +204,18 @@ pub fn help_window(ctx: &egui::Context, open: &mut bool) {
                 for s in &SHORTCUTS {
                     ui.label(egui::RichText::new(s.keys).strong());
                     ui.label(s.what);
+                    ui.end_row();
+                }
+            });
+        ui.add_space(6.0);
+        ui.strong("Moving through the controls");
+        egui::Grid::new("navigation")
+            .num_columns(2)
+            .striped(true)
+            .show(ui, |ui| {
+                for (keys, what) in NAVIGATION {
+                    ui.label(egui::RichText::new(keys).strong());
+                    ui.label(what);
                     ui.end_row();
                 }
             });

@@ -483,3 +483,46 @@ fn settings_persist_between_visits() {
         third.state().session().view().prefs().speed <= hydroservo::session::prefs::SPEED_RANGE.1
     );
 }
+
+/// Contract: no control that the app draws in any tab is without a name for a screen
+/// reader (a button, a box, a slider, a field, a combo box with no label nor labelling
+/// relation), the page's accessibility tree being this tree mirrored.
+#[test]
+fn no_control_is_unnamed_in_any_tab() {
+    let interactive = [
+        Role::Button,
+        Role::CheckBox,
+        Role::RadioButton,
+        Role::Slider,
+        Role::SpinButton,
+        Role::ComboBox,
+        Role::TextInput,
+        Role::MultilineTextInput,
+        Role::Tab,
+        Role::Link,
+        Role::Switch,
+        Role::MenuItem,
+    ];
+    let mut h = harness();
+    h.run_steps(3);
+    let mut seen = 0;
+    for tab in ["Time + phase", "Time plots", "Phase space", "Projections", "Motion", "Analysis"] {
+        h.get_by_role_and_label(Role::Button, tab).click();
+        h.run_steps(4);
+        let unnamed: Vec<String> = h
+            .query_all(egui_kittest::kittest::By::new().predicate(move |n| {
+                interactive.contains(&n.role())
+                    && !n.is_hidden()
+                    && n.label().is_none_or(|l| l.trim().is_empty())
+            }))
+            .map(|n| format!("{n:?}"))
+            .collect();
+        assert!(unnamed.is_empty(), "{tab}: unnamed controls {unnamed:#?}");
+        seen += h
+            .query_all(
+                egui_kittest::kittest::By::new().predicate(move |n| interactive.contains(&n.role())),
+            )
+            .count();
+    }
+    assert!(seen > 150, "only {seen} controls over the six tabs");
+}

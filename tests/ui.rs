@@ -506,7 +506,14 @@ fn no_control_is_unnamed_in_any_tab() {
     let mut h = harness();
     h.run_steps(3);
     let mut seen = 0;
-    for tab in ["Time + phase", "Time plots", "Phase space", "Projections", "Motion", "Analysis"] {
+    for tab in [
+        "Time + phase",
+        "Time plots",
+        "Phase space",
+        "Projections",
+        "Motion",
+        "Analysis",
+    ] {
         h.get_by_role_and_label(Role::Button, tab).click();
         h.run_steps(4);
         let unnamed: Vec<String> = h
@@ -520,7 +527,8 @@ fn no_control_is_unnamed_in_any_tab() {
         assert!(unnamed.is_empty(), "{tab}: unnamed controls {unnamed:#?}");
         seen += h
             .query_all(
-                egui_kittest::kittest::By::new().predicate(move |n| interactive.contains(&n.role())),
+                egui_kittest::kittest::By::new()
+                    .predicate(move |n| interactive.contains(&n.role())),
             )
             .count();
     }

@@ -179,9 +179,15 @@ pub fn pressed(ctx: &egui::Context) -> Vec<KeyAction> {
 /// screen reader uses too): keys and what they do.
 pub const NAVIGATION: [(&str, &str); 4] = [
     ("Tab, Shift+Tab", "The next or the previous control"),
-    ("Arrows", "Move the focused slider one step (ten with Shift, or Page Up/Down)"),
+    (
+        "Arrows",
+        "Move the focused slider one step (ten with Shift, or Page Up/Down)",
+    ),
     ("Home, End", "Move the focused slider to its ends"),
-    ("Enter, Space", "Press the focused button, tick the focused box"),
+    (
+        "Enter, Space",
+        "Press the focused button, tick the focused box",
+    ),
 ];
 
 /// The overlay listing the shortcuts (while `open`).

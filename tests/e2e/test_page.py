@@ -66,7 +66,9 @@ VIEWPORT = {"width": 1280, "height": 800}
 # every frame) added 38.6 KB (4,069,529). The simulation core and the session became a
 # crate of their own (hydroservo-core, at opt-level 3) and the UI is built at s:
 # 3,998,438, the core as fast as before (wasm/native 0.94-1.15) and the drag's frames too
-# (median 3.4-3.6 ms against 3.5-3.7). 4,000,000 again, as issue 28 asked.
+# (median 3.4-3.6 ms against 3.5-3.7). The live region, the named dialogs and the keys'
+# list took it to 4,005,611; the UI at z, the PNG, image and CSV crates at z: 3,924,785
+# (drag frames median 3.7-4.1 ms). 4,000,000 again, as issue 28 asked.
 FIRST_FRAME_BUDGET_MS = 1500.0
 WASM_BUDGET_BYTES = 4_000_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
@@ -153,7 +155,9 @@ class Page:
         raise AssertionError(f"timed out waiting for {what}; last report: {json.dumps(last)[:600]}")
 
     def started(self):
-        return self.wait(lambda r: r["frames"] >= 3, "the app's first frames")
+        # Two frames: the first has been painted. (A page with nothing moving draws no
+        # third until it is touched: frames are egui's, not its passes.)
+        return self.wait(lambda r: r["frames"] >= 2, "the app's first frames")
 
     def drag(self, start, end, steps=12):
         """A drag at a hand's pace: each event gets its own frames. (Sent all at once to an
@@ -726,7 +730,7 @@ def white_fraction(png):
 @test("projector_look_from_a_link")
 def projector(browser, server):
     with Page(browser, server.url("lesson=paper&step=7&projector=1")) as p:
-        r = p.wait(lambda q: q.get("lesson") and q["frames"] >= 3, "the projector look")
+        r = p.wait(lambda q: q.get("lesson") and q["frames"] >= 2, "the projector look")
         check(r["projector"] is True, f"projector {r['projector']}")
         check(r["link"].endswith("&projector=1"), r["link"])
         time.sleep(0.5)
@@ -893,7 +897,7 @@ def crash_notice(browser, server):
         check(p.report()["frames"] == frames, "the app still draws after the panic")
         p.errors.clear()  # the panic is logged as an error, as it should be
         p.page.click("#crash_reload")
-        r = p.wait(lambda q: q["frames"] >= 3 and q["lecture"]["scenes"], "the reloaded app")
+        r = p.wait(lambda q: q["frames"] >= 2 and q["lecture"]["scenes"], "the reloaded app")
         check(r["lecture"]["scenes"] == ["First look", "Second look"], f"scenes {r['lecture']}")
         check(r["link"] == link, f"link {r['link']} against {link}")
         check(rel(r["scenario"]["h"], float(dict(urllib.parse.parse_qsl(link))["h"])) < 1e-12,
@@ -1042,7 +1046,7 @@ def offline(browser, server):
         p.errors.clear()  # the probe's failed load is logged as an error
         page.reload()
         page.wait_for_function(
-            "() => window.hydroservo && JSON.parse(window.hydroservo.report()).frames >= 3",
+            "() => window.hydroservo && JSON.parse(window.hydroservo.report()).frames >= 2",
             timeout=30000)
         r = p.report()
         check(page.evaluate("() => document.getElementById('loading_text') === null"),

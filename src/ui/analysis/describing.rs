@@ -146,7 +146,7 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
         plot = plot.legend(l);
     }
     let plot = Axes::linear("Re", "Im").apply(ui, plot, egui::vec2(width, height));
-    plot.show(ui, |pu| {
+    let shown = plot.show(ui, |pu| {
         pu.add(
             Line::new("G(jω)", PlotPoints::from(ny))
                 .width(theme::line(pu.ctx(), 2.0))
@@ -183,6 +183,7 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
             );
         }
     });
+    crate::ui::a11y::name_image(&shown.response, "Nyquist plot: G(jω) and −1/N(A)");
     if under {
         legend::keys_row(
             ui,

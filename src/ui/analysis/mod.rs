@@ -354,6 +354,7 @@ impl Chart {
                 }
             })
             .response;
+        crate::ui::a11y::name_image(&response, &format!("{} against {}", ay.title, ax.title));
         if under {
             legend::keys_row(ui, &keys);
         }

@@ -98,7 +98,7 @@ fn projection(
             AxisSpec::linear(labels[ky]).or_short(short[ky]),
         )
     };
-    axes.apply(ui, plot, size).show(ui, |pu| {
+    let shown = axes.apply(ui, plot, size).show(ui, |pu| {
         let (view, auto) = (pu.plot_bounds(), pu.auto_bounds());
         let px = pu.transform().frame().size();
         for (i, t) in traces.iter().enumerate() {
@@ -159,6 +159,8 @@ fn projection(
             );
         }
     });
+    let what = format!("{} against {}", labels[ky], labels[kx]);
+    crate::ui::a11y::name_image(&shown.response, &what);
     if under {
         let keys: Vec<Entry> = traces
             .iter()

@@ -285,22 +285,24 @@ impl App {
             return;
         }
         let settings = *self.session.bench().run().settings();
-        let fate = match self.session.bench_mut().readouts() {
-            Ok(r) => r
-                .fate
-                .as_ref()
-                .and_then(|f| f.as_ref().ok())
-                .map(|f| format!("{f:?}"))
-                .zip(crate::session::motion::fate_in_words(r, &settings)),
-            Err(_) => None,
+        let Ok(readouts) = self.session.bench_mut().readouts() else {
+            return;
         };
-        let said = self.announcer.next(fate, ctx.dragged_id().is_some());
+        let fate = readouts
+            .fate
+            .as_ref()
+            .and_then(|f| f.as_ref().ok())
+            .copied();
+        if !self.announcer.should_say(fate, ctx.dragged_id().is_some()) {
+            return;
+        }
+        let words = crate::session::motion::fate_in_words(readouts, &settings);
         #[cfg(target_arch = "wasm32")]
-        if let Some(text) = said {
+        if let Some(text) = words {
             super::a11y::dom::announce(&text);
         }
         #[cfg(not(target_arch = "wasm32"))]
-        let _ = said;
+        let _ = words;
     }
 }
 

@@ -14,13 +14,14 @@
 use std::cell::RefCell;
 use std::collections::{HashMap, VecDeque};
 
-use egui::accesskit::{Action, ActionData, ActionRequest, NodeId, TreeId};
+use egui::accesskit::{Action, ActionData, ActionRequest, NodeId};
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::closure::Closure;
 
 use super::{Change, Element, Mirror};
 
-/// How many frames' costs are kept.
+/// How many frames' costs are kept (the test hook's window; its own ring here, since the
+/// hook reads this module and `tests/layout.rs` forbids the import circle back).
 const COSTS: usize = 120;
 
 /// The layer's state: its elements and the mirror of the tree they show.
@@ -176,12 +177,7 @@ fn node_of(target: Option<web_sys::EventTarget>) -> Option<(NodeId, web_sys::Ele
 }
 
 fn one(id: NodeId, action: Action, data: Option<ActionData>) -> Vec<ActionRequest> {
-    vec![ActionRequest {
-        action,
-        target_tree: TreeId::ROOT,
-        target_node: id,
-        data,
-    }]
+    vec![super::action_request(id, action, data)]
 }
 
 /// Whether the node supports `action`.

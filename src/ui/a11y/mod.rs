@@ -29,29 +29,32 @@ use std::collections::HashMap;
 
 use egui::accesskit::{Action, ActionData, ActionRequest, Node, NodeId, Role, Toggled, TreeId};
 
+use crate::sim::analysis::Fate;
+
 /// What the page's live region says: the run's fate when it changes (dies out, grows,
 /// keeps oscillating), once the drag that changed it has ended, not every value a drag
 /// passes through; nothing at the start, where the page itself is read.
 #[derive(Debug, Default)]
 pub struct Announcer {
-    /// The fate last said (or found at the start), by its kind.
-    said: Option<String>,
+    /// The fate last said (or found at the start).
+    said: Option<Fate>,
 }
 
 impl Announcer {
-    /// What to say now, given the run's fate (`kind`, and its `words`) and whether a
-    /// widget is being dragged.
-    pub fn next(&mut self, fate: Option<(String, String)>, dragging: bool) -> Option<String> {
-        let (kind, words) = fate?;
-        match &self.said {
+    /// Whether to say the run's `fate` now, given whether a widget is being dragged.
+    pub fn should_say(&mut self, fate: Option<Fate>, dragging: bool) -> bool {
+        let Some(fate) = fate else {
+            return false;
+        };
+        match self.said {
             None => {
-                self.said = Some(kind);
-                None
+                self.said = Some(fate);
+                false
             }
-            Some(said) if *said == kind || dragging => None,
+            Some(said) if said == fate || dragging => false,
             Some(_) => {
-                self.said = Some(kind);
-                Some(words)
+                self.said = Some(fate);
+                true
             }
         }
     }
@@ -269,17 +272,22 @@ pub fn element_of(id: NodeId, node: &Node) -> Element {
     Element { tag, attrs, text }
 }
 
+/// A request of `action` (with its `data`) on node `id` of egui's tree.
+pub fn action_request(id: NodeId, action: Action, data: Option<ActionData>) -> ActionRequest {
+    ActionRequest {
+        action,
+        target_tree: TreeId::ROOT,
+        target_node: id,
+        data,
+    }
+}
+
 /// What a key pressed on a node's element asks of egui (`key` as the DOM names it:
 /// "ArrowRight", "PageUp", "Enter", " "…). Sliders and drag values move one step by the
 /// arrows, ten by Page Up/Down or a shifted arrow, to an end by Home/End; a control that
 /// a click operates is clicked by Enter or Space. `None`: the key is the browser's.
 pub fn key_actions(id: NodeId, node: &Node, key: &str, shift: bool) -> Option<Vec<ActionRequest>> {
-    let request = |action, data| ActionRequest {
-        action,
-        target_tree: TreeId::ROOT,
-        target_node: id,
-        data,
-    };
+    let request = |action, data| action_request(id, action, data);
     let role = node.role();
     if matches!(
         role,
@@ -744,14 +752,14 @@ mod tests {
     #[test]
     fn the_fate_is_said_when_it_changes() {
         let mut a = Announcer::default();
-        let f = |k: &str| Some((k.to_owned(), format!("Fate: {k}.")));
-        assert_eq!(a.next(f("decays"), false), None, "not at the start");
-        assert_eq!(a.next(f("decays"), false), None);
-        assert_eq!(a.next(f("grows"), true), None, "not during a drag");
-        assert_eq!(a.next(f("grows"), false).as_deref(), Some("Fate: grows."));
-        assert_eq!(a.next(f("grows"), false), None, "said once");
-        assert_eq!(a.next(None, false), None, "no fate yet");
-        assert_eq!(a.next(f("decays"), false).as_deref(), Some("Fate: decays."));
+        let (decays, grows) = (Some(Fate::Converged), Some(Fate::Diverged));
+        assert!(!a.should_say(decays, false), "not at the start");
+        assert!(!a.should_say(decays, false));
+        assert!(!a.should_say(grows, true), "not during a drag");
+        assert!(a.should_say(grows, false), "once the drag has ended");
+        assert!(!a.should_say(grows, false), "said once");
+        assert!(!a.should_say(None, false), "no fate yet");
+        assert!(a.should_say(decays, false));
     }
 
     /// Contract: a dialog without a name of its own is named by the first text inside it.

@@ -6,7 +6,7 @@
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use hydroservo::App;
 use hydroservo::session::{Prefs, ViewMode};
 use hydroservo::session::{Settings, Status, presets};
@@ -533,4 +533,60 @@ fn no_control_is_unnamed_in_any_tab() {
             .count();
     }
     assert!(seen > 150, "only {seen} controls over the six tabs");
+}
+
+/// Contract: the time plots and the 3D view carry, as their accessible description, the
+/// run in words that the session computes from it ([`hydroservo::session::describe`]),
+/// and follow the run as it changes; the data table opens from the plots, with each cell
+/// named by its column.
+#[test]
+fn plots_are_described_and_their_data_is_a_table() {
+    let mut h = harness_with(Some(Settings {
+        x0: 40e-6,
+        ..Settings::default()
+    }));
+    h.get_by_role_and_label(Role::Button, "Instant").click();
+    h.run_steps(4);
+    h.get_by_role_and_label(Role::Button, "Time + phase")
+        .click();
+    h.run_steps(4);
+    let words = h.state_mut().session_mut().bench_mut().described().clone();
+    assert!(words.x.contains("starts at 40.0 µm"), "{}", words.x);
+    let description = |h: &Harness<'static, App>, name: &str| -> String {
+        h.get_by_label(name)
+            .accesskit_node()
+            .description()
+            .unwrap_or_default()
+    };
+    assert_eq!(description(&h, "x(t): position against time"), words.x);
+    assert_eq!(description(&h, "y(t) against time"), words.v);
+    assert_eq!(description(&h, "z(t) against time"), words.a);
+    assert_eq!(description(&h, "Phase space view"), words.phase);
+    // Another start: the words follow it.
+    let s = Settings {
+        x0: 80e-6,
+        ..*h.state().session().bench().settings()
+    };
+    h.state_mut().session_mut().set_settings(s);
+    h.run_steps(4);
+    let after = description(&h, "x(t): position against time");
+    assert!(after.contains("starts at 80.0 µm"), "{after}");
+
+    h.get_all_by_role_and_label(Role::Button, "Data as a table")
+        .next()
+        .expect("the button beside the plots")
+        .click();
+    h.run_steps(3);
+    h.get_by_label("Data of this run");
+    let run = h.state().session().bench().run();
+    let first_reversal = run
+        .events()
+        .iter()
+        .find(|e| matches!(e.kind, hydroservo::sim::EventKind::Reversal { .. }))
+        .expect("the run turns");
+    let t = format!("t (ms): {:.4}", first_reversal.t * 1e3);
+    h.get_by_label(&t);
+    let x = format!("x (um): {:.4}", first_reversal.x * 1e6);
+    assert!(h.query_all_by_label(&x).count() >= 1, "{x}");
+    assert!(h.query_all_by_label("what: reversal at a maximum").count() >= 1);
 }

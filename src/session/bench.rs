@@ -7,6 +7,7 @@
 use std::collections::BTreeSet;
 
 use super::choice::ViewMode;
+use super::describe::Described;
 use super::keyed::Keyed;
 use super::motion::{self, Ghosts, ModePath};
 use super::pinned::{FigureSet, Pinned, PinnedRuns};
@@ -54,6 +55,8 @@ pub struct Bench {
     hysteresis: Keyed<(u64, usize), ModePath>,
     /// What the run did under its command, per (run generation, samples, finished).
     tracking: Keyed<(u64, usize, bool), Option<Tracking>>,
+    /// The run in words, per (run generation, samples).
+    described: Keyed<(u64, usize), Described>,
 }
 
 impl Bench {
@@ -74,6 +77,7 @@ impl Bench {
             return_map: Keyed::default(),
             hysteresis: Keyed::default(),
             tracking: Keyed::default(),
+            described: Keyed::default(),
         }
     }
 
@@ -300,6 +304,15 @@ impl Bench {
         self.return_map.get_or_compute(plant.clone(), || {
             plant.and_then(|p| analysis::return_map(&p, Method::Exact))
         })
+    }
+
+    /// The run shown in words: its plots' and its phase view's descriptions for a screen
+    /// reader ([`describe`](super::describe::describe)), kept while the run does not change.
+    pub fn described(&mut self) -> &Described {
+        let run = &self.run;
+        let key = (run.generation(), run.samples().len());
+        self.described
+            .get_or_compute(key, || super::describe::describe(run))
     }
 
     /// The backlash's hysteresis path of the run (x, x_k in m, by mode), thinned for

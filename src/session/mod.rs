@@ -24,6 +24,7 @@ pub mod analysis;
 pub mod bench;
 pub mod choice;
 pub mod decimate;
+pub mod describe;
 pub mod file;
 pub mod fit;
 pub mod keyed;

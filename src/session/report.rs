@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::choice::ViewMode;
+use super::describe::Described;
 use super::fit::FitView;
 use super::readouts::{NO_BACKLASH, Readouts};
 use super::settings::Settings;
@@ -61,6 +62,9 @@ pub struct Report {
     pub response: Option<ResponseReport>,
     /// The lecturer's scenes: the lecture's title and each scene's.
     pub lecture: LectureReport,
+    /// The run's plots in words, as a screen reader is told them; `None` while a
+    /// question hides the outcome.
+    pub described: Option<Described>,
 }
 
 /// The lecturer's scenes, by title.
@@ -269,6 +273,8 @@ impl Report {
             Some(Tracked::Sine(steady)) => Some(ResponseReport::of(steady)),
             _ => None,
         };
+        let described =
+            (!session.teaching().outcome_hidden()).then(|| session.bench_mut().described().clone());
         let bench = session.bench();
         let view = session.view();
         let teaching = session.teaching();
@@ -340,6 +346,7 @@ impl Report {
                     .map(|sc| sc.title.clone())
                     .collect(),
             },
+            described,
         }
     }
 }

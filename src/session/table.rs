@@ -60,6 +60,20 @@ impl Table {
         String::from_utf8(bytes).unwrap_or_default()
     }
 
+    /// At most about `max_rows` of the rows, for reading rather than saving: every n-th
+    /// from the first, and the last (n, the step, is returned too; 1 when all fit).
+    pub fn every_nth(&self, max_rows: usize) -> (Self, usize) {
+        let n = self.rows.len().div_ceil(max_rows.max(1)).max(1);
+        let mut rows: Vec<_> = self.rows.iter().step_by(n).cloned().collect();
+        if let Some(last) = self.rows.last()
+            && !(self.rows.len() - 1).is_multiple_of(n)
+        {
+            rows.push(last.clone());
+        }
+        let headers = self.headers.clone();
+        (Self { headers, rows }, n)
+    }
+
     /// Reads a table written by [`Table::to_csv`] (or any CSV of numbers with a header).
     pub fn from_csv(text: &str) -> Result<Self, CsvError> {
         let mut r = csv::Reader::from_reader(text.as_bytes());
@@ -348,6 +362,30 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// Contract: the rows kept for reading are every n-th from the first, with the last,
+    /// at most `max_rows` of them plus that last one; a table that fits is kept whole.
+    #[test]
+    fn every_nth_keeps_the_first_and_the_last() {
+        let t = |n: usize| Table {
+            headers: vec!["i".to_owned()],
+            rows: (0..n).map(|i| vec![Some(i as f64)]).collect(),
+        };
+        let (whole, step) = t(50).every_nth(200);
+        assert_eq!((whole.rows.len(), step), (50, 1));
+        for (len, max) in [(1_001, 200), (1_000, 200), (82_000, 200), (7, 3)] {
+            let (few, step) = t(len).every_nth(max);
+            let kept: Vec<f64> = few.rows.iter().map(|r| r[0].unwrap()).collect();
+            assert_eq!(kept[0], 0.0);
+            assert_eq!(*kept.last().unwrap(), (len - 1) as f64, "{len}");
+            assert!(kept.len() <= max + 1, "{len}: {}", kept.len());
+            assert!(kept.len() >= max / 2, "{len}: {}", kept.len());
+            for w in kept.windows(2).take(kept.len() - 2) {
+                assert_eq!(w[1] - w[0], step as f64);
+            }
+        }
+        assert!(t(0).every_nth(10).0.rows.is_empty());
+    }
 
     /// Contract: CSV written reads back bit for bit, empty cells included; a bad cell is
     /// an error naming it.

@@ -7,7 +7,7 @@ use super::export::{self, Note};
 use super::hook::{self, PageReport, Telemetry};
 use super::keys::{self, KeyAction};
 use super::scenes::{self, ScenesUi};
-use super::{bars, controls, crash, files, phase, plots, teach, theme, web};
+use super::{bars, controls, crash, data_table, files, phase, plots, teach, theme, web};
 use crate::session::file::Received;
 use crate::session::{Prefs, Session, Settings, Stored, Tab};
 
@@ -279,9 +279,22 @@ impl App {
 }
 
 impl App {
-    /// Says a change of the run's fate in the page's live region, once a drag has ended.
+    /// Says in the page's live region a question's verdict when it appears, and a change
+    /// of the run's fate once a drag has ended.
     fn announce(&mut self, ctx: &egui::Context) {
         if ctx.current_pass_index() != 0 {
+            return;
+        }
+        let verdict = self
+            .session
+            .teaching()
+            .followed()
+            .and_then(|t| t.verdict.as_ref());
+        if self.announcer.should_say_verdict(verdict.is_some())
+            && let Some(v) = verdict
+        {
+            let mark = if v.right { "Right." } else { "Not quite." };
+            say(&format!("{mark} {}", v.line));
             return;
         }
         let settings = *self.session.bench().run().settings();
@@ -296,14 +309,19 @@ impl App {
         if !self.announcer.should_say(fate, ctx.dragged_id().is_some()) {
             return;
         }
-        let words = crate::session::motion::fate_in_words(readouts, &settings);
-        #[cfg(target_arch = "wasm32")]
-        if let Some(text) = words {
-            super::a11y::dom::announce(&text);
+        if let Some(text) = crate::session::motion::fate_in_words(readouts, &settings) {
+            say(&text);
         }
-        #[cfg(not(target_arch = "wasm32"))]
-        let _ = words;
     }
+}
+
+/// Says `text` in the page's live region (natively the system's screen reader follows
+/// egui's tree itself).
+fn say(text: &str) {
+    #[cfg(target_arch = "wasm32")]
+    super::a11y::dom::announce(text);
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = text;
 }
 
 impl eframe::App for App {
@@ -358,6 +376,7 @@ impl eframe::App for App {
         self.scenes.open |= std::mem::take(&mut self.toggles.scenes);
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
         keys::help_window(&ctx, &mut self.toggles.help);
+        data_table::dialog(&ctx, &mut self.session);
         self.sync_link(ui.ctx());
         self.announce(ui.ctx());
         self.autosave(ui.ctx(), frame);

@@ -136,7 +136,6 @@ fn plots_id() -> egui::Id {
     egui::Id::unique("hydroservo::hook::plots")
 }
 
-/// Notes where the plot `name` is this frame and what it shows (see [`PageReport::plots`]).
 /// Notes a plot shown (as [`note_plot`]) and names it for a screen reader by what it
 /// shows (`described`).
 pub fn note_shown_plot<R>(

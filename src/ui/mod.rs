@@ -16,6 +16,7 @@
 //! - `teach`: the lessons' picker and panel, and the question card; `scenes`: the
 //!   lecturer's scenes dialog; `keys`: keyboard shortcuts and their overlay; `popup`: the
 //!   dialogs and menus.
+//! - `data_table`: the run's data as a table to read, opened from its plots.
 //! - `files`: every file that arrives (dropped, chosen); `export`: saving exported files
 //!   (a file natively, a download in the browser).
 //! - `theme`: fonts, theme and the series' colours.
@@ -30,6 +31,7 @@ mod bars;
 mod clip;
 mod controls;
 mod crash;
+mod data_table;
 mod export;
 mod files;
 mod hook;

@@ -10,6 +10,7 @@ use super::legend::{self, Entry, Mark};
 
 use super::export::{self, Note};
 use crate::session::decimate::{min_max, visible_range};
+use crate::session::describe::Described;
 use crate::session::keyed::Keyed;
 use crate::session::motion::Ghosts;
 use crate::session::table::Table;
@@ -44,6 +45,8 @@ pub struct PlotSetup<'a> {
     pub marks: &'a [Level],
     /// Points x(t) marks over the run: a finding's data (lessons).
     pub points: &'a [MarkPoints],
+    /// The run in words, the plots' descriptions for a screen reader.
+    pub described: &'a Described,
 }
 
 /// The run's generation and length, and the window's bounds (bits) and buckets.
@@ -187,6 +190,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
             {
                 export::request_png(ui.ctx(), area, "time-plots.png".to_owned(), note.clone());
             }
+            super::data_table::button(ui);
         });
         let mut prefs = *session.view().prefs();
         let follow =
@@ -201,6 +205,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
             .teaching()
             .prediction_marks(session.bench().settings().h);
         let points = session.teaching().overlay_points();
+        let described = session.bench_mut().described().clone();
         let hover = show(
             ui,
             session.bench().run(),
@@ -216,6 +221,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
                 below,
                 marks: &marks,
                 points: &points,
+                described: &described,
             },
         );
         session.bench_mut().set_hover(hover);
@@ -286,6 +292,7 @@ pub fn show(
         (*view.show_xk, *view.show_error),
         &ghost_of(0),
         (view.marks, view.points),
+        &view.described.x,
     );
     let green = Color32::from_rgb(60, 170, 90);
     hover = hover.or(one_series_plot(
@@ -294,6 +301,7 @@ pub fn show(
         (
             "y(t)",
             AxisSpec::linear("y = dx/dt (mm/s)").or_short("y (mm/s)"),
+            &view.described.v,
         ),
         Line::new("y = dx/dt", PlotPoints::Borrowed(&series[2]))
             .color(green)
@@ -307,6 +315,7 @@ pub fn show(
         (
             "z(t)",
             AxisSpec::linear("z = d²x/dt² (m/s²)").or_short("z (m/s²)"),
+            &view.described.a,
         ),
         Line::new("z = d²x/dt²", PlotPoints::Borrowed(&series[3]))
             .color(red)
@@ -448,6 +457,7 @@ fn x_plot(
     (show_xk, show_error): (bool, bool),
     ghosts: &[&[PlotPoint]],
     (marks, points): (&[Level], &[MarkPoints]),
+    words: &str,
 ) -> Option<f64> {
     let [x, xk, _, _, xa, error] = series;
     let command = run.settings().command;
@@ -547,7 +557,8 @@ fn x_plot(
         pu.pointer_coordinate().map(|p| p.x)
     });
     super::hook::note_rect(ui.ctx(), "x(t) plot", resp.response.rect);
-    super::hook::note_shown_plot(ui.ctx(), "x(t)", &resp, "x(t): position against time");
+    super::hook::note_plot(ui.ctx(), "x(t)", &resp.transform);
+    super::a11y::describe_image(&resp.response, "x(t): position against time", words);
     legend::keys_row(ui, &keys);
     resp.inner.filter(|_| resp.response.hovered())
 }
@@ -557,7 +568,7 @@ fn x_plot(
 fn one_series_plot<'a>(
     ui: &mut Ui,
     f: &Frame,
-    (name, y): (&str, AxisSpec),
+    (name, y, words): (&str, AxisSpec, &str),
     line: Line<'a>,
     (ghosts, unit): (&[&'a [PlotPoint]], &'static str),
 ) -> Option<f64> {
@@ -569,7 +580,7 @@ fn one_series_plot<'a>(
             pu.add(line);
             pu.pointer_coordinate().map(|p| p.x)
         });
-    super::a11y::name_image(&resp.response, &format!("{name} against time"));
+    super::a11y::describe_image(&resp.response, &format!("{name} against time"), words);
     resp.inner.filter(|_| resp.response.hovered())
 }
 

@@ -38,9 +38,19 @@ use crate::sim::analysis::Fate;
 pub struct Announcer {
     /// The fate last said (or found at the start).
     said: Option<Fate>,
+    /// A question's verdict is shown (said when it appeared).
+    verdict_shown: bool,
 }
 
 impl Announcer {
+    /// Whether to say a question's verdict now: when one appears (the question was just
+    /// answered), not while it stays, and again after a retry's answer.
+    pub fn should_say_verdict(&mut self, shown: bool) -> bool {
+        let appeared = shown && !self.verdict_shown;
+        self.verdict_shown = shown;
+        appeared
+    }
+
     /// Whether to say the run's `fate` now, given whether a widget is being dragged.
     pub fn should_say(&mut self, fate: Option<Fate>, dragging: bool) -> bool {
         let Some(fate) = fate else {
@@ -64,6 +74,23 @@ impl Announcer {
 /// shows (egui_plot's plots have no name of their own).
 pub fn name_image(response: &egui::Response, name: &str) {
     response.widget_info(|| egui::WidgetInfo::labeled(Role::Image, true, name));
+}
+
+/// Names a plot or a view as [`name_image`] does and gives it `description`: what it
+/// shows of the run, in words ([`crate::session::describe`]), read after its name.
+pub fn describe_image(response: &egui::Response, name: &str, description: &str) {
+    name_image(response, name);
+    describe(response, description);
+}
+
+/// Gives a widget already named `description`, read after its name (nothing if it is
+/// empty).
+pub fn describe(response: &egui::Response, description: &str) {
+    if !description.is_empty() {
+        response.ctx.accesskit_node_builder(response.id, |node| {
+            node.set_description(description);
+        });
+    }
 }
 
 /// The DOM element of one node: its tag, its attributes and its text.
@@ -760,6 +787,17 @@ mod tests {
         assert!(!a.should_say(grows, false), "said once");
         assert!(!a.should_say(None, false), "no fate yet");
         assert!(a.should_say(decays, false));
+    }
+
+    /// Contract: a verdict is said when it appears, once, and again after a retry.
+    #[test]
+    fn a_verdict_is_said_when_it_appears() {
+        let mut a = Announcer::default();
+        assert!(!a.should_say_verdict(false));
+        assert!(a.should_say_verdict(true), "answered");
+        assert!(!a.should_say_verdict(true), "said once");
+        assert!(!a.should_say_verdict(false), "tried again");
+        assert!(a.should_say_verdict(true), "answered again");
     }
 
     /// Contract: a dialog without a name of its own is named by the first text inside it.

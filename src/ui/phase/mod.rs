@@ -155,6 +155,7 @@ pub fn toolbar(ui: &mut Ui, o: &mut PhaseOptions) -> bool {
             .button("PNG")
             .on_hover_text("Save the view as a PNG image (phase-space.png)")
             .clicked();
+        crate::ui::data_table::button(ui);
     });
     png
 }
@@ -266,6 +267,7 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
         let mut opts = session.view().prefs().phase;
         let png = toolbar(ui, &mut opts);
         pin_bar(ui, session);
+        let words = session.bench_mut().described().phase.clone();
         let traces = traces(session);
         let ghosts = ghost_traces(session);
         let closures = if opts.surface {
@@ -281,6 +283,7 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
             closures: &closures,
         };
         let r = view_3d(ui, &mut opts, &scene);
+        crate::ui::a11y::describe(&r.response, &words);
         if png {
             export::request_png(
                 ui.ctx(),
@@ -307,10 +310,12 @@ pub fn phase_space_ui(ui: &mut Ui, session: &mut Session, note: &Note) {
 pub fn projections_ui(ui: &mut Ui, session: &mut Session) {
     pin_bar(ui, session);
     let coords = Coords(session.view().prefs().phase.axes);
+    let words = session.bench_mut().described().phase.clone();
     projections(
         ui,
         &traces(session),
         coords,
         session.bench().cursor_sample(),
+        &words,
     );
 }

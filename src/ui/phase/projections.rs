@@ -15,8 +15,14 @@ use crate::ui::legend::{self, Entry, Mark};
 /// screen), dashed where ẍ < 0, of the visible traces (the 3D view's legend selects
 /// them). Each is thinned like the 3D view
 /// ([`Thinned`](crate::session::phase::Thinned)), to about a pixel of the plot's visible
-/// range, and kept between frames.
-pub fn projections(ui: &mut Ui, traces: &[Curve<'_>], coords: Coords, cursor: Option<Sample>) {
+/// range, and kept between frames. `words` describe the run shown for a screen reader.
+pub fn projections(
+    ui: &mut Ui,
+    traces: &[Curve<'_>],
+    coords: Coords,
+    cursor: Option<Sample>,
+    words: &str,
+) {
     let avail = ui.available_size();
     let stacked = avail.x < 700.0;
     let size = if stacked {
@@ -27,12 +33,14 @@ pub fn projections(ui: &mut Ui, traces: &[Curve<'_>], coords: Coords, cursor: Op
     let planes = [("y(x)", (0usize, 1usize)), ("z(y)", (1, 2))];
     if stacked {
         for (name, axes) in planes {
-            projection(ui, traces, (name, axes), coords, cursor, size);
+            projection(ui, traces, (name, axes), coords, (cursor, words), size);
         }
     } else {
         ui.horizontal(|ui| {
             for (name, axes) in planes {
-                ui.vertical(|ui| projection(ui, traces, (name, axes), coords, cursor, size));
+                ui.vertical(|ui| {
+                    projection(ui, traces, (name, axes), coords, (cursor, words), size);
+                });
             }
         });
     }
@@ -66,7 +74,7 @@ fn projection(
     traces: &[Curve<'_>],
     (name, (kx, ky)): (&str, (usize, usize)),
     coords: Coords,
-    cursor: Option<Sample>,
+    (cursor, words): (Option<Sample>, &str),
     size: egui::Vec2,
 ) {
     ui.set_width(size.x);
@@ -160,7 +168,7 @@ fn projection(
         }
     });
     let what = format!("{} against {}", labels[ky], labels[kx]);
-    crate::ui::a11y::name_image(&shown.response, &what);
+    crate::ui::a11y::describe_image(&shown.response, &what, words);
     if under {
         let keys: Vec<Entry> = traces
             .iter()

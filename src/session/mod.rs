@@ -25,6 +25,7 @@ pub mod bench;
 pub mod choice;
 pub mod decimate;
 pub mod describe;
+pub mod embed;
 pub mod file;
 pub mod fit;
 pub mod keyed;

@@ -18,6 +18,7 @@ use super::readouts::{NO_BACKLASH, Readouts};
 use super::settings::Settings;
 use super::state::Session;
 use super::tracking::Tracked;
+use super::view::Embed;
 use crate::sim::analysis::forced::SineSteady;
 use crate::sim::{Command, EventKind};
 
@@ -65,6 +66,8 @@ pub struct Report {
     /// The run's plots in words, as a screen reader is told them; `None` while a
     /// question hides the outcome.
     pub described: Option<Described>,
+    /// The compact layout of an embedded page (`embed=1`), if the link asked for it.
+    pub embed: Option<Embed>,
 }
 
 /// The lecturer's scenes, by title.
@@ -347,6 +350,7 @@ impl Report {
                     .collect(),
             },
             described,
+            embed: view.embed(),
         }
     }
 }

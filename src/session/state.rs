@@ -19,7 +19,7 @@ use super::progressive::Budget;
 use super::scene::{Panels, Scene};
 use super::settings::Settings;
 use super::teach::{Answer, Lecture, Source, TeachKeys, Teaching, judge, truth};
-use super::view::View;
+use super::view::{Embed, View};
 
 /// What is saved between visits: the settings, the view preferences and the lecturer's
 /// scenes.
@@ -111,6 +111,31 @@ impl Session {
     pub fn open_link(&mut self, text: &str) {
         let (keys, rest) = TeachKeys::split(text);
         let mut notices = Vec::new();
+        let flag =
+            |key: &str, value: &Option<String>, notices: &mut Vec<String>| match value.as_deref() {
+                None => None,
+                Some("1" | "true" | "on") => Some(true),
+                Some("0" | "false" | "off") => Some(false),
+                Some(other) => {
+                    notices.push(format!(
+                        "setting “{key}” has the value “{other}”, expected 1 or 0"
+                    ));
+                    None
+                }
+            };
+        let controls = flag("controls", &keys.controls, &mut notices);
+        match flag("embed", &keys.embed, &mut notices) {
+            Some(true) => self.view.set_embed(Some(Embed {
+                controls: controls.unwrap_or(false),
+            })),
+            Some(false) => self.view.set_embed(None),
+            None => match (self.view.embed(), controls) {
+                (Some(_), Some(controls)) => self.view.set_embed(Some(Embed { controls })),
+                (None, Some(_)) => notices
+                    .push("setting “controls” is for an embedded page (with embed=1)".to_owned()),
+                _ => {}
+            },
+        }
         match keys.projector.as_deref() {
             None => {}
             Some("1" | "true" | "on") => self.view.prefs_mut().projector = true,
@@ -171,6 +196,20 @@ impl Session {
     /// and the view; in a lesson or a shared sequence, its step first (then the scenario
     /// only if it was changed from the step's); `projector=1` if the look is on.
     pub fn link(&self) -> String {
+        let mut out = self.full_page_link();
+        if let Some(e) = self.view.embed() {
+            out.push_str(if e.controls {
+                "&embed=1&controls=1"
+            } else {
+                "&embed=1"
+            });
+        }
+        out
+    }
+
+    /// [`Self::link`] without the keys that embed the page: the same scenario and view
+    /// on the whole page.
+    pub fn full_page_link(&self) -> String {
         let view = self.current_link();
         let mut out = match self.teaching.link_prefix() {
             Some((prefix, step_link)) if step_link == Some(view) => prefix,
@@ -181,6 +220,14 @@ impl Session {
             out.push_str("&projector=1");
         }
         out
+    }
+
+    /// Sets the scenario and view keys of a link (`h=2e-5&tab=time`) over what is shown,
+    /// all of them or, if one cannot be used, none ([`Link::parse`]'s error names it).
+    pub fn set_link_keys(&mut self, text: &str) -> Result<(), crate::session::LinkError> {
+        let link = Link::parse(text, &self.current_link())?;
+        self.apply_link(&link);
+        Ok(())
     }
 
     /// Replaces the settings, as the controls do: the run follows them (a restart, or with

@@ -16,6 +16,8 @@ pub struct View {
     analysis: Analysis,
     /// A link that could not be used in full, said in words.
     notice: Option<String>,
+    /// The page is embedded in another, compact (`embed=1` in its link).
+    embed: Option<Embed>,
 }
 
 impl View {
@@ -84,8 +86,26 @@ impl View {
         self.notice = None;
     }
 
+    /// The compact layout of a page embedded in another, if its link asked for it.
+    pub fn embed(&self) -> Option<Embed> {
+        self.embed
+    }
+
     /// Says (or, with `None`, forgets) the notice.
     pub(super) fn set_notice(&mut self, notice: Option<String>) {
         self.notice = notice;
     }
+
+    /// Embeds the page (or, with `None`, shows the whole page).
+    pub(super) fn set_embed(&mut self, embed: Option<Embed>) {
+        self.embed = embed;
+    }
+}
+
+/// What the link of an embedded page asks for: `embed=1`, and `controls=1` for the
+/// control panel beside the plots ([`super::embed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Embed {
+    /// Show the control panel (off by default: an embedded page shows the views).
+    pub controls: bool,
 }

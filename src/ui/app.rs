@@ -3,13 +3,16 @@
 
 use super::analysis::{self, Request};
 use super::bars::Toggles;
+use super::embed;
 use super::export::{self, Note};
 use super::hook::{self, PageReport, Telemetry};
 use super::keys::{self, KeyAction};
 use super::scenes::{self, ScenesUi};
 use super::{bars, controls, crash, data_table, files, phase, plots, teach, theme, web};
+use crate::session::embed::{self as parent, Said, reply};
 use crate::session::file::Received;
 use crate::session::{Prefs, Session, Settings, Stored, Tab};
+use crate::sim::analysis::Fate;
 
 /// Where the settings and preferences are kept between visits (eframe's storage: the
 /// browser's local storage, natively a file).
@@ -41,6 +44,8 @@ pub struct App {
     autosave: crash::Autosave,
     /// What the page's live region says (a change of the run's fate).
     announcer: super::a11y::Announcer,
+    /// The parent page was told that the page is ready.
+    ready_said: bool,
 }
 
 impl App {
@@ -59,6 +64,9 @@ impl App {
         // The page's accessibility tree (natively eframe gives AccessKit to the system).
         #[cfg(target_arch = "wasm32")]
         cc.egui_ctx.add_plugin(super::a11y::dom::Layer);
+        // The messages of a parent page (an embedded page's API).
+        #[cfg(target_arch = "wasm32")]
+        super::embed::listen(&cc.egui_ctx);
         // JSON (serde_json is here anyway), not eframe's RON, which the page leaves out.
         let stored: Stored = cc
             .storage
@@ -90,6 +98,7 @@ impl App {
             export_note: Note::default(),
             telemetry: Telemetry::default(),
             announcer: super::a11y::Announcer::default(),
+            ready_said: false,
             link_writer: web::LinkWriter::default(),
             autosave: crash::Autosave::default(),
         }
@@ -116,8 +125,11 @@ impl App {
     /// The central area: the tab bar, then the tab (or, while a lesson's question is
     /// unanswered, the question in its place).
     fn central(&mut self, ui: &mut egui::Ui) {
-        bars::tab_bar(ui, &mut self.session);
-        ui.separator();
+        // An embedded page shows the tab its link names, without the others.
+        if self.session.view().embed().is_none() {
+            bars::tab_bar(ui, &mut self.session);
+            ui.separator();
+        }
         if self.session.teaching().outcome_hidden() {
             teach::question_card(ui, &mut self.session);
             return;
@@ -263,6 +275,11 @@ impl App {
     /// Saves the settings and scenes when they have changed (see [`crash::Autosave`]), so
     /// that a crash or a closed tab loses nothing.
     fn autosave(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
+        // An embedded page (a course page may hold several) leaves the visitor's own
+        // saved settings and scenes alone.
+        if self.session.view().embed().is_some() {
+            return;
+        }
         let Some(storage) = frame.storage_mut() else {
             return;
         };
@@ -294,7 +311,9 @@ impl App {
             && let Some(v) = verdict
         {
             let mark = if v.right { "Right." } else { "Not quite." };
-            say(&format!("{mark} {}", v.line));
+            let words = format!("{mark} {}", v.line);
+            say(&words);
+            embed::post(&Said::Answered(v.right, words).message(&serde_json::Value::Null));
             return;
         }
         let settings = *self.session.bench().run().settings();
@@ -311,6 +330,35 @@ impl App {
         }
         if let Some(text) = crate::session::motion::fate_in_words(readouts, &settings) {
             say(&text);
+            let kind = match fate {
+                Some(Fate::Converged) => "converged",
+                Some(Fate::Diverged) => "diverged",
+                _ => "undecided",
+            };
+            embed::post(&Said::Fate(kind, text).message(&serde_json::Value::Null));
+        }
+    }
+
+    /// Carries out the parent page's requests (an embedded page's message API) and
+    /// answers each; tells the parent once that the page is ready.
+    fn serve_parent(&mut self, ctx: &egui::Context) {
+        for text in embed::take() {
+            let (id, outcome) = match parent::ParentRequest::parse(&text) {
+                Ok(None) => continue,
+                Ok(Some(m)) => {
+                    let outcome = self.session.handle(&m.request);
+                    (m.id, outcome)
+                }
+                Err((id, why)) => (id, Err(why)),
+            };
+            let report = serde_json::to_value(self.report(ctx)).unwrap_or_default();
+            embed::post(&reply(&id, outcome, &report));
+            ctx.request_repaint();
+        }
+        if !self.ready_said && ctx.cumulative_frame_nr() > 0 {
+            self.ready_said = true;
+            let report = serde_json::to_value(self.report(ctx)).unwrap_or_default();
+            embed::post(&Said::Ready.message(&report));
         }
     }
 }
@@ -332,6 +380,9 @@ impl eframe::App for App {
         for action in keys::pressed(ctx) {
             self.shortcut(ctx, action);
         }
+        if ctx.current_pass_index() == 0 {
+            self.serve_parent(ctx);
+        }
         // egui runs a frame twice when a widget asks for a second layout pass (the second
         // pass gets no input events); the run advances once a frame.
         if ctx.current_pass_index() == 0 {
@@ -345,8 +396,10 @@ impl eframe::App for App {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let prefs = *self.session.view().prefs();
         theme::apply_look(ui.ctx(), &mut self.look, prefs.projector, prefs.scale);
-        egui::Panel::top("top_bar").show(ui, |ui| {
-            bars::top_bar(ui, &mut self.session, &mut self.toggles);
+        let embed = self.session.view().embed();
+        egui::Panel::top("top_bar").show(ui, |ui| match embed {
+            Some(_) => bars::embed_bar(ui, &mut self.session),
+            None => bars::top_bar(ui, &mut self.session, &mut self.toggles),
         });
         egui::Panel::bottom("status_bar").show(ui, |ui| {
             bars::status_bar(ui, &mut self.session, &self.export_note);
@@ -365,6 +418,10 @@ impl eframe::App for App {
             // A lesson step shows the panels it needs (on a phone the controls stay folded).
             self.scene_seen = self.session.teaching().scene_generation();
             self.toggles.controls = self.session.view().panels().controls && !narrow;
+        }
+        if let Some(e) = embed {
+            // An embedded page shows the control panel only if its link asks for it.
+            self.toggles.controls = e.controls;
         }
         teach::lesson_panel(ui, &mut self.session);
         if self.toggles.controls {
@@ -390,6 +447,9 @@ impl eframe::App for App {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        if self.session.view().embed().is_some() {
+            return;
+        }
         match serde_json::to_string(&self.session.stored()) {
             Ok(text) => storage.set_string(STORAGE_KEY, text),
             Err(e) => log::warn!("could not save the settings: {e}"),

@@ -79,6 +79,20 @@ pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
     });
 }
 
+/// An embedded page's bar (`embed=1`): the time controls, and a link that opens the same
+/// scenario on the whole page in a new tab.
+pub fn embed_bar(ui: &mut Ui, session: &mut Session) {
+    ui.horizontal_wrapped(|ui| {
+        play_buttons(ui, session);
+        ui.separator();
+        let url = web::page_url(&session.full_page_link());
+        ui.add(
+            egui::Hyperlink::from_label_and_url("Open the whole page", url).open_in_new_tab(true),
+        )
+        .on_hover_text("This scenario in hydroservo's own page, with every control");
+    });
+}
+
 /// The projector look, the scale of text and lines, the theme and full screen.
 fn look_controls(ui: &mut Ui, session: &mut Session) {
     let mut prefs = *session.view().prefs();

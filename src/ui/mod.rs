@@ -17,6 +17,7 @@
 //!   lecturer's scenes dialog; `keys`: keyboard shortcuts and their overlay; `popup`: the
 //!   dialogs and menus.
 //! - `data_table`: the run's data as a table to read, opened from its plots.
+//! - `embed`: an embedded page's messages from and to its parent page.
 //! - `files`: every file that arrives (dropped, chosen); `export`: saving exported files
 //!   (a file natively, a download in the browser).
 //! - `theme`: fonts, theme and the series' colours.
@@ -32,6 +33,7 @@ mod clip;
 mod controls;
 mod crash;
 mod data_table;
+mod embed;
 mod export;
 mod files;
 mod hook;

@@ -1206,12 +1206,90 @@ def axe_finds_no_serious_violation(browser, server):
     check(not bad, "serious or critical violations:\n  " + "\n  ".join(bad))
 
 
+@test("a_parent_page_drives_two_embedded_instances")
+def embedded_instances(browser, server):
+    # assets/embed-example.html: two instances (v = 1 % and 3 %) in iframes, driven by the
+    # page through postMessage (src/session/embed.rs).
+    with Page(browser, server.url().rstrip("/") + "/embed-example.html") as p:
+        page = p.page
+
+        def received(pred, what, timeout=60.0):
+            end = time.monotonic() + timeout
+            while time.monotonic() < end:
+                got = [m for m in page.evaluate("() => window.received") if pred(m)]
+                if got:
+                    return got
+                time.sleep(0.1)
+            brief = [(m["from"], m["message"].get("event") or m["message"].get("id"),
+                      m["message"].get("ok"),
+                      m["message"].get("report", {}).get("run", {}).get("status"))
+                     for m in page.evaluate("() => window.received")]
+            raise AssertionError(f"timed out waiting for {what}: {brief}")
+
+        def both_ready(m):
+            ready = [x for x in page.evaluate("() => window.received")
+                     if x["message"].get("event") == "ready"]
+            return len({x["from"] for x in ready}) == 2 and m in ready
+        ready = received(both_ready, "both instances ready")
+        vs = {m["from"]: m["message"]["report"]["scenario"]["v"] for m in ready}
+        check(vs == {"low": 0.01, "high": 0.03}, f"the ready reports' v: {vs}")
+        frames = {n: page.frame_locator(f"#{n}") for n in ("low", "high")}
+
+        def frame_report(name):
+            return json.loads(frames[name].locator("canvas").evaluate(
+                "() => window.hydroservo.report()"))
+
+        for name, f in frames.items():
+            r = frame_report(name)
+            check(r["embed"] == {"controls": False}, f"{name}: embed {r.get('embed')}")
+            check(r["tab"] == "time", f"{name}: tab {r['tab']}")
+            # Compact: the time controls, no menus, no tab bar, no control panel.
+            check(f.get_by_role("button", name="Lessons").count() == 0, f"{name}: a Lessons menu")
+            check(f.get_by_role("slider", name="Air volume ratio v (%)").count() == 0,
+                  f"{name}: the control panel is shown")
+            check(f.get_by_role("button", name="Phase space").count() == 0, f"{name}: a tab bar")
+            check(f.get_by_role("link", name="Open the whole page").count() == 1,
+                  f"{name}: no link to the whole page")
+        # The page sets x0 = 40 µm in both (below the 3 % loop's critical 64 µm).
+        page.fill("#x0", "40")
+        page.click("#set")
+        replies = received(lambda m: m["message"].get("ok")
+                           and abs(m["message"]["report"]["scenario"]["x0"] - 4e-5) < 1e-12,
+                           "the replies")
+        check(all(m["message"]["ok"] for m in replies), f"replies {replies}")
+        check({m["from"] for m in replies} == {"low", "high"}, "a reply from each")
+        high = frame_report("high")
+        check(abs(high["scenario"]["x0"] - 4e-5) < 1e-12, f"x0 {high['scenario']['x0']}")
+        check("embed=1" in high["link"], f"link {high['link']}")
+        # The 3 % run's fate changed from growth to decay: the page is told.
+        fate = received(lambda m: m["from"] == "high" and m["message"].get("event") == "fate",
+                        "the fate event")
+        check(fate[-1]["message"]["fate"] == "converged", f"fate {fate[-1]}")
+        # A bad value is refused in words, with the request's id; nothing changes.
+        page.evaluate("""() => document.getElementById('low').contentWindow.postMessage(
+            {hydroservo: 'set', id: 'bad', settings: {v: 'abc'}}, '*')""")
+        bad = received(lambda m: m["message"].get("id") == "bad", "the refusal")[0]["message"]
+        check(bad["ok"] is False and "abc" in bad["error"], f"refusal {bad}")
+        low = frame_report("low")
+        check(low["scenario"]["v"] == 0.01, f"v changed to {low['scenario']['v']}")
+        # Restart both and pause them from the page (a live run of this length is over in
+        # a few seconds, and a finished run is not paused but completed).
+        page.click("#restart")
+        page.click("#pause")
+        received(lambda m: m["message"].get("hydroservo") == "reply"
+                 and m["message"].get("ok")
+                 and m["message"]["report"]["run"]["status"] == "paused", "paused")
+        figures["embed_messages"] = len(page.evaluate("() => window.received"))
+        check(not p.errors, f"console errors: {p.errors}")
+
+
 # The quick set (scripts/test.sh --quick): the page starts, draws, opens a link, takes a
 # drag, equals the CLI, shows the crash notice, and is read and operated without a pointer. No budget: its page is not optimised.
 QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_its_scenario",
          "slider_drag_changes_h", "critical_values_equal_the_cli",
          "a_panic_shows_a_notice_and_loses_nothing", "screen_readers_find_every_control",
-         "keyboard_alone_reaches_and_changes_v", "axe_finds_no_serious_violation"}
+         "keyboard_alone_reaches_and_changes_v", "axe_finds_no_serious_violation",
+         "a_parent_page_drives_two_embedded_instances"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
 
@@ -1227,6 +1305,7 @@ def main():
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
                      keyboard_alone_reaches_and_changes_v, axe_finds_no_serious_violation,
+                     embedded_instances,
                      instant_drag_frame_times,
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts

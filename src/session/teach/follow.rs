@@ -73,7 +73,8 @@ impl Followed {
     }
 }
 
-/// The keys of a link that name a sequence and the projector look, split from the rest
+/// The keys of a link that name a sequence, the projector look and an embedded page's
+/// layout, split from the rest
 /// (the scenario and view, for [`Link::open`]).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct TeachKeys {
@@ -85,6 +86,10 @@ pub struct TeachKeys {
     pub step: Option<String>,
     /// `projector=1|0`.
     pub projector: Option<String>,
+    /// `embed=1|0`: the compact page for an iframe ([`crate::session::embed`]).
+    pub embed: Option<String>,
+    /// `controls=1|0`: an embedded page's control panel.
+    pub controls: Option<String>,
 }
 
 impl TeachKeys {
@@ -99,6 +104,8 @@ impl TeachKeys {
                 "scenes" => &mut keys.scenes,
                 "step" => &mut keys.step,
                 "projector" => &mut keys.projector,
+                "embed" => &mut keys.embed,
+                "controls" => &mut keys.controls,
                 _ => {
                     rest.append_pair(&k, &v);
                     continue;

@@ -590,3 +590,75 @@ fn plots_are_described_and_their_data_is_a_table() {
     assert!(h.query_all_by_label(&x).count() >= 1, "{x}");
     assert!(h.query_all_by_label("what: reversal at a maximum").count() >= 1);
 }
+
+/// How many pixels of the app's image have this colour (to within 8 per channel).
+fn pixels_of(h: &mut Harness<'static, App>, c: egui::Color32) -> usize {
+    h.render()
+        .expect("rendered")
+        .pixels()
+        .filter(|p| {
+            (i32::from(p[0]) - i32::from(c.r())).abs() <= 8
+                && (i32::from(p[1]) - i32::from(c.g())).abs() <= 8
+                && (i32::from(p[2]) - i32::from(c.b())).abs() <= 8
+        })
+        .count()
+}
+
+/// Contract: a focus moved by the keyboard shows a ring in the look's focus colour
+/// (amber on the dark look), which a pointer press hides, as `:focus-visible` does.
+#[test]
+fn the_keyboard_focus_has_a_visible_ring() {
+    let amber = egui::Color32::from_rgb(255, 200, 40);
+    let mut h = harness();
+    h.get_by_role_and_label(Role::Button, "Instant").click();
+    h.run_steps(4);
+    let before = pixels_of(&mut h, amber);
+    h.key_press(egui::Key::Tab);
+    h.run_steps(2);
+    h.key_press(egui::Key::Tab);
+    h.run_steps(2);
+    assert!(
+        h.ctx.memory(egui::Memory::focused).is_some(),
+        "Tab focused a widget"
+    );
+    let ring = pixels_of(&mut h, amber);
+    assert!(ring > before + 40, "ring pixels {ring}, before {before}");
+    h.get_by_role_and_label(Role::Button, "Time plots").click();
+    h.run_steps(3);
+    let after = pixels_of(&mut h, amber);
+    assert!(
+        after <= before + 4,
+        "after a click {after}, before {before}"
+    );
+}
+
+/// Contract: the high-contrast look is white on black with every control outlined, and
+/// turning it off gives the theme back.
+#[test]
+fn the_high_contrast_look() {
+    let mut h = harness();
+    h.run_steps(2);
+    let s = h.state_mut().session_mut();
+    let prefs = hydroservo::session::Prefs {
+        high_contrast: true,
+        ..*s.view().prefs()
+    };
+    s.set_prefs(prefs);
+    h.run_steps(3);
+    let v = h.ctx.global_style().visuals.clone();
+    assert_eq!(v.override_text_color, Some(egui::Color32::WHITE));
+    assert_eq!(v.panel_fill, egui::Color32::BLACK);
+    assert!(v.widgets.inactive.bg_stroke.width >= 1.5);
+    h.try_snapshot("high_contrast_wide").unwrap();
+    let s = h.state_mut().session_mut();
+    let prefs = hydroservo::session::Prefs {
+        high_contrast: false,
+        ..*s.view().prefs()
+    };
+    s.set_prefs(prefs);
+    h.run_steps(3);
+    assert_ne!(
+        h.ctx.global_style().visuals.panel_fill,
+        egui::Color32::BLACK
+    );
+}

@@ -77,6 +77,10 @@ pub struct Prefs {
     pub ghosts: bool,
     /// The projector look: light, high contrast, thicker lines.
     pub projector: bool,
+    /// The high-contrast look: white on black, every control outlined (it wins over the
+    /// projector look when both are on). The page turns it on at the start when the system
+    /// asks for more contrast.
+    pub high_contrast: bool,
     /// The scale of text and lines (egui's zoom factor), within [`SCALE_RANGE`].
     pub scale: f32,
 }
@@ -113,6 +117,7 @@ impl Default for Prefs {
             phase: PhaseOptions::default(),
             ghosts: true,
             projector: false,
+            high_contrast: false,
             scale: 1.0,
         }
     }

@@ -49,6 +49,8 @@ pub struct Report {
     pub lesson: Option<StepReport>,
     /// The projector look is on.
     pub projector: bool,
+    /// The high-contrast look is on.
+    pub high_contrast: bool,
     /// The scale of text and lines.
     pub scale: f32,
     /// The run is hidden until the step's question is answered.
@@ -331,6 +333,7 @@ impl Report {
                 right: t.verdict.as_ref().map(|v| v.right),
             }),
             projector: prefs.projector,
+            high_contrast: prefs.high_contrast,
             scale: prefs.scale,
             outcome_hidden: teaching.outcome_hidden(),
             mode: match prefs.mode {

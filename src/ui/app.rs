@@ -74,6 +74,7 @@ impl App {
             .and_then(|text| serde_json::from_str(&text).ok())
             .unwrap_or_default();
         let mut app = Self::with_session(Session::restore(stored, web::page_link().as_deref()));
+        app.honour_system(&cc.egui_ctx);
         if let Ok(text) = serde_json::to_string(&app.session.stored()) {
             app.autosave.saved(text);
         }
@@ -101,6 +102,23 @@ impl App {
             ready_said: false,
             link_writer: web::LinkWriter::default(),
             autosave: crash::Autosave::default(),
+        }
+    }
+
+    /// What the system asks of the page (web): more contrast (or forced colours) turns
+    /// the high-contrast look on; reduced motion turns egui's animations off and opens
+    /// the live run paused, so that nothing moves until Play is pressed.
+    fn honour_system(&mut self, ctx: &egui::Context) {
+        if web::prefers("(prefers-contrast: more)") || web::prefers("(forced-colors: active)") {
+            let prefs = *self.session.view().prefs();
+            self.session.set_prefs(Prefs {
+                high_contrast: true,
+                ..prefs
+            });
+        }
+        if web::prefers("(prefers-reduced-motion: reduce)") {
+            ctx.all_styles_mut(|s| s.animation_time = 0.0);
+            self.session.bench_mut().run_mut().set_playing(false);
         }
     }
 
@@ -395,7 +413,8 @@ impl eframe::App for App {
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let prefs = *self.session.view().prefs();
-        theme::apply_look(ui.ctx(), &mut self.look, prefs.projector, prefs.scale);
+        let kind = theme::Kind::of(prefs.projector, prefs.high_contrast);
+        theme::apply_look(ui.ctx(), &mut self.look, kind, prefs.scale);
         let embed = self.session.view().embed();
         egui::Panel::top("top_bar").show(ui, |ui| match embed {
             Some(_) => bars::embed_bar(ui, &mut self.session),
@@ -434,6 +453,7 @@ impl eframe::App for App {
         scenes::window(&ctx, &mut self.session, &mut self.scenes, &self.export_note);
         keys::help_window(&ctx, &mut self.toggles.help);
         data_table::dialog(&ctx, &mut self.session);
+        keys::focus_ring(&ctx);
         self.sync_link(ui.ctx());
         self.announce(ui.ctx());
         self.autosave(ui.ctx(), frame);

@@ -98,13 +98,15 @@ fn look_controls(ui: &mut Ui, session: &mut Session) {
     let mut prefs = *session.view().prefs();
     ui.checkbox(&mut prefs.projector, "Projector look (P)")
         .on_hover_text("Light, high contrast, thicker lines: for a lecture hall");
+    ui.checkbox(&mut prefs.high_contrast, "High contrast")
+        .on_hover_text("White on black, every control outlined, thicker lines (the page starts in it when the system asks for more contrast)");
     ui.add(
         egui::Slider::new(&mut prefs.scale, SCALE_RANGE.0..=SCALE_RANGE.1)
             .step_by(0.05)
             .text("Scale"),
     )
     .on_hover_text("The size of text and lines");
-    ui.add_enabled_ui(!prefs.projector, theme_choice);
+    ui.add_enabled_ui(!prefs.projector && !prefs.high_contrast, theme_choice);
     if ui
         .button("Full screen (F)")
         .on_hover_text("The page or window full screen, on or off")

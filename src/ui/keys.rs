@@ -227,3 +227,47 @@ pub fn help_window(ctx: &egui::Context, open: &mut bool) {
             });
     });
 }
+
+/// Which widget had the focus last frame, and whether its ring is shown.
+#[derive(Clone, Copy, Debug, Default)]
+struct FocusSeen {
+    id: Option<egui::Id>,
+    shown: bool,
+}
+
+/// Draws the keyboard focus ring: a 2-point outline in the look's focus colour
+/// ([`super::theme::focus_colour`], 3:1 on every panel and button) around the focused
+/// widget, shown when the focus moved without a pointer press (Tab, the arrow keys, a
+/// screen reader's focus through the page's accessibility tree) and hidden by the next
+/// press, as a browser's `:focus-visible` does.
+pub fn focus_ring(ctx: &egui::Context) {
+    let key = egui::Id::unique("hydroservo::keys::focus");
+    let focused = ctx.memory(egui::Memory::focused);
+    let pressed = ctx.input(|i| i.pointer.any_pressed());
+    let mut seen: FocusSeen = ctx.data(|d| d.get_temp(key)).unwrap_or_default();
+    if pressed {
+        seen.shown = false;
+    } else if focused != seen.id {
+        seen.shown = focused.is_some();
+    }
+    seen.id = focused;
+    ctx.data_mut(|d| d.insert_temp(key, seen));
+    let Some(rect) = focused
+        .filter(|_| seen.shown)
+        .and_then(|id| ctx.read_response(id))
+        .map(|r| r.rect)
+    else {
+        return;
+    };
+    let colour = super::theme::focus_colour(&ctx.global_style().visuals);
+    ctx.layer_painter(egui::LayerId::new(
+        egui::Order::Tooltip,
+        egui::Id::unique("hydroservo::keys::focus ring"),
+    ))
+    .rect_stroke(
+        rect.expand(2.0),
+        3.0,
+        egui::Stroke::new(2.0, colour),
+        egui::StrokeKind::Outside,
+    );
+}

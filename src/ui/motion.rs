@@ -21,7 +21,7 @@ pub fn mode_color(mode: Mode) -> Color32 {
     match mode {
         Mode::Up => SERIES[0],
         Mode::Down => SERIES[2],
-        Mode::Gap => Color32::from_gray(140),
+        Mode::Gap => theme::GAP_LINE,
     }
 }
 

@@ -294,7 +294,7 @@ pub fn show(
         (view.marks, view.points),
         &view.described.x,
     );
-    let green = Color32::from_rgb(60, 170, 90);
+    let green = theme::Y_LINE;
     hover = hover.or(one_series_plot(
         ui,
         &frame,
@@ -308,7 +308,7 @@ pub fn show(
             .width(theme::line(ui.ctx(), 1.6)),
         (&ghost_of(1), "mm/s"),
     ));
-    let red = Color32::from_rgb(200, 70, 90);
+    let red = theme::Z_LINE;
     hover = hover.or(one_series_plot(
         ui,
         &frame,
@@ -396,7 +396,7 @@ struct LessonMarks<'a> {
 }
 
 impl LessonMarks<'_> {
-    const STUDENT: Color32 = Color32::from_rgb(200, 60, 160);
+    const STUDENT: Color32 = theme::STUDENT_LINE;
 
     fn level_color(&self, m: &Level) -> Color32 {
         if m.truth { self.ink } else { Self::STUDENT }
@@ -469,10 +469,10 @@ fn x_plot(
         crate::sim::Command::Ramp { .. } | crate::sim::Command::Sine { .. } => None,
     };
     let command_color = ui.visuals().text_color().gamma_multiply(0.8);
-    let error_color = Color32::from_rgb(150, 90, 200);
+    let error_color = theme::ERROR_LINE;
     let show_error = show_error && !error.is_empty();
     let accent = ui.visuals().hyperlink_color;
-    let xk_color = Color32::from_rgb(230, 140, 40);
+    let xk_color = theme::XK_LINE;
     let band = ui.visuals().selection.bg_fill.gamma_multiply(0.35);
     let band_edge = ui.visuals().selection.bg_fill.gamma_multiply(0.8);
     let current = run.current();

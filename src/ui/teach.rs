@@ -127,7 +127,7 @@ fn lesson_body(ui: &mut Ui, session: &mut Session) {
 /// The verdict: right or not, the two answers, and why; a retry.
 fn verdict_ui(ui: &mut Ui, session: &mut Session, v: &Verdict) {
     let (mark, color) = if v.right {
-        ("Right.", egui::Color32::from_rgb(40, 150, 70))
+        ("Right.", crate::ui::theme::right_colour(ui.visuals()))
     } else {
         ("Not quite.", ui.visuals().error_fg_color)
     };

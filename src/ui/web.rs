@@ -24,6 +24,22 @@ pub fn page_link() -> Option<String> {
     None
 }
 
+/// Whether the system asks for what the media `query` names (`(prefers-contrast: more)`,
+/// `(prefers-reduced-motion: reduce)`…): the browser's `matchMedia` (web); natively no.
+pub fn prefers(query: &str) -> bool {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.match_media(query).ok().flatten())
+            .is_some_and(|m| m.matches())
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = query;
+        false
+    }
+}
+
 /// Writes the link into the address bar without adding a history entry (web; natively
 /// nothing).
 pub fn set_page_link(link: &str) {

@@ -19,7 +19,7 @@ use crate::ui::export::Note;
 use crate::ui::theme::SERIES;
 
 /// The colour of the linear loop's curve.
-const LINEAR: Color32 = Color32::from_gray(128);
+const LINEAR: Color32 = crate::ui::theme::GAP_LINE;
 
 /// The amplitude's name: "A = 2·h", or in µm without play.
 fn amplitude_name(amplitude: f64, h: f64) -> String {

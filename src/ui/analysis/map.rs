@@ -112,7 +112,7 @@ fn plane_plot(
     let mut lines: Vec<Vec<[f64; 2]>> = shown.iter().map(|(_, k)| line(*k)).collect();
     lines.extend(bold.map(|(_, k)| line(k)));
     let refs: Vec<&[[f64; 2]]> = lines.iter().map(Vec::as_slice).collect();
-    let red = Color32::from_rgb(0xd9, 0x4f, 0x4f);
+    let red = crate::ui::theme::MAP_LINE;
     let shade = Color32::from_rgba_unmultiplied(0xd9, 0x4f, 0x4f, 40);
     let mut keys = Vec::new();
     let width = ui.available_width();

@@ -662,3 +662,82 @@ fn the_high_contrast_look() {
         egui::Color32::BLACK
     );
 }
+
+/// The names of the controls (interactive roles) and of the plots the app shows.
+fn shown_names(h: &Harness<'static, App>) -> std::collections::BTreeSet<String> {
+    let roles = [
+        Role::Button,
+        Role::CheckBox,
+        Role::RadioButton,
+        Role::Slider,
+        Role::ComboBox,
+        Role::TextInput,
+        Role::Tab,
+        Role::Link,
+        Role::Image,
+        Role::Canvas,
+    ];
+    h.query_all(egui_kittest::kittest::By::new().predicate(move |n| roles.contains(&n.role())))
+        .filter_map(|n| n.accesskit_node().label())
+        .collect()
+}
+
+/// Contract: the page zoomed to 200 % (640 × 400 points at 2 pixels a point) and the
+/// app at its largest scale, 2.5, on a 1280 × 800 screen lose no control and no plot of
+/// the unzoomed page (those the narrow top bar folds into its "More" menu are one press
+/// away), and the views keep a usable height: the page scrolls rather than squeezes
+/// them.
+#[test]
+fn zoomed_pages_lose_no_control_and_no_plot() {
+    // Opens the Instant view and then the control panel; returns the height of the x(t)
+    // plot's area before (a narrow window opens on the views, its control panel folded).
+    let open = |h: &mut Harness<'static, App>| -> f32 {
+        h.run_steps(3);
+        h.get_by_role_and_label(Role::Button, "Instant").click();
+        h.run_steps(3);
+        let height = h
+            .get_by_label("x(t): position against time")
+            .rect()
+            .height();
+        if h.query_by_role_and_label(Role::Slider, "Air volume ratio v (%)")
+            .is_none()
+        {
+            h.get_by_label("Controls").click();
+            h.run_steps(3);
+        }
+        height
+    };
+    let mut reference = harness();
+    let unzoomed = open(&mut reference);
+    let folded = ["Slow", "Normal", "Fast", "sim s/s", "Keep running", "Look"];
+    let want: Vec<String> = shown_names(&reference)
+        .into_iter()
+        .filter(|n| !folded.contains(&n.as_str()))
+        .collect();
+    assert!(want.len() > 40, "{want:?}");
+    let zoomed = Harness::builder()
+        .with_size(egui::vec2(640.0, 400.0))
+        .with_pixels_per_point(2.0)
+        .with_step_dt(FRAME_DT)
+        .build_eframe(|cc| App::new(cc));
+    let scaled = harness_with(None);
+    for (name, mut h) in [("200 % zoom", zoomed), ("scale 2.5", scaled)] {
+        if name == "scale 2.5" {
+            let s = h.state_mut().session_mut();
+            let prefs = hydroservo::session::Prefs {
+                scale: 2.5,
+                ..*s.view().prefs()
+            };
+            s.set_prefs(prefs);
+        }
+        // Twice as large, the plot keeps at least half of its height.
+        let height = open(&mut h);
+        assert!(
+            height >= 0.5 * unzoomed,
+            "{name}: x(t) is {height} points high, {unzoomed} unzoomed"
+        );
+        let shown = shown_names(&h);
+        let lost: Vec<&String> = want.iter().filter(|n| !shown.contains(*n)).collect();
+        assert!(lost.is_empty(), "{name}: lost {lost:?}");
+    }
+}

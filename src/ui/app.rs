@@ -21,6 +21,16 @@ const STORAGE_KEY: &str = "hydroservo";
 /// Windows narrower than this (points) open on the plots, the controls behind a toggle.
 const NARROW: f32 = 700.0;
 
+/// The least height of the central area's views (points): below it the area scrolls.
+const MIN_VIEW_HEIGHT: f32 = 460.0;
+
+/// The height of the views on a short screen, which scrolls (points): the time plots and
+/// the 3D view stacked, each at a readable size.
+const SHORT_VIEW_HEIGHT: f32 = 1000.0;
+
+/// Screens shorter than this (points) scroll as one column, the bars with the views.
+const SHORT_SCREEN: f32 = 450.0;
+
 /// The hydroservo app: the session and what the UI keeps of its own.
 pub struct App {
     session: Session,
@@ -32,8 +42,8 @@ pub struct App {
     look: theme::Look,
     /// The scene whose panels were last applied ([`crate::session::Teaching::scene_generation`]).
     scene_seen: u64,
-    /// The first frame has not been laid out yet (it decides whether the window is narrow).
-    first_frame: bool,
+    /// Whether the window was narrow last frame (`None` before the first).
+    was_narrow: Option<bool>,
     plot_cache: plots::PlotCache,
     /// The outcome of the last export, shown in the status bar.
     export_note: Note,
@@ -94,7 +104,7 @@ impl App {
             scenes: ScenesUi::default(),
             look: theme::Look::default(),
             scene_seen: 0,
-            first_frame: true,
+            was_narrow: None,
             plot_cache: plots::PlotCache::default(),
             export_note: Note::default(),
             telemetry: Telemetry::default(),
@@ -141,8 +151,51 @@ impl App {
     }
 
     /// The central area: the tab bar, then the tab (or, while a lesson's question is
-    /// unanswered, the question in its place).
-    fn central(&mut self, ui: &mut egui::Ui) {
+    /// unanswered, the question in its place). Shorter than [`MIN_VIEW_HEIGHT`], it
+    /// scrolls over a view of that height ([`SHORT_VIEW_HEIGHT`] on a short screen) rather than squeezing the plots out of sight;
+    /// on a `short` screen (a page zoomed to 200 %, the app's largest scale on a laptop)
+    /// the top bar and the status bar scroll with it, one column, as a zoomed web page
+    /// reflows.
+    fn central(&mut self, ui: &mut egui::Ui, short: bool) {
+        if !short && ui.available_height() >= MIN_VIEW_HEIGHT {
+            self.central_body(ui);
+            return;
+        }
+        let width = ui.available_width();
+        let height = if short {
+            SHORT_VIEW_HEIGHT
+        } else {
+            MIN_VIEW_HEIGHT
+        };
+        egui::ScrollArea::vertical()
+            .id_salt("central scroll")
+            .show(ui, |ui| {
+                if short {
+                    self.bars(ui, true);
+                    ui.separator();
+                }
+                ui.allocate_ui(egui::vec2(width, height), |ui| {
+                    ui.set_min_height(height);
+                    self.central_body(ui);
+                });
+                if short {
+                    ui.separator();
+                    self.bars(ui, false);
+                }
+            });
+    }
+
+    /// The top bar (the embedded page's own, if embedded), or with `top` false the status
+    /// bar.
+    fn bars(&mut self, ui: &mut egui::Ui, top: bool) {
+        match (top, self.session.view().embed()) {
+            (true, Some(_)) => bars::embed_bar(ui, &mut self.session),
+            (true, None) => bars::top_bar(ui, &mut self.session, &mut self.toggles),
+            (false, _) => bars::status_bar(ui, &mut self.session, &self.export_note),
+        }
+    }
+
+    fn central_body(&mut self, ui: &mut egui::Ui) {
         // An embedded page shows the tab its link names, without the others.
         if self.session.view().embed().is_none() {
             bars::tab_bar(ui, &mut self.session);
@@ -416,21 +469,21 @@ impl eframe::App for App {
         let kind = theme::Kind::of(prefs.projector, prefs.high_contrast);
         theme::apply_look(ui.ctx(), &mut self.look, kind, prefs.scale);
         let embed = self.session.view().embed();
-        egui::Panel::top("top_bar").show(ui, |ui| match embed {
-            Some(_) => bars::embed_bar(ui, &mut self.session),
-            None => bars::top_bar(ui, &mut self.session, &mut self.toggles),
-        });
-        egui::Panel::bottom("status_bar").show(ui, |ui| {
-            bars::status_bar(ui, &mut self.session, &self.export_note);
-        });
+        let short = ui.available_height() < SHORT_SCREEN;
+        if !short {
+            egui::Panel::top("top_bar").show(ui, |ui| self.bars(ui, true));
+            egui::Panel::bottom("status_bar").show(ui, |ui| self.bars(ui, false));
+        }
         // A drag of a slider makes a family of ghosts (any drag does, but only a setting
         // changed under it leaves one).
         self.session
             .bench_mut()
             .set_dragging(ui.ctx().dragged_id().is_some());
         let narrow = ui.available_width() < NARROW;
-        if std::mem::take(&mut self.first_frame) && narrow {
-            // A phone or a narrow window opens on the plots; the controls are one tap away.
+        if std::mem::replace(&mut self.was_narrow, Some(narrow)) != Some(narrow) && narrow {
+            // A phone or a narrow window opens on the plots, and a window made narrow (a
+            // larger scale, the page zoomed) goes back to them; the controls are one tap
+            // away.
             self.toggles.controls = false;
         }
         if self.session.teaching().scene_generation() != self.scene_seen {
@@ -446,7 +499,7 @@ impl eframe::App for App {
         if self.toggles.controls {
             self.controls_panel(ui, narrow);
         }
-        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.central(ui, short));
         let ctx = ui.ctx().clone();
         self.take_files(&ctx);
         self.scenes.open |= std::mem::take(&mut self.toggles.scenes);

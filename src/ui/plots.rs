@@ -169,7 +169,7 @@ impl PlotCache {
 pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note: &Note) {
     ui.vertical(|ui| {
         let area = ui.available_rect_before_wrap();
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             if ui
                 .small_button("CSV of this run")
                 .on_hover_text("Save t, x, y, z, x_k (and x_a) of the run shown (run.csv)")

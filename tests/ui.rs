@@ -484,9 +484,10 @@ fn settings_persist_between_visits() {
     );
 }
 
-/// Contract: no control that the app draws in any tab is without a name for a screen
-/// reader (a button, a box, a slider, a field, a combo box with no label nor labelling
-/// relation), the page's accessibility tree being this tree mirrored.
+/// Contract: no control that the app draws in any tab or analysis view is without a name
+/// for a screen reader (a button, a box, a slider, a field, a combo box with no label nor
+/// labelling relation), and no plot without a description in words, the page's
+/// accessibility tree being this tree mirrored.
 #[test]
 fn no_control_is_unnamed_in_any_tab() {
     let interactive = [
@@ -513,6 +514,13 @@ fn no_control_is_unnamed_in_any_tab() {
         "Projections",
         "Motion",
         "Analysis",
+        // The analysis views, each in turn.
+        "Stability map",
+        "Sweeps",
+        "Describing function",
+        "Frequency response",
+        "Fit to data",
+        "Paper",
     ] {
         h.get_by_role_and_label(Role::Button, tab).click();
         h.run_steps(4);
@@ -525,6 +533,19 @@ fn no_control_is_unnamed_in_any_tab() {
             .map(|n| format!("{n:?}"))
             .collect();
         assert!(unnamed.is_empty(), "{tab}: unnamed controls {unnamed:#?}");
+        // Every plot (an image) is described in words, not only named.
+        let undescribed: Vec<String> = h
+            .query_all(egui_kittest::kittest::By::new().predicate(move |n| {
+                n.role() == Role::Image
+                    && !n.is_hidden()
+                    && n.description().is_none_or(|d| d.trim().is_empty())
+            }))
+            .map(|n| n.accesskit_node().label().unwrap_or_default())
+            .collect();
+        assert!(
+            undescribed.is_empty(),
+            "{tab}: plots without words {undescribed:?}"
+        );
         seen += h
             .query_all(
                 egui_kittest::kittest::By::new()
@@ -532,7 +553,7 @@ fn no_control_is_unnamed_in_any_tab() {
             )
             .count();
     }
-    assert!(seen > 150, "only {seen} controls over the six tabs");
+    assert!(seen > 150, "only {seen} controls over the tabs and views");
 }
 
 /// Contract: the time plots and the 3D view carry, as their accessible description, the

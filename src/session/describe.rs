@@ -232,6 +232,43 @@ fn phase_words(run: &Run, e: &Extremes, negative_share: f64) -> String {
     )
 }
 
+/// A plotted series in words, for a plot that shows data rather than the run (the
+/// analysis figures, the return map): its name, its points, the range of x and where y
+/// is least and greatest ("Table 5: 8 points, x from 1.60 to 5.00; y least 3.01 at x =
+/// 5.00, greatest 11.9 at x = 1.60."). Non-finite points are left out; `unit_x` and
+/// `unit_y` follow the numbers (empty for none).
+pub fn series(name: &str, points: &[[f64; 2]], (unit_x, unit_y): (&str, &str)) -> String {
+    let finite: Vec<[f64; 2]> = points
+        .iter()
+        .copied()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    let (Some(first), Some(last)) = (finite.first(), finite.last()) else {
+        return format!("{name}: no points.");
+    };
+    if finite.len() == 1 {
+        return format!(
+            "{name}: one point, x = {}, y = {}.",
+            number(first[0], unit_x).trim_end(),
+            number(first[1], unit_y).trim_end()
+        );
+    }
+    let by_y = |a: &&[f64; 2], b: &&[f64; 2]| a[1].total_cmp(&b[1]);
+    let low = finite.iter().min_by(by_y).unwrap_or(first);
+    let high = finite.iter().max_by(by_y).unwrap_or(first);
+    let n = |v: f64, unit: &str| number(v, unit).trim_end().to_owned();
+    format!(
+        "{name}: {} points, x from {} to {}; y least {} at x = {}, greatest {} at x = {}.",
+        finite.len(),
+        n(first[0], unit_x),
+        n(last[0], unit_x),
+        n(low[1], unit_y),
+        n(low[0], unit_x),
+        n(high[1], unit_y),
+        n(high[0], unit_x),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -320,6 +357,22 @@ mod tests {
         let d = describe(&finished(preset.settings));
         assert!(d.phase.contains("a limit cycle"), "{}", d.phase);
         assert!(d.x.contains("holds its amplitude"), "{}", d.x);
+    }
+
+    /// Contract: a series is told by its extremes, with the x where they are.
+    #[test]
+    fn a_series_in_words() {
+        let pts = [[1.6, 11.9], [2.0, 8.0], [f64::NAN, 1.0], [5.0, 3.01]];
+        assert_eq!(
+            series("Table 5", &pts, ("%", "")),
+            "Table 5: 3 points, x from 1.60 % to 5.00 %; y least 3.01 at x = 5.00 %, \
+             greatest 11.9 at x = 1.60 %."
+        );
+        assert_eq!(series("none", &[], ("", "")), "none: no points.");
+        assert_eq!(
+            series("one", &[[2.0, 3.0]], ("µm", "")),
+            "one: one point, x = 2.00 µm, y = 3.00."
+        );
     }
 
     /// A run that has not started has only its first sample: the words say where it

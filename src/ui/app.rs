@@ -480,7 +480,7 @@ impl eframe::App for App {
             .bench_mut()
             .set_dragging(ui.ctx().dragged_id().is_some());
         let narrow = ui.available_width() < NARROW;
-        if std::mem::replace(&mut self.was_narrow, Some(narrow)) != Some(narrow) && narrow {
+        if self.was_narrow.replace(narrow) != Some(narrow) && narrow {
             // A phone or a narrow window opens on the plots, and a window made narrow (a
             // larger scale, the page zoomed) goes back to them; the controls are one tap
             // away.

@@ -165,6 +165,8 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         &response,
         "Hysteresis loop: x_k against x (µm)",
     );
+    let words = hysteresis_words(&path, um);
+    super::a11y::describe(&response.response, &words);
     legend::keys_row(
         ui,
         &[
@@ -174,6 +176,33 @@ fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
             Entry::new("edges x_k = x − h and x + h", edge, Mark::Dashed),
         ],
     );
+}
+
+/// The hysteresis loop in words: the range of its path and its pieces in the play.
+fn hysteresis_words(path: &[(Mode, Vec<[f64; 2]>)], um: f64) -> String {
+    let all: Vec<[f64; 2]> = path
+        .iter()
+        .flat_map(|(_, pts)| pts.iter().map(|p| [p[0] * um, p[1] * um]))
+        .collect();
+    let opened = path.iter().filter(|(m, _)| *m == Mode::Gap).count();
+    format!(
+        "{} The play is open on {opened} of its {} pieces (flat: x_k holds while x crosses \
+         the gap 2h).",
+        crate::session::describe::series("x_k against x", &all, ("µm", "µm")),
+        path.len()
+    )
+}
+
+/// The return map in words: the run's points and the map's fixed point.
+fn return_map_words(points: &[[f64; 2]], fixed: &str) -> String {
+    format!(
+        "{} The map's fixed point: {fixed}.",
+        crate::session::describe::series(
+            "This run's reversals, A_n+1/h against A_n/h",
+            points,
+            ("", "")
+        )
+    )
 }
 
 /// The legend name of a mode.
@@ -281,6 +310,8 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         }
     });
     super::hook::note_shown_plot(ui.ctx(), "Return map", &response, RETURN_MAP_NAME);
+    let words = return_map_words(&points, &fixed_name);
+    super::a11y::describe(&response.response, &words);
     legend::keys_row(
         ui,
         &[

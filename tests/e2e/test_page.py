@@ -765,6 +765,17 @@ def question(browser, server):
                 break
         check(hit is not None, "no answer button was found in the card")
         check(hit["lesson"]["right"] is True, f"the first answer was judged {hit['lesson']}")
+        # The verdict is said in the page's live region (a screen reader hears it).
+        said = ""
+        end = time.monotonic() + 10
+        while time.monotonic() < end and not said.startswith("Right."):
+            said = p.page.locator("#a11y_status").text_content() or ""
+            time.sleep(0.1)
+        check(said.startswith("Right."), f"the live region said {said!r}")
+        # The run's words are given once the answer is in, not before.
+        check(hit["described"] is not None and "Position x" in hit["described"]["x"],
+              f"described {hit.get('described')}")
+        check(r["described"] is None, "the words were given while the question hid the run")
         check(not p.errors, f"console errors {p.errors}")
 
 

@@ -109,6 +109,34 @@ fn predictions_table(ui: &mut Ui, pic: &DfPicture, exact: Option<ExactAmplitude>
 }
 
 /// The Nyquist curve near the critical point, the −1/N(A) locus and the intersections.
+/// The Nyquist plot in words: where the locus meets −1/N(A), and what each meeting
+/// predicts.
+fn nyquist_words(pic: &DfPicture) -> String {
+    let meetings: Vec<String> = pic
+        .predictions
+        .iter()
+        .zip(&pic.meetings)
+        .map(|(p, m)| {
+            format!(
+                "at Re {:.3}, Im {:.3}: an oscillation of A/h = {:.3}, {}",
+                m[0],
+                m[1],
+                p.amplitude_ratio,
+                if p.stable { "stable" } else { "unstable" }
+            )
+        })
+        .collect();
+    if meetings.is_empty() {
+        "The locus G(jω) and the curve −1/N(A) do not meet: the describing function predicts no oscillation.".to_owned()
+    } else {
+        format!(
+            "The locus G(jω) meets the curve −1/N(A) {} time(s): {}.",
+            meetings.len(),
+            meetings.join("; ")
+        )
+    }
+}
+
 fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
     // Only the part near the critical point (the integrator sends G to infinity at ω → 0).
     let near = |p: &&[f64; 3]| p[1].hypot(p[2]) < 20.0;
@@ -183,7 +211,11 @@ fn nyquist_plot(ui: &mut Ui, pic: &DfPicture) {
             );
         }
     });
-    crate::ui::a11y::name_image(&shown.response, "Nyquist plot: G(jω) and −1/N(A)");
+    crate::ui::a11y::describe_image(
+        &shown.response,
+        "Nyquist plot: G(jω) and −1/N(A)",
+        &nyquist_words(pic),
+    );
     if under {
         legend::keys_row(
             ui,

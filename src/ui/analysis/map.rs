@@ -36,7 +36,8 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) -> Option<Re
     ui.label(
         "Third order: below its line a run from x0 dies inside the play (stable); above it the \
          oscillation grows (unstable). The critical x0 is proportional to h (Fig. 13, Table 5). \
-         Below v* every run decays. Click a point to run that scenario.",
+         Below v* every run decays. The dashed lines are in the legend's order from top to \
+         bottom: the more air, the lower the critical line. Click a point to run that scenario.",
     );
     let chosen = match &here {
         Ok(r) => Some((s.v, r.x0_critical_ratio)),
@@ -72,6 +73,30 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, s: &Settings, note: &Note) -> Option<Re
         Table::of_map(rows, &spec::MAP_H)
     });
     action
+}
+
+/// The map in words: the bold line of the chosen v, the region it bounds, and the dashed
+/// lines' slopes in their order.
+fn map_words(bold: Option<(f64, f64)>, shown: &[(f64, f64)]) -> String {
+    let mut words = String::new();
+    if let Some((v, k)) = bold {
+        words = format!(
+            "At v = {:.2} % the critical x0 is {k:.3}·h: a run from above the line (shaded) \
+             grows, from below it dies out in the play. ",
+            v * 100.0
+        );
+    }
+    let others: Vec<String> = shown
+        .iter()
+        .map(|(v, k)| format!("v = {:.2} %: {k:.3}·h", v * 100.0))
+        .collect();
+    if !others.is_empty() {
+        words = format!(
+            "{words}The dashed lines, top to bottom: {}.",
+            others.join("; ")
+        );
+    }
+    words
 }
 
 /// The unstable region above the critical line x0 = k·h over h ∈ [0, `h_max`], up to
@@ -154,6 +179,7 @@ fn plane_plot(
         pu.pointer_coordinate()
     });
     crate::ui::hook::note_shown_plot(ui.ctx(), "Stability map", &resp, "Critical x0 against h");
+    crate::ui::a11y::describe(&resp.response, &map_words(bold, &shown));
     if under {
         legend::keys_row(ui, &keys);
     }

@@ -282,6 +282,21 @@ impl Chart {
     pub fn show(self, ui: &mut Ui) -> egui::Response {
         let width = ui.available_width();
         let (ax, ay) = (self.axes.x.clone(), self.axes.y.clone());
+        // The figure in words for a screen reader: the axes, each series, each marker.
+        let words: Vec<String> = [format!("x is {}, y is {}.", ax.title, ay.title)]
+            .into_iter()
+            .chain(
+                self.series
+                    .iter()
+                    .map(|s| crate::session::describe::series(&s.name, &s.points, ("", ""))),
+            )
+            .chain(
+                self.markers
+                    .iter()
+                    .map(|m| format!("{} at x = {:.4}.", m.name, m.x)),
+            )
+            .collect();
+        let words = words.join(" ");
         let plotted: Vec<Vec<[f64; 2]>> = self
             .series
             .iter()
@@ -354,7 +369,11 @@ impl Chart {
                 }
             })
             .response;
-        crate::ui::a11y::name_image(&response, &format!("{} against {}", ay.title, ax.title));
+        crate::ui::a11y::describe_image(
+            &response,
+            &format!("{} against {}", ay.title, ax.title),
+            &words,
+        );
         if under {
             legend::keys_row(ui, &keys);
         }

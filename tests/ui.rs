@@ -762,3 +762,43 @@ fn zoomed_pages_lose_no_control_and_no_plot() {
         assert!(lost.is_empty(), "{name}: lost {lost:?}");
     }
 }
+
+/// Contract: the focused 3D view rotates by the arrow keys, zooms by + and −, and goes
+/// back to isometric by Home; the arrows do not step a lesson meanwhile.
+#[test]
+fn the_3d_view_turns_and_zooms_by_the_keyboard() {
+    let mut h = harness();
+    h.run_steps(3);
+    h.get_by_role_and_label(Role::Button, "Phase space").click();
+    h.run_steps(3);
+    h.get_by_label("Phase space view").focus();
+    h.run_steps(2);
+    let camera = |h: &Harness<'static, App>| h.state().session().view().prefs().phase.camera;
+    let start = camera(&h);
+    h.key_press(egui::Key::ArrowRight);
+    h.run_steps(2);
+    let turned = camera(&h);
+    assert!(
+        turned.yaw != start.yaw,
+        "yaw {} → {}",
+        start.yaw,
+        turned.yaw
+    );
+    h.key_press(egui::Key::ArrowUp);
+    h.run_steps(2);
+    assert!(camera(&h).pitch != turned.pitch, "pitch");
+    h.key_press(egui::Key::Plus);
+    h.run_steps(2);
+    assert!(
+        camera(&h).zoom > start.zoom * 1.1,
+        "zoom {}",
+        camera(&h).zoom
+    );
+    h.key_press(egui::Key::Home);
+    h.run_steps(2);
+    assert_eq!(camera(&h), hydroservo::session::phase::Camera::isometric());
+    assert!(
+        h.ctx.memory(egui::Memory::focused).is_some(),
+        "the view kept the focus"
+    );
+}

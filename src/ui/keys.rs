@@ -177,7 +177,7 @@ pub fn pressed(ctx: &egui::Context) -> Vec<KeyAction> {
 
 /// How the keyboard moves through the controls (the page's accessibility tree, which a
 /// screen reader uses too): keys and what they do.
-pub const NAVIGATION: [(&str, &str); 4] = [
+pub const NAVIGATION: [(&str, &str); 5] = [
     ("Tab, Shift+Tab", "The next or the previous control"),
     (
         "Arrows",
@@ -187,6 +187,10 @@ pub const NAVIGATION: [(&str, &str); 4] = [
     (
         "Enter, Space",
         "Press the focused button, tick the focused box",
+    ),
+    (
+        "Arrows, +, −, Home",
+        "On the focused 3D view: rotate it (five times as far with Shift), zoom, back to isometric",
     ),
 ];
 

@@ -1294,13 +1294,36 @@ def embedded_instances(browser, server):
         check(not p.errors, f"console errors: {p.errors}")
 
 
+@test("the_3d_view_turns_by_the_keyboard_in_the_page")
+def view_by_keyboard(browser, server):
+    # The 3D view's element in the page's tree takes the arrows, + and Home (the layer
+    # gives them to egui as keys).
+    with Page(browser, server.url("tab=phase")) as p:
+        r0 = p.started()
+        view = p.page.get_by_role("img", name="Phase space view")
+        if view.count() == 0:
+            view = p.page.locator("[aria-label='Phase space view']")
+        check(view.count() == 1, "no element for the 3D view")
+        view.first.focus()
+        p.next_frames()
+        p.page.keyboard.press("ArrowRight")
+        r1 = p.wait(lambda r: r["camera"][0] != r0["camera"][0], "the view turned")
+        p.page.keyboard.press("+")
+        r2 = p.wait(lambda r: r["camera"][2] > r1["camera"][2], "the view zoomed")
+        p.page.keyboard.press("Home")
+        p.wait(lambda r: r["camera"] == r0["camera"], "the view back to isometric")
+        check(r2["tab"] == "phase", f"tab {r2['tab']}")
+        check(not p.errors, f"console errors {p.errors}")
+
+
 # The quick set (scripts/test.sh --quick): the page starts, draws, opens a link, takes a
 # drag, equals the CLI, shows the crash notice, and is read and operated without a pointer. No budget: its page is not optimised.
 QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_its_scenario",
          "slider_drag_changes_h", "critical_values_equal_the_cli",
          "a_panic_shows_a_notice_and_loses_nothing", "screen_readers_find_every_control",
          "keyboard_alone_reaches_and_changes_v", "axe_finds_no_serious_violation",
-         "a_parent_page_drives_two_embedded_instances"}
+         "a_parent_page_drives_two_embedded_instances",
+         "the_3d_view_turns_by_the_keyboard_in_the_page"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
 
@@ -1316,7 +1339,7 @@ def main():
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
                      keyboard_alone_reaches_and_changes_v, axe_finds_no_serious_violation,
-                     embedded_instances,
+                     embedded_instances, view_by_keyboard,
                      instant_drag_frame_times,
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts

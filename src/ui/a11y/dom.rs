@@ -7,7 +7,8 @@
 //! take no pointer events (the mouse and touch go to the canvas as before) and are not
 //! drawn (egui draws the focus). Events are listened to once, on the layer: `focusin`
 //! focuses the widget in egui, `click` (a screen reader's activation) clicks it,
-//! `keydown` steps sliders and clicks buttons ([`super::key_actions`]), `change` sets a
+//! `keydown` steps sliders and clicks buttons ([`super::key_actions`]) or gives the 3D
+//! view its keys ([`super::forwarded_key`]), `change` sets a
 //! text field's value. When egui moves the focus while it is in the layer, the layer's
 //! focus follows.
 
@@ -38,7 +39,7 @@ struct Dom {
 
 thread_local! {
     static DOM: RefCell<Option<Dom>> = const { RefCell::new(None) };
-    static REQUESTS: RefCell<Vec<ActionRequest>> = const { RefCell::new(Vec::new()) };
+    static REQUESTS: RefCell<Vec<egui::Event>> = const { RefCell::new(Vec::new()) };
 }
 
 /// The egui plugin of the layer; add it once (`Context::add_plugin`).
@@ -58,11 +59,13 @@ impl egui::Plugin for Layer {
     }
 
     fn input_hook(&mut self, _ctx: &egui::Context, input: &mut egui::RawInput) {
-        REQUESTS.with_borrow_mut(|r| {
-            input
-                .events
-                .extend(r.drain(..).map(egui::Event::AccessKitActionRequest));
-        });
+        REQUESTS.with_borrow_mut(|r| input.events.append(r));
+        // The keyboard focus is in the layer: the page has it, in the app's own tree
+        // (eframe counts only its canvas), so egui's focused widget has it too (a widget
+        // that takes keys itself, the 3D view, asks `has_focus`).
+        if !input.focused && focus_in_layer() {
+            input.focused = true;
+        }
     }
 
     fn output_hook(&mut self, ctx: &egui::Context, output: &mut egui::FullOutput) {
@@ -154,10 +157,43 @@ pub fn figures() -> Option<(usize, Vec<f64>)> {
 
 /// Asks egui for `requests` in its next input, and for a frame to take them.
 fn request(requests: Vec<ActionRequest>) {
-    if requests.is_empty() {
+    events(
+        requests
+            .into_iter()
+            .map(egui::Event::AccessKitActionRequest)
+            .collect(),
+    );
+}
+
+/// Whether the page's keyboard focus is on an element of the layer.
+fn focus_in_layer() -> bool {
+    web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.active_element())
+        .is_some_and(|el| el.id().starts_with("a11y-"))
+}
+
+/// Gives egui a key pressed on an element whose widget takes keys itself (the 3D view).
+fn forward_key(key: egui::Key, shift: bool) {
+    let modifiers = egui::Modifiers {
+        shift,
+        ..egui::Modifiers::NONE
+    };
+    let event = |pressed| egui::Event::Key {
+        key,
+        physical_key: None,
+        pressed,
+        repeat: false,
+        modifiers,
+    };
+    events(vec![event(true), event(false)]);
+}
+
+fn events(events: Vec<egui::Event>) {
+    if events.is_empty() {
         return;
     }
-    REQUESTS.with_borrow_mut(|r| r.extend(requests));
+    REQUESTS.with_borrow_mut(|r| r.extend(events));
     DOM.with_borrow(|d| {
         if let Some(dom) = d {
             dom.ctx.request_repaint();
@@ -374,11 +410,21 @@ fn listen(layer: &web_sys::HtmlElement) -> Result<(), String> {
             };
             let asked = DOM.with_borrow(|d| {
                 let node = d.as_ref()?.mirror.node(id)?;
-                super::key_actions(id, node, &k.key(), k.shift_key())
+                Some((
+                    super::key_actions(id, node, &k.key(), k.shift_key()),
+                    super::forwarded_key(node, &k.key()),
+                ))
             });
-            if let Some(requests) = asked {
-                e.prevent_default();
-                request(requests);
+            match asked {
+                Some((Some(requests), _)) => {
+                    e.prevent_default();
+                    request(requests);
+                }
+                Some((None, Some(key))) => {
+                    e.prevent_default();
+                    forward_key(key, k.shift_key());
+                }
+                _ => {}
             }
         }),
     )?;

@@ -128,6 +128,9 @@ pub fn aria_role(role: Role) -> Option<&'static str> {
         Role::RadioGroup => "radiogroup",
         Role::Switch => "switch",
         Role::Slider => "slider",
+        // The 3D view takes its keys itself (arrows, +, −, Home): a screen reader passes
+        // them on to an application.
+        Role::Canvas => "application",
         Role::SpinButton => "spinbutton",
         Role::ScrollBar => "scrollbar",
         Role::ProgressIndicator => "progressbar",
@@ -344,6 +347,26 @@ pub fn key_actions(id: NodeId, node: &Node, key: &str, shift: bool) -> Option<Ve
         return Some(vec![request(Action::Click, None)]);
     }
     None
+}
+
+/// The egui key that a key pressed on `node`'s element stands for, when the widget takes
+/// keys itself rather than AccessKit actions: the 3D view (a canvas) rotates by the
+/// arrows, zooms by + and −, and goes back to isometric by Home.
+pub fn forwarded_key(node: &Node, key: &str) -> Option<egui::Key> {
+    if node.role() != Role::Canvas {
+        return None;
+    }
+    Some(match key {
+        "ArrowLeft" => egui::Key::ArrowLeft,
+        "ArrowRight" => egui::Key::ArrowRight,
+        "ArrowUp" => egui::Key::ArrowUp,
+        "ArrowDown" => egui::Key::ArrowDown,
+        "+" => egui::Key::Plus,
+        "=" => egui::Key::Equals,
+        "-" => egui::Key::Minus,
+        "Home" => egui::Key::Home,
+        _ => return None,
+    })
 }
 
 /// Whether `node` is a dialog with no name of its own.
@@ -787,6 +810,20 @@ mod tests {
         assert!(!a.should_say(grows, false), "said once");
         assert!(!a.should_say(None, false), "no fate yet");
         assert!(a.should_say(decays, false));
+    }
+
+    /// Contract: the 3D view (a canvas) gets its own keys; other elements none.
+    #[test]
+    fn the_3d_view_gets_its_keys() {
+        let canvas = Node::new(Role::Canvas);
+        assert_eq!(
+            forwarded_key(&canvas, "ArrowLeft"),
+            Some(egui::Key::ArrowLeft)
+        );
+        assert_eq!(forwarded_key(&canvas, "+"), Some(egui::Key::Plus));
+        assert_eq!(forwarded_key(&canvas, "Home"), Some(egui::Key::Home));
+        assert_eq!(forwarded_key(&canvas, "a"), None);
+        assert_eq!(forwarded_key(&Node::new(Role::Button), "ArrowLeft"), None);
     }
 
     /// Contract: a verdict is said when it appears, once, and again after a retry.

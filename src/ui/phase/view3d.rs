@@ -224,6 +224,9 @@ fn move_camera(ui: &Ui, response: &egui::Response, camera: &mut Camera) {
     if response.double_clicked() {
         *camera = Camera::isometric();
     }
+    if response.has_focus() {
+        *camera = keyed_camera(ui, response.id, *camera);
+    }
     if response.hovered() {
         let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
         let factor = f64::from(pinch) * (f64::from(scroll) * 0.002).exp();
@@ -231,6 +234,60 @@ fn move_camera(ui: &Ui, response: &egui::Response, camera: &mut Camera) {
             *camera = camera.zoomed(factor);
         }
     }
+}
+
+/// Degrees the 3D view turns for a press of an arrow key (points of drag that make it).
+const KEY_TURN: f64 = 20.0;
+
+/// The camera moved by the keys pressed while the 3D view has the focus: the arrows
+/// rotate it (Shift: five times as far), + and − zoom, Home goes back to isometric. The
+/// view keeps the arrows (Tab still leaves it).
+fn keyed_camera(ui: &Ui, id: egui::Id, camera: Camera) -> Camera {
+    ui.memory_mut(|m| {
+        m.set_focus_lock_filter(
+            id,
+            egui::EventFilter {
+                horizontal_arrows: true,
+                vertical_arrows: true,
+                ..Default::default()
+            },
+        );
+    });
+    ui.input_mut(|i| {
+        let mut c = camera;
+        let turn = if i.modifiers.shift {
+            5.0 * KEY_TURN
+        } else {
+            KEY_TURN
+        };
+        for (key, dx, dy) in [
+            (egui::Key::ArrowLeft, -turn, 0.0),
+            (egui::Key::ArrowRight, turn, 0.0),
+            (egui::Key::ArrowUp, 0.0, -turn),
+            (egui::Key::ArrowDown, 0.0, turn),
+        ] {
+            while i.consume_key(egui::Modifiers::NONE, key)
+                || i.consume_key(egui::Modifiers::SHIFT, key)
+            {
+                c = c.dragged(dx, dy);
+            }
+        }
+        for (key, factor) in [
+            (egui::Key::Plus, 1.2),
+            (egui::Key::Equals, 1.2),
+            (egui::Key::Minus, 1.0 / 1.2),
+        ] {
+            while i.consume_key(egui::Modifiers::NONE, key)
+                || i.consume_key(egui::Modifiers::SHIFT, key)
+            {
+                c = c.zoomed(factor);
+            }
+        }
+        if i.consume_key(egui::Modifiers::NONE, egui::Key::Home) {
+            c = Camera::isometric();
+        }
+        c
+    })
 }
 
 /// The union of the visible traces' bounds (each trace's cache entry brought up to date).

@@ -1316,6 +1316,36 @@ def view_by_keyboard(browser, server):
         check(not p.errors, f"console errors {p.errors}")
 
 
+@test("the_page_follows_the_systems_contrast_and_motion")
+def system_preferences(browser, server):
+    # prefers-contrast: more opens the high-contrast look; prefers-reduced-motion: reduce
+    # opens the live run paused. Without either, neither.
+    for contrast, motion, high, paused in [("more", "reduce", True, True),
+                                           ("no-preference", "no-preference", False, False)]:
+        context = browser.new_context(viewport=VIEWPORT, contrast=contrast, reduced_motion=motion)
+        try:
+            page = context.new_page()
+            page.goto(server.url())
+            end = time.monotonic() + 30
+            r = {"frames": 0}
+            while time.monotonic() < end and r.get("frames", 0) < 2:
+                text = page.evaluate(
+                    "() => window.hydroservo && window.hydroservo.report ? window.hydroservo.report() : null")
+                r = json.loads(text) if text else {"frames": 0}
+                time.sleep(0.05)
+            check(r.get("frames", 0) >= 2, "the page did not start")
+            check(r["high_contrast"] is high, f"contrast {contrast}: high_contrast {r['high_contrast']}")
+            check((r["run"]["status"] == "paused") is paused,
+                  f"motion {motion}: the run is {r['run']['status']}")
+            # White on black: most of the page is black in the high-contrast look.
+            shot = Image.open(io.BytesIO(page.screenshot())).convert("L")
+            levels = getattr(shot, "get_flattened_data", shot.getdata)()
+            black = sum(1 for v in levels if v <= 5) / (shot.width * shot.height)
+            check((black > 0.5) is high, f"contrast {contrast}: {black:.2f} of the page black")
+        finally:
+            context.close()
+
+
 # The quick set (scripts/test.sh --quick): the page starts, draws, opens a link, takes a
 # drag, equals the CLI, shows the crash notice, and is read and operated without a pointer. No budget: its page is not optimised.
 QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_its_scenario",
@@ -1323,7 +1353,8 @@ QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_it
          "a_panic_shows_a_notice_and_loses_nothing", "screen_readers_find_every_control",
          "keyboard_alone_reaches_and_changes_v", "axe_finds_no_serious_violation",
          "a_parent_page_drives_two_embedded_instances",
-         "the_3d_view_turns_by_the_keyboard_in_the_page"}
+         "the_3d_view_turns_by_the_keyboard_in_the_page",
+         "the_page_follows_the_systems_contrast_and_motion"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
 
@@ -1339,7 +1370,7 @@ def main():
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
                      keyboard_alone_reaches_and_changes_v, axe_finds_no_serious_violation,
-                     embedded_instances, view_by_keyboard,
+                     embedded_instances, view_by_keyboard, system_preferences,
                      instant_drag_frame_times,
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts

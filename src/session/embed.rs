@@ -21,7 +21,7 @@
 //! `{"event":"fate","fate":"converged","words":"…"}` when the run's fate changes and
 //! `{"event":"answered","right":true,"words":"…"}` when a lesson's question is answered.
 
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::Session;
 pub use super::view::Embed;
@@ -121,12 +121,21 @@ impl ParentRequest {
     }
 }
 
-/// The reply to a request: `ok` with the report (the page's own, given as JSON), or the
-/// error.
-pub fn reply(id: &Value, outcome: Result<(), String>, report: &Value) -> Value {
+/// A string as JSON (quoted, escaped).
+fn quoted(text: &str) -> String {
+    serde_json::to_string(text).unwrap_or_else(|_| "\"\"".to_owned())
+}
+
+/// The reply to a request, as JSON text: `ok` with the report (`report`, the page's own,
+/// already JSON), or the error. Written as text rather than through a JSON value, so
+/// that the report's types are serialised once, the way the page already does.
+pub fn reply(id: &Value, outcome: Result<(), String>, report: &str) -> String {
     match outcome {
-        Ok(()) => json!({"hydroservo": "reply", "id": id, "ok": true, "report": report}),
-        Err(error) => json!({"hydroservo": "reply", "id": id, "ok": false, "error": error}),
+        Ok(()) => format!(r#"{{"hydroservo":"reply","id":{id},"ok":true,"report":{report}}}"#),
+        Err(error) => format!(
+            r#"{{"hydroservo":"reply","id":{id},"ok":false,"error":{}}}"#,
+            quoted(&error)
+        ),
     }
 }
 
@@ -142,16 +151,21 @@ pub enum Said {
 }
 
 impl Said {
-    /// The event's message (the report is the page's own, for `ready`).
-    pub fn message(&self, report: &Value) -> Value {
+    /// The event's message as JSON text (`report`, already JSON, goes with `ready`).
+    pub fn message(&self, report: &str) -> String {
         match self {
-            Self::Ready => json!({"hydroservo": "event", "event": "ready", "report": report}),
-            Self::Fate(fate, words) => {
-                json!({"hydroservo": "event", "event": "fate", "fate": fate, "words": words})
+            Self::Ready => {
+                format!(r#"{{"hydroservo":"event","event":"ready","report":{report}}}"#)
             }
-            Self::Answered(right, words) => {
-                json!({"hydroservo": "event", "event": "answered", "right": right, "words": words})
-            }
+            Self::Fate(fate, words) => format!(
+                r#"{{"hydroservo":"event","event":"fate","fate":{},"words":{}}}"#,
+                quoted(fate),
+                quoted(words)
+            ),
+            Self::Answered(right, words) => format!(
+                r#"{{"hydroservo":"event","event":"answered","right":{right},"words":{}}}"#,
+                quoted(words)
+            ),
         }
     }
 }
@@ -201,6 +215,7 @@ impl Session {
 mod tests {
     use super::*;
     use crate::session::Settings;
+    use serde_json::json;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
@@ -318,21 +333,25 @@ mod tests {
 
     #[test]
     fn replies_and_events_name_themselves() {
-        let r = reply(&json!(3), Ok(()), &json!({"tab": "time"}));
+        let read = |text: String| -> Value { serde_json::from_str(&text).expect("JSON") };
+        let r = read(reply(&json!(3), Ok(()), r#"{"tab":"time"}"#));
         assert_eq!(r["hydroservo"], "reply");
         assert_eq!((r["id"].clone(), r["ok"].clone()), (json!(3), json!(true)));
-        let r = reply(&Value::Null, Err("why".to_owned()), &Value::Null);
+        assert_eq!(r["report"]["tab"], "time");
+        let r = read(reply(&Value::Null, Err("why \"not\"".to_owned()), "null"));
         assert_eq!(
             (r["ok"].clone(), r["error"].clone()),
-            (json!(false), json!("why"))
+            (json!(false), json!("why \"not\""))
         );
-        let e = Said::Fate("diverged", "Fate: grows".to_owned()).message(&Value::Null);
+        let e = read(Said::Fate("diverged", "Fate: grows".to_owned()).message("null"));
         assert_eq!(
             (e["event"].clone(), e["fate"].clone()),
             (json!("fate"), json!("diverged"))
         );
-        let e = Said::Answered(true, "Right.".to_owned()).message(&Value::Null);
+        let e = read(Said::Answered(true, "Right.".to_owned()).message("null"));
         assert_eq!(e["right"], json!(true));
+        let e = read(Said::Ready.message(r#"{"frames":2}"#));
+        assert_eq!(e["report"]["frames"], json!(2));
     }
 
     /// Contract: `embed=1` in a link embeds the page (the control panel only with

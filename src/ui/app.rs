@@ -384,7 +384,7 @@ impl App {
             let mark = if v.right { "Right." } else { "Not quite." };
             let words = format!("{mark} {}", v.line);
             say(&words);
-            embed::post(&Said::Answered(v.right, words).message(&serde_json::Value::Null));
+            embed::post(&Said::Answered(v.right, words).message("null"));
             return;
         }
         let settings = *self.session.bench().run().settings();
@@ -406,7 +406,7 @@ impl App {
                 Some(Fate::Diverged) => "diverged",
                 _ => "undecided",
             };
-            embed::post(&Said::Fate(kind, text).message(&serde_json::Value::Null));
+            embed::post(&Said::Fate(kind, text).message("null"));
         }
     }
 
@@ -422,13 +422,13 @@ impl App {
                 }
                 Err((id, why)) => (id, Err(why)),
             };
-            let report = serde_json::to_value(self.report(ctx)).unwrap_or_default();
+            let report = serde_json::to_string(&self.report(ctx)).unwrap_or_default();
             embed::post(&reply(&id, outcome, &report));
             ctx.request_repaint();
         }
         if !self.ready_said && ctx.cumulative_frame_nr() > 0 {
             self.ready_said = true;
-            let report = serde_json::to_value(self.report(ctx)).unwrap_or_default();
+            let report = serde_json::to_string(&self.report(ctx)).unwrap_or_default();
             embed::post(&Said::Ready.message(&report));
         }
     }

@@ -58,8 +58,9 @@ mod page {
         INBOX.with(|q| q.borrow_mut().drain(..).collect())
     }
 
-    /// Posts `message` to the parent page, if the page is in a frame.
-    pub fn post(message: &serde_json::Value) {
+    /// Posts `message` (JSON text) to the parent page as an object, if the page is in a
+    /// frame.
+    pub fn post(message: &str) {
         let Some(window) = web_sys::window() else {
             return;
         };
@@ -69,7 +70,7 @@ mod page {
         if parent == window {
             return;
         }
-        let Ok(value) = js_sys::JSON::parse(&message.to_string()) else {
+        let Ok(value) = js_sys::JSON::parse(message) else {
             return;
         };
         if parent.post_message(&value, "*").is_err() {
@@ -89,6 +90,6 @@ pub fn take() -> Vec<String> {
 
 /// Natively there is no parent page to post to.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn post(message: &serde_json::Value) {
+pub fn post(message: &str) {
     let _ = message;
 }

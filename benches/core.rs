@@ -121,6 +121,17 @@ fn studies(c: &mut Criterion) {
         let plant = paper::PaperValues::Runs.plant();
         b.iter(|| paper::table4::emulate(&plant, h, x0, paper::table4::TABLE4_DURATION).unwrap());
     });
+    // The run in words (a screen reader's descriptions of the plots), made again whenever
+    // the run grows: the 2 s run of the instant-drag figures, 82,000 samples.
+    g.bench_function("the run in words, 82 000 samples", |b| {
+        use hydroservo::session::{Run, Settings, describe};
+        let mut run = Run::new(Settings {
+            duration: 2.0,
+            ..Settings::default()
+        });
+        run.run_to_end();
+        b.iter(|| describe::describe(black_box(&run)));
+    });
     g.bench_function("stability map, 50 v", |b| {
         let phys = PhysicalParams::default();
         let lo = phys.hurwitz_boundary().unwrap().unwrap() * 1.02;

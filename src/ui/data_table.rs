@@ -74,8 +74,16 @@ pub fn dialog(ctx: &egui::Context, session: &mut Session) {
 
 /// One table: its header row, then its rows, each cell named "column: value" for a
 /// screen reader.
-/// A switching's kind column ([`Table::of_events`]'s code) is shown in words.
+/// A switching's kind column ([`Table::of_events`]'s code) is shown in words. A table
+/// wider than the dialog (a phone) scrolls sideways in it, the dialog keeping to the
+/// screen.
 fn grid(ui: &mut Ui, id: &str, table: &Table) {
+    egui::ScrollArea::horizontal()
+        .id_salt(id)
+        .show(ui, |ui| grid_cells(ui, id, table));
+}
+
+fn grid_cells(ui: &mut Ui, id: &str, table: &Table) {
     let header = |h: &str| {
         if h.starts_with("kind") {
             "what".to_owned()

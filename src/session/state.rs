@@ -136,13 +136,8 @@ impl Session {
                 _ => {}
             },
         }
-        match keys.projector.as_deref() {
-            None => {}
-            Some("1" | "true" | "on") => self.view.prefs_mut().projector = true,
-            Some("0" | "false" | "off") => self.view.prefs_mut().projector = false,
-            Some(other) => notices.push(format!(
-                "setting “projector” has the value “{other}”, expected 1 or 0"
-            )),
+        if let Some(on) = flag("projector", &keys.projector, &mut notices) {
+            self.view.prefs_mut().projector = on;
         }
         let following = match keys.sequence(&mut notices) {
             Some((seq, source, step)) => {
@@ -194,7 +189,8 @@ impl Session {
 
     /// The shareable link of what is shown (a URL fragment without the `#`): the scenario
     /// and the view; in a lesson or a shared sequence, its step first (then the scenario
-    /// only if it was changed from the step's); `projector=1` if the look is on.
+    /// only if it was changed from the step's); `projector=1` if the look is on; last
+    /// `embed=1` (and `controls=1`) on an embedded page.
     pub fn link(&self) -> String {
         let mut out = self.full_page_link();
         if let Some(e) = self.view.embed() {

@@ -152,10 +152,10 @@ impl App {
 
     /// The central area: the tab bar, then the tab (or, while a lesson's question is
     /// unanswered, the question in its place). Shorter than [`MIN_VIEW_HEIGHT`], it
-    /// scrolls over a view of that height ([`SHORT_VIEW_HEIGHT`] on a short screen) rather than squeezing the plots out of sight;
-    /// on a `short` screen (a page zoomed to 200 %, the app's largest scale on a laptop)
-    /// the top bar and the status bar scroll with it, one column, as a zoomed web page
-    /// reflows.
+    /// scrolls over views of that height rather than squeezing the plots out of sight. On
+    /// a `short` screen (a page zoomed to 200 %, the app's largest scale on a laptop) the
+    /// top bar and the status bar scroll with the views, [`SHORT_VIEW_HEIGHT`] high, in
+    /// one column, as a zoomed web page reflows.
     fn central(&mut self, ui: &mut egui::Ui, short: bool) {
         if !short && ui.available_height() >= MIN_VIEW_HEIGHT {
             self.central_body(ui);

@@ -8,7 +8,7 @@
 
 use std::fmt::Write as _;
 
-use super::motion::{growth_per_cycle, reversals};
+use super::motion::{Growth, Reversal, growth_per_cycle, reversals};
 use super::run::Run;
 use crate::sim::{Command, Sample};
 
@@ -61,6 +61,30 @@ fn extremes(samples: &[Sample]) -> Option<Extremes> {
     Some(e)
 }
 
+/// The run's engaged reversals and its growth over the last cycle (with its period, s),
+/// found once for all the words.
+struct Turns {
+    reversals: Vec<Reversal>,
+    growth: Option<(f64, f64)>,
+}
+
+/// A growth per cycle nearer 1 than this holds (the words give three decimals).
+const HOLDS: f64 = 1e-4;
+
+impl Turns {
+    fn of(run: &Run) -> Self {
+        let reversals = reversals(run.events());
+        let growth = growth_per_cycle(&reversals);
+        Self { reversals, growth }
+    }
+
+    /// How the oscillation changes from cycle to cycle, if it has made one.
+    fn change(&self) -> Option<(Growth, f64, f64)> {
+        self.growth
+            .map(|(g, period)| (Growth::of(g, HOLDS), g, period))
+    }
+}
+
 /// A length in µm, with 3 significant figures at most.
 fn um(x: f64) -> String {
     number(x * 1e6, "µm")
@@ -88,21 +112,19 @@ fn number(value: f64, unit: &str) -> String {
 
 /// How the oscillation changes from cycle to cycle, in words ("decays ×0.873 a cycle,
 /// period 3.57 ms"), or None before a full cycle.
-fn trend(run: &Run) -> Option<String> {
-    let (g, period) = growth_per_cycle(&reversals(run.events()))?;
-    let change = if g > 1.0 + 1e-4 {
-        format!("the oscillation grows ×{g:.3} a cycle")
-    } else if g < 1.0 - 1e-4 {
-        format!("the oscillation decays ×{g:.3} a cycle")
-    } else {
-        "the oscillation holds its amplitude from cycle to cycle".to_owned()
+fn trend(turns: &Turns) -> Option<String> {
+    let (change, g, period) = turns.change()?;
+    let change = match change {
+        Growth::Grows => format!("the oscillation grows ×{g:.3} a cycle"),
+        Growth::Decays => format!("the oscillation decays ×{g:.3} a cycle"),
+        Growth::Holds => "the oscillation holds its amplitude from cycle to cycle".to_owned(),
     };
     Some(format!("{change}, period {}", number(period * 1e3, "ms")))
 }
 
 /// Where x ended, in words: settling inside the play (within ±h of the origin or at its
 /// edge), still oscillating, or following the command.
-fn ending(run: &Run) -> String {
+fn ending(run: &Run, settled: bool) -> String {
     let s = run.settings();
     let Some(last) = run.current() else {
         return String::new();
@@ -115,7 +137,7 @@ fn ending(run: &Run) -> String {
             um(last.xa - last.x)
         );
     }
-    if settles(run) {
+    if settled {
         let edge = if last.x.abs() < 0.99 * s.h {
             "within ±h"
         } else {
@@ -134,13 +156,12 @@ fn ending(run: &Run) -> String {
 /// The motion is dying out inside the play: its oscillation decays, its last engaged
 /// reversal was within 5 % of h beyond the play's edge and x is inside the play now (the
 /// third-order loop's x_k tends to 0 as x crawls from edge to edge ever more slowly).
-fn settles(run: &Run) -> bool {
+fn settles(run: &Run, turns: &Turns) -> bool {
     let h = run.settings().h;
-    let rev = reversals(run.events());
-    let (Some(last), Some(now)) = (rev.last(), run.current()) else {
+    let (Some(last), Some(now)) = (turns.reversals.last(), run.current()) else {
         return false;
     };
-    let decays = growth_per_cycle(&rev).is_some_and(|(g, _)| g < 1.0 - 1e-4);
+    let decays = turns.change().is_some_and(|(c, _, _)| c == Growth::Decays);
     h > 0.0 && decays && last.amplitude <= 1.05 * h && now.x.abs() <= 1.01 * h
 }
 
@@ -152,7 +173,9 @@ pub fn describe(run: &Run) -> Described {
     };
     let s = run.settings();
     let t_end = number(run.time() * 1e3, "ms");
-    let rev = reversals(run.events());
+    let turns = Turns::of(run);
+    let settled = s.command == Command::None && settles(run, &turns);
+    let rev = &turns.reversals;
     let in_h = |x: f64| {
         if s.h > 0.0 {
             format!(" ({:.3}·h)", x / s.h)
@@ -177,13 +200,13 @@ pub fn describe(run: &Run) -> Described {
             )
             .ok();
         }
-        if let Some(t) = trend(run) {
+        if let Some(t) = trend(&turns) {
             write!(x, "; {t}").ok();
         }
     } else {
         write!(x, "; it follows a {} command", s.command.kind()).ok();
     }
-    write!(x, "; {}.", ending(run)).ok();
+    write!(x, "; {}.", ending(run, settled)).ok();
     let v = format!(
         "Velocity y = dx/dt over 0 to {t_end}: from {} to {}, changing sign {} times; now {}.",
         mm_s(e.v.0),
@@ -201,25 +224,28 @@ pub fn describe(run: &Run) -> Described {
         number(e.a.0, "m/s²"),
         number(e.a.1, "m/s²"),
     );
-    let phase = phase_words(run, &e, share);
+    let phase = phase_words(run, &e, (&turns, settled), share);
     Described { x, v, a, phase }
 }
 
 /// The phase-space view's words: the shape the trajectory draws.
-fn phase_words(run: &Run, e: &Extremes, negative_share: f64) -> String {
+fn phase_words(
+    run: &Run,
+    e: &Extremes,
+    (turns, settled): (&Turns, bool),
+    negative_share: f64,
+) -> String {
     let s = run.settings();
     let start = &run.samples()[0];
-    let shape = match growth_per_cycle(&reversals(run.events())) {
+    let shape = match turns.change() {
         _ if s.command != Command::None => "follows the command".to_owned(),
-        Some((g, _)) if g > 1.0 + 1e-4 => format!("spirals outward, ×{g:.3} a cycle"),
-        Some((g, _)) if g < 1.0 - 1e-4 => format!("spirals inward, ×{g:.3} a cycle"),
-        Some(_) => "closes on itself: a limit cycle".to_owned(),
+        Some((Growth::Grows, g, _)) => format!("spirals outward, ×{g:.3} a cycle"),
+        Some((Growth::Decays, g, _)) => format!("spirals inward, ×{g:.3} a cycle"),
+        Some((Growth::Holds, _, _)) => "closes on itself: a limit cycle".to_owned(),
         None => "has not yet made a full turn".to_owned(),
     };
     let rest = match run.current() {
-        Some(c) if s.command == Command::None && settles(run) => {
-            format!(", and settles inside the play at x = {}", um(c.x))
-        }
+        Some(c) if settled => format!(", and settles inside the play at x = {}", um(c.x)),
         _ => String::new(),
     };
     format!(

@@ -89,6 +89,31 @@ pub fn growth_per_cycle(reversals: &[Reversal]) -> Option<(f64, f64)> {
     (a.amplitude > 0.0).then(|| (b.amplitude / a.amplitude, b.t - a.t))
 }
 
+/// Whether an oscillation grows, decays or holds from cycle to cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Growth {
+    /// It grows.
+    Grows,
+    /// It decays.
+    Decays,
+    /// It holds its amplitude.
+    Holds,
+}
+
+impl Growth {
+    /// What a growth per cycle `g` ([`growth_per_cycle`]) says: growing or decaying
+    /// when `g` is more than `tolerance` from 1.
+    pub fn of(g: f64, tolerance: f64) -> Self {
+        if g > 1.0 + tolerance {
+            Self::Grows
+        } else if g < 1.0 - tolerance {
+            Self::Decays
+        } else {
+            Self::Holds
+        }
+    }
+}
+
 /// A path drawn in pieces of one mode each: (the mode, its points).
 pub type ModePath = Vec<(Mode, Vec<[f64; 2]>)>;
 
@@ -197,12 +222,10 @@ pub fn caption(run: &Run, readouts: Option<&Readouts>) -> Vec<String> {
             last.amplitude / s.h
         );
         if let Some((g, period)) = growth_per_cycle(&rev) {
-            let change = if g > 1.0 + 1e-6 {
-                format!("grows ×{g:.4} a cycle")
-            } else if g < 1.0 - 1e-6 {
-                format!("decays ×{g:.4} a cycle")
-            } else {
-                "holds from cycle to cycle".to_owned()
+            let change = match Growth::of(g, 1e-6) {
+                Growth::Grows => format!("grows ×{g:.4} a cycle"),
+                Growth::Decays => format!("decays ×{g:.4} a cycle"),
+                Growth::Holds => "holds from cycle to cycle".to_owned(),
             };
             write!(line, "; it {change}; period {:.4} ms", period * 1e3).ok();
         }

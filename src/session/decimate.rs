@@ -70,12 +70,45 @@ pub fn visible_range<T>(
     first.saturating_sub(1)..(end + 1).min(items.len())
 }
 
+/// At most about `max` of `items`, for reading rather than saving: every n-th from the
+/// first, and the last (n, the step, is returned too; 1 when all fit).
+pub fn every_nth<T: Clone>(items: &[T], max: usize) -> (Vec<T>, usize) {
+    let n = items.len().div_ceil(max.max(1)).max(1);
+    let mut kept: Vec<T> = items.iter().step_by(n).cloned().collect();
+    if let Some(last) = items.last()
+        && !(items.len() - 1).is_multiple_of(n)
+    {
+        kept.push(last.clone());
+    }
+    (kept, n)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// Contract: the items kept for reading are every n-th from the first, with the last,
+    /// at most `max` of them plus that last one; a list that fits is kept whole.
+    #[test]
+    fn every_nth_keeps_the_first_and_the_last() {
+        let t = |n: usize| -> Vec<usize> { (0..n).collect() };
+        let (whole, step) = every_nth(&t(50), 200);
+        assert_eq!((whole.len(), step), (50, 1));
+        for (len, max) in [(1_001, 200), (1_000, 200), (82_000, 200), (7, 3)] {
+            let (kept, step) = every_nth(&t(len), max);
+            assert_eq!(kept[0], 0);
+            assert_eq!(*kept.last().unwrap(), len - 1, "{len}");
+            assert!(kept.len() <= max + 1, "{len}: {}", kept.len());
+            assert!(kept.len() >= max / 2, "{len}: {}", kept.len());
+            for w in kept.windows(2).take(kept.len() - 2) {
+                assert_eq!(w[1] - w[0], step);
+            }
+        }
+        assert!(every_nth(&t(0), 10).0.is_empty());
+    }
 
     proptest! {
         /// Contract: the output is a subsequence of the input in order, keeps the first and

@@ -5,11 +5,12 @@
 //! Units: SI inside, the paper's display units (µm, ms, %) in the columns, named in each
 //! header.
 
+use super::run::Run;
 use crate::sim::SimError;
 use crate::sim::analysis::forced::{BodeRow, SineSteady};
 use crate::sim::paper::Reproduction;
 use crate::sim::sweep::{KtRow, VRow};
-use crate::sim::{Event, EventKind, Mode, Sample};
+use crate::sim::{Command, Event, EventKind, Mode, Sample};
 
 /// How many describing-function solutions a Bode table has columns for (three: the two
 /// stable branches of a jump and the unstable one between them).
@@ -58,20 +59,6 @@ impl Table {
         }
         let bytes = w.into_inner().unwrap_or_default();
         String::from_utf8(bytes).unwrap_or_default()
-    }
-
-    /// At most about `max_rows` of the rows, for reading rather than saving: every n-th
-    /// from the first, and the last (n, the step, is returned too; 1 when all fit).
-    pub fn every_nth(&self, max_rows: usize) -> (Self, usize) {
-        let n = self.rows.len().div_ceil(max_rows.max(1)).max(1);
-        let mut rows: Vec<_> = self.rows.iter().step_by(n).cloned().collect();
-        if let Some(last) = self.rows.last()
-            && !(self.rows.len() - 1).is_multiple_of(n)
-        {
-            rows.push(last.clone());
-        }
-        let headers = self.headers.clone();
-        (Self { headers, rows }, n)
     }
 
     /// Reads a table written by [`Table::to_csv`] (or any CSV of numbers with a header).
@@ -345,6 +332,17 @@ impl Table {
         }
     }
 
+    /// The samples of `run` ([`Self::of_samples`]), or `samples` taken from it: with the
+    /// command x_a as a sixth column when the run follows one
+    /// ([`Self::of_commanded_samples`]).
+    pub fn of_run(run: &Run, samples: &[Sample]) -> Self {
+        if run.settings().command == Command::None {
+            Self::of_samples(samples)
+        } else {
+            Self::of_commanded_samples(samples)
+        }
+    }
+
     /// [`Self::of_samples`] with the command x_a (µm) as a sixth column, for a run that
     /// follows one.
     pub fn of_commanded_samples(samples: &[Sample]) -> Self {
@@ -362,30 +360,6 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
-
-    /// Contract: the rows kept for reading are every n-th from the first, with the last,
-    /// at most `max_rows` of them plus that last one; a table that fits is kept whole.
-    #[test]
-    fn every_nth_keeps_the_first_and_the_last() {
-        let t = |n: usize| Table {
-            headers: vec!["i".to_owned()],
-            rows: (0..n).map(|i| vec![Some(i as f64)]).collect(),
-        };
-        let (whole, step) = t(50).every_nth(200);
-        assert_eq!((whole.rows.len(), step), (50, 1));
-        for (len, max) in [(1_001, 200), (1_000, 200), (82_000, 200), (7, 3)] {
-            let (few, step) = t(len).every_nth(max);
-            let kept: Vec<f64> = few.rows.iter().map(|r| r[0].unwrap()).collect();
-            assert_eq!(kept[0], 0.0);
-            assert_eq!(*kept.last().unwrap(), (len - 1) as f64, "{len}");
-            assert!(kept.len() <= max + 1, "{len}: {}", kept.len());
-            assert!(kept.len() >= max / 2, "{len}: {}", kept.len());
-            for w in kept.windows(2).take(kept.len() - 2) {
-                assert_eq!(w[1] - w[0], step as f64);
-            }
-        }
-        assert!(t(0).every_nth(10).0.rows.is_empty());
-    }
 
     /// Contract: CSV written reads back bit for bit, empty cells included; a bad cell is
     /// an error naming it.

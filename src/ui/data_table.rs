@@ -6,6 +6,7 @@
 use egui::{Id, Ui};
 
 use crate::session::Session;
+use crate::session::decimate::every_nth;
 use crate::session::table::Table;
 
 /// Most sample rows shown (the rest are in the CSV).
@@ -40,12 +41,10 @@ pub fn dialog(ctx: &egui::Context, session: &mut Session) {
     let words = session.bench_mut().described().clone();
     let run = session.bench().run();
     let events = Table::of_events(run.events());
-    let samples = if run.settings().command == crate::sim::Command::None {
-        Table::of_samples(run.samples())
-    } else {
-        Table::of_commanded_samples(run.samples())
-    };
-    let total = samples.rows.len();
+    // Thinned before the table is made: the dialog is drawn every frame it is open.
+    let total = run.samples().len();
+    let (kept, step) = every_nth(run.samples(), SAMPLE_ROWS);
+    let few = Table::of_run(run, &kept);
     super::popup::dialog(ctx, "Data of this run", &mut open, 760.0, |ui| {
         ui.strong("In words");
         for line in [&words.x, &words.v, &words.a, &words.phase] {
@@ -55,7 +54,6 @@ pub fn dialog(ctx: &egui::Context, session: &mut Session) {
         ui.strong(format!("Switchings ({})", events.rows.len()));
         grid(ui, "events", &events);
         ui.add_space(6.0);
-        let (few, step) = samples.every_nth(SAMPLE_ROWS);
         let what = if step == 1 {
             format!("Samples (all {total})")
         } else {

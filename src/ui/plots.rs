@@ -176,12 +176,7 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
                 .clicked()
             {
                 let run = session.bench().run();
-                let table = if run.settings().command == crate::sim::Command::None {
-                    Table::of_samples(run.samples())
-                } else {
-                    Table::of_commanded_samples(run.samples())
-                };
-                export::save_table(note, "run.csv", &table);
+                export::save_table(note, "run.csv", &Table::of_run(run, run.samples()));
             }
             if ui
                 .small_button("PNG of the plots")

@@ -653,30 +653,28 @@ fn the_keyboard_focus_has_a_visible_ring() {
     );
 }
 
+/// Changes the session's view preferences as `change` says.
+fn set_prefs(h: &mut Harness<'static, App>, change: impl FnOnce(&mut hydroservo::session::Prefs)) {
+    let s = h.state_mut().session_mut();
+    let mut prefs = *s.view().prefs();
+    change(&mut prefs);
+    s.set_prefs(prefs);
+}
+
 /// Contract: the high-contrast look is white on black with every control outlined, and
 /// turning it off gives the theme back.
 #[test]
 fn the_high_contrast_look() {
     let mut h = harness();
     h.run_steps(2);
-    let s = h.state_mut().session_mut();
-    let prefs = hydroservo::session::Prefs {
-        high_contrast: true,
-        ..*s.view().prefs()
-    };
-    s.set_prefs(prefs);
+    set_prefs(&mut h, |p| p.high_contrast = true);
     h.run_steps(3);
     let v = h.ctx.global_style().visuals.clone();
     assert_eq!(v.override_text_color, Some(egui::Color32::WHITE));
     assert_eq!(v.panel_fill, egui::Color32::BLACK);
     assert!(v.widgets.inactive.bg_stroke.width >= 1.5);
     h.try_snapshot("high_contrast_wide").unwrap();
-    let s = h.state_mut().session_mut();
-    let prefs = hydroservo::session::Prefs {
-        high_contrast: false,
-        ..*s.view().prefs()
-    };
-    s.set_prefs(prefs);
+    set_prefs(&mut h, |p| p.high_contrast = false);
     h.run_steps(3);
     assert_ne!(
         h.ctx.global_style().visuals.panel_fill,
@@ -744,12 +742,7 @@ fn zoomed_pages_lose_no_control_and_no_plot() {
     let scaled = harness_with(None);
     for (name, mut h) in [("200 % zoom", zoomed), ("scale 2.5", scaled)] {
         if name == "scale 2.5" {
-            let s = h.state_mut().session_mut();
-            let prefs = hydroservo::session::Prefs {
-                scale: 2.5,
-                ..*s.view().prefs()
-            };
-            s.set_prefs(prefs);
+            set_prefs(&mut h, |p| p.scale = 2.5);
         }
         // Twice as large, the plot keeps at least half of its height.
         let height = open(&mut h);

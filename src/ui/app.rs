@@ -171,7 +171,7 @@ impl App {
             .id_salt("central scroll")
             .show(ui, |ui| {
                 if short {
-                    self.bars(ui, true);
+                    self.top_bar(ui);
                     ui.separator();
                 }
                 ui.allocate_ui(egui::vec2(width, height), |ui| {
@@ -180,18 +180,17 @@ impl App {
                 });
                 if short {
                     ui.separator();
-                    self.bars(ui, false);
+                    bars::status_bar(ui, &mut self.session, &self.export_note);
                 }
             });
     }
 
-    /// The top bar (the embedded page's own, if embedded), or with `top` false the status
-    /// bar.
-    fn bars(&mut self, ui: &mut egui::Ui, top: bool) {
-        match (top, self.session.view().embed()) {
-            (true, Some(_)) => bars::embed_bar(ui, &mut self.session),
-            (true, None) => bars::top_bar(ui, &mut self.session, &mut self.toggles),
-            (false, _) => bars::status_bar(ui, &mut self.session, &self.export_note),
+    /// The top bar, or an embedded page's own.
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        if self.session.view().embed().is_some() {
+            bars::embed_bar(ui, &mut self.session);
+        } else {
+            bars::top_bar(ui, &mut self.session, &mut self.toggles);
         }
     }
 
@@ -471,8 +470,10 @@ impl eframe::App for App {
         let embed = self.session.view().embed();
         let short = ui.available_height() < SHORT_SCREEN;
         if !short {
-            egui::Panel::top("top_bar").show(ui, |ui| self.bars(ui, true));
-            egui::Panel::bottom("status_bar").show(ui, |ui| self.bars(ui, false));
+            egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+            egui::Panel::bottom("status_bar").show(ui, |ui| {
+                bars::status_bar(ui, &mut self.session, &self.export_note);
+            });
         }
         // A drag of a slider makes a family of ghosts (any drag does, but only a setting
         // changed under it leaves one).

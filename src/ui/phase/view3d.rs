@@ -266,9 +266,7 @@ fn keyed_camera(ui: &Ui, id: egui::Id, camera: Camera) -> Camera {
             (egui::Key::ArrowUp, 0.0, -turn),
             (egui::Key::ArrowDown, 0.0, turn),
         ] {
-            while i.consume_key(egui::Modifiers::NONE, key)
-                || i.consume_key(egui::Modifiers::SHIFT, key)
-            {
+            for _ in 0..presses(i, key) {
                 c = c.dragged(dx, dy);
             }
         }
@@ -277,9 +275,7 @@ fn keyed_camera(ui: &Ui, id: egui::Id, camera: Camera) -> Camera {
             (egui::Key::Equals, 1.2),
             (egui::Key::Minus, 1.0 / 1.2),
         ] {
-            while i.consume_key(egui::Modifiers::NONE, key)
-                || i.consume_key(egui::Modifiers::SHIFT, key)
-            {
+            for _ in 0..presses(i, key) {
                 c = c.zoomed(factor);
             }
         }
@@ -288,6 +284,16 @@ fn keyed_camera(ui: &Ui, id: egui::Id, camera: Camera) -> Camera {
         }
         c
     })
+}
+
+/// How many times `key` was pressed this frame, with or without Shift (the presses are
+/// taken: no one else sees them).
+fn presses(i: &mut egui::InputState, key: egui::Key) -> usize {
+    let mut n = 0;
+    while i.consume_key(egui::Modifiers::NONE, key) || i.consume_key(egui::Modifiers::SHIFT, key) {
+        n += 1;
+    }
+    n
 }
 
 /// The union of the visible traces' bounds (each trace's cache entry brought up to date).

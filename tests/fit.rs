@@ -7,8 +7,13 @@
 //! back to the settings that made it, and a record that cannot determine a parameter says
 //! so instead of inventing a value.
 
-use hydroservo::sim::fit::{Fit, FitModel, FitOptions, Key, Measured, fit};
-use hydroservo::sim::{Method, PhysicalParams, Plant, Rk4Backlash, Scenario, SimOptions, simulate};
+use hydroservo::sim::fit::{
+    Fit, FitModel, FitOptions, FitWindow, JointFit, JointOptions, Key, Measured, Record, Role, fit,
+    fit_records,
+};
+use hydroservo::sim::{
+    Command, Method, PhysicalParams, Plant, Rk4Backlash, Scenario, SimOptions, simulate,
+};
 
 /// A small deterministic generator (xorshift64*) and Box–Muller: Gaussian noise that is
 /// the same on every machine.
@@ -503,4 +508,467 @@ fn the_view_state_cancels_and_refits() {
         .expect("a fit")
         .expect("valid settings");
     assert!((loaded.v / 0.012 - 1.0).abs() < 1e-6 && !loaded.manual_plant);
+}
+
+/// The profile of one parameter of a joint fit.
+fn profile_of(f: &JointFit, key: Key) -> &hydroservo::sim::fit::Profile {
+    f.profiles.iter().find(|p| p.key == key).expect("profiled")
+}
+
+fn shared(f: &JointFit, key: Key) -> &hydroservo::sim::fit::Estimate {
+    f.shared.iter().find(|e| e.key == key).expect("fitted")
+}
+
+/// The deviations and the profile intervals are honest on every kind of record: one that
+/// decays into the play and rests there for its last 40 % (the record on which the
+/// tangent Jacobian's σ were 5 to 50 times too small, see `sim::fit::judge`), the same
+/// from the other side (x0 < 0), one that decays to a limit cycle... and one that grows
+/// (x0 above x0_c). Over eight seeds per record: for each parameter the RMS of
+/// (estimate − truth)/σ within 0.5–2 (the σ describe the scatter), and over all 96
+/// (record, seed, parameter) the share of truths inside the 68 % profile interval
+/// within 55–80 % (the interval covers as it says; the binomial's deviation is 5 %).
+#[test]
+fn intervals_agree_with_the_scatter_on_every_kind_of_record() {
+    let cases = [
+        ("resting in the play", 0.019, 12e-6, 50e-6),
+        ("resting, x0 < 0", 0.019, 12e-6, -50e-6),
+        ("decaying", 0.012, 20e-6, 100e-6),
+        ("growing", 0.019, 12e-6, 85e-6),
+    ];
+    let options = JointOptions {
+        profile: true,
+        ..JointOptions::default()
+    };
+    let (mut inside, mut total) = (0_u32, 0_u32);
+    for (what, v, h, x0) in cases {
+        let scenario = Scenario::new(third(v), h, x0);
+        let truth = [(Key::H, h), (Key::V, v), (Key::X0, x0)];
+        let mut z = [0.0; 3];
+        let seeds = 30..54;
+        for seed in seeds.clone() {
+            let data = record(&scenario, Method::Exact, 1499.0 * 20e-6, 1500, 0.2e-6, seed);
+            let f = fit_records(&[Record::new(what, data)], &options).expect("fits");
+            for (i, &(key, t)) in truth.iter().enumerate() {
+                let e = if key == Key::X0 {
+                    &f.records[0].x0
+                } else {
+                    shared(&f, key)
+                };
+                let s = e
+                    .std
+                    .unwrap_or_else(|| panic!("{what}: {} undetermined", key.name()));
+                z[i] += ((e.value - t) / s).powi(2);
+                if key != Key::X0 {
+                    let p = profile_of(&f, key);
+                    let (lo, hi) = (
+                        p.lo68.expect("bounded below"),
+                        p.hi68.expect("bounded above"),
+                    );
+                    total += 1;
+                    inside += u32::from(lo <= t && t <= hi);
+                    println!(
+                        "{what} seed {seed}: {} = {:.6e} ± {:.2e}, profile [{lo:.6e}, {hi:.6e}], truth {t:.6e} {:?}",
+                        key.name(),
+                        e.value,
+                        s,
+                        p.notes
+                    );
+                }
+            }
+        }
+        for (i, &(key, _)) in truth.iter().enumerate() {
+            let rms = (z[i] / seeds.clone().count() as f64).sqrt();
+            println!(
+                "{what}: {} RMS of (estimate − truth)/σ = {rms:.2}",
+                key.name()
+            );
+            assert!(
+                (0.5..2.0).contains(&rms),
+                "{what}: {}: RMS z = {rms}",
+                key.name()
+            );
+        }
+    }
+    let share = f64::from(inside) / f64::from(total);
+    println!("68 % profile intervals cover the truth in {inside} of {total} ({share:.2})");
+    assert!((0.55..=0.80).contains(&share), "coverage {share}");
+}
+
+/// A record of `scenario` as `record` makes it, under a command.
+fn commanded(scenario: Scenario, command: Command, seed: u64) -> Measured {
+    let scenario = Scenario {
+        command,
+        ..scenario
+    };
+    record(&scenario, Method::Exact, 0.03, 1500, 0.3e-6, seed)
+}
+
+/// Checks a joint fit's shared estimates and record x0 against the truth within 4 σ.
+fn joint_within(f: &JointFit, truth: &[(Key, f64)], x0: &[f64], what: &str) {
+    for &(key, t) in truth {
+        let e = shared(f, key);
+        let s = e
+            .std
+            .unwrap_or_else(|| panic!("{what}: {} undetermined", key.name()));
+        println!(
+            "{what}: {} = {:.6e} ± {s:.2e} (truth {t:.6e})",
+            key.name(),
+            e.value
+        );
+        assert!(
+            (e.value - t).abs() <= 4.0 * s,
+            "{what}: {} = {} ± {s}",
+            key.name(),
+            e.value
+        );
+    }
+    for (r, &t) in f.records.iter().zip(x0) {
+        let s = r.x0.std.expect("x0 determined");
+        println!(
+            "{what}: x0[{}] = {:.6e} ± {s:.2e} (truth {t:.6e})",
+            r.name, r.x0.value
+        );
+        assert!(
+            (r.x0.value - t).abs() <= 4.0 * s,
+            "{what}: x0[{}] = {}",
+            r.name,
+            r.x0.value
+        );
+    }
+}
+
+/// Two short records that never close the play each show K only through K·(x0 − h): alone
+/// neither determines h (the fit names it undetermined, with its reason). Together they give K·(x0a − h) and K·(x0b − h) with
+/// x0a and x0b read at their starts, two equations for K and h: the joint fit determines
+/// both, within 4 σ of the truth.
+#[test]
+fn two_records_that_each_leave_h_undetermined_fix_it_together() {
+    let plant = Plant::third(1000.0, 5e-4, 0.3).expect("plant");
+    let (h, x0a, x0b) = (50e-6, 80e-6, 110e-6);
+    let make = |x0: f64, seed: u64| {
+        record(
+            &Scenario::new(plant, h, x0),
+            Method::Exact,
+            1.2e-3,
+            200,
+            0.02e-6,
+            seed,
+        )
+    };
+    let (a, b) = (make(x0a, 1), make(x0b, 2));
+    let options = FitOptions {
+        model: FitModel::ThirdByHand,
+        ..FitOptions::default()
+    };
+    for data in [&a, &b] {
+        let alone = fit(data, &options).expect("a fit with reasons");
+        let e = alone.estimate(Key::H).expect("fitted");
+        println!("alone: h = {:.3e}, {:?}", e.value, e.undetermined);
+        assert!(
+            e.undetermined.is_some() && e.std.is_none(),
+            "alone, h is {e:?}"
+        );
+    }
+    let joint = fit_records(
+        &[Record::new("a", a), Record::new("b", b)],
+        &JointOptions {
+            fit: options,
+            ..JointOptions::default()
+        },
+    )
+    .expect("fits");
+    joint_within(
+        &joint,
+        &[
+            (Key::H, h),
+            (Key::K, 1000.0),
+            (Key::T, 5e-4),
+            (Key::Zeta, 0.3),
+        ],
+        &[x0a, x0b],
+        "together",
+    );
+}
+
+/// A disturbance late in a record (a 30 µm bump after 22 ms) spoils its fit, and the
+/// notes say so; a window that ends before it fits the truth, without the note. Sensor
+/// spikes in the first millisecond are left out by a window that starts after them (the
+/// model is still released at the first sample).
+#[test]
+fn a_window_leaves_out_a_disturbance() {
+    let (v, h, x0) = (0.012, 20e-6, 100e-6);
+    let clean = record(
+        &Scenario::new(third(v), h, x0),
+        Method::Exact,
+        0.03,
+        1500,
+        0.3e-6,
+        3,
+    );
+    let disturbed = Measured::new(
+        clean.t.clone(),
+        (clean.t.iter().zip(&clean.x))
+            .map(|(&t, &x)| if t > 0.022 { x + 30e-6 } else { x })
+            .collect(),
+    )
+    .expect("valid");
+    let whole = fit_records(
+        &[Record::new("bumped", disturbed.clone())],
+        &JointOptions::default(),
+    )
+    .expect("fits");
+    println!("whole: {:?}", whole.notes);
+    assert!(
+        whole
+            .notes
+            .iter()
+            .any(|n| n.contains("record bumped") && n.contains("noise"))
+    );
+    let cut = Record {
+        window: FitWindow {
+            from: None,
+            to: Some(0.02),
+        },
+        ..Record::new("bumped", disturbed)
+    };
+    let f = fit_records(&[cut], &JointOptions::default()).expect("fits");
+    assert!(f.notes.is_empty(), "{:?}", f.notes);
+    assert_eq!(
+        f.records[0].samples,
+        (0, clean.t.partition_point(|&t| t <= 0.02))
+    );
+    joint_within(&f, &[(Key::H, h), (Key::V, v)], &[x0], "to 20 ms");
+
+    let spiked = Measured::new(
+        clean.t.clone(),
+        (clean.t.iter().zip(&clean.x).enumerate())
+            .map(|(i, (&t, &x))| if t < 1e-3 && i % 7 == 3 { x + 20e-6 } else { x })
+            .collect(),
+    )
+    .expect("valid");
+    let from = Record {
+        window: FitWindow {
+            from: Some(1.2e-3),
+            to: None,
+        },
+        ..Record::new("spiked", spiked)
+    };
+    let f = fit_records(&[from], &JointOptions::default()).expect("fits");
+    assert!(f.notes.is_empty(), "{:?}", f.notes);
+    joint_within(&f, &[(Key::H, h), (Key::V, v)], &[x0], "from 1.2 ms");
+}
+
+/// A validation record of the same servo is predicted to its noise; one of another servo
+/// (v = 1.6 % where the fitted records have 1.2 %) is not, and the notes name it.
+#[test]
+fn a_validation_record_tells_the_same_servo_from_another() {
+    let (v, h) = (0.012, 20e-6);
+    let a = record(
+        &Scenario::new(third(v), h, 100e-6),
+        Method::Exact,
+        0.03,
+        1500,
+        0.3e-6,
+        4,
+    );
+    let b = record(
+        &Scenario::new(third(v), h, -70e-6),
+        Method::Exact,
+        0.03,
+        1500,
+        0.3e-6,
+        5,
+    );
+    let other = record(
+        &Scenario::new(third(0.016), h, -70e-6),
+        Method::Exact,
+        0.03,
+        1500,
+        0.3e-6,
+        5,
+    );
+    let validate = |data: Measured, name: &str| Record {
+        role: Role::Validation,
+        ..Record::new(name, data)
+    };
+    let same = fit_records(
+        &[Record::new("a", a.clone()), validate(b, "b")],
+        &JointOptions::default(),
+    )
+    .expect("fits");
+    let rms = same.validation_rms.expect("a validation record");
+    println!("same servo: validation RMS {rms:.3e}, fit {:.3e}", same.rms);
+    assert!(rms < 1.3 * 0.3e-6, "{rms}");
+    assert!(same.notes.is_empty(), "{:?}", same.notes);
+    assert!(
+        same.names.iter().all(|n| !n.contains("[b]")),
+        "b is not fitted: {:?}",
+        same.names
+    );
+    assert!((same.records[1].x0.value / -70e-6 - 1.0).abs() < 0.01);
+
+    let another = fit_records(
+        &[Record::new("a", a), validate(other, "c")],
+        &JointOptions::default(),
+    )
+    .expect("fits");
+    let rms = another.validation_rms.expect("a validation record");
+    println!(
+        "another servo: validation RMS {rms:.3e}; {:?}",
+        another.notes
+    );
+    assert!(rms > 5.0 * 0.3e-6, "{rms}");
+    assert!(
+        another.notes.iter().any(|n| n.contains("record c")),
+        "{:?}",
+        another.notes
+    );
+}
+
+/// Each record's sensor offset (+3 µm and −2 µm) is fitted with the plant; without the
+/// offsets the residuals are far above the noise and the notes say so.
+#[test]
+fn sensor_offsets_are_fitted_per_record() {
+    let (v, h, x0a, x0b) = (0.012, 20e-6, 100e-6, -80e-6);
+    let shift = |m: Measured, by: f64| {
+        Measured::new(m.t.clone(), m.x.iter().map(|x| x + by).collect()).expect("valid")
+    };
+    let a = shift(
+        record(
+            &Scenario::new(third(v), h, x0a),
+            Method::Exact,
+            0.03,
+            1500,
+            0.3e-6,
+            6,
+        ),
+        3e-6,
+    );
+    let b = shift(
+        record(
+            &Scenario::new(third(v), h, x0b),
+            Method::Exact,
+            0.03,
+            1500,
+            0.3e-6,
+            7,
+        ),
+        -2e-6,
+    );
+    let records = [Record::new("a", a), Record::new("b", b)];
+    let f = fit_records(
+        &records,
+        &JointOptions {
+            offset: true,
+            ..JointOptions::default()
+        },
+    )
+    .expect("fits");
+    joint_within(&f, &[(Key::H, h), (Key::V, v)], &[x0a, x0b], "offsets");
+    for (r, truth) in f.records.iter().zip([3e-6, -2e-6]) {
+        let o = r.offset.as_ref().expect("an offset");
+        let s = o.std.expect("determined");
+        println!("offset[{}] = {:.4e} ± {s:.2e}", r.name, o.value);
+        assert!(
+            (o.value - truth).abs() <= 4.0 * s,
+            "{}: {}",
+            r.name,
+            o.value
+        );
+    }
+    assert!(f.names.contains(&"offset[b]".to_string()), "{:?}", f.names);
+    let without = fit_records(&records, &JointOptions::default()).expect("fits");
+    println!(
+        "without offsets: rms {:.3e}, {:?}",
+        without.rms, without.notes
+    );
+    assert!(without.rms > 2.0 * 0.3e-6, "{}", without.rms);
+}
+
+/// A record made under a step command (from rest at 0 to 100 µm) is fitted alone and
+/// with a release of the same servo, the command given with it.
+#[test]
+fn a_commanded_record_is_fitted_with_its_command() {
+    let (v, h) = (0.012, 20e-6);
+    let step = Command::Step { amplitude: 100e-6 };
+    let stepped = commanded(Scenario::new(third(v), h, 0.0), step, 8);
+    let alone = fit(
+        &stepped,
+        &FitOptions {
+            command: step,
+            ..FitOptions::default()
+        },
+    )
+    .expect("fits alone");
+    within(&alone, &[(Key::H, h), (Key::V, v)], 4.0, "step alone");
+    let release = record(
+        &Scenario::new(third(v), h, 90e-6),
+        Method::Exact,
+        0.03,
+        1500,
+        0.3e-6,
+        9,
+    );
+    let records = [
+        Record::new("release", release),
+        Record {
+            command: step,
+            ..Record::new("step", stepped)
+        },
+    ];
+    let f = fit_records(&records, &JointOptions::default()).expect("fits");
+    joint_within(
+        &f,
+        &[(Key::H, h), (Key::V, v)],
+        &[90e-6, 0.0],
+        "with a step",
+    );
+}
+
+/// Bad requests are refused in words that name the record: no record to fit, a window
+/// without enough samples, a negative time.
+#[test]
+fn bad_joint_requests_are_named() {
+    let data = record(
+        &Scenario::new(third(0.012), 20e-6, 100e-6),
+        Method::Exact,
+        0.03,
+        600,
+        0.3e-6,
+        1,
+    );
+    let only_validation = Record {
+        role: Role::Validation,
+        ..Record::new("v.csv", data.clone())
+    };
+    let err = fit_records(&[only_validation], &JointOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("every record is for validation"), "{err}");
+    let short = Record {
+        window: FitWindow {
+            from: Some(0.01),
+            to: Some(0.0102),
+        },
+        ..Record::new("short.csv", data.clone())
+    };
+    let err = fit_records(&[short], &JointOptions::default())
+        .unwrap_err()
+        .to_string();
+    println!("{err}");
+    assert!(
+        err.contains("short.csv") && err.contains("at least 20"),
+        "{err}"
+    );
+    let negative = Record {
+        window: FitWindow {
+            from: Some(-1.0),
+            to: None,
+        },
+        ..Record::new("neg.csv", data)
+    };
+    let err = fit_records(&[negative], &JointOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("neg.csv") && err.contains("from"), "{err}");
 }

@@ -77,9 +77,12 @@ pub(super) enum Verb {
 // `fit`.
 #[derive(Args)]
 pub(super) struct FitArgs {
-    /// The measured response (CSV).
-    #[arg(long)]
-    pub data: std::path::PathBuf,
+    /// A measured response (CSV). Given more than once, the records are fitted together:
+    /// h, v (or K, T, ζ) shared, each record's own x0.
+    #[arg(long, required = true)]
+    pub data: Vec<std::path::PathBuf>,
+    #[command(flatten)]
+    pub joint: JointArgs,
     /// 2 (incompressible) or 3 (compressible).
     #[arg(long, default_value_t = 3)]
     pub order: u8,
@@ -97,6 +100,45 @@ pub(super) struct FitArgs {
     pub phys: PhysArgs,
     #[arg(long)]
     pub json: bool,
+}
+
+/// `fit`'s flags of a joint fit: with any of them (or a second --data) the records are
+/// fitted together and the output has records, profile, correlation and validation_rms.
+#[derive(Args)]
+pub(super) struct JointArgs {
+    /// A record of the same servo predicted from the fitted ones (its own x0 and offset
+    /// fitted, the plant held), its residual RMS reported: validation. May be repeated.
+    #[arg(long)]
+    pub validate: Vec<std::path::PathBuf>,
+    /// The command a record was made under, FILE=SPEC (SPEC as `simulate --command`:
+    /// step:A, ramp:R, sine:A:F in SI units). May be repeated; the others are releases.
+    #[arg(long, value_name = "FILE=SPEC")]
+    pub command_of: Vec<String>,
+    /// Fit a constant sensor offset per record (m).
+    #[arg(long)]
+    pub offset: bool,
+    /// Compare each record from this time on (s from its first sample; the model is
+    /// still released at the first sample).
+    #[arg(long)]
+    pub from: Option<f64>,
+    /// Compare each record up to this time (s from its first sample).
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Profile-likelihood intervals (68 % and 95 %) of h and v (or K, T, ζ).
+    #[arg(long)]
+    pub profile: bool,
+}
+
+impl JointArgs {
+    /// Whether any flag of the joint fit is given.
+    pub fn any(&self) -> bool {
+        !self.validate.is_empty()
+            || !self.command_of.is_empty()
+            || self.offset
+            || self.from.is_some()
+            || self.to.is_some()
+            || self.profile
+    }
 }
 
 // `params`.

@@ -166,13 +166,24 @@ fn finished<R>(mut job: Sweep<R>) -> Result<Sweep<R>, CliError> {
     Ok(job)
 }
 
-/// `fit`: the measured response read from its file and fitted.
-pub(super) fn fit(a: &super::args::FitArgs) -> Result<crate::sim::fit::Fit, CliError> {
-    use crate::sim::fit::{self, FitModel, FitOptions, Measured};
-    let bytes = std::fs::read(&a.data)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", a.data.display())))?;
-    let data = Measured::from_bytes(&bytes)
-        .map_err(|e| CliError::Input(format!("{}: {e}", a.data.display())))?;
+/// What `fit` made: one record fitted alone (the original output), or records together.
+pub(super) enum Fitted {
+    One(crate::sim::fit::Fit),
+    Joint(crate::sim::fit::JointFit),
+}
+
+/// `fit`: the measured responses read from their files and fitted, alone when there is
+/// one and no flag of the joint fit, together otherwise.
+pub(super) fn fit(a: &super::args::FitArgs) -> Result<Fitted, CliError> {
+    use crate::sim::fit::{
+        self, FitModel, FitOptions, FitWindow, JointOptions, Measured, Record, Role,
+    };
+    let read = |path: &std::path::Path| -> Result<Measured, CliError> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
+        Measured::from_bytes(&bytes)
+            .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
+    };
     let model = match (a.order, a.by_hand) {
         (2, _) => FitModel::SecondByHand,
         (3, true) => FitModel::ThirdByHand,
@@ -185,8 +196,60 @@ pub(super) fn fit(a: &super::args::FitArgs) -> Result<crate::sim::fit::Fit, CliE
         model,
         initial_backlash: a.initial.into(),
         polished: a.starts,
+        ..FitOptions::default()
     };
-    Ok(fit::fit(&data, &options)?)
+    let j = &a.joint;
+    if a.data.len() == 1 && !j.any() {
+        return Ok(Fitted::One(fit::fit(&read(&a.data[0])?, &options)?));
+    }
+    let paths: Vec<(&std::path::PathBuf, Role)> = a
+        .data
+        .iter()
+        .map(|p| (p, Role::Fitted))
+        .chain(j.validate.iter().map(|p| (p, Role::Validation)))
+        .collect();
+    let mut commands = Vec::new();
+    for spec in &j.command_of {
+        let (file, command) = spec.rsplit_once('=').ok_or_else(|| {
+            CliError::Input(format!(
+                "--command-of {spec}: expected FILE=SPEC, such as B.csv=step:1e-4"
+            ))
+        })?;
+        let command = crate::sim::Command::parse(command)
+            .map_err(|e| CliError::Input(format!("--command-of {spec}: {e}")))?;
+        if !paths.iter().any(|(p, _)| p.as_os_str() == file) {
+            return Err(CliError::Input(format!(
+                "--command-of {spec}: {file} is not one of the records (--data, --validate)"
+            )));
+        }
+        commands.push((file.to_owned(), command));
+    }
+    let window = FitWindow {
+        from: j.from,
+        to: j.to,
+    };
+    let mut records = Vec::new();
+    for (path, role) in paths {
+        let name = path.display().to_string();
+        let command = commands
+            .iter()
+            .rev()
+            .find(|(f, _)| *f == name)
+            .map_or(crate::sim::Command::None, |(_, c)| *c);
+        records.push(Record {
+            name,
+            data: read(path)?,
+            role,
+            window,
+            command,
+        });
+    }
+    let joint = JointOptions {
+        fit: options,
+        offset: j.offset,
+        profile: j.profile,
+    };
+    Ok(Fitted::Joint(fit::fit_records(&records, &joint)?))
 }
 
 /// `bode`: the frequency response at one amplitude, one row per frequency.

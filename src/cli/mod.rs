@@ -107,10 +107,10 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
         Verb::Reproduce(a) => output::reproductions(&commands::reproduce(a)?, a.json).into(),
         Verb::Sweep(a) => commands::sweep(a)?.to_csv().into(),
         Verb::Map(a) => commands::map(a)?.to_csv().into(),
-        Verb::Fit(a) => {
-            let fit = commands::fit(a)?;
-            output::fit(&fit, a.json).into()
-        }
+        Verb::Fit(a) => match commands::fit(a)? {
+            commands::Fitted::One(fit) => output::fit(&fit, a.json).into(),
+            commands::Fitted::Joint(fit) => output::joint_fit(&fit, a.json).into(),
+        },
         Verb::Bode(a) => output::bode(&commands::bode(a)?, a.json).into(),
         Verb::Speed(a) => output::speed(&commands::speed(a)?, a.json).into(),
     })

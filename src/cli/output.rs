@@ -384,6 +384,180 @@ pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
     out
 }
 
+/// `fit` of several records (or with a window, an offset, a profile): the shared
+/// estimates, per record its x0 (and offset), role and residual, the profiles, the
+/// correlation; as JSON the single fit's keys (x0 the first fitted record's) and records
+/// (per record: name, role, x0, x0_std, offset, offset_std, rms, noise, from, to as sample
+/// indices), profile (per parameter: value, lo68, hi68, lo95, hi95, points, notes),
+/// correlation (names and matrix) and validation_rms, SI units.
+pub(super) fn joint_fit(f: &crate::sim::fit::JointFit, json: bool) -> String {
+    if json {
+        return joint_fit_json(f);
+    }
+    joint_fit_text(f)
+}
+
+/// `fit` of several records as JSON.
+fn joint_fit_json(f: &crate::sim::fit::JointFit) -> String {
+    let plant = &f.scenario.plant;
+    {
+        let std: serde_json::Map<String, serde_json::Value> = f
+            .shared
+            .iter()
+            .map(|e| (e.key.name().to_owned(), json!(e.std)))
+            .collect();
+        let undetermined: serde_json::Map<String, serde_json::Value> = f
+            .shared
+            .iter()
+            .filter_map(|e| {
+                e.undetermined
+                    .as_ref()
+                    .map(|why| (e.key.name().to_owned(), json!(why)))
+            })
+            .collect();
+        let records: Vec<serde_json::Value> = f
+            .records
+            .iter()
+            .map(|r| {
+                json!({
+                    "name": r.name,
+                    "role": r.role,
+                    "x0": r.x0.value,
+                    "x0_std": r.x0.std,
+                    "offset": r.offset.as_ref().map(|o| o.value),
+                    "offset_std": r.offset.as_ref().and_then(|o| o.std),
+                    "rms": r.rms,
+                    "noise": r.noise,
+                    "from": r.samples.0,
+                    "to": r.samples.1,
+                })
+            })
+            .collect();
+        let profile: serde_json::Map<String, serde_json::Value> = f
+            .profiles
+            .iter()
+            .map(|p| {
+                (
+                    p.key.name().to_owned(),
+                    json!({
+                        "value": p.value,
+                        "lo68": p.lo68, "hi68": p.hi68, "lo95": p.lo95, "hi95": p.hi95,
+                        "points": p.points,
+                        "notes": p.notes,
+                    }),
+                )
+            })
+            .collect();
+        let first = f
+            .records
+            .iter()
+            .find(|r| r.role == crate::sim::fit::Role::Fitted);
+        pretty(&json!({
+            "order": plant.order.number(),
+            "h": f.scenario.backlash,
+            "x0": first.map(|r| r.x0.value),
+            "K": plant.gain,
+            "T": plant.time_constant,
+            "zeta": (plant.order == crate::sim::Order::Third).then_some(plant.zeta),
+            "v": f.air_ratio,
+            "rms": f.rms,
+            "std": std,
+            "undetermined": undetermined,
+            "records": records,
+            "profile": profile,
+            "correlation": { "names": f.names, "matrix": f.correlation },
+            "validation_rms": f.validation_rms,
+            "evaluations": f.evaluations,
+            "notes": f.notes,
+        }))
+    }
+}
+
+/// `fit` of several records as text.
+fn joint_fit_text(f: &crate::sim::fit::JointFit) -> String {
+    use crate::sim::fit::Key;
+    let plant = &f.scenario.plant;
+    let mut out = String::new();
+    out.push_str("shared          estimate    ± 1 sigma  unit\n");
+    let line = |out: &mut String, name: &str, value: f64, std: Option<f64>, unit: &str| {
+        let sigma = std.map_or("-".to_owned(), |s| format!("{s:.3e}"));
+        writeln!(out, "{name:<10} {value:>16.9e} {sigma:>12}  {unit}").ok();
+    };
+    for e in &f.shared {
+        line(&mut out, e.key.name(), e.value, e.std, e.key.unit());
+    }
+    for (key, value) in [
+        (Key::K, plant.gain),
+        (Key::T, plant.time_constant),
+        (Key::Zeta, plant.zeta),
+    ] {
+        if !f.shared.iter().any(|e| e.key == key)
+            && (key != Key::Zeta || plant.order == crate::sim::Order::Third)
+        {
+            writeln!(
+                out,
+                "{:<10} {value:>16.9e} {:>12}  {} (from v)",
+                key.name(),
+                "",
+                key.unit()
+            )
+            .ok();
+        }
+    }
+    for r in &f.records {
+        let role = match r.role {
+            crate::sim::fit::Role::Fitted => "fitted",
+            crate::sim::fit::Role::Validation => "validation",
+        };
+        writeln!(
+            out,
+            "record {} ({role}, samples {}–{}): residual RMS {:.3e} m, noise {:.1e} m",
+            r.name, r.samples.0, r.samples.1, r.rms, r.noise
+        )
+        .ok();
+        line(&mut out, "  x0", r.x0.value, r.x0.std, "m");
+        if let Some(o) = &r.offset {
+            line(&mut out, "  offset", o.value, o.std, "m");
+        }
+    }
+    for p in &f.profiles {
+        let e = |v: Option<f64>| v.map_or("beyond".to_owned(), |v| format!("{v:.6e}"));
+        writeln!(
+            out,
+            "profile of {}: 68 % [{}, {}], 95 % [{}, {}] {}",
+            p.key.name(),
+            e(p.lo68),
+            e(p.hi68),
+            e(p.lo95),
+            e(p.hi95),
+            p.key.unit()
+        )
+        .ok();
+        for n in &p.notes {
+            writeln!(out, "  note: {n}").ok();
+        }
+    }
+    writeln!(out, "correlation ({}):", f.names.join(", ")).ok();
+    for (name, row) in f.names.iter().zip(&f.correlation) {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>6.3}")).collect();
+        writeln!(out, "  {name:<12} {}", cells.join(" ")).ok();
+    }
+    write!(out, "residual RMS {:.3e} m over the fitted records", f.rms).ok();
+    if let Some(v) = f.validation_rms {
+        write!(out, ", {v:.3e} m over the validation records").ok();
+    }
+    writeln!(out, "; {} model runs in all", f.evaluations).ok();
+    for e in &f.shared {
+        if let Some(why) = &e.undetermined {
+            writeln!(out, "{} not determined: {why}", e.key.name()).ok();
+        }
+    }
+    for n in &f.notes {
+        writeln!(out, "note: {n}").ok();
+    }
+    out
+}
+
 /// `speed`: a line per case (median time, runs, and the rate where counted), or JSON.
 pub(super) fn speed(figures: &[crate::sim::speed::Figure], json: bool) -> String {
     if json {

@@ -1,8 +1,21 @@
-//! The third step of the fit: judging the optimum. One-sigma deviations from a
-//! central-difference Jacobian at the optimum, scaled by the residual variance,
-//! `σ² (JᵀJ)⁻¹`; a parameter the record cannot determine (a direction of JᵀJ with no
-//! curvature, or σ larger than the value) is named with the reason instead; and notes on
-//! what the fit could not explain.
+//! The third step of the fit: judging the optimum. One-sigma deviations from a secant
+//! Jacobian at the optimum, scaled by the residual variance, `σ² (JᵀJ)⁻¹`; a parameter
+//! the record cannot determine (a direction of JᵀJ with no curvature, or σ larger than
+//! the value) is named with the reason instead; and notes on what the fit could not
+//! explain.
+//!
+//! **Why a secant over the uncertainty, not a tangent.** The cost is rough at the
+//! nanometre scale where a late engagement of the backlash grazes the play: a record that
+//! rests in the play after a few cycles has a switching whose time moves like √(x0 − x0*)
+//! near its appearance, and the response's derivative there is that of one dimple. A
+//! tangent Jacobian (a step of 1e-5 of a coordinate) described the dimple, and on such a
+//! record (v = 1.9 %, h = 12 µm, x0 = 50 µm resting for its last 40 %, 1,500 samples,
+//! noise 0.2 µm) the estimates were off their truth by up to 50 of its σ, while the true
+//! parameters' cost was within the χ²(3) spread of the fit's. So the Jacobian is taken
+//! along the principal directions of a first, tangent one, each with central differences
+//! over the step at which the cost has risen by [`SECANT_RISE`] σ² (three deviations):
+//! the slope of the cost's envelope over the range where the estimate can lie. On a
+//! smooth cost it is the tangent. Two more rounds take the new principal directions.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -19,19 +32,69 @@ const NULL_DIRECTION: f64 = 1e-5;
 /// is undetermined.
 const NULL_COMPONENT: f64 = 1e-3;
 
-/// The deviations at the optimum, and the parameters the record does not determine.
-/// Returns the estimates and the model runs made.
-pub(super) fn judge(
-    layout: &Layout,
-    times: &Times,
-    x: &[f64],
-    p: &[f64],
-    r: &DVector<f64>,
-    resp: &Response,
-) -> (Vec<Estimate>, usize) {
+/// The rise of the cost (in units of the residual variance σ²) over which the secant
+/// Jacobian is taken: 9 σ², three deviations along each principal direction.
+pub(super) const SECANT_RISE: f64 = 9.0;
+
+/// Over a doubling of the secant's step the cost's rise must grow this much (a
+/// parabola's: 4) for the rise to be the envelope's rather than a dimple's wall.
+const GROWTH: f64 = 2.5;
+
+/// Rounds of the secant Jacobian after the tangent one.
+const SECANT_ROUNDS: usize = 3;
+
+/// Residuals at coordinates: the objective a Jacobian, a polish or a profile works on.
+pub(super) type Objective<'a> = dyn Fn(&[f64]) -> DVector<f64> + 'a;
+
+/// The covariance of the coordinates at an optimum and the directions the data do not
+/// determine.
+#[derive(Debug, Clone)]
+pub(super) struct Covariance {
+    /// Covariance of the coordinates, σ² (JᵀJ)⁻¹ over the determined directions.
+    pub cov: DMatrix<f64>,
+    /// Per coordinate: it has a component in a direction the data do not determine.
+    pub null_of: Vec<bool>,
+    /// The residual variance σ² (cost over the degrees of freedom).
+    pub s2: f64,
+    /// Runs of the objective made.
+    pub runs: usize,
+}
+
+impl Covariance {
+    /// The one-sigma deviation of coordinate j.
+    pub fn sd(&self, j: usize) -> f64 {
+        self.cov[(j, j)].max(0.0).sqrt()
+    }
+
+    /// The correlation matrix (0 where a coordinate has no deviation).
+    pub fn correlation(&self) -> Vec<Vec<f64>> {
+        let n = self.cov.nrows();
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        let d = self.sd(i) * self.sd(j);
+                        if d > 0.0 {
+                            (self.cov[(i, j)] / d).clamp(-1.0, 1.0)
+                        } else {
+                            f64::from(u8::from(i == j))
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The covariance at optimum `p` (residuals `r` there) of objective `f`, with the secant
+/// Jacobian of the module's documentation.
+pub(super) fn covariance(f: &Objective<'_>, p: &[f64], r: &DVector<f64>) -> Covariance {
     let n = p.len();
-    let m = x.len();
-    // Central differences: the Jacobian's accuracy sets the deviations'.
+    let m = r.len();
+    let dof = m.saturating_sub(n).max(1);
+    let c0 = r.norm_squared();
+    let s2 = c0 / dof as f64;
+    let mut runs = 0;
     let mut jac = DMatrix::zeros(m, n);
     for j in 0..n {
         let d = 1e-5 * p[j].abs().max(1.0);
@@ -39,12 +102,58 @@ pub(super) fn judge(
         let mut minus = p.to_vec();
         plus[j] += d;
         minus[j] -= d;
-        let rp = residuals(layout, times, x, &plus).0;
-        let rm = residuals(layout, times, x, &minus).0;
-        jac.set_column(j, &((rp - rm) / (2.0 * d)));
+        jac.set_column(j, &((f(&plus) - f(&minus)) / (2.0 * d)));
+        runs += 2;
     }
-    let dof = m.saturating_sub(n).max(1);
-    let s2 = r.norm_squared() / dof as f64;
+    let level = SECANT_RISE * s2;
+    for _ in 0..SECANT_ROUNDS {
+        if level <= 0.0 {
+            break;
+        }
+        let svd = jac.clone().svd(false, true);
+        let Some(vt) = svd.v_t else { break };
+        let mut along = DMatrix::zeros(m, n);
+        for k in 0..n {
+            let u: Vec<f64> = vt.row(k).iter().copied().collect();
+            let sk = svd.singular_values[k];
+            // A direction the data do not determine keeps its tangent: a secant along it
+            // would go as far as the coordinates' unit and find the curvature of a
+            // different response there (a play that closes, h through 0).
+            if sk <= NULL_DIRECTION * svd.singular_values.max() {
+                along.set_column(k, &(&jac * vt.row(k).transpose()));
+                continue;
+            }
+            // From the step at which the tangent predicts a sixteenth of the rise, doubled
+            // until the cost has risen so far and has grown at least 2.5-fold over the
+            // last doubling (a parabola's is 4-fold; a dimple's wall rises and then stays),
+            // at most a whole unit of the coordinates, where the scale of the record lies.
+            let mut d = if sk > 0.0 {
+                (level.sqrt() / (4.0 * sk)).min(0.5)
+            } else {
+                0.5
+            };
+            let at = |d: f64| -> Vec<f64> { p.iter().zip(&u).map(|(c, e)| c + d * e).collect() };
+            let mut rise_of = |d: f64| {
+                let (rp, rm) = (f(&at(d)), f(&at(-d)));
+                runs += 2;
+                (
+                    0.5 * (rp.norm_squared() + rm.norm_squared()) - c0,
+                    (rp - rm) / (2.0 * d),
+                )
+            };
+            let (mut before, _) = rise_of(0.5 * d);
+            loop {
+                let (rise, slope) = rise_of(d);
+                along.set_column(k, &slope);
+                if rise >= level && rise >= GROWTH * before || d >= 1.0 {
+                    break;
+                }
+                before = rise;
+                d = (2.0 * d).min(1.0);
+            }
+        }
+        jac = along * &vt;
+    }
     let svd = jac.svd(false, true);
     let smax = svd.singular_values.max();
     let vt = svd.v_t.unwrap_or_else(|| DMatrix::identity(n, n));
@@ -66,22 +175,37 @@ pub(super) fn judge(
             cov += row.transpose() * row * (s2 / (s * s));
         }
     }
-    let together: Vec<&str> = layout
-        .keys
+    Covariance {
+        cov,
+        null_of,
+        s2,
+        runs,
+    }
+}
+
+/// The estimates of `keys` at coordinates `p` (their first `keys.len()`), from their
+/// covariance; `closures` is the switchings the fitted run makes (none: the play never
+/// closes, the reason a plant's parameter goes undetermined).
+pub(super) fn estimates(
+    layout: &Layout,
+    keys: &[Key],
+    p: &[f64],
+    cov: &Covariance,
+    closures: usize,
+) -> Vec<Estimate> {
+    let together: Vec<&str> = keys
         .iter()
-        .zip(&null_of)
+        .zip(&cov.null_of)
         .filter(|(_, n)| **n)
         .map(|(k, _)| k.name())
         .collect();
-    let estimates = layout
-        .keys
-        .iter()
+    keys.iter()
         .enumerate()
         .map(|(j, &key)| {
             let value = layout.value(key, p[j]);
-            let std = layout.derivative(key, p[j]).abs() * cov[(j, j)].sqrt();
-            let undetermined = if null_of[j] {
-                Some(if resp.closures == 0 && key != Key::X0 {
+            let std = layout.derivative(key, p[j]).abs() * cov.sd(j);
+            let undetermined = if cov.null_of[j] {
+                Some(if closures == 0 && key != Key::X0 {
                     format!(
                         "the record never closes the play (no switching of the backlash), so \
                          {} move the response only together",
@@ -108,8 +232,22 @@ pub(super) fn judge(
                 undetermined,
             }
         })
-        .collect();
-    (estimates, 2 * n)
+        .collect()
+}
+
+/// The deviations at the optimum of one record, and the parameters it does not
+/// determine. Returns the estimates and the covariance.
+pub(super) fn judge(
+    layout: &Layout,
+    times: &Times,
+    x: &[f64],
+    p: &[f64],
+    r: &DVector<f64>,
+    resp: &Response,
+) -> (Vec<Estimate>, Covariance) {
+    let f = |q: &[f64]| residuals(layout, times, x, q).0;
+    let cov = covariance(&f, p, r);
+    (estimates(layout, layout.keys, p, &cov, resp.closures), cov)
 }
 
 /// What to say of a finished fit: a residual well above the record's noise, a run that

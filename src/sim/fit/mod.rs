@@ -20,8 +20,10 @@
 //! 2. **Polish**: Levenberg–Marquardt (the `levenberg-marquardt` crate, on nalgebra) from
 //!    the best starts of different families, over the whole record, with a
 //!    finite-difference Jacobian of the exact simulation. The lowest cost wins.
-//! 3. **Judge**: one-sigma deviations from the Jacobian at the optimum (central
-//!    differences), scaled by the residual variance, `σ² (JᵀJ)⁻¹`; a parameter the record
+//! 3. **Judge**: one-sigma deviations from a secant Jacobian at the optimum (central
+//!    differences over the range where the estimate can lie: the `judge` module says why),
+//!    scaled by
+//!    the residual variance, `σ² (JᵀJ)⁻¹`; a parameter the record
 //!    cannot determine (a direction of JᵀJ with no curvature, or σ larger than the value)
 //!    is named with the reason instead, for example h and K when the record never closes
 //!    the play.
@@ -34,18 +36,23 @@
 //! [`fit`] runs them to the end.
 
 mod data;
+mod joint;
 mod judge;
+mod lm;
 mod model;
+mod profile;
 mod solve;
 pub mod start;
 
 pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
+pub use joint::{FitWindow, JointFit, JointOptions, Record, RecordFit, Role, fit_records};
+pub use profile::{LEVEL_68, LEVEL_95, Profile};
 pub use solve::{Fitter, Progress, fit};
 pub use start::Features;
 
 use serde::{Deserialize, Serialize};
 
-use super::{InitialBacklash, PhysicalParams, Scenario, SimError};
+use super::{Command, InitialBacklash, PhysicalParams, Scenario, SimError};
 
 /// Which parameters are fitted.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,6 +116,9 @@ pub struct FitOptions {
     pub initial_backlash: InitialBacklash,
     /// How many of the screened starts are polished (1–20).
     pub polished: usize,
+    /// The command the record was made under (none: a release from x0). Its features
+    /// (crossings, peaks) are read from x − x_a(t), the error the loop acts on.
+    pub command: Command,
 }
 
 impl Default for FitOptions {
@@ -117,6 +127,7 @@ impl Default for FitOptions {
             model: FitModel::ThirdByAir(PhysicalParams::default()),
             initial_backlash: InitialBacklash::FromBelow,
             polished: 5,
+            command: Command::None,
         }
     }
 }
@@ -160,6 +171,9 @@ pub struct Fit {
     /// Remarks on the fit in words (a residual far above the noise, a parameter at the
     /// edge of its range).
     pub notes: Vec<String>,
+    /// The estimates' correlation matrix, in the order of `estimates` (rows and columns
+    /// of an undetermined parameter are those of its determined part).
+    pub correlation: Vec<Vec<f64>>,
 }
 
 impl Fit {

@@ -20,6 +20,8 @@ pub(super) struct Layout {
     pub model: FitModel,
     pub keys: &'static [Key],
     pub side: InitialBacklash,
+    /// The command of the record being fitted (a joint fit sets it per record).
+    pub command: std::cell::Cell<crate::sim::Command>,
     /// Length scale (m): the record's largest |x|.
     pub scale: f64,
     /// The record's mean sample spacing (s).
@@ -48,6 +50,7 @@ impl Layout {
             model,
             keys,
             side,
+            command: std::cell::Cell::new(crate::sim::Command::None),
             scale,
             spacing,
             tables: RefCell::new(Tables::default()),
@@ -132,7 +135,7 @@ impl Layout {
             backlash: h,
             x0,
             initial_backlash: self.side,
-            command: crate::sim::Command::None,
+            command: self.command.get(),
         }
         .validated()?;
         Ok((scenario, v))

@@ -180,7 +180,10 @@ impl Fitter {
             phys.validated().map_err(FitError::Model)?;
         }
         let times = Times::new(&data.t);
-        let features = Features::of(&times.t, &data.x);
+        let error: Vec<f64> = (times.t.iter().zip(&data.x))
+            .map(|(&t, &x)| x - options.command.at(t))
+            .collect();
+        let features = Features::of(&times.t, &error);
         let lo = data.x.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = data.x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let range = hi - lo;
@@ -198,6 +201,7 @@ impl Fitter {
             features.scale,
             spacing,
         );
+        layout.command.set(options.command);
         // An oscillation's phase over many periods makes the cost ripple in the frequency:
         // the starts are costed over the first three periods, and each polish fits the
         // first three periods, then twice as much, and so on to the whole record, each
@@ -455,8 +459,8 @@ impl Fitter {
         let resp =
             resp.ok_or_else(|| FitError::NoFit("the best fit cannot be simulated".into()))?;
         self.runs += 1;
-        let (estimates, runs) = judge(&self.layout, &self.times, &self.x, &best.p, &r, &resp);
-        self.runs += runs;
+        let (estimates, cov) = judge(&self.layout, &self.times, &self.x, &best.p, &r, &resp);
+        self.runs += cov.runs;
         let fitted = resp.x.clone();
         let residuals: Vec<f64> = self.x.iter().zip(&fitted).map(|(d, m)| d - m).collect();
         let rms = (residuals.iter().map(|e| e * e).sum::<f64>() / residuals.len() as f64).sqrt();
@@ -473,6 +477,7 @@ impl Fitter {
             fitted,
             residuals,
             notes,
+            correlation: cov.correlation(),
         })
     }
 }

@@ -1,0 +1,739 @@
+//! Several records of one servo fitted together: the plant's parameters (h, v, or K, T,
+//! ζ) shared, each record's own release position x0 and, if asked, its sensor offset; a
+//! window of each record; records named for validation predicted rather than fitted;
+//! profile-likelihood intervals of the shared parameters.
+//!
+//! Each fitted record is first fitted alone ([`super::fit`]): its shared estimates are
+//! the joint fit's starts, and its x0 the record's start. Levenberg–Marquardt then polishes
+//! all the coordinates over every record at once, each record's residuals weighted by the
+//! inverse of the noise it shows, from each start; the lowest cost wins. A record that
+//! leaves h undetermined alone (it never closes the play) still gives the others its
+//! information on v and x0, and a start from the others.
+//!
+//! The model of a record is released at the record's first sample whatever its window:
+//! samples before the window's start are simulated and not compared, samples after its
+//! end are left out.
+
+use std::cell::RefCell;
+
+use nalgebra::DVector;
+use serde::Serialize;
+
+use super::judge::{Covariance, Objective, covariance, estimates};
+use super::lm::{Polished, polish};
+use super::model::{Layout, Times, respond};
+use super::profile::{Optimum, Profile, profile};
+use super::start::Features;
+use super::{Estimate, Fit, FitError, FitOptions, Key, MIN_SAMPLES, Measured, fit};
+use crate::sim::{Command, Scenario};
+
+/// A record's part in a joint fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    /// Its residuals are in the cost.
+    Fitted,
+    /// Predicted from the shared parameters of the fitted records (its own x0 and offset
+    /// fitted with them held), and its residual reported.
+    Validation,
+}
+
+/// The part of a record a fit uses, in s from the record's first sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct FitWindow {
+    /// The first time compared (s); `None`: from the first sample.
+    pub from: Option<f64>,
+    /// The last time compared (s); `None`: to the last sample.
+    pub to: Option<f64>,
+}
+
+/// One record of a joint fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// What the record is called in notes and reports (its file's name).
+    pub name: String,
+    /// The samples.
+    pub data: Measured,
+    /// Fitted or validation.
+    pub role: Role,
+    /// The part compared.
+    pub window: FitWindow,
+    /// The command the record was made under.
+    pub command: Command,
+}
+
+impl Record {
+    /// A fitted release record, whole.
+    pub fn new(name: impl Into<String>, data: Measured) -> Self {
+        Self {
+            name: name.into(),
+            data,
+            role: Role::Fitted,
+            window: FitWindow::default(),
+            command: Command::None,
+        }
+    }
+}
+
+/// What a joint fit is asked to do.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointOptions {
+    /// The parameter set, the backlash's initial state and the starts polished per
+    /// record's own fit (its `command` is each record's own).
+    pub fit: FitOptions,
+    /// Fit a constant sensor offset per record (m): the record reads x + offset.
+    pub offset: bool,
+    /// Profile-likelihood intervals of the shared parameters.
+    pub profile: bool,
+}
+
+/// What a joint fit says of one record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordFit {
+    /// The record's name.
+    pub name: String,
+    /// Fitted or validation.
+    pub role: Role,
+    /// Its release position.
+    pub x0: Estimate,
+    /// Its sensor offset, when fitted (m; its key is x0's, the value an offset).
+    pub offset: Option<Estimate>,
+    /// The window's samples: first and one past the last.
+    pub samples: (usize, usize),
+    /// Residual RMS over the window (m).
+    pub rms: f64,
+    /// The noise the record shows (m).
+    pub noise: f64,
+    /// The model's reading (x + offset) at each sample of the window (m).
+    pub fitted: Vec<f64>,
+    /// Record minus model over the window (m).
+    pub residuals: Vec<f64>,
+}
+
+/// A joint fit's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointFit {
+    /// The fitted plant and h, with the first fitted record's x0.
+    pub scenario: Scenario,
+    /// The fitted air ratio, for the set by v.
+    pub air_ratio: Option<f64>,
+    /// The shared parameters (h, v or K, T, ζ).
+    pub shared: Vec<Estimate>,
+    /// Per record, in the order given.
+    pub records: Vec<RecordFit>,
+    /// The names of the fitted coordinates, in the correlation's order: the shared keys,
+    /// then x0 (and offset) per fitted record, "x0[name]".
+    pub names: Vec<String>,
+    /// The correlation matrix of the fitted coordinates.
+    pub correlation: Vec<Vec<f64>>,
+    /// The shared parameters' profiles, when asked.
+    pub profiles: Vec<Profile>,
+    /// Residual RMS over the fitted records' windows (m).
+    pub rms: f64,
+    /// Residual RMS over the validation records (m), if any.
+    pub validation_rms: Option<f64>,
+    /// Every run of the model.
+    pub evaluations: usize,
+    /// Remarks in words.
+    pub notes: Vec<String>,
+}
+
+/// A record laid out for the objective.
+struct Prepared {
+    times: Times,
+    x: Vec<f64>,
+    from: usize,
+    command: Command,
+    /// Residual weight: the noise of reference over the record's.
+    weight: f64,
+    noise: f64,
+}
+
+/// The objective over some records, with a cache of each record's last two runs (a
+/// Jacobian's column of one record's x0 leaves the others' runs as they were).
+struct Joint<'a> {
+    layout: &'a Layout,
+    records: Vec<&'a Prepared>,
+    /// The shared coordinates held (a validation's), or `None`: they are in p.
+    held: Option<Vec<f64>>,
+    shared: usize,
+    per: usize,
+    cache: RefCell<Vec<Vec<Cached>>>,
+    runs: std::cell::Cell<usize>,
+}
+
+/// A record's run: its coordinates (shared, x0, offset) and its residuals.
+type Cached = (Vec<f64>, DVector<f64>);
+
+/// The residual of a scenario the model refuses (as a single fit's).
+const FAR: f64 = 10.0;
+
+impl<'a> Joint<'a> {
+    fn new(
+        layout: &'a Layout,
+        records: Vec<&'a Prepared>,
+        held: Option<Vec<f64>>,
+        per: usize,
+    ) -> Self {
+        let shared = layout.keys.len() - 1;
+        let n = records.len();
+        Self {
+            layout,
+            records,
+            held,
+            shared,
+            per,
+            cache: RefCell::new(vec![Vec::new(); n]),
+            runs: std::cell::Cell::new(0),
+        }
+    }
+
+    /// Where record i's own coordinates start in p.
+    fn own(&self, i: usize) -> usize {
+        self.held.as_ref().map_or(self.shared, |_| 0) + i * self.per
+    }
+
+    /// Record i's residuals at its single-record coordinates q (shared, x0) and offset.
+    fn record(&self, i: usize, q: &[f64], offset: f64) -> DVector<f64> {
+        let rec = self.records[i];
+        let key: Vec<f64> = q.iter().copied().chain(std::iter::once(offset)).collect();
+        if let Some((_, r)) = self.cache.borrow()[i].iter().find(|(k, _)| *k == key) {
+            return r.clone();
+        }
+        let len = rec.x.len() - rec.from;
+        self.layout.command.set(rec.command);
+        let scale = self.layout.scale;
+        let r = match self.layout.scenario(q) {
+            Ok((scenario, _)) => match respond(&scenario, &rec.times, &self.layout.tables) {
+                Ok(resp) => DVector::from_iterator(
+                    len,
+                    resp.x[rec.from..]
+                        .iter()
+                        .zip(&rec.x[rec.from..])
+                        .map(|(m, d)| (m + offset * scale - d) / scale * rec.weight),
+                ),
+                Err(_) => DVector::from_element(len, FAR),
+            },
+            Err(_) => DVector::from_element(len, FAR),
+        };
+        self.runs.set(self.runs.get() + 1);
+        let mut cache = self.cache.borrow_mut();
+        let entries = &mut cache[i];
+        if entries.len() == 2 {
+            entries.remove(0);
+        }
+        entries.push((key, r.clone()));
+        r
+    }
+
+    fn coordinates(&self, p: &[f64], i: usize) -> (Vec<f64>, f64) {
+        let shared = match &self.held {
+            Some(held) => held.as_slice(),
+            None => &p[..self.shared],
+        };
+        let own = self.own(i);
+        let q: Vec<f64> = shared
+            .iter()
+            .copied()
+            .chain(std::iter::once(p[own]))
+            .collect();
+        let offset = if self.per > 1 { p[own + 1] } else { 0.0 };
+        (q, offset)
+    }
+
+    /// The closures of the play in the records' runs at p (none: the reason a plant's
+    /// parameter goes undetermined).
+    fn closures(&self, p: &[f64]) -> usize {
+        (0..self.records.len())
+            .map(|i| {
+                let (q, _) = self.coordinates(p, i);
+                self.layout.command.set(self.records[i].command);
+                self.layout
+                    .scenario(&q)
+                    .ok()
+                    .and_then(|(sc, _)| {
+                        respond(&sc, &self.records[i].times, &self.layout.tables).ok()
+                    })
+                    .map_or(0, |r| r.closures)
+            })
+            .sum()
+    }
+
+    fn residuals(&self, p: &[f64]) -> DVector<f64> {
+        let parts: Vec<DVector<f64>> = (0..self.records.len())
+            .map(|i| {
+                let (q, offset) = self.coordinates(p, i);
+                self.record(i, &q, offset)
+            })
+            .collect();
+        let len = parts.iter().map(DVector::len).sum();
+        DVector::from_iterator(len, parts.iter().flat_map(|r| r.iter().copied()))
+    }
+}
+
+/// Reads a record's window into sample indices.
+fn window(rec: &Record) -> Result<(usize, usize), FitError> {
+    let t0 = rec.data.t[0];
+    let rel = |t: f64| t - t0;
+    let n = rec.data.len();
+    let bad = |what: String| FitError::Options(format!("record {}: {what}", rec.name));
+    for (name, v) in [("from", rec.window.from), ("to", rec.window.to)] {
+        if let Some(v) = v
+            && (!v.is_finite() || v < 0.0)
+        {
+            return Err(bad(format!(
+                "the window's {name} ({v}) must be a time ≥ 0 s from the record's first sample"
+            )));
+        }
+    }
+    let from = rec
+        .window
+        .from
+        .map_or(0, |f| rec.data.t.partition_point(|&t| rel(t) < f));
+    let to = rec
+        .window
+        .to
+        .map_or(n, |e| rec.data.t.partition_point(|&t| rel(t) <= e));
+    if to <= from || to - from < MIN_SAMPLES {
+        return Err(bad(format!(
+            "the window from {} s to {} holds {} of the record's {n} samples (0 to {:.4e} s): \
+             a fit needs at least {MIN_SAMPLES}",
+            rec.window.from.unwrap_or(0.0),
+            rec.window
+                .to
+                .map_or_else(|| "its end".to_string(), |t| format!("{t} s")),
+            to.saturating_sub(from),
+            rel(rec.data.t[n - 1]),
+        )));
+    }
+    Ok((from, to))
+}
+
+fn rms(r: &[f64]) -> f64 {
+    (r.iter().map(|e| e * e).sum::<f64>() / r.len().max(1) as f64).sqrt()
+}
+
+/// The records read for the objective: their windows, times, weights and the layout of
+/// the coordinates.
+struct Setup {
+    windows: Vec<(usize, usize)>,
+    prepared: Vec<Prepared>,
+    layout: Layout,
+    /// The fitted records' indices.
+    fitted: Vec<usize>,
+    /// Coordinates per record: 1 (x0) or 2 (x0, offset).
+    per: usize,
+}
+
+impl Setup {
+    fn new(records: &[Record], options: &JointOptions) -> Result<Self, FitError> {
+        if !records.iter().any(|r| r.role == Role::Fitted) {
+            return Err(FitError::Options(
+                "no record to fit: every record is for validation".into(),
+            ));
+        }
+        let windows: Vec<(usize, usize)> = records.iter().map(window).collect::<Result<_, _>>()?;
+        let mut prepared: Vec<Prepared> = records
+            .iter()
+            .zip(&windows)
+            .map(|(rec, &(from, to))| {
+                let times = Times::new(&rec.data.t).prefix(to);
+                let x = rec.data.x[..to].to_vec();
+                let error: Vec<f64> = (times.t.iter().zip(&x))
+                    .map(|(&t, &x)| x - rec.command.at(t))
+                    .collect();
+                let f = Features::of(&times.t, &error);
+                Prepared {
+                    times,
+                    x,
+                    from,
+                    command: rec.command,
+                    weight: 1.0,
+                    noise: f.noise.max(1e-6 * f.scale),
+                }
+            })
+            .collect();
+        // Weights: the records' geometric mean noise over each one's.
+        let mean_log = prepared.iter().map(|p| p.noise.ln()).sum::<f64>() / prepared.len() as f64;
+        for p in &mut prepared {
+            p.weight = mean_log.exp() / p.noise;
+        }
+        let scale = prepared
+            .iter()
+            .flat_map(|p| p.x.iter().map(|x| x.abs()))
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let spacing = prepared
+            .iter()
+            .map(|p| p.times.t[p.times.t.len() - 1] / (p.times.t.len() - 1) as f64)
+            .fold(f64::INFINITY, f64::min);
+        let layout = Layout::new(
+            options.fit.model,
+            options.fit.initial_backlash,
+            scale,
+            spacing,
+        );
+        Ok(Self {
+            windows,
+            prepared,
+            layout,
+            fitted: (0..records.len())
+                .filter(|&i| records[i].role == Role::Fitted)
+                .collect(),
+            per: if options.offset { 2 } else { 1 },
+        })
+    }
+
+    fn shared_keys(&self) -> &'static [Key] {
+        &self.layout.keys[..self.layout.keys.len() - 1]
+    }
+
+    /// The objective over the fitted records, every coordinate free.
+    fn joint(&self) -> Joint<'_> {
+        Joint::new(
+            &self.layout,
+            self.fitted.iter().map(|&i| &self.prepared[i]).collect(),
+            None,
+            self.per,
+        )
+    }
+
+    /// The starts: each single fit's shared estimates with every record's own x0 (its
+    /// single fit's, else its first sample), offsets 0.
+    fn starts(&self, records: &[Record], singles: &[Option<Fit>]) -> Vec<Vec<f64>> {
+        let own_x0: Vec<f64> = (self.fitted.iter())
+            .map(|&i| {
+                singles[i]
+                    .as_ref()
+                    .and_then(|s| s.estimate(Key::X0))
+                    .map_or(records[i].data.x[0], |e| e.value)
+            })
+            .collect();
+        singles
+            .iter()
+            .flatten()
+            .map(|single| {
+                let mut p: Vec<f64> = (self.shared_keys().iter())
+                    .map(|&k| {
+                        let v = match k {
+                            Key::V => single.air_ratio.unwrap_or(0.0),
+                            _ => single.estimate(k).map_or(0.0, |e| e.value),
+                        };
+                        self.layout.coordinate(k, v)
+                    })
+                    .collect();
+                for &x0 in &own_x0 {
+                    p.push(self.layout.coordinate(Key::X0, x0));
+                    if self.per > 1 {
+                        p.push(0.0);
+                    }
+                }
+                p
+            })
+            .collect()
+    }
+}
+
+/// Per record its own fit (none for a validation record or one that gives none), the
+/// notes on those that give none, and the model runs made.
+type Singles = (Vec<Option<Fit>>, Vec<String>, usize);
+
+/// Each fitted record fitted alone over its window's end (the joint fit's starts), with
+/// notes on those that give none, and the model runs made.
+fn singles(
+    records: &[Record],
+    windows: &[(usize, usize)],
+    options: &JointOptions,
+) -> Result<Singles, FitError> {
+    let mut singles = Vec::new();
+    let mut notes = Vec::new();
+    let mut runs = 0;
+    for (rec, &(_, to)) in records.iter().zip(windows) {
+        if rec.role != Role::Fitted {
+            singles.push(None);
+            continue;
+        }
+        let data = Measured::new(rec.data.t[..to].to_vec(), rec.data.x[..to].to_vec())?;
+        let single = FitOptions {
+            command: rec.command,
+            ..options.fit
+        };
+        match fit(&data, &single) {
+            Ok(f) => {
+                runs += f.evaluations;
+                singles.push(Some(f));
+            }
+            Err(e @ (FitError::Options(_) | FitError::Model(_))) => return Err(e),
+            Err(e) => {
+                notes.push(format!(
+                    "record {} gives no start of its own: {e}",
+                    rec.name
+                ));
+                singles.push(None);
+            }
+        }
+    }
+    if singles.iter().all(Option::is_none) {
+        return Err(FitError::NoFit(format!(
+            "no fitted record could be fitted alone, so the joint fit has no start: {}",
+            notes.join("; ")
+        )));
+    }
+    Ok((singles, notes, runs))
+}
+
+/// The best of Levenberg–Marquardt's polishes from `starts`, polished once more with
+/// steps of its deviations' size (on a cost rough at small scales a tangent polish stops
+/// in a dimple), and its covariance.
+fn best_of(f: &Objective<'_>, starts: &[Vec<f64>]) -> Result<(Polished, Covariance), FitError> {
+    let mut best: Option<Polished> = None;
+    for p in starts {
+        let free: Vec<usize> = (0..p.len()).collect();
+        let steps: Vec<f64> = p.iter().map(|c| 1e-6 * c.abs().max(1.0)).collect();
+        let polished = polish(f, p, &free, &steps, 40, 1e-10);
+        if best.as_ref().is_none_or(|b| polished.cost() < b.cost()) {
+            best = Some(polished);
+        }
+    }
+    let best = best.ok_or_else(|| FitError::NoFit("no start could be polished".into()))?;
+    let cov = covariance(f, &best.p, &best.r);
+    let free: Vec<usize> = (0..best.p.len()).collect();
+    let steps: Vec<f64> = (0..best.p.len())
+        .map(|j| (0.3 * cov.sd(j)).max(1e-6 * best.p[j].abs().max(1.0)))
+        .collect();
+    let again = polish(f, &best.p, &free, &steps, 20, 1e-10);
+    if again.cost() < best.cost() {
+        let cov = covariance(f, &again.p, &again.r);
+        Ok((again, cov))
+    } else {
+        Ok((best, cov))
+    }
+}
+
+/// Fits several records of one servo together (see the [module documentation](self)).
+///
+/// ```
+/// # use hydroservo_core::sim::fit::{fit_records, JointOptions, Key, Measured, Record};
+/// # use hydroservo_core::sim::{simulate, PhysicalParams, Scenario, SimOptions};
+/// let plant = PhysicalParams::default().third_order(0.012).unwrap();
+/// let record = |x0: f64| {
+///     let run = simulate(
+///         &Scenario::new(plant, 20e-6, x0),
+///         &SimOptions { duration: 0.03, sample_interval: 5e-5, ..SimOptions::default() },
+///     )
+///     .unwrap();
+///     Measured::new(run.samples.iter().map(|s| s.t).collect(), run.samples.iter().map(|s| s.x).collect())
+///         .unwrap()
+/// };
+/// let records = [Record::new("a", record(100e-6)), Record::new("b", record(-60e-6))];
+/// let joint = fit_records(&records, &JointOptions::default()).unwrap();
+/// let h = joint.shared.iter().find(|e| e.key == Key::H).unwrap().value;
+/// assert!((h / 20e-6 - 1.0).abs() < 1e-4, "h = {h}");
+/// assert!((joint.records[1].x0.value / -60e-6 - 1.0).abs() < 1e-4);
+/// ```
+pub fn fit_records(records: &[Record], options: &JointOptions) -> Result<JointFit, FitError> {
+    let setup = Setup::new(records, options)?;
+    let (singles, mut notes, mut evaluations) = singles(records, &setup.windows, options)?;
+    let joint = setup.joint();
+    let f = |p: &[f64]| joint.residuals(p);
+    let (best, cov) = best_of(&f, &setup.starts(records, &singles))?;
+    let keys = setup.shared_keys();
+    let ns = keys.len();
+    let p = &best.p;
+    let q0: Vec<f64> = p[..=ns].to_vec();
+    let (mut scenario, air_ratio) = setup.layout.scenario(&q0).map_err(|e| {
+        FitError::NoFit(format!("every start ended outside the model's range: {e}"))
+    })?;
+    scenario.command = Command::None;
+    let shared = estimates(&setup.layout, keys, p, &cov, joint.closures(p));
+    let mut names: Vec<String> = keys.iter().map(|k| k.name().to_string()).collect();
+    let mut out = Vec::new();
+    for (i, rec) in records.iter().enumerate() {
+        let one = if let Some(k) = setup.fitted.iter().position(|&j| j == i) {
+            names.push(format!("x0[{}]", rec.name));
+            if setup.per > 1 {
+                names.push(format!("offset[{}]", rec.name));
+            }
+            fitted_record(&setup, &joint, p, &cov, k)
+        } else {
+            let (one, runs) = validation_record(&setup, &p[..ns], i);
+            evaluations += runs;
+            one
+        };
+        notes.extend(record_notes(rec, &setup.prepared[i], &one));
+        out.push(RecordFit {
+            name: rec.name.clone(),
+            role: rec.role,
+            ..one
+        });
+    }
+    let fitted_residuals: Vec<f64> = (out.iter())
+        .filter(|r| r.role == Role::Fitted)
+        .flat_map(|r| r.residuals.iter().copied())
+        .collect();
+    let validation: Vec<f64> = (out.iter())
+        .filter(|r| r.role == Role::Validation)
+        .flat_map(|r| r.residuals.iter().copied())
+        .collect();
+    let mut profiles = Vec::new();
+    if options.profile {
+        if best.cost() <= ROUND_OFF * ROUND_OFF * best.r.len() as f64 {
+            notes.push(
+                "the residuals are at round-off (a record without noise): no profile interval"
+                    .into(),
+            );
+        } else {
+            let opt = Optimum {
+                f: &f,
+                p,
+                cost: best.cost(),
+                cov: &cov,
+            };
+            for (j, &key) in keys.iter().enumerate() {
+                let value = |c: f64| setup.layout.value(key, c);
+                let (pr, runs) = profile(&opt, j, key, &value, matches!(key, Key::H | Key::V));
+                evaluations += runs;
+                profiles.push(pr);
+            }
+        }
+    }
+    evaluations += joint.runs.get() + cov.runs;
+    Ok(JointFit {
+        scenario,
+        air_ratio,
+        shared,
+        records: out,
+        names,
+        correlation: cov.correlation(),
+        profiles,
+        rms: rms(&fitted_residuals),
+        validation_rms: (!validation.is_empty()).then(|| rms(&validation)),
+        evaluations,
+        notes,
+    })
+}
+
+/// A residual (in units of the record's scale) this small is round-off.
+const ROUND_OFF: f64 = 1e-12;
+
+/// One estimate of coordinate j: x0 (its value by the layout) or an offset (linear in the
+/// record's scale).
+fn own_estimate(layout: &Layout, p: &[f64], cov: &Covariance, j: usize, offset: bool) -> Estimate {
+    let sd = cov.sd(j);
+    let (value, std) = if offset {
+        (p[j] * layout.scale, sd * layout.scale)
+    } else {
+        (
+            layout.value(Key::X0, p[j]),
+            layout.derivative(Key::X0, p[j]).abs() * sd,
+        )
+    };
+    let undetermined = cov.null_of[j].then(|| {
+        "it moves the response only together with others: the record does not tell them apart"
+            .to_string()
+    });
+    Estimate {
+        key: Key::X0,
+        value,
+        std: (undetermined.is_none() && std.is_finite()).then_some(std),
+        undetermined,
+    }
+}
+
+/// A record's fit from its residuals (the objective's: weighted, in the scale's units).
+fn record_fit(
+    setup: &Setup,
+    i: usize,
+    r: &DVector<f64>,
+    x0: Estimate,
+    offset: Option<Estimate>,
+) -> RecordFit {
+    let prep = &setup.prepared[i];
+    let (from, to) = setup.windows[i];
+    let residuals: Vec<f64> = r
+        .iter()
+        .map(|e| -e * setup.layout.scale / prep.weight)
+        .collect();
+    let fitted = prep.x[from..to]
+        .iter()
+        .zip(&residuals)
+        .map(|(d, e)| d - e)
+        .collect();
+    RecordFit {
+        name: String::new(),
+        role: Role::Fitted,
+        x0,
+        offset,
+        samples: (from, to),
+        rms: rms(&residuals),
+        noise: prep.noise,
+        fitted,
+        residuals,
+    }
+}
+
+/// Fitted record k (of the fitted ones) at the joint optimum.
+fn fitted_record(
+    setup: &Setup,
+    joint: &Joint<'_>,
+    p: &[f64],
+    cov: &Covariance,
+    k: usize,
+) -> RecordFit {
+    let own = joint.own(k);
+    let (q, off) = joint.coordinates(p, k);
+    let r = joint.record(k, &q, off);
+    let x0 = own_estimate(&setup.layout, p, cov, own, false);
+    let offset = (setup.per > 1).then(|| own_estimate(&setup.layout, p, cov, own + 1, true));
+    record_fit(setup, setup.fitted[k], &r, x0, offset)
+}
+
+/// Validation record i: the shared coordinates held, its own x0 (from its first sample)
+/// and offset polished. Returns its fit and the runs made.
+fn validation_record(setup: &Setup, shared: &[f64], i: usize) -> (RecordFit, usize) {
+    let prep = &setup.prepared[i];
+    let alone = Joint::new(&setup.layout, vec![prep], Some(shared.to_vec()), setup.per);
+    let g = |q: &[f64]| alone.residuals(q);
+    let mut start = vec![setup.layout.coordinate(Key::X0, prep.x[0])];
+    if setup.per > 1 {
+        start.push(0.0);
+    }
+    let free: Vec<usize> = (0..setup.per).collect();
+    let best = polish(&g, &start, &free, &vec![1e-6; setup.per], 40, 1e-10);
+    let cov = covariance(&g, &best.p, &best.r);
+    let x0 = own_estimate(&setup.layout, &best.p, &cov, 0, false);
+    let offset = (setup.per > 1).then(|| own_estimate(&setup.layout, &best.p, &cov, 1, true));
+    let mut one = record_fit(setup, i, &best.r, x0, offset);
+    one.role = Role::Validation;
+    (one, best.runs + cov.runs)
+}
+
+/// What to say of one record: residuals far above its noise, a growth by orders of
+/// magnitude within its window.
+fn record_notes(rec: &Record, prep: &Prepared, one: &RecordFit) -> Vec<String> {
+    let mut notes = Vec::new();
+    if one.rms > 3.0 * prep.noise {
+        notes.push(format!(
+            "record {}: its residual RMS ({:.3e} m) is {:.0} times its noise ({:.1e} m): the \
+             model does not explain it (another servo, the other order, an offset of the \
+             sensor, a disturbance: a window can leave a part out)",
+            rec.name,
+            one.rms,
+            one.rms / prep.noise,
+            prep.noise
+        ));
+    }
+    let peak = |xs: &[f64]| xs.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let w = &prep.x[one.samples.0..one.samples.1];
+    let tenth = (w.len() / 10).max(1);
+    let (early, late) = (peak(&w[..tenth]), peak(&w[w.len() - tenth..]));
+    if late > 100.0 * early.max(prep.noise) {
+        notes.push(format!(
+            "record {} grows {:.0}-fold within its window: a real servo would reach its stroke \
+             or its pressure limit first; end the window before it does",
+            rec.name,
+            late / early.max(prep.noise)
+        ));
+    }
+    notes
+}

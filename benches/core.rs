@@ -195,7 +195,9 @@ fn commands(c: &mut Criterion) {
 /// set, from the record alone (screening, polishing, deviations).
 fn identification(c: &mut Criterion) {
     use hydroservo::sim::PhysicalParams;
-    use hydroservo::sim::fit::{FitModel, FitOptions, Measured, fit};
+    use hydroservo::sim::fit::{
+        FitModel, FitOptions, JointOptions, Measured, Record, fit, fit_records,
+    };
     let record = |scenario: &Scenario, duration: f64| {
         let n = 1500;
         let opts = SimOptions {
@@ -240,6 +242,32 @@ fn identification(c: &mut Criterion) {
             b.iter(|| fit(black_box(&data), &options).unwrap());
         });
     }
+    // Three releases of one servo (x0 = 100, −70 and 40 µm) fitted together, without and
+    // with the profiles of h and v.
+    let plant = PhysicalParams::default().third_order(0.012).unwrap();
+    let records: Vec<Record> = [100e-6, -70e-6, 40e-6]
+        .iter()
+        .enumerate()
+        .map(|(i, &x0)| {
+            Record::new(
+                format!("r{i}"),
+                record(&Scenario::new(plant, 20e-6, x0), 0.03),
+            )
+        })
+        .collect();
+    g.bench_function("joint fit of 3 records (third order by v)", |b| {
+        b.iter(|| fit_records(black_box(&records), &JointOptions::default()).unwrap());
+    });
+    let profiled = JointOptions {
+        profile: true,
+        ..JointOptions::default()
+    };
+    g.bench_function("joint fit of 3 records with the profiles of h and v", |b| {
+        b.iter(|| fit_records(black_box(&records), &profiled).unwrap());
+    });
+    g.bench_function("one record with the profiles of h and v", |b| {
+        b.iter(|| fit_records(black_box(&records[..1]), &profiled).unwrap());
+    });
     g.finish();
 }
 

@@ -292,6 +292,135 @@ fn fit_reads_a_simulated_run_back() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `fit` of several records: two releases fitted together, a step record for validation
+/// with its command, per-record offsets and the profiles; the JSON has records (with
+/// their roles), profile (the truth inside the 95 % interval), correlation (a symmetric
+/// matrix with a unit diagonal over the named coordinates) and validation_rms; bad
+/// specs name their flag.
+#[test]
+fn fit_of_several_records() {
+    let dir = std::env::temp_dir().join(format!("hydroservo-cli-joint-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, x0: &str, command: &str| {
+        let run = cli(&[
+            "simulate",
+            "--v",
+            "0.013",
+            "--h",
+            "15e-6",
+            "--x0",
+            x0,
+            "--t-end",
+            "0.03",
+            "--sample",
+            "2e-5",
+            "--command",
+            command,
+        ]);
+        assert!(run.status.success());
+        // Deterministic noise of about 0.2 µm on x (the second column).
+        let text = String::from_utf8(run.stdout).unwrap();
+        let mut out = String::new();
+        for (i, line) in text.lines().enumerate() {
+            let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
+            if i > 0 {
+                let x: f64 = cells[1].parse().unwrap();
+                let noise = 0.35e-6 * ((i as f64 * 12.9898).sin() * 43_758.545).fract();
+                cells[1] = format!("{:e}", x + noise);
+            }
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+        let file = dir.join(name);
+        std::fs::write(&file, out).unwrap();
+        file.to_str().unwrap().to_owned()
+    };
+    let a = write("a.csv", "80e-6", "none");
+    let b = write("b.csv", "-60e-6", "none");
+    let c = write("c.csv", "0", "step:1e-4");
+    let spec = format!("{c}=step:1e-4");
+    let v = json(&[
+        "fit",
+        "--data",
+        &a,
+        "--data",
+        &b,
+        "--validate",
+        &c,
+        "--command-of",
+        &spec,
+        "--offset",
+        "--profile",
+        "--json",
+    ]);
+    let records = v["records"].as_array().unwrap();
+    assert_eq!(records.len(), 3, "{v}");
+    assert_eq!(records[2]["role"], "validation", "{v}");
+    assert!(
+        (records[1]["x0"].as_f64().unwrap() / -60e-6 - 1.0).abs() < 0.01,
+        "{v}"
+    );
+    assert!(records[0]["offset"].as_f64().is_some(), "{v}");
+    let rms = v["validation_rms"].as_f64().unwrap();
+    assert!(rms < 1e-6, "validation RMS {rms}");
+    for (key, truth) in [("h", 15e-6), ("v", 0.013)] {
+        let p = &v["profile"][key];
+        let (lo, hi) = (p["lo95"].as_f64().unwrap(), p["hi95"].as_f64().unwrap());
+        assert!(
+            lo < p["value"].as_f64().unwrap() && p["value"].as_f64().unwrap() < hi,
+            "{p}"
+        );
+        assert!(
+            lo <= truth && truth <= hi,
+            "{key}: [{lo}, {hi}] against {truth}"
+        );
+        assert!(
+            p["lo68"].as_f64().unwrap() >= lo && p["hi68"].as_f64().unwrap() <= hi,
+            "{p}"
+        );
+    }
+    let names = v["correlation"]["names"].as_array().unwrap();
+    let matrix = v["correlation"]["matrix"].as_array().unwrap();
+    assert_eq!(names.len(), 2 + 2 * 2, "{names:?}");
+    for (i, row) in matrix.iter().enumerate() {
+        let row = row.as_array().unwrap();
+        assert_eq!(row.len(), names.len());
+        assert!((row[i].as_f64().unwrap() - 1.0).abs() < 1e-12);
+        for (j, c) in row.iter().enumerate() {
+            let back = matrix[j][i].as_f64().unwrap();
+            assert!(
+                (c.as_f64().unwrap() - back).abs() < 1e-12,
+                "not symmetric at {i},{j}"
+            );
+        }
+    }
+    let text =
+        String::from_utf8(cli(&["fit", "--data", &a, "--data", &b, "--profile"]).stdout).unwrap();
+    assert!(
+        text.contains("profile of h: 68 % [") && text.contains("correlation ("),
+        "{text}"
+    );
+
+    let err = fails(&["fit", "--data", &a, "--command-of", "step:1e-4"]);
+    assert!(
+        err.contains("--command-of step:1e-4: expected FILE=SPEC"),
+        "{err}"
+    );
+    let err = fails(&["fit", "--data", &a, "--command-of", "other.csv=step:1e-4"]);
+    assert!(err.contains("other.csv is not one of the records"), "{err}");
+    let err = fails(&["fit", "--data", &a, "--command-of", &format!("{a}=jump:1")]);
+    assert!(
+        err.contains("--command-of") && err.contains("not a command"),
+        "{err}"
+    );
+    let err = fails(&["fit", "--data", &a, "--from", "0.02", "--to", "0.0201"]);
+    assert!(
+        err.contains("a.csv") && err.contains("at least 20"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// Contract: `bode --json` has one row per frequency, log-spaced from --from to --to, with
 /// the documented keys; without play the simulated gain and phase are the linear loop's
 /// (the closed loop K/(s(Ts+1)) + K worked here by hand) and the describing function's

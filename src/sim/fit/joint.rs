@@ -384,6 +384,17 @@ impl Setup {
         })
     }
 
+    /// Whether every fitted record's residual RMS at p is within three times its noise.
+    fn explains(&self, joint: &Joint<'_>, p: &[f64]) -> bool {
+        (0..self.fitted.len()).all(|k| {
+            let (q, off) = joint.coordinates(p, k);
+            let r = joint.record(k, &q, off);
+            let prep = &self.prepared[self.fitted[k]];
+            let rms = r.norm() / (r.len().max(1) as f64).sqrt() * self.layout.scale / prep.weight;
+            rms <= 3.0 * prep.noise
+        })
+    }
+
     fn shared_keys(&self) -> &'static [Key] {
         &self.layout.keys[..self.layout.keys.len() - 1]
     }
@@ -434,52 +445,65 @@ impl Setup {
     }
 }
 
-/// Per record its own fit (none for a validation record or one that gives none), the
-/// notes on those that give none, and the model runs made.
-type Singles = (Vec<Option<Fit>>, Vec<String>, usize);
+/// The records' own fits, made as the joint fit needs them: the joint fit's starts.
+struct Singles {
+    /// Per record: tried, and its fit when it gave one.
+    fits: Vec<(bool, Option<Fit>)>,
+    notes: Vec<String>,
+    runs: usize,
+}
 
-/// Each fitted record fitted alone over its window's end (the joint fit's starts), with
-/// notes on those that give none, and the model runs made.
-fn singles(
-    records: &[Record],
-    windows: &[(usize, usize)],
-    options: &JointOptions,
-) -> Result<Singles, FitError> {
-    let mut singles = Vec::new();
-    let mut notes = Vec::new();
-    let mut runs = 0;
-    for (rec, &(_, to)) in records.iter().zip(windows) {
-        if rec.role != Role::Fitted {
-            singles.push(None);
-            continue;
+impl Singles {
+    fn new(n: usize) -> Self {
+        Self {
+            fits: vec![(false, None); n],
+            notes: Vec::new(),
+            runs: 0,
         }
-        let data = Measured::new(rec.data.t[..to].to_vec(), rec.data.x[..to].to_vec())?;
-        let single = FitOptions {
-            command: rec.command,
-            ..options.fit
-        };
-        match fit(&data, &single) {
-            Ok(f) => {
-                runs += f.evaluations;
-                singles.push(Some(f));
+    }
+
+    /// Fits the fitted records not yet tried alone, over their windows' ends: all of
+    /// them, or (`first`) up to the first that gives a fit. Returns whether one did.
+    fn fit(
+        &mut self,
+        records: &[Record],
+        windows: &[(usize, usize)],
+        options: &JointOptions,
+        first: bool,
+    ) -> Result<bool, FitError> {
+        let mut any = false;
+        for (i, (rec, &(_, to))) in records.iter().zip(windows).enumerate() {
+            if rec.role != Role::Fitted || self.fits[i].0 {
+                continue;
             }
-            Err(e @ (FitError::Options(_) | FitError::Model(_))) => return Err(e),
-            Err(e) => {
-                notes.push(format!(
+            self.fits[i].0 = true;
+            let data = Measured::new(rec.data.t[..to].to_vec(), rec.data.x[..to].to_vec())?;
+            let single = FitOptions {
+                command: rec.command,
+                ..options.fit
+            };
+            match fit(&data, &single) {
+                Ok(f) => {
+                    self.runs += f.evaluations;
+                    self.fits[i].1 = Some(f);
+                    any = true;
+                    if first {
+                        break;
+                    }
+                }
+                Err(e @ (FitError::Options(_) | FitError::Model(_))) => return Err(e),
+                Err(e) => self.notes.push(format!(
                     "record {} gives no start of its own: {e}",
                     rec.name
-                ));
-                singles.push(None);
+                )),
             }
         }
+        Ok(any)
     }
-    if singles.iter().all(Option::is_none) {
-        return Err(FitError::NoFit(format!(
-            "no fitted record could be fitted alone, so the joint fit has no start: {}",
-            notes.join("; ")
-        )));
+
+    fn all(&self) -> Vec<Option<Fit>> {
+        self.fits.iter().map(|(_, f)| f.clone()).collect()
     }
-    Ok((singles, notes, runs))
 }
 
 /// The best of Levenberg–Marquardt's polishes from `starts`, polished once more with
@@ -533,10 +557,43 @@ fn best_of(f: &Objective<'_>, starts: &[Vec<f64>]) -> Result<(Polished, Covarian
 /// ```
 pub fn fit_records(records: &[Record], options: &JointOptions) -> Result<JointFit, FitError> {
     let setup = Setup::new(records, options)?;
-    let (singles, mut notes, mut evaluations) = singles(records, &setup.windows, options)?;
+    // The first record that fits alone gives the start; the others are fitted alone only
+    // when the joint fit from it leaves a record unexplained.
+    let mut singles = Singles::new(records.len());
+    singles.fit(records, &setup.windows, options, true)?;
     let joint = setup.joint();
     let f = |p: &[f64]| joint.residuals(p);
-    let (best, cov) = best_of(&f, &setup.starts(records, &singles))?;
+    let mut tried = Vec::new();
+    let mut found = None;
+    loop {
+        let starts: Vec<Vec<f64>> = (setup.starts(records, &singles.all()).into_iter())
+            .filter(|s| !tried.contains(s))
+            .collect();
+        if !starts.is_empty() {
+            let (best, cov) = best_of(&f, &starts)?;
+            tried.extend(starts);
+            if found
+                .as_ref()
+                .is_none_or(|(b, _): &(Polished, Covariance)| best.cost() < b.cost())
+            {
+                found = Some((best, cov));
+            }
+        }
+        let explained = found
+            .as_ref()
+            .is_some_and(|(best, _)| setup.explains(&joint, &best.p));
+        if explained || !singles.fit(records, &setup.windows, options, false)? {
+            break;
+        }
+    }
+    let (best, cov) = found.ok_or_else(|| {
+        FitError::NoFit(format!(
+            "no fitted record could be fitted alone, so the joint fit has no start: {}",
+            singles.notes.join("; ")
+        ))
+    })?;
+    let mut notes = singles.notes.clone();
+    let mut evaluations = singles.runs;
     let keys = setup.shared_keys();
     let ns = keys.len();
     let p = &best.p;

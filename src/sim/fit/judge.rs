@@ -15,7 +15,8 @@
 //! along the principal directions of a first, tangent one, each with central differences
 //! over the step at which the cost has risen by [`SECANT_RISE`] σ² (three deviations):
 //! the slope of the cost's envelope over the range where the estimate can lie. On a
-//! smooth cost it is the tangent. Two more rounds take the new principal directions.
+//! smooth cost it is the tangent. Further rounds take the new principal directions until
+//! the curvatures along them settle.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -40,7 +41,8 @@ pub(super) const SECANT_RISE: f64 = 9.0;
 /// parabola's: 4) for the rise to be the envelope's rather than a dimple's wall.
 const GROWTH: f64 = 2.5;
 
-/// Rounds of the secant Jacobian after the tangent one.
+/// Rounds of the secant Jacobian after the tangent one, at most (they stop when the
+/// principal curvatures have settled to a tenth).
 const SECANT_ROUNDS: usize = 3;
 
 /// Residuals at coordinates: the objective a Jacobian, a polish or a profile works on.
@@ -152,7 +154,14 @@ pub(super) fn covariance(f: &Objective<'_>, p: &[f64], r: &DVector<f64>) -> Cova
                 d = (2.0 * d).min(1.0);
             }
         }
-        jac = along * &vt;
+        let next = along * &vt;
+        // Settled: the principal curvatures moved by less than a tenth.
+        let before = svd.singular_values;
+        let after = next.singular_values();
+        jac = next;
+        if (before.iter().zip(after.iter())).all(|(b, a)| (a - b).abs() <= 0.1 * b.abs()) {
+            break;
+        }
     }
     let svd = jac.svd(false, true);
     let smax = svd.singular_values.max();

@@ -292,6 +292,42 @@ fn fit_reads_a_simulated_run_back() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `simulate`'s run (v = 1.3 %, h = 15 µm, 30 ms every 20 µs) from x0 under a command,
+/// with a deterministic noise of about 0.2 µm on x, written to `dir/name`: its path.
+fn noisy_run(dir: &std::path::Path, name: &str, x0: &str, command: &str) -> String {
+    let run = cli(&[
+        "simulate",
+        "--v",
+        "0.013",
+        "--h",
+        "15e-6",
+        "--x0",
+        x0,
+        "--t-end",
+        "0.03",
+        "--sample",
+        "2e-5",
+        "--command",
+        command,
+    ]);
+    assert!(run.status.success());
+    let text = String::from_utf8(run.stdout).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
+        if i > 0 {
+            let x: f64 = cells[1].parse().unwrap();
+            let noise = 0.35e-6 * ((i as f64 * 12.9898).sin() * 43_758.545).fract();
+            cells[1] = format!("{:e}", x + noise);
+        }
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    let file = dir.join(name);
+    std::fs::write(&file, out).unwrap();
+    file.to_str().unwrap().to_owned()
+}
+
 /// `fit` of several records: two releases fitted together, a step record for validation
 /// with its command, per-record offsets and the profiles; the JSON has records (with
 /// their roles), profile (the truth inside the 95 % interval), correlation (a symmetric
@@ -301,40 +337,7 @@ fn fit_reads_a_simulated_run_back() {
 fn fit_of_several_records() {
     let dir = std::env::temp_dir().join(format!("hydroservo-cli-joint-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let write = |name: &str, x0: &str, command: &str| {
-        let run = cli(&[
-            "simulate",
-            "--v",
-            "0.013",
-            "--h",
-            "15e-6",
-            "--x0",
-            x0,
-            "--t-end",
-            "0.03",
-            "--sample",
-            "2e-5",
-            "--command",
-            command,
-        ]);
-        assert!(run.status.success());
-        // Deterministic noise of about 0.2 µm on x (the second column).
-        let text = String::from_utf8(run.stdout).unwrap();
-        let mut out = String::new();
-        for (i, line) in text.lines().enumerate() {
-            let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
-            if i > 0 {
-                let x: f64 = cells[1].parse().unwrap();
-                let noise = 0.35e-6 * ((i as f64 * 12.9898).sin() * 43_758.545).fract();
-                cells[1] = format!("{:e}", x + noise);
-            }
-            out.push_str(&cells.join(","));
-            out.push('\n');
-        }
-        let file = dir.join(name);
-        std::fs::write(&file, out).unwrap();
-        file.to_str().unwrap().to_owned()
-    };
+    let write = |name: &str, x0: &str, command: &str| noisy_run(&dir, name, x0, command);
     let a = write("a.csv", "80e-6", "none");
     let b = write("b.csv", "-60e-6", "none");
     let c = write("c.csv", "0", "step:1e-4");

@@ -534,6 +534,50 @@ fn best_of(f: &Objective<'_>, starts: &[Vec<f64>]) -> Result<(Polished, Covarian
     }
 }
 
+/// The joint optimum: the first record that fits alone gives the start; the others are
+/// fitted alone (more starts) only when the joint fit from it leaves a record
+/// unexplained. Returns the optimum, its covariance and the records' own fits.
+fn search(
+    records: &[Record],
+    options: &JointOptions,
+    setup: &Setup,
+    joint: &Joint<'_>,
+) -> Result<(Polished, Covariance, Singles), FitError> {
+    let f = |p: &[f64]| joint.residuals(p);
+    let mut singles = Singles::new(records.len());
+    singles.fit(records, &setup.windows, options, true)?;
+    let mut tried = Vec::new();
+    let mut found = None;
+    loop {
+        let starts: Vec<Vec<f64>> = (setup.starts(records, &singles.all()).into_iter())
+            .filter(|s| !tried.contains(s))
+            .collect();
+        if !starts.is_empty() {
+            let (best, cov) = best_of(&f, &starts)?;
+            tried.extend(starts);
+            if found
+                .as_ref()
+                .is_none_or(|(b, _): &(Polished, Covariance)| best.cost() < b.cost())
+            {
+                found = Some((best, cov));
+            }
+        }
+        let explained = found
+            .as_ref()
+            .is_some_and(|(best, _)| setup.explains(joint, &best.p));
+        if explained || !singles.fit(records, &setup.windows, options, false)? {
+            break;
+        }
+    }
+    let (best, cov) = found.ok_or_else(|| {
+        FitError::NoFit(format!(
+            "no fitted record could be fitted alone, so the joint fit has no start: {}",
+            singles.notes.join("; ")
+        ))
+    })?;
+    Ok((best, cov, singles))
+}
+
 /// Fits several records of one servo together (see the [module documentation](self)).
 ///
 /// ```
@@ -557,41 +601,9 @@ fn best_of(f: &Objective<'_>, starts: &[Vec<f64>]) -> Result<(Polished, Covarian
 /// ```
 pub fn fit_records(records: &[Record], options: &JointOptions) -> Result<JointFit, FitError> {
     let setup = Setup::new(records, options)?;
-    // The first record that fits alone gives the start; the others are fitted alone only
-    // when the joint fit from it leaves a record unexplained.
-    let mut singles = Singles::new(records.len());
-    singles.fit(records, &setup.windows, options, true)?;
     let joint = setup.joint();
     let f = |p: &[f64]| joint.residuals(p);
-    let mut tried = Vec::new();
-    let mut found = None;
-    loop {
-        let starts: Vec<Vec<f64>> = (setup.starts(records, &singles.all()).into_iter())
-            .filter(|s| !tried.contains(s))
-            .collect();
-        if !starts.is_empty() {
-            let (best, cov) = best_of(&f, &starts)?;
-            tried.extend(starts);
-            if found
-                .as_ref()
-                .is_none_or(|(b, _): &(Polished, Covariance)| best.cost() < b.cost())
-            {
-                found = Some((best, cov));
-            }
-        }
-        let explained = found
-            .as_ref()
-            .is_some_and(|(best, _)| setup.explains(&joint, &best.p));
-        if explained || !singles.fit(records, &setup.windows, options, false)? {
-            break;
-        }
-    }
-    let (best, cov) = found.ok_or_else(|| {
-        FitError::NoFit(format!(
-            "no fitted record could be fitted alone, so the joint fit has no start: {}",
-            singles.notes.join("; ")
-        ))
-    })?;
+    let (best, cov, singles) = search(records, options, &setup, &joint)?;
     let mut notes = singles.notes.clone();
     let mut evaluations = singles.runs;
     let keys = setup.shared_keys();

@@ -194,9 +194,10 @@ fn commands(c: &mut Criterion) {
 /// Identification: a fit to 1,500 noisy samples (30 ms, σ = 0.3 µm) for each parameter
 /// set, from the record alone (screening, polishing, deviations).
 fn identification(c: &mut Criterion) {
+    use hydroservo::sim::InitialBacklash;
     use hydroservo::sim::PhysicalParams;
     use hydroservo::sim::fit::{
-        FitModel, FitOptions, JointOptions, Measured, Record, fit, fit_records,
+        FitModel, FitOptions, JointOptions, Kind, Measured, Record, design, fit, fit_records,
     };
     let record = |scenario: &Scenario, duration: f64| {
         let n = 1500;
@@ -267,6 +268,26 @@ fn identification(c: &mut Criterion) {
     });
     g.bench_function("one record with the profiles of h and v", |b| {
         b.iter(|| fit_records(black_box(&records[..1]), &profiled).unwrap());
+    });
+    // The design curve over 20 releases from x0 = 20 to 200 µm after the first record.
+    let one = fit_records(&records[..1], &JointOptions::default()).unwrap();
+    let values: Vec<f64> = (0..20).map(|i| 20e-6 + 9e-6 * f64::from(i)).collect();
+    let candidates: Vec<_> = values
+        .iter()
+        .copied()
+        .zip(Kind::Release.candidates(&values, 0.0))
+        .collect();
+    let model = FitModel::ThirdByAir(PhysicalParams::default());
+    g.bench_function("design curve over 20 candidate releases", |b| {
+        b.iter(|| {
+            design(
+                black_box(&one),
+                model,
+                InitialBacklash::FromBelow,
+                &candidates,
+            )
+            .unwrap()
+        });
     });
     g.finish();
 }

@@ -424,6 +424,64 @@ fn fit_of_several_records() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `design` prints the predicted σ of h and v for each candidate after the records'
+/// fit, the best for h marked and the smallest predicted σ_h; its JSON has now, predicted
+/// (per candidate run, at, sigma per key) and best; a bad range is named.
+#[test]
+fn design_ranks_the_candidate_runs() {
+    let dir = std::env::temp_dir().join(format!("hydroservo-cli-design-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = noisy_run(&dir, "a.csv", "60e-6", "none");
+    let v = json(&[
+        "design",
+        "--data",
+        &a,
+        "--range",
+        "20e-6:200e-6",
+        "--points",
+        "7",
+        "--json",
+    ]);
+    let predicted = v["predicted"].as_array().unwrap();
+    assert_eq!(predicted.len(), 7, "{v}");
+    let best = v["best"].as_u64().unwrap() as usize;
+    let sigma_h = |p: &serde_json::Value| p["sigma"]["h"].as_f64().unwrap();
+    for p in predicted {
+        assert!(sigma_h(p) >= sigma_h(&predicted[best]), "{v}");
+        assert!(
+            sigma_h(p) <= v["now"]["h"].as_f64().unwrap() * (1.0 + 1e-9),
+            "a run adds information"
+        );
+    }
+    assert!((predicted[0]["at"].as_f64().unwrap() - 20e-6).abs() < 1e-15);
+    let text = String::from_utf8(
+        cli(&[
+            "design",
+            "--data",
+            &a,
+            "--kind",
+            "sine",
+            "--range",
+            "20:400",
+            "--points",
+            "3",
+            "--amplitude",
+            "5e-5",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert!(
+        text.contains("sine 5.00e-5 m at 20.0000 Hz") && text.contains("← best for h"),
+        "{text}"
+    );
+    let err = fails(&["design", "--data", &a, "--range", "20e-6"]);
+    assert!(err.contains("--range 20e-6: expected LO:HI"), "{err}");
+    let err = fails(&["design", "--data", &a, "--kind", "sine", "--range", "0:10"]);
+    assert!(err.contains("above 0 Hz"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// Contract: `bode --json` has one row per frequency, log-spaced from --from to --to, with
 /// the documented keys; without play the simulated gain and phase are the linear loop's
 /// (the closed loop K/(s(Ts+1)) + K worked here by hand) and the describing function's

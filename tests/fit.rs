@@ -972,3 +972,106 @@ fn bad_joint_requests_are_named() {
         .to_string();
     assert!(err.contains("neg.csv") && err.contains("from"), "{err}");
 }
+
+/// The design's predicted σ of h and v after a candidate run agree (within a factor 1.5)
+/// with the σ the joint fit reports once that run is made and fitted with the record; the
+/// design's best candidate is the one with the smallest predicted σ_h.
+#[test]
+fn the_design_predicts_the_deviations_of_the_next_run() {
+    use hydroservo::sim::InitialBacklash;
+    use hydroservo::sim::fit::{Kind, design};
+    let (v, h) = (0.012, 20e-6);
+    let make = |x0: f64, seed: u64| {
+        record(
+            &Scenario::new(third(v), h, x0),
+            Method::Exact,
+            0.02,
+            1000,
+            0.3e-6,
+            seed,
+        )
+    };
+    let a = Record::new("a", make(60e-6, 11));
+    let options = JointOptions::default();
+    let now = fit_records(std::slice::from_ref(&a), &options).expect("fits");
+    let values = [30e-6, 90e-6, 150e-6, -120e-6];
+    let candidates: Vec<(f64, hydroservo::sim::fit::Candidate)> = values
+        .iter()
+        .copied()
+        .zip(Kind::Release.candidates(&values, 0.0))
+        .collect();
+    let d = design(
+        &now,
+        options.fit.model,
+        InitialBacklash::FromBelow,
+        &candidates,
+    )
+    .expect("designs");
+    let best = d.best.expect("a best candidate");
+    for (i, p) in d.predicted.iter().enumerate() {
+        let next = Record::new("next", make(p.at, 12 + i as u64));
+        let after = fit_records(&[a.clone(), next], &options).expect("fits");
+        for key in [Key::H, Key::V] {
+            let predicted = p.sigma_of(key).expect("predicted");
+            let reported = shared(&after, key).std.expect("determined");
+            println!(
+                "x0 = {:.0} µm: σ_{} predicted {predicted:.3e}, reported {reported:.3e}",
+                p.at * 1e6,
+                key.name()
+            );
+            let ratio = predicted / reported;
+            assert!((0.67..1.5).contains(&ratio), "{}: {ratio}", key.name());
+        }
+        assert!(p.sigma_of(Key::H).unwrap() >= d.predicted[best].sigma_of(Key::H).unwrap());
+    }
+}
+
+/// A short record that never closes the play leaves h undetermined now; the design says
+/// that a second release from another x0 determines it, and the fit of the two agrees
+/// with the predicted σ_h within a factor 1.5.
+#[test]
+fn the_design_shows_which_run_determines_h() {
+    use hydroservo::sim::InitialBacklash;
+    use hydroservo::sim::fit::{Kind, design};
+    let plant = Plant::third(1000.0, 5e-4, 0.3).expect("plant");
+    let h = 50e-6;
+    let make = |x0: f64, seed: u64| {
+        record(
+            &Scenario::new(plant, h, x0),
+            Method::Exact,
+            1.2e-3,
+            200,
+            0.02e-6,
+            seed,
+        )
+    };
+    let options = JointOptions {
+        fit: FitOptions {
+            model: FitModel::ThirdByHand,
+            ..FitOptions::default()
+        },
+        ..JointOptions::default()
+    };
+    let a = Record::new("a", make(80e-6, 1));
+    let now = fit_records(std::slice::from_ref(&a), &options).expect("fits");
+    let d = design(
+        &now,
+        options.fit.model,
+        InitialBacklash::FromBelow,
+        &[(110e-6, Kind::Release.candidates(&[110e-6], 0.0)[0])],
+    )
+    .expect("designs");
+    println!("now {:?}", d.now);
+    assert!(
+        d.now.iter().any(|(k, s)| *k == Key::H && s.is_none()),
+        "{:?}",
+        d.now
+    );
+    let predicted = d.predicted[0]
+        .sigma_of(Key::H)
+        .expect("h determined after the run");
+    let after = fit_records(&[a, Record::new("b", make(110e-6, 2))], &options).expect("fits");
+    let reported = shared(&after, Key::H).std.expect("determined");
+    println!("σ_h predicted {predicted:.3e}, reported {reported:.3e}");
+    assert!((0.67..1.5).contains(&(predicted / reported)));
+}

@@ -61,6 +61,12 @@ pub(super) enum Verb {
     /// are). The release is the file's first sample, from rest.
     #[command(allow_negative_numbers = true)]
     Fit(FitArgs),
+    /// Experiment design: the records fitted as `fit` fits them, then for each candidate
+    /// next run (releases from x0 over --range, steps of a size over it, or sines of
+    /// --amplitude at frequencies over it) the one-sigma deviations of h and v (or K, T,
+    /// ζ) predicted after it from the Fisher information; the best for h is marked.
+    #[command(allow_negative_numbers = true)]
+    Design(DesignArgs),
     /// The closed loop's frequency response to a sine command of one amplitude: per
     /// frequency the simulated fundamental's gain and phase (a run from x0 at rest to a
     /// periodic steady state), the linear loop's (h = 0) and every describing-function
@@ -100,6 +106,32 @@ pub(super) struct FitArgs {
     pub phys: PhysArgs,
     #[arg(long)]
     pub json: bool,
+}
+
+// `design`.
+#[derive(Args)]
+pub(super) struct DesignArgs {
+    #[command(flatten)]
+    pub fit: FitArgs,
+    /// The candidate runs.
+    #[arg(long, value_enum, default_value_t = KindArg::Release)]
+    pub kind: KindArg,
+    /// LO:HI: x0 (m) of a release, the size (m) of a step, the frequency (Hz) of a sine.
+    #[arg(long, allow_hyphen_values = true)]
+    pub range: String,
+    /// Candidates over the range (linear; geometric for frequencies), 1–200.
+    #[arg(long, default_value_t = 20)]
+    pub points: usize,
+    /// A sine's amplitude (m).
+    #[arg(long)]
+    pub amplitude: Option<f64>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(super) enum KindArg {
+    Release,
+    Step,
+    Sine,
 }
 
 /// `fit`'s flags of a joint fit: with any of them (or a second --data) the records are

@@ -166,6 +166,33 @@ fn finished<R>(mut job: Sweep<R>) -> Result<Sweep<R>, CliError> {
     Ok(job)
 }
 
+/// A record read from its file.
+fn read(path: &std::path::Path) -> Result<crate::sim::fit::Measured, CliError> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
+    crate::sim::fit::Measured::from_bytes(&bytes)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
+}
+
+/// The fit's options from `fit`'s flags.
+fn fit_options(a: &super::args::FitArgs) -> Result<crate::sim::fit::FitOptions, CliError> {
+    use crate::sim::fit::{FitModel, FitOptions};
+    let model = match (a.order, a.by_hand) {
+        (2, _) => FitModel::SecondByHand,
+        (3, true) => FitModel::ThirdByHand,
+        (3, false) => FitModel::ThirdByAir(a.phys.params()?),
+        (n, _) => {
+            return Err(CliError::Input(format!("--order {n}: expected 2 or 3")));
+        }
+    };
+    Ok(FitOptions {
+        model,
+        initial_backlash: a.initial.into(),
+        polished: a.starts,
+        ..FitOptions::default()
+    })
+}
+
 /// What `fit` made: one record fitted alone (the original output), or records together.
 pub(super) enum Fitted {
     One(crate::sim::fit::Fit),
@@ -175,33 +202,24 @@ pub(super) enum Fitted {
 /// `fit`: the measured responses read from their files and fitted, alone when there is
 /// one and no flag of the joint fit, together otherwise.
 pub(super) fn fit(a: &super::args::FitArgs) -> Result<Fitted, CliError> {
-    use crate::sim::fit::{
-        self, FitModel, FitOptions, FitWindow, JointOptions, Measured, Record, Role,
-    };
-    let read = |path: &std::path::Path| -> Result<Measured, CliError> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
-        Measured::from_bytes(&bytes)
-            .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
-    };
-    let model = match (a.order, a.by_hand) {
-        (2, _) => FitModel::SecondByHand,
-        (3, true) => FitModel::ThirdByHand,
-        (3, false) => FitModel::ThirdByAir(a.phys.params()?),
-        (n, _) => {
-            return Err(CliError::Input(format!("--order {n}: expected 2 or 3")));
-        }
-    };
-    let options = FitOptions {
-        model,
-        initial_backlash: a.initial.into(),
-        polished: a.starts,
-        ..FitOptions::default()
-    };
+    use crate::sim::fit;
+    let options = fit_options(a)?;
     let j = &a.joint;
     if a.data.len() == 1 && !j.any() {
         return Ok(Fitted::One(fit::fit(&read(&a.data[0])?, &options)?));
     }
+    let (records, joint) = records_of(a, options)?;
+    Ok(Fitted::Joint(fit::fit_records(&records, &joint)?))
+}
+
+/// The records `fit`'s flags name (fitted, then validation), with their commands and
+/// window, and the joint fit's options.
+fn records_of(
+    a: &super::args::FitArgs,
+    options: crate::sim::fit::FitOptions,
+) -> Result<(Vec<crate::sim::fit::Record>, crate::sim::fit::JointOptions), CliError> {
+    use crate::sim::fit::{FitWindow, JointOptions, Record, Role};
+    let j = &a.joint;
     let paths: Vec<(&std::path::PathBuf, Role)> = a
         .data
         .iter()
@@ -249,7 +267,65 @@ pub(super) fn fit(a: &super::args::FitArgs) -> Result<Fitted, CliError> {
         offset: j.offset,
         profile: j.profile,
     };
-    Ok(Fitted::Joint(fit::fit_records(&records, &joint)?))
+    Ok((records, joint))
+}
+
+/// `design`: the records fitted together, then the predicted deviations after each
+/// candidate run.
+pub(super) fn design(a: &super::args::DesignArgs) -> Result<crate::sim::fit::Design, CliError> {
+    use crate::sim::fit::{Kind, design, fit_records};
+    if !(1..=200).contains(&a.points) {
+        return Err(CliError::Input(format!(
+            "--points {}: expected 1 to 200 candidates",
+            a.points
+        )));
+    }
+    let (lo, hi) = a
+        .range
+        .split_once(':')
+        .and_then(|(l, h)| Some((l.trim().parse::<f64>().ok()?, h.trim().parse::<f64>().ok()?)))
+        .filter(|(l, h)| l.is_finite() && h.is_finite())
+        .ok_or_else(|| {
+            CliError::Input(format!("--range {}: expected LO:HI, two numbers", a.range))
+        })?;
+    let kind = match a.kind {
+        super::args::KindArg::Release => Kind::Release,
+        super::args::KindArg::Step => Kind::Step,
+        super::args::KindArg::Sine => Kind::Sine,
+    };
+    if kind == Kind::Sine && !(lo > 0.0 && hi > 0.0) {
+        return Err(CliError::Input(format!(
+            "--range {}: sine frequencies must be above 0 Hz",
+            a.range
+        )));
+    }
+    let n = a.points;
+    let values: Vec<f64> = (0..n)
+        .map(|i| {
+            let w = if n == 1 {
+                0.0
+            } else {
+                i as f64 / (n - 1) as f64
+            };
+            if kind == Kind::Sine {
+                lo * (hi / lo).powf(w)
+            } else {
+                lo + w * (hi - lo)
+            }
+        })
+        .collect();
+    let amplitude = a.amplitude.unwrap_or(1e-4);
+    let candidates = kind.candidates(&values, amplitude);
+    for c in &candidates {
+        c.command
+            .validated()
+            .map_err(|e| CliError::Input(format!("--range {}: {e}", a.range)))?;
+    }
+    let options = fit_options(&a.fit)?;
+    let (records, joint) = records_of(&a.fit, options)?;
+    let f = fit_records(&records, &joint)?;
+    let pairs: Vec<_> = values.into_iter().zip(candidates).collect();
+    Ok(design(&f, options.model, options.initial_backlash, &pairs)?)
 }
 
 /// `bode`: the frequency response at one amplitude, one row per frequency.

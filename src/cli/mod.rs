@@ -111,6 +111,7 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
             commands::Fitted::One(fit) => output::fit(&fit, a.json).into(),
             commands::Fitted::Joint(fit) => output::joint_fit(&fit, a.json).into(),
         },
+        Verb::Design(a) => output::design(&commands::design(a)?, a.fit.json).into(),
         Verb::Bode(a) => output::bode(&commands::bode(a)?, a.json).into(),
         Verb::Speed(a) => output::speed(&commands::speed(a)?, a.json).into(),
     })

@@ -558,6 +558,88 @@ fn joint_fit_text(f: &crate::sim::fit::JointFit) -> String {
     out
 }
 
+/// `design`: per candidate the value it is placed at and the predicted σ of each shared
+/// parameter, the best for h marked; as JSON the design itself (now, predicted with
+/// candidate, at and sigma per key, best, noise, duration, interval), SI units.
+pub(super) fn design(d: &crate::sim::fit::Design, json: bool) -> String {
+    let label = |c: crate::sim::fit::Candidate| match c.command {
+        crate::sim::Command::Step { amplitude } => format!("step of {amplitude:.3e} m"),
+        crate::sim::Command::Sine {
+            amplitude,
+            frequency,
+        } => {
+            format!("sine {amplitude:.2e} m at {frequency:.4} Hz")
+        }
+        cmd => format!(
+            "release x0 = {:.3e} m{}",
+            c.x0,
+            if cmd.varies() { " with a command" } else { "" }
+        ),
+    };
+    let by_key =
+        |s: &[(crate::sim::fit::Key, Option<f64>)]| -> serde_json::Map<String, serde_json::Value> {
+            s.iter()
+                .map(|(k, v)| (k.name().to_owned(), json!(v)))
+                .collect()
+        };
+    if json {
+        let predicted: Vec<serde_json::Value> = (d.predicted.iter())
+            .map(|p| {
+                json!({
+                    "run": label(p.candidate),
+                    "x0": p.candidate.x0,
+                    "command": p.candidate.command.spec(),
+                    "at": p.at,
+                    "sigma": by_key(&p.sigma),
+                })
+            })
+            .collect();
+        return pretty(&json!({
+            "now": by_key(&d.now),
+            "predicted": predicted,
+            "best": d.best,
+            "noise": d.noise,
+            "duration": d.duration,
+            "interval": d.interval,
+        }));
+    }
+    let keys: Vec<&str> = d.now.iter().map(|(k, _)| k.name()).collect();
+    let cell = |s: Option<f64>| s.map_or("undetermined".to_owned(), |s| format!("{s:.3e}"));
+    let mut out = String::new();
+    writeln!(
+        out,
+        "candidate runs of {:.4e} s every {:.3e} s with noise {:.2e} m",
+        d.duration, d.interval, d.noise
+    )
+    .ok();
+    let header: Vec<String> = keys
+        .iter()
+        .map(|k| format!("{:>13}", format!("σ_{k}")))
+        .collect();
+    writeln!(out, "{:<32} {}", "run", header.join(" ")).ok();
+    let now: Vec<String> = d
+        .now
+        .iter()
+        .map(|(_, s)| format!("{:>13}", cell(*s)))
+        .collect();
+    writeln!(out, "{:<32} {}", "now (the records alone)", now.join(" ")).ok();
+    for (i, p) in d.predicted.iter().enumerate() {
+        let run = label(p.candidate);
+        let cells: Vec<String> = p
+            .sigma
+            .iter()
+            .map(|(_, s)| format!("{:>13}", cell(*s)))
+            .collect();
+        let mark = if d.best == Some(i) {
+            "  ← best for h"
+        } else {
+            ""
+        };
+        writeln!(out, "{run:<32} {}{mark}", cells.join(" ")).ok();
+    }
+    out
+}
+
 /// `speed`: a line per case (median time, runs, and the rate where counted), or JSON.
 pub(super) fn speed(figures: &[crate::sim::speed::Figure], json: bool) -> String {
     if json {

@@ -100,6 +100,8 @@ pub struct RecordFit {
     pub offset: Option<Estimate>,
     /// The window's samples: first and one past the last.
     pub samples: (usize, usize),
+    /// The window's times, from the record's first sample (s).
+    pub times: Vec<f64>,
     /// Residual RMS over the window (m).
     pub rms: f64,
     /// The noise the record shows (m).
@@ -126,6 +128,10 @@ pub struct JointFit {
     pub names: Vec<String>,
     /// The correlation matrix of the fitted coordinates.
     pub correlation: Vec<Vec<f64>>,
+    /// The Fisher information of the shared parameters (SI, in the order of `shared`),
+    /// the records' own x0 and offsets marginalised: what the records say of the plant,
+    /// in every direction, determined or not (the experiment design adds a run's to it).
+    pub information: Vec<Vec<f64>>,
     /// The shared parameters' profiles, when asked.
     pub profiles: Vec<Profile>,
     /// Residual RMS over the fitted records' windows (m).
@@ -674,6 +680,7 @@ pub fn fit_records(records: &[Record], options: &JointOptions) -> Result<JointFi
         records: out,
         names,
         correlation: cov.correlation(),
+        information: shared_information(&setup.layout, keys, p, &cov),
         profiles,
         rms: rms(&fitted_residuals),
         validation_rms: (!validation.is_empty()).then(|| rms(&validation)),
@@ -734,6 +741,7 @@ fn record_fit(
         x0,
         offset,
         samples: (from, to),
+        times: prep.times.t[from..to].to_vec(),
         rms: rms(&residuals),
         noise: prep.noise,
         fitted,
@@ -805,4 +813,34 @@ fn record_notes(rec: &Record, prep: &Prepared, one: &RecordFit) -> Vec<String> {
         ));
     }
     notes
+}
+
+/// The information of the shared coordinates with the others marginalised (the Schur
+/// complement, over the others' determined directions), in SI units.
+fn shared_information(layout: &Layout, keys: &[Key], p: &[f64], cov: &Covariance) -> Vec<Vec<f64>> {
+    let ns = keys.len();
+    let n = cov.info.nrows();
+    let ss = cov.info.view((0, 0), (ns, ns)).into_owned();
+    let marginal = if n > ns {
+        let sr = cov.info.view((0, ns), (ns, n - ns)).into_owned();
+        let rr = cov.info.view((ns, ns), (n - ns, n - ns)).into_owned();
+        let tol = 1e-12 * rr.norm();
+        match rr.pseudo_inverse(tol) {
+            Ok(rr_inv) => &ss - &sr * rr_inv * sr.transpose(),
+            Err(_) => ss,
+        }
+    } else {
+        ss
+    };
+    (0..ns)
+        .map(|i| {
+            (0..ns)
+                .map(|j| {
+                    let di = layout.derivative(keys[i], p[i]);
+                    let dj = layout.derivative(keys[j], p[j]);
+                    marginal[(i, j)] / (di * dj)
+                })
+                .collect()
+        })
+        .collect()
 }

@@ -58,6 +58,8 @@ pub(super) struct Covariance {
     pub null_of: Vec<bool>,
     /// The residual variance σ² (cost over the degrees of freedom).
     pub s2: f64,
+    /// The information JᵀJ / σ² of the coordinates (every direction, determined or not).
+    pub info: DMatrix<f64>,
     /// Runs of the objective made.
     pub runs: usize,
 }
@@ -163,6 +165,7 @@ pub(super) fn covariance(f: &Objective<'_>, p: &[f64], r: &DVector<f64>) -> Cova
             break;
         }
     }
+    let info = jac.transpose() * &jac / s2.max(f64::MIN_POSITIVE);
     let svd = jac.svd(false, true);
     let smax = svd.singular_values.max();
     let vt = svd.v_t.unwrap_or_else(|| DMatrix::identity(n, n));
@@ -188,6 +191,7 @@ pub(super) fn covariance(f: &Objective<'_>, p: &[f64], r: &DVector<f64>) -> Cova
         cov,
         null_of,
         s2,
+        info,
         runs,
     }
 }

@@ -36,6 +36,7 @@
 //! [`fit`] runs them to the end.
 
 mod data;
+mod design;
 mod joint;
 mod judge;
 mod lm;
@@ -45,6 +46,7 @@ mod solve;
 pub mod start;
 
 pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
+pub use design::{Candidate, Design, Kind, Predicted, design};
 pub use joint::{FitWindow, JointFit, JointOptions, Record, RecordFit, Role, fit_records};
 pub use profile::{LEVEL_68, LEVEL_95, Profile};
 pub use solve::{Fitter, Progress, fit};

@@ -35,8 +35,12 @@ fn noisy(settings: Settings) -> Vec<u8> {
 }
 
 fn app(wgpu: bool) -> Harness<'static, App> {
+    app_of_height(wgpu, 800.0)
+}
+
+fn app_of_height(wgpu: bool, height: f32) -> Harness<'static, App> {
     let b = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
+        .with_size(egui::vec2(1280.0, height))
         .with_step_dt(1.0 / 60.0)
         .with_theme(egui::Theme::Light);
     let b = if wgpu { b.wgpu() } else { b };
@@ -189,4 +193,114 @@ fn a_second_order_fit_loads_k_and_t_by_hand() {
             "{name}: {got} against {want}"
         );
     }
+}
+
+/// Contract (issue 26): the lab fits several records together. Records opened while "Add
+/// files to the records" is on join the first; one is set to validation; with profile
+/// intervals on, Fit ends with the joint fit: the shared estimates with their 68 % and 95 %
+/// profile intervals (the truth inside the 95 % one), each record's x0 and residual, the
+/// correlation. "Design the next run" draws the predicted σ_h over x0, and "Run this next"
+/// loads the fitted plant released from the best x0 into the controls.
+#[test]
+fn the_lab_fits_several_records_and_designs_the_next_run() {
+    use hydroservo::sim::fit::{Key, Role};
+    let truth = Settings {
+        v: 0.014,
+        h: 12e-6,
+        x0: 75e-6,
+        duration: 0.03,
+        ..Settings::default()
+    };
+    // Tall enough for the whole lab, which a window of 800 points scrolls to.
+    let mut h = app_of_height(true, 2600.0);
+    let session = h.state_mut().session_mut();
+    session.load_record("a.csv", &noisy(truth)).expect("reads");
+    session.view_mut().analysis_mut().fit.lab.adding = true;
+    session
+        .load_record(
+            "b.csv",
+            &noisy(Settings {
+                x0: -60e-6,
+                ..truth
+            }),
+        )
+        .expect("reads");
+    session
+        .load_record("c.csv", &noisy(Settings { x0: 40e-6, ..truth }))
+        .expect("reads");
+    let fit = &mut session.view_mut().analysis_mut().fit;
+    assert_eq!(fit.extras.len(), 2);
+    fit.extras[1].role = Role::Validation;
+    fit.lab.profile = true;
+    h.step();
+    h.get_by_label_contains("+ b.csv: ");
+    fit_to_the_end(&mut h);
+    let mut frames = 0;
+    while h.state().session().view().analysis().fit.running() {
+        h.step();
+        frames += 1;
+        assert!(frames < 60, "the joint fit did not end");
+    }
+    h.state_mut()
+        .session_mut()
+        .bench_mut()
+        .run_mut()
+        .run_to_end();
+    for _ in 0..3 {
+        h.step();
+    }
+    h.get_by_label_contains("All 3 records together");
+    h.get_by_label("68 % profile");
+    h.get_by_label("validation");
+    h.get_by_label("Correlation of the estimates");
+    let joint = h
+        .state()
+        .session()
+        .view()
+        .analysis()
+        .fit
+        .joint()
+        .expect("a joint fit")
+        .clone()
+        .expect("fitted");
+    let p = joint
+        .profiles
+        .iter()
+        .find(|p| p.key == Key::H)
+        .expect("h profiled");
+    let (lo, hi) = (p.lo95.expect("below"), p.hi95.expect("above"));
+    println!(
+        "h 95 % [{lo:.6e}, {hi:.6e}], validation RMS {:?}",
+        joint.validation_rms
+    );
+    for r in &joint.records {
+        println!(
+            "{} {:?} x0 {:.5e} rms {:.3e} noise {:.3e}",
+            r.name, r.role, r.x0.value, r.rms, r.noise
+        );
+    }
+    println!(
+        "{:?} {:?} {:?}",
+        joint.shared,
+        joint.notes,
+        joint.profiles.iter().map(|p| &p.notes).collect::<Vec<_>>()
+    );
+    assert!(lo <= truth.h && truth.h <= hi, "[{lo}, {hi}]");
+    assert!(joint.validation_rms.expect("validated") < 0.3e-6);
+
+    h.get_by_label("Design the next run").click_accesskit();
+    h.step();
+    h.step();
+    let best = {
+        let fit = &h.state().session().view().analysis().fit;
+        let d = fit.design().expect("designed").as_ref().expect("a design");
+        d.predicted[d.best.expect("a best run")].at
+    };
+    h.get_by_label_contains("Best next run for h");
+    h.snapshot("fit_lab_tall");
+    h.get_by_label("Run this next").click_accesskit();
+    h.step();
+    let s = *h.state().session().bench().settings();
+    assert_eq!(s.x0, best);
+    assert_eq!(s.h, joint.scenario.backlash);
 }

@@ -5,7 +5,10 @@
 use super::file::{ReadError, RecordError};
 use super::progressive::Budget;
 use super::settings::{Settings, limits};
-use crate::sim::fit::{Fit, FitError, FitModel, FitOptions, Fitter, Measured, Progress};
+use crate::sim::fit::{
+    Candidate, Design, Fit, FitError, FitModel, FitOptions, FitWindow, Fitter, JointFit,
+    JointOptions, Kind, Measured, Progress, Record, Role, design, fit_records_from,
+};
 use crate::sim::{Order, SimError};
 
 /// Which parameters the view fits.
@@ -40,6 +43,34 @@ pub struct Loaded {
     pub data: Measured,
 }
 
+/// A further record of the identification lab, fitted with the first or predicted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Extra {
+    /// The record.
+    pub loaded: Loaded,
+    /// Fitted with the first, or validation.
+    pub role: Role,
+}
+
+/// What the identification lab is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LabOptions {
+    /// Files opened add to the records instead of replacing them.
+    pub adding: bool,
+    /// The part of each record compared (s from its first sample).
+    pub window: FitWindow,
+    /// Fit a sensor offset per record.
+    pub offset: bool,
+    /// Profile-likelihood intervals of the shared parameters.
+    pub profile: bool,
+}
+
+/// At most this many records in the lab (the first and the further ones).
+pub const MAX_RECORDS: usize = 8;
+
+/// Candidate releases on the design curve.
+pub const DESIGN_CANDIDATES: usize = 20;
+
 /// The Fit to data view.
 #[derive(Default)]
 pub struct FitView {
@@ -57,6 +88,18 @@ pub struct FitView {
     longest_step: f64,
     /// The time the last fit's preparation took (s).
     preparing: f64,
+    /// Further records (the lab): files opened while `adding` is on.
+    pub extras: Vec<Extra>,
+    /// What the lab is asked for.
+    pub lab: LabOptions,
+    /// What was said of the last file added (the lab is full).
+    notice: Option<String>,
+    /// The options of the last fit.
+    options: Option<FitOptions>,
+    /// The joint fit is to follow the first record's own fit.
+    joint_pending: bool,
+    joint: Option<Result<JointFit, FitError>>,
+    design: Option<Result<Design, FitError>>,
 }
 
 impl FitView {
@@ -66,10 +109,28 @@ impl FitView {
         match Measured::from_bytes(bytes) {
             Ok(data) => {
                 let n = data.len();
-                self.loaded = Some(Loaded {
+                let loaded = Loaded {
                     name: name.to_owned(),
                     data,
-                });
+                };
+                self.notice = None;
+                if self.lab.adding && self.loaded.is_some() {
+                    if 1 + self.extras.len() >= MAX_RECORDS {
+                        self.notice = Some(format!(
+                            "{name} was not added: the lab holds {MAX_RECORDS} records; remove one first"
+                        ));
+                        return Ok(n);
+                    }
+                    self.extras.push(Extra {
+                        loaded,
+                        role: Role::Fitted,
+                    });
+                } else {
+                    self.loaded = Some(loaded);
+                    self.extras.clear();
+                }
+                self.joint = None;
+                self.design = None;
                 self.refused = None;
                 self.job = None;
                 self.result = None;
@@ -81,6 +142,87 @@ impl FitView {
                 Err(e)
             }
         }
+    }
+
+    /// What was said of the last file added, if it was not.
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_deref()
+    }
+
+    /// Removes further record i; the lab's results go (they were of the records before).
+    pub fn remove(&mut self, i: usize) {
+        if i < self.extras.len() {
+            self.extras.remove(i);
+            self.joint = None;
+            self.design = None;
+        }
+    }
+
+    /// Whether the fit is the lab's: several records, a window, offsets or profiles.
+    pub fn wants_joint(&self) -> bool {
+        let l = &self.lab;
+        !self.extras.is_empty() || l.window != FitWindow::default() || l.offset || l.profile
+    }
+
+    /// The lab's records: the first (fitted) and the further ones, each with the window.
+    pub fn records(&self) -> Vec<Record> {
+        let first = self.loaded.iter().map(|l| (l, Role::Fitted));
+        let more = self.extras.iter().map(|e| (&e.loaded, e.role));
+        first
+            .chain(more)
+            .map(|(l, role)| Record {
+                name: l.name.clone(),
+                data: l.data.clone(),
+                role,
+                window: self.lab.window,
+                command: crate::sim::Command::None,
+            })
+            .collect()
+    }
+
+    /// The lab's joint fit, once made.
+    pub fn joint(&self) -> Option<&Result<JointFit, FitError>> {
+        self.joint.as_ref()
+    }
+
+    /// The design curve, once made.
+    pub fn design(&self) -> Option<&Result<Design, FitError>> {
+        self.design.as_ref()
+    }
+
+    /// Makes the design curve after the joint fit: the σ of the shared parameters after
+    /// one more release, for [`DESIGN_CANDIDATES`] x0 from a fifth to 2.5 times the
+    /// largest |x0| of the records (the first's sign).
+    pub fn make_design(&mut self) {
+        let (Some(Ok(f)), Some(options)) = (&self.joint, self.options) else {
+            return;
+        };
+        let largest = (f.records.iter())
+            .map(|r| r.x0.value.abs())
+            .fold(0.0, f64::max)
+            .max(1e-9);
+        let sign = f.records.first().map_or(1.0, |r| r.x0.value.signum());
+        let n = DESIGN_CANDIDATES;
+        let values: Vec<f64> = (0..n)
+            .map(|i| sign * largest * (0.2 + 2.3 * i as f64 / (n - 1) as f64))
+            .collect();
+        let candidates: Vec<(f64, Candidate)> = (values.iter().copied())
+            .zip(Kind::Release.candidates(&values, 0.0))
+            .collect();
+        self.design = Some(design(
+            f,
+            options.model,
+            options.initial_backlash,
+            &candidates,
+        ));
+    }
+
+    /// The settings of the lab's fitted plant with x0 (the first record's when `None`):
+    /// for "run this next", the design's best release.
+    pub fn joint_settings(&self, x0: Option<f64>) -> Option<Result<Settings, SimError>> {
+        let f = self.joint.as_ref()?.as_ref().ok()?;
+        let x0 = x0.or_else(|| f.records.first().map(|r| r.x0.value))?;
+        Some(self.settings_of(&f.scenario, f.air_ratio, x0))
     }
 
     /// Says that the file `name` could not be read; what was loaded before stays.
@@ -122,6 +264,10 @@ impl FitView {
             ..FitOptions::default()
         };
         self.base = Some(*settings);
+        self.options = Some(options);
+        self.joint = None;
+        self.design = None;
+        self.joint_pending = self.wants_joint();
         self.progress = 0.0;
         self.longest_step = 0.0;
         let start = web_time::Instant::now();
@@ -146,9 +292,9 @@ impl FitView {
         }
     }
 
-    /// A fit is in progress.
+    /// A fit is in progress (the lab's joint fit included).
     pub fn running(&self) -> bool {
-        self.job.is_some()
+        self.job.is_some() || self.joint_pending
     }
 
     /// The fraction of the fit done (0–1).
@@ -159,6 +305,22 @@ impl FitView {
     /// Advances the fit by about the budget's time; whether there is more to do.
     pub fn advance(&mut self, budget: Budget) -> bool {
         let start = web_time::Instant::now();
+        if self.job.is_none() && self.joint_pending {
+            // The lab's joint fit: one step, from the first record's own fit.
+            self.joint_pending = false;
+            if let (Some(Ok(single)), Some(options)) = (&self.result, self.options) {
+                let joint = JointOptions {
+                    fit: options,
+                    offset: self.lab.offset,
+                    profile: self.lab.profile,
+                };
+                let mut singles = vec![None; 1 + self.extras.len()];
+                singles[0] = Some(single.clone());
+                self.joint = Some(fit_records_from(&self.records(), &joint, singles));
+                self.longest_step = self.longest_step.max(start.elapsed().as_secs_f64());
+            }
+            return false;
+        }
         loop {
             let Some(job) = &mut self.job else {
                 return false;
@@ -173,7 +335,7 @@ impl FitView {
             self.longest_step = self.longest_step.max(step.elapsed().as_secs_f64());
             self.progress = p.fraction();
             if p == Progress::Done {
-                return false;
+                return self.joint_pending;
             }
             if budget
                 .seconds
@@ -200,8 +362,19 @@ impl FitView {
     /// started from. Refused when a fitted value is outside what the controls accept.
     pub fn fitted_settings(&self) -> Option<Result<Settings, SimError>> {
         let fit = self.result.as_ref()?.as_ref().ok()?;
-        let base = self.base?;
-        let plant = fit.scenario.plant;
+        self.base?;
+        Some(self.settings_of(&fit.scenario, fit.air_ratio, fit.scenario.x0))
+    }
+
+    /// The settings of a fitted plant and h released from x0, as `fitted_settings` says.
+    fn settings_of(
+        &self,
+        scenario: &crate::sim::Scenario,
+        air_ratio: Option<f64>,
+        x0: f64,
+    ) -> Result<Settings, SimError> {
+        let base = self.base.unwrap_or_default();
+        let plant = scenario.plant;
         let duration = self
             .loaded
             .as_ref()
@@ -209,12 +382,12 @@ impl FitView {
             .clamp(limits::DURATION.0, limits::DURATION.1);
         let mut s = Settings {
             order: plant.order,
-            h: fit.scenario.backlash,
-            x0: fit.scenario.x0,
+            h: scenario.backlash,
+            x0,
             duration,
             ..base
         };
-        if let Some(v) = fit.air_ratio {
+        if let Some(v) = air_ratio {
             s.manual_plant = false;
             s.v = v;
         } else {
@@ -225,6 +398,6 @@ impl FitView {
                 s.zeta = plant.zeta;
             }
         }
-        Some(s.validated())
+        s.validated()
     }
 }

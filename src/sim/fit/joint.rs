@@ -417,15 +417,7 @@ impl Setup {
 
     /// The starts: each single fit's shared estimates with every record's own x0 (its
     /// single fit's, else its first sample), offsets 0.
-    fn starts(&self, records: &[Record], singles: &[Option<Fit>]) -> Vec<Vec<f64>> {
-        let own_x0: Vec<f64> = (self.fitted.iter())
-            .map(|&i| {
-                singles[i]
-                    .as_ref()
-                    .and_then(|s| s.estimate(Key::X0))
-                    .map_or(records[i].data.x[0], |e| e.value)
-            })
-            .collect();
+    fn starts(&self, singles: &[Option<Fit>]) -> Vec<Vec<f64>> {
         singles
             .iter()
             .flatten()
@@ -439,15 +431,63 @@ impl Setup {
                         self.layout.coordinate(k, v)
                     })
                     .collect();
-                for &x0 in &own_x0 {
-                    p.push(self.layout.coordinate(Key::X0, x0));
-                    if self.per > 1 {
-                        p.push(0.0);
+                let shared = p.clone();
+                for &i in &self.fitted {
+                    match singles[i].as_ref().and_then(|s| s.estimate(Key::X0)) {
+                        Some(e) => {
+                            p.push(self.layout.coordinate(Key::X0, e.value));
+                            if self.per > 1 {
+                                p.push(0.0);
+                            }
+                        }
+                        None => p.extend(self.own(i, &shared).0.p),
                     }
                 }
                 p
             })
             .collect()
+    }
+
+    /// Record i's own coordinates (x0, and its offset) with the shared ones held: a scan
+    /// of x0 over its first sample ± 4 of its noise, then Levenberg–Marquardt, then once
+    /// more with steps of the deviation's size (its cost is rough at the nanometre scale
+    /// where a late engagement grazes the play, and a tangent polish from the first
+    /// sample stops in a dimple). Returns the polish, its covariance and the runs.
+    fn own(&self, i: usize, shared: &[f64]) -> (Polished, Covariance, usize) {
+        let prep = &self.prepared[i];
+        let alone = Joint::new(&self.layout, vec![prep], Some(shared.to_vec()), self.per);
+        let g = |q: &[f64]| alone.residuals(q);
+        let first = self.layout.coordinate(Key::X0, prep.x[0]);
+        let spread = 4.0 * prep.noise / self.layout.scale;
+        let with = |c: f64| -> Vec<f64> {
+            let mut q = vec![c];
+            if self.per > 1 {
+                q.push(0.0);
+            }
+            q
+        };
+        let start = (-8..=8)
+            .map(|k| first + spread * f64::from(k) / 8.0)
+            .map(|c| {
+                let q = with(c);
+                (g(&q).norm_squared(), q)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map_or_else(|| with(first), |(_, q)| q);
+        let (best, cov) = best_of(&g, &[start]).unwrap_or_else(|_| {
+            let r = g(&with(first));
+            let cov = covariance(&g, &with(first), &r);
+            (
+                Polished {
+                    p: with(first),
+                    r,
+                    runs: 1,
+                },
+                cov,
+            )
+        });
+        let runs = alone.runs.get() + cov.runs;
+        (best, cov, runs)
     }
 }
 
@@ -548,14 +588,22 @@ fn search(
     options: &JointOptions,
     setup: &Setup,
     joint: &Joint<'_>,
+    given: Vec<Option<Fit>>,
 ) -> Result<(Polished, Covariance, Singles), FitError> {
     let f = |p: &[f64]| joint.residuals(p);
     let mut singles = Singles::new(records.len());
-    singles.fit(records, &setup.windows, options, true)?;
+    for (i, g) in given.into_iter().enumerate().take(records.len()) {
+        if g.is_some() {
+            singles.fits[i] = (true, g);
+        }
+    }
+    if singles.fits.iter().all(|(_, f)| f.is_none()) {
+        singles.fit(records, &setup.windows, options, true)?;
+    }
     let mut tried = Vec::new();
     let mut found = None;
     loop {
-        let starts: Vec<Vec<f64>> = (setup.starts(records, &singles.all()).into_iter())
+        let starts: Vec<Vec<f64>> = (setup.starts(&singles.all()).into_iter())
             .filter(|s| !tried.contains(s))
             .collect();
         if !starts.is_empty() {
@@ -606,10 +654,21 @@ fn search(
 /// assert!((joint.records[1].x0.value / -60e-6 - 1.0).abs() < 1e-4);
 /// ```
 pub fn fit_records(records: &[Record], options: &JointOptions) -> Result<JointFit, FitError> {
+    fit_records_from(records, options, Vec::new())
+}
+
+/// [`fit_records`] with some records' own fits already made (per record, in order;
+/// `None` where not made): they are the starts, and are not made again. A UI makes them
+/// a step at a time with [`super::Fitter`] and finishes with this.
+pub fn fit_records_from(
+    records: &[Record],
+    options: &JointOptions,
+    singles: Vec<Option<Fit>>,
+) -> Result<JointFit, FitError> {
     let setup = Setup::new(records, options)?;
     let joint = setup.joint();
     let f = |p: &[f64]| joint.residuals(p);
-    let (best, cov, singles) = search(records, options, &setup, &joint)?;
+    let (best, cov, singles) = search(records, options, &setup, &joint, singles)?;
     let mut notes = singles.notes.clone();
     let mut evaluations = singles.runs;
     let keys = setup.shared_keys();
@@ -768,21 +827,12 @@ fn fitted_record(
 /// Validation record i: the shared coordinates held, its own x0 (from its first sample)
 /// and offset polished. Returns its fit and the runs made.
 fn validation_record(setup: &Setup, shared: &[f64], i: usize) -> (RecordFit, usize) {
-    let prep = &setup.prepared[i];
-    let alone = Joint::new(&setup.layout, vec![prep], Some(shared.to_vec()), setup.per);
-    let g = |q: &[f64]| alone.residuals(q);
-    let mut start = vec![setup.layout.coordinate(Key::X0, prep.x[0])];
-    if setup.per > 1 {
-        start.push(0.0);
-    }
-    let free: Vec<usize> = (0..setup.per).collect();
-    let best = polish(&g, &start, &free, &vec![1e-6; setup.per], 40, 1e-10);
-    let cov = covariance(&g, &best.p, &best.r);
+    let (best, cov, runs) = setup.own(i, shared);
     let x0 = own_estimate(&setup.layout, &best.p, &cov, 0, false);
     let offset = (setup.per > 1).then(|| own_estimate(&setup.layout, &best.p, &cov, 1, true));
     let mut one = record_fit(setup, i, &best.r, x0, offset);
     one.role = Role::Validation;
-    (one, best.runs + cov.runs)
+    (one, runs)
 }
 
 /// What to say of one record: residuals far above its noise, a growth by orders of

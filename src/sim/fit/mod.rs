@@ -47,7 +47,9 @@ pub mod start;
 
 pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
 pub use design::{Candidate, Design, Kind, Predicted, design};
-pub use joint::{FitWindow, JointFit, JointOptions, Record, RecordFit, Role, fit_records};
+pub use joint::{
+    FitWindow, JointFit, JointOptions, Record, RecordFit, Role, fit_records, fit_records_from,
+};
 pub use profile::{LEVEL_68, LEVEL_95, Profile};
 pub use solve::{Fitter, Progress, fit};
 pub use start::Features;

@@ -37,7 +37,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
     if let Some(why) = f.refused() {
         error_label(ui, &why);
     }
-    let loaded = f.loaded()?;
+    let loaded = f.loaded()?.clone();
     ui.label(format!(
         "{}: {} samples over {:.4} ms, x from {:.3} to {:.3} µm.",
         loaded.name,
@@ -52,6 +52,7 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
             .fold(f64::NEG_INFINITY, f64::max)
             * 1e6,
     ));
+    super::lab::records(ui, f);
     controls(ui, f, settings);
     let mut action = None;
     match f.result() {
@@ -78,7 +79,13 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
                     }
                 }
             }
-            plots(ui, f, fit);
+            if f.wants_joint() && f.joint().is_some() {
+                let fit = fit.clone();
+                plots(ui, f, &fit);
+                action = action.or(super::lab::result(ui, f));
+            } else {
+                plots(ui, f, fit);
+            }
         }
     }
     if f.result().is_none() && !f.running() {
@@ -119,7 +126,7 @@ fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
 }
 
 /// A value in the units the view shows.
-fn shown(key: Key, v: f64) -> (f64, &'static str) {
+pub(super) fn shown(key: Key, v: f64) -> (f64, &'static str) {
     match key {
         Key::H | Key::X0 => (v * 1e6, "µm"),
         Key::T => (v * 1e3, "ms"),

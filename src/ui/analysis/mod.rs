@@ -24,6 +24,7 @@ use crate::session::{AnalysisView, Session, Settings};
 pub mod bode;
 pub mod describing;
 pub mod fit;
+pub mod lab;
 pub mod map;
 pub mod paper;
 pub mod sweeps;

@@ -1,0 +1,382 @@
+//! The identification lab inside the Fit to data view: further records (fitted with the
+//! first, or for validation), the window compared, a sensor offset per record, profile
+//! intervals; after the fit, the shared estimates with their profile intervals, each
+//! record's x0, offset and residual, the correlation matrix, the profile of h, each
+//! record's overlay, and the design curve of the next run with "run this next". The
+//! computation is the core's joint fit and design ([`crate::sim::fit`]).
+
+use std::fmt::Write as _;
+
+use egui::Ui;
+
+use super::{Chart, Marker, Request, Series, error_label};
+use crate::session::fit::{FitView, MAX_RECORDS};
+use crate::sim::fit::{JointFit, Key, LEVEL_68, LEVEL_95, Role};
+use crate::ui::axis::Axes;
+use crate::ui::theme::SERIES;
+
+/// The further records with their roles and a remove button, and the lab's options.
+pub fn records(ui: &mut Ui, f: &mut FitView) {
+    if let Some(n) = f.notice() {
+        ui.colored_label(ui.visuals().warn_fg_color, n);
+    }
+    let mut remove = None;
+    let running = f.running();
+    for (i, e) in f.extras.iter_mut().enumerate() {
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!(
+                "+ {}: {} samples over {:.4} ms,",
+                e.loaded.name,
+                e.loaded.data.len(),
+                e.loaded.data.duration() * 1e3
+            ));
+            ui.add_enabled_ui(!running, |ui| {
+                egui::ComboBox::from_id_salt(("lab role", i))
+                    .selected_text(role_name(e.role))
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut e.role, Role::Fitted, role_name(Role::Fitted));
+                        ui.selectable_value(
+                            &mut e.role,
+                            Role::Validation,
+                            role_name(Role::Validation),
+                        );
+                    })
+                    .response
+                    .on_hover_text("Fitted with the first record, or predicted from it");
+                if ui
+                    .button("Remove")
+                    .on_hover_text(format!("Remove {} from the lab", e.loaded.name))
+                    .clicked()
+                {
+                    remove = Some(i);
+                }
+            });
+        });
+    }
+    if let Some(i) = remove {
+        f.remove(i);
+    }
+    ui.horizontal_wrapped(|ui| {
+        ui.add_enabled_ui(!running, |ui| {
+            ui.checkbox(&mut f.lab.adding, "Add files to the records")
+                .on_hover_text(format!(
+                    "Files opened or dropped join the lab (up to {MAX_RECORDS} records of one \
+                     servo: h and v shared, each its own x0) instead of replacing the record"
+                ));
+            ui.checkbox(&mut f.lab.offset, "Sensor offset per record")
+                .on_hover_text("Fit a constant offset of each record's sensor with the plant");
+            ui.checkbox(&mut f.lab.profile, "Profile intervals")
+                .on_hover_text(
+                    "Profile-likelihood intervals (68 % and 95 %) of h and v, or K, T, ζ",
+                );
+        });
+    });
+    ui.horizontal_wrapped(|ui| {
+        ui.add_enabled_ui(!running, |ui| {
+            ui.label("Compare from");
+            let mut from = f.lab.window.from.unwrap_or(0.0) * 1e3;
+            let mut to = f.lab.window.to.unwrap_or(0.0) * 1e3;
+            let a = ui.add(
+                egui::DragValue::new(&mut from)
+                    .range(0.0..=1e6)
+                    .speed(0.1)
+                    .suffix(" ms"),
+            );
+            ui.label("to");
+            let b = ui.add(
+                egui::DragValue::new(&mut to)
+                    .range(0.0..=1e6)
+                    .speed(0.1)
+                    .suffix(" ms"),
+            );
+            ui.label(
+                "(0: the record's start, its end); the model is released at the first sample.",
+            );
+            if a.changed() || b.changed() {
+                f.lab.window.from = (from > 0.0).then_some(from * 1e-3);
+                f.lab.window.to = (to > 0.0).then_some(to * 1e-3);
+            }
+        });
+    });
+}
+
+fn role_name(role: Role) -> &'static str {
+    match role {
+        Role::Fitted => "fitted",
+        Role::Validation => "validation",
+    }
+}
+
+/// The lab's result: returns a scenario to load ("run this next").
+pub fn result(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
+    let joint = match f.joint()? {
+        Ok(j) => j.clone(),
+        Err(e) => {
+            error_label(ui, &format!("No joint fit: {e}"));
+            return None;
+        }
+    };
+    ui.separator();
+    ui.strong(format!(
+        "All {} records together: the plant shared, each record its own x0{}",
+        joint.records.len(),
+        if f.lab.offset { " and offset" } else { "" }
+    ));
+    shared(ui, &joint);
+    per_record(ui, &joint);
+    correlation(ui, &joint);
+    for n in &joint.notes {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("Note: {n}"));
+    }
+    if let Some(p) = joint.profiles.iter().find(|p| p.key == Key::H) {
+        let points: Vec<[f64; 2]> = p.points.iter().map(|&(h, d)| [h * 1e6, d]).collect();
+        Chart::new("lab profile of h", Axes::linear("h (µm)", "Δχ²"), 180.0)
+            .with(Series::line("profile of h", points, SERIES[0]))
+            .with(Series::dashed(
+                "68 % level (Δχ² = 1)",
+                level_line(p, LEVEL_68),
+                SERIES[1],
+            ))
+            .with(Series::dashed(
+                "95 % level (Δχ² = 3.84)",
+                level_line(p, LEVEL_95),
+                SERIES[2],
+            ))
+            .show(ui);
+    }
+    overlays(ui, &joint);
+    design(ui, f)
+}
+
+/// A horizontal line at Δχ² = level across the profile's range (h in µm).
+fn level_line(p: &crate::sim::fit::Profile, level: f64) -> Vec<[f64; 2]> {
+    let lo = p.points.first().map_or(p.value, |q| q.0) * 1e6;
+    let hi = p.points.last().map_or(p.value, |q| q.0) * 1e6;
+    vec![[lo, level], [hi, level]]
+}
+
+/// A value and its unit as the view shows them (µm, ms, %).
+fn shown(key: Key, v: f64) -> (f64, &'static str) {
+    super::fit::shown(key, v)
+}
+
+fn shared(ui: &mut Ui, j: &JointFit) {
+    egui::Grid::new("lab shared")
+        .num_columns(5)
+        .striped(true)
+        .show(ui, |ui| {
+            for h in [
+                "shared",
+                "estimate",
+                "± 1 σ",
+                "68 % profile",
+                "95 % profile",
+            ] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for e in &j.shared {
+                let (value, unit) = shown(e.key, e.value);
+                ui.label(e.key.name());
+                ui.label(format!("{value:.6} {unit}"));
+                match (&e.std, &e.undetermined) {
+                    (Some(s), _) => ui.label(format!("{:.2e} {unit}", shown(e.key, *s).0)),
+                    (None, Some(why)) => ui
+                        .colored_label(ui.visuals().warn_fg_color, "not determined")
+                        .on_hover_text(why.as_str()),
+                    (None, None) => ui.label("–"),
+                };
+                let profile = j.profiles.iter().find(|p| p.key == e.key);
+                let end = |v: Option<f64>| {
+                    v.map_or("beyond".to_owned(), |v| format!("{:.6}", shown(e.key, v).0))
+                };
+                for (lo, hi) in
+                    profile.map_or([(None, None); 2], |p| [(p.lo68, p.hi68), (p.lo95, p.hi95)])
+                {
+                    if profile.is_some() {
+                        ui.label(format!("{} – {} {unit}", end(lo), end(hi)));
+                    } else {
+                        ui.label("–");
+                    }
+                }
+                ui.end_row();
+            }
+        });
+    for p in &j.profiles {
+        for n in &p.notes {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("Profile of {}: {n}", p.key.name()),
+            );
+        }
+    }
+}
+
+fn per_record(ui: &mut Ui, j: &JointFit) {
+    egui::Grid::new("lab records")
+        .num_columns(6)
+        .striped(true)
+        .show(ui, |ui| {
+            for h in ["record", "role", "x0", "offset", "residual RMS", "noise"] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for r in &j.records {
+                ui.label(&r.name);
+                ui.label(role_name(r.role));
+                let pm = |e: &crate::sim::fit::Estimate| {
+                    e.std.map_or(format!("{:.4} µm", e.value * 1e6), |s| {
+                        format!("{:.4} ± {:.2e} µm", e.value * 1e6, s * 1e6)
+                    })
+                };
+                ui.label(pm(&r.x0));
+                ui.label(r.offset.as_ref().map_or("–".to_owned(), pm));
+                ui.label(format!("{:.4} µm", r.rms * 1e6));
+                ui.label(format!("{:.4} µm", r.noise * 1e6));
+                ui.end_row();
+            }
+        });
+    let mut words = format!("Residual RMS {:.4} µm over the fitted records", j.rms * 1e6);
+    if let Some(v) = j.validation_rms {
+        let _ = write!(words, ", {:.4} µm over the validation records", v * 1e6);
+    }
+    let _ = write!(words, "; {} runs of the model.", j.evaluations);
+    ui.label(words);
+}
+
+fn correlation(ui: &mut Ui, j: &JointFit) {
+    ui.collapsing("Correlation of the estimates", |ui| {
+        egui::Grid::new("lab correlation")
+            .num_columns(j.names.len() + 1)
+            .striped(true)
+            .show(ui, |ui| {
+                ui.label("");
+                for n in &j.names {
+                    ui.strong(n);
+                }
+                ui.end_row();
+                for (n, row) in j.names.iter().zip(&j.correlation) {
+                    ui.strong(n);
+                    for c in row {
+                        ui.label(format!("{c:+.3}"));
+                    }
+                    ui.end_row();
+                }
+            });
+    });
+}
+
+fn overlays(ui: &mut Ui, j: &JointFit) {
+    let link = egui::Id::unique("hydroservo::lab::overlays");
+    let mut chart = Chart::new("lab overlay", Axes::linear("t (ms)", "x (µm)"), 220.0);
+    let mut residuals = Chart::new(
+        "lab residuals",
+        Axes::linear("t (ms)", "residual (µm)"),
+        120.0,
+    );
+    for (i, r) in j.records.iter().enumerate() {
+        let colour = SERIES[i % SERIES.len()];
+        let pts = |y: &[f64]| -> Vec<[f64; 2]> {
+            r.times
+                .iter()
+                .zip(y)
+                .map(|(t, y)| [t * 1e3, y * 1e6])
+                .collect()
+        };
+        let measured = pts(&r
+            .residuals
+            .iter()
+            .zip(&r.fitted)
+            .map(|(e, m)| m + e)
+            .collect::<Vec<_>>());
+        chart = chart
+            .with(Series::line(
+                format!("{} measured", r.name),
+                measured,
+                colour,
+            ))
+            .with(Series::dashed(
+                format!("{} fitted", r.name),
+                pts(&r.fitted),
+                colour,
+            ));
+        residuals = residuals.with(Series::line(r.name.clone(), pts(&r.residuals), colour));
+    }
+    chart.linked(link).show(ui);
+    residuals.linked(link).show(ui);
+}
+
+/// The design curve and "run this next".
+fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
+    let mut action = None;
+    ui.horizontal_wrapped(|ui| {
+        let b = ui.button("Design the next run").on_hover_text(
+            "Predict σ of h and v after one more release, for x0 over a range, from the \
+             Fisher information of the records and the run",
+        );
+        crate::ui::hook::note_rect(ui.ctx(), "Design the next run", b.rect);
+        if b.clicked() {
+            f.make_design();
+        }
+    });
+    let d = match f.design()? {
+        Ok(d) => d.clone(),
+        Err(e) => {
+            error_label(ui, &format!("No design: {e}"));
+            return None;
+        }
+    };
+    let now_h = d
+        .now
+        .iter()
+        .find(|(k, _)| *k == Key::H)
+        .and_then(|(_, s)| *s);
+    let curve: Vec<[f64; 2]> = (d.predicted.iter())
+        .filter_map(|p| Some([p.at * 1e6, p.sigma_of(Key::H)? * 1e6]))
+        .collect();
+    let mut chart = Chart::new(
+        "lab design",
+        Axes::linear("x0 of the next release (µm)", "predicted σ_h (µm)"),
+        180.0,
+    )
+    .with(Series::line("σ_h after the run", curve, SERIES[0]));
+    if let Some(s) = now_h {
+        let lo = d.predicted.first().map_or(0.0, |p| p.at * 1e6);
+        let hi = d.predicted.last().map_or(0.0, |p| p.at * 1e6);
+        chart = chart.with(Series::dashed(
+            "σ_h now",
+            vec![[lo, s * 1e6], [hi, s * 1e6]],
+            SERIES[2],
+        ));
+    }
+    if let Some(best) = d.best.and_then(|i| d.predicted.get(i)) {
+        chart = chart.marker(Marker {
+            name: "best for h".into(),
+            x: best.at * 1e6,
+            color: SERIES[1],
+            dashed: true,
+        });
+        let (sh, _) = shown(Key::H, best.sigma_of(Key::H).unwrap_or(f64::NAN));
+        ui.label(format!(
+            "Best next run for h: a release from x0 = {:.2} µm, σ_h {} µm{}.",
+            best.at * 1e6,
+            format_args!("{sh:.2e}"),
+            now_h.map_or(String::new(), |s| format!(" (now {:.2e} µm)", s * 1e6)),
+        ));
+        match f.joint_settings(Some(best.at)) {
+            Some(Ok(s)) => {
+                let b = ui
+                    .button("Run this next")
+                    .on_hover_text("Load the fitted plant with this x0 into the controls");
+                crate::ui::hook::note_rect(ui.ctx(), "Run this next", b.rect);
+                if b.clicked() {
+                    action = Some(Request::Load(s));
+                }
+            }
+            Some(Err(e)) => error_label(ui, &format!("That run cannot be loaded: {e}")),
+            None => {}
+        }
+    }
+    chart.show(ui);
+    action
+}

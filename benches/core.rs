@@ -197,7 +197,7 @@ fn identification(c: &mut Criterion) {
     use hydroservo::sim::InitialBacklash;
     use hydroservo::sim::PhysicalParams;
     use hydroservo::sim::fit::{
-        FitModel, FitOptions, JointOptions, Kind, Measured, Record, design, fit, fit_records,
+        FitModel, FitOptions, JointOptions, Measured, Record, RunKind, design, fit, fit_records,
     };
     let record = |scenario: &Scenario, duration: f64| {
         let n = 1500;
@@ -275,7 +275,7 @@ fn identification(c: &mut Criterion) {
     let candidates: Vec<_> = values
         .iter()
         .copied()
-        .zip(Kind::Release.candidates(&values, 0.0))
+        .zip(RunKind::Release.candidates(&values, 0.0))
         .collect();
     let model = FitModel::ThirdByAir(PhysicalParams::default());
     g.bench_function("design curve over 20 candidate releases", |b| {

@@ -979,7 +979,7 @@ fn bad_joint_requests_are_named() {
 #[test]
 fn the_design_predicts_the_deviations_of_the_next_run() {
     use hydroservo::sim::InitialBacklash;
-    use hydroservo::sim::fit::{Kind, design};
+    use hydroservo::sim::fit::{RunKind, design};
     let (v, h) = (0.012, 20e-6);
     let make = |x0: f64, seed: u64| {
         record(
@@ -998,7 +998,7 @@ fn the_design_predicts_the_deviations_of_the_next_run() {
     let candidates: Vec<(f64, hydroservo::sim::fit::Candidate)> = values
         .iter()
         .copied()
-        .zip(Kind::Release.candidates(&values, 0.0))
+        .zip(RunKind::Release.candidates(&values, 0.0))
         .collect();
     let d = design(
         &now,
@@ -1032,7 +1032,7 @@ fn the_design_predicts_the_deviations_of_the_next_run() {
 #[test]
 fn the_design_shows_which_run_determines_h() {
     use hydroservo::sim::InitialBacklash;
-    use hydroservo::sim::fit::{Kind, design};
+    use hydroservo::sim::fit::{RunKind, design};
     let plant = Plant::third(1000.0, 5e-4, 0.3).expect("plant");
     let h = 50e-6;
     let make = |x0: f64, seed: u64| {
@@ -1058,7 +1058,7 @@ fn the_design_shows_which_run_determines_h() {
         &now,
         options.fit.model,
         InitialBacklash::FromBelow,
-        &[(110e-6, Kind::Release.candidates(&[110e-6], 0.0)[0])],
+        &[(110e-6, RunKind::Release.candidates(&[110e-6], 0.0)[0])],
     )
     .expect("designs");
     println!("now {:?}", d.now);

@@ -273,7 +273,7 @@ fn records_of(
 /// `design`: the records fitted together, then the predicted deviations after each
 /// candidate run.
 pub(super) fn design(a: &super::args::DesignArgs) -> Result<crate::sim::fit::Design, CliError> {
-    use crate::sim::fit::{Kind, design, fit_records};
+    use crate::sim::fit::{RunKind, design, fit_records};
     if !(1..=200).contains(&a.points) {
         return Err(CliError::Input(format!(
             "--points {}: expected 1 to 200 candidates",
@@ -289,11 +289,11 @@ pub(super) fn design(a: &super::args::DesignArgs) -> Result<crate::sim::fit::Des
             CliError::Input(format!("--range {}: expected LO:HI, two numbers", a.range))
         })?;
     let kind = match a.kind {
-        super::args::KindArg::Release => Kind::Release,
-        super::args::KindArg::Step => Kind::Step,
-        super::args::KindArg::Sine => Kind::Sine,
+        super::args::KindArg::Release => RunKind::Release,
+        super::args::KindArg::Step => RunKind::Step,
+        super::args::KindArg::Sine => RunKind::Sine,
     };
-    if kind == Kind::Sine && !(lo > 0.0 && hi > 0.0) {
+    if kind == RunKind::Sine && !(lo > 0.0 && hi > 0.0) {
         return Err(CliError::Input(format!(
             "--range {}: sine frequencies must be above 0 Hz",
             a.range
@@ -307,7 +307,7 @@ pub(super) fn design(a: &super::args::DesignArgs) -> Result<crate::sim::fit::Des
             } else {
                 i as f64 / (n - 1) as f64
             };
-            if kind == Kind::Sine {
+            if kind == RunKind::Sine {
                 lo * (hi / lo).powf(w)
             } else {
                 lo + w * (hi - lo)

@@ -7,7 +7,7 @@ use super::progressive::Budget;
 use super::settings::{Settings, limits};
 use crate::sim::fit::{
     Candidate, Design, Fit, FitError, FitModel, FitOptions, FitWindow, Fitter, JointFit,
-    JointOptions, Kind, Measured, Progress, Record, Role, design, fit_records_from,
+    JointOptions, Measured, Progress, Record, Role, RunKind, design, fit_records_from,
 };
 use crate::sim::{Order, SimError};
 
@@ -207,7 +207,7 @@ impl FitView {
             .map(|i| sign * largest * (0.2 + 2.3 * i as f64 / (n - 1) as f64))
             .collect();
         let candidates: Vec<(f64, Candidate)> = (values.iter().copied())
-            .zip(Kind::Release.candidates(&values, 0.0))
+            .zip(RunKind::Release.candidates(&values, 0.0))
             .collect();
         self.design = Some(design(
             f,

@@ -32,7 +32,7 @@ pub struct Candidate {
 /// The kinds of candidate runs a design compares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Kind {
+pub enum RunKind {
     /// Releases from x0 over the range (m).
     Release,
     /// Steps of a size over the range (m), from rest at 0.
@@ -41,7 +41,7 @@ pub enum Kind {
     Sine,
 }
 
-impl Kind {
+impl RunKind {
     /// The candidates of this kind at `values` (x0 or the step's size in m, the sine's
     /// frequency in Hz), a sine of `amplitude` (m).
     pub fn candidates(self, values: &[f64], amplitude: f64) -> Vec<Candidate> {

@@ -46,7 +46,7 @@ mod solve;
 pub mod start;
 
 pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
-pub use design::{Candidate, Design, Kind, Predicted, design};
+pub use design::{Candidate, Design, Predicted, RunKind, design};
 pub use joint::{
     FitWindow, JointFit, JointOptions, Record, RecordFit, Role, fit_records, fit_records_from,
 };

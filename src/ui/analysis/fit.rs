@@ -125,17 +125,6 @@ fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
     });
 }
 
-/// A value in the units the view shows.
-pub(super) fn shown(key: Key, v: f64) -> (f64, &'static str) {
-    match key {
-        Key::H | Key::X0 => (v * 1e6, "µm"),
-        Key::T => (v * 1e3, "ms"),
-        Key::V => (v * 100.0, "%"),
-        Key::K => (v, "1/s"),
-        Key::Zeta => (v, ""),
-    }
-}
-
 fn estimates(ui: &mut Ui, fit: &Fit) {
     egui::Grid::new("fit estimates")
         .num_columns(3)
@@ -146,11 +135,13 @@ fn estimates(ui: &mut Ui, fit: &Fit) {
             ui.strong("± 1 σ");
             ui.end_row();
             for e in &fit.estimates {
-                let (value, unit) = shown(e.key, e.value);
+                let (value, unit) = super::lab::shown(e.key, e.value);
                 ui.label(e.key.name());
                 ui.label(format!("{value:.6} {unit}"));
                 match (&e.std, &e.undetermined) {
-                    (Some(s), _) => ui.label(format!("{:.2e} {unit}", shown(e.key, *s).0)),
+                    (Some(s), _) => {
+                        ui.label(format!("{:.2e} {unit}", super::lab::shown(e.key, *s).0))
+                    }
                     (None, Some(why)) => ui
                         .colored_label(ui.visuals().warn_fg_color, "not determined")
                         .on_hover_text(why.as_str()),
@@ -165,7 +156,7 @@ fn estimates(ui: &mut Ui, fit: &Fit) {
                     (Key::T, plant.time_constant),
                     (Key::Zeta, plant.zeta),
                 ] {
-                    let (value, unit) = shown(key, v);
+                    let (value, unit) = super::lab::shown(key, v);
                     ui.label(key.name());
                     ui.label(format!("{value:.6} {unit}"));
                     ui.label("from v");

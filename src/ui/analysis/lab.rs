@@ -155,9 +155,15 @@ fn level_line(p: &crate::sim::fit::Profile, level: f64) -> Vec<[f64; 2]> {
     vec![[lo, level], [hi, level]]
 }
 
-/// A value and its unit as the view shows them (µm, ms, %).
-fn shown(key: Key, v: f64) -> (f64, &'static str) {
-    super::fit::shown(key, v)
+/// A value in the units the view shows.
+pub(super) fn shown(key: Key, v: f64) -> (f64, &'static str) {
+    match key {
+        Key::H | Key::X0 => (v * 1e6, "µm"),
+        Key::T => (v * 1e3, "ms"),
+        Key::V => (v * 100.0, "%"),
+        Key::K => (v, "1/s"),
+        Key::Zeta => (v, ""),
+    }
 }
 
 fn shared(ui: &mut Ui, j: &JointFit) {

@@ -3,6 +3,7 @@
 //! computation is the core's [`crate::sim::fit`]; the UI draws what is here.
 
 use super::file::{ReadError, RecordError};
+use super::mystery::{HiddenPlant, Judged, Mystery};
 use super::progressive::Budget;
 use super::settings::{Settings, limits};
 use crate::sim::fit::{
@@ -50,6 +51,36 @@ pub struct Extra {
     pub loaded: Loaded,
     /// Fitted with the first, or validation.
     pub role: Role,
+}
+
+/// A mystery servo being identified in the lab.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MysteryLab {
+    /// The hidden servo.
+    pub mystery: Mystery,
+    /// Its code, as the link carries it.
+    pub code: String,
+    /// The page was opened with the teacher's key.
+    pub teacher: bool,
+    /// Runs recorded so far.
+    pub recorded: u32,
+    /// The estimates submitted, judged; the truth is shown with them.
+    pub verdict: Option<Vec<Judged>>,
+    /// The teacher chose to show the hidden values.
+    pub revealed: bool,
+}
+
+impl MysteryLab {
+    /// Runs the budget still allows.
+    pub fn left(&self) -> u32 {
+        self.mystery.budget.saturating_sub(self.recorded)
+    }
+
+    /// Whether the hidden values may be shown: after a submission, or to the teacher who
+    /// asked.
+    pub fn shown(&self) -> bool {
+        self.verdict.is_some() || self.teacher && self.revealed
+    }
 }
 
 /// What the identification lab is asked for.
@@ -100,6 +131,83 @@ pub struct FitView {
     joint_pending: bool,
     joint: Option<Result<JointFit, FitError>>,
     design: Option<Result<Design, FitError>>,
+    mystery: Option<MysteryLab>,
+    /// The commands records were made under, by name (a mystery's recorded runs).
+    commands: Vec<(String, crate::sim::Command)>,
+    /// A teacher's mystery servo in the making.
+    pub maker: Maker,
+}
+
+/// A teacher's mystery servo in the making: the sensor and budget it will have, the key,
+/// and the links made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Maker {
+    /// The sensor's noise (m).
+    pub noise: f64,
+    /// The sensor's resolution (m).
+    pub resolution: f64,
+    /// Runs a student may record.
+    pub budget: u32,
+    /// The teacher's key.
+    pub key: String,
+    /// The links made (student's, teacher's), as fragments, or why none could be.
+    pub made: Option<Result<(String, String), String>>,
+}
+
+impl Default for Maker {
+    fn default() -> Self {
+        Self {
+            noise: 0.2e-6,
+            resolution: 0.05e-6,
+            budget: 5,
+            key: String::new(),
+            made: None,
+        }
+    }
+}
+
+impl Maker {
+    /// Makes the links of a mystery of the servo `settings` sets (h and v, or K, T, ζ by
+    /// hand), with this sensor and budget; `nonce` varies the code.
+    pub fn make(&mut self, settings: &Settings, nonce: u64) {
+        self.made = Some(self.links(settings, nonce));
+    }
+
+    fn links(&self, settings: &Settings, nonce: u64) -> Result<(String, String), String> {
+        if self.key.trim().is_empty() {
+            return Err("choose a teacher's key first: it shows you the values".into());
+        }
+        let plant = match (settings.order, settings.manual_plant) {
+            (Order::Second, _) => HiddenPlant::Second {
+                k: settings.gain,
+                t: settings.time_constant,
+            },
+            (Order::Third, true) => HiddenPlant::Third {
+                k: settings.gain,
+                t: settings.time_constant,
+                zeta: settings.zeta,
+            },
+            (Order::Third, false) => HiddenPlant::Air { v: settings.v },
+        };
+        if matches!(plant, HiddenPlant::Air { .. })
+            && settings.physical != crate::sim::PhysicalParams::default()
+        {
+            return Err("a mystery by v uses the default physical data: reset them first, or set K, T, ζ by hand".into());
+        }
+        let m = Mystery::new(
+            plant,
+            settings.h,
+            self.noise,
+            self.resolution,
+            self.budget,
+            self.key.trim(),
+        )
+        .map_err(|e| e.to_string())?;
+        let student = format!("tab=analysis&view=fit&mystery={}", m.encode(nonce));
+        let key: String = form_urlencoded::byte_serialize(self.key.trim().as_bytes()).collect();
+        let teacher = format!("{student}&teacher={key}");
+        Ok((student, teacher))
+    }
 }
 
 impl FitView {
@@ -109,28 +217,10 @@ impl FitView {
         match Measured::from_bytes(bytes) {
             Ok(data) => {
                 let n = data.len();
-                let loaded = Loaded {
+                self.add(Loaded {
                     name: name.to_owned(),
                     data,
-                };
-                self.notice = None;
-                if self.lab.adding && self.loaded.is_some() {
-                    if 1 + self.extras.len() >= MAX_RECORDS {
-                        self.notice = Some(format!(
-                            "{name} was not added: the lab holds {MAX_RECORDS} records; remove one first"
-                        ));
-                        return Ok(n);
-                    }
-                    self.extras.push(Extra {
-                        loaded,
-                        role: Role::Fitted,
-                    });
-                } else {
-                    self.loaded = Some(loaded);
-                    self.extras.clear();
-                }
-                self.joint = None;
-                self.design = None;
+                });
                 self.refused = None;
                 self.job = None;
                 self.result = None;
@@ -142,6 +232,135 @@ impl FitView {
                 Err(e)
             }
         }
+    }
+
+    /// Takes a record in: the first, or (adding) a further one, up to [`MAX_RECORDS`]
+    /// (beyond, the notice says so). Whether it was taken.
+    fn add(&mut self, loaded: Loaded) -> bool {
+        self.notice = None;
+        if self.lab.adding && self.loaded.is_some() {
+            if 1 + self.extras.len() >= MAX_RECORDS {
+                self.notice = Some(format!(
+                    "{} was not added: the lab holds {MAX_RECORDS} records; remove one first",
+                    loaded.name
+                ));
+                return false;
+            }
+            self.extras.push(Extra {
+                loaded,
+                role: Role::Fitted,
+            });
+        } else {
+            self.loaded = Some(loaded);
+            self.extras.clear();
+        }
+        self.job = None;
+        self.result = None;
+        self.joint = None;
+        self.design = None;
+        true
+    }
+
+    /// Opens a mystery servo (its link's code; `teacher`: opened with the teacher's key):
+    /// the records so far go, files and recorded runs add to the lab, and the parameter
+    /// set is the mystery's.
+    pub fn open_mystery(&mut self, mystery: Mystery, code: &str, teacher: bool) {
+        *self = Self::default();
+        self.lab.adding = true;
+        self.set = match mystery.plant {
+            HiddenPlant::Air { .. } => FitSet::ByAir,
+            HiddenPlant::Third { .. } => FitSet::ThirdByHand,
+            HiddenPlant::Second { .. } => FitSet::SecondByHand,
+        };
+        self.mystery = Some(MysteryLab {
+            mystery,
+            code: code.to_owned(),
+            teacher,
+            recorded: 0,
+            verdict: None,
+            revealed: false,
+        });
+    }
+
+    /// The mystery servo being identified, if any.
+    pub fn mystery(&self) -> Option<&MysteryLab> {
+        self.mystery.as_ref()
+    }
+
+    /// Leaves the mystery servo (its records stay, as any records).
+    pub fn close_mystery(&mut self) {
+        self.mystery = None;
+    }
+
+    /// Records a run of the mystery servo from the controls' x0 and command over their
+    /// duration, as its sensor gives it, into the lab; refused in words past the budget
+    /// or for a run the servo cannot make. Returns the record's name.
+    pub fn record_mystery(&mut self, settings: &Settings) -> Result<String, String> {
+        let Some(m) = &self.mystery else {
+            return Err("no mystery servo is open".into());
+        };
+        if m.left() == 0 {
+            return Err(format!("the budget of {} runs is spent", m.mystery.budget));
+        }
+        if m.verdict.is_some() {
+            return Err("the estimates were submitted: the lab is closed".into());
+        }
+        let n = m.recorded + 1;
+        let seed = u64::from(n)
+            ^ m.code
+                .bytes()
+                .fold(0u64, |h, b| h.rotate_left(5) ^ u64::from(b));
+        let data = m
+            .mystery
+            .record(settings.x0, settings.command, settings.duration, seed)
+            .map_err(|e| format!("this run cannot be recorded: {e}"))?;
+        let command = if settings.command == crate::sim::Command::None {
+            String::new()
+        } else {
+            format!(", {}", settings.command.spec())
+        };
+        let name = format!("run {n} (x0 = {:.1} µm{command})", settings.x0 * 1e6);
+        if !self.add(Loaded {
+            name: name.clone(),
+            data,
+        }) {
+            return Err(self.notice.clone().unwrap_or_default());
+        }
+        if let Some(m) = &mut self.mystery {
+            m.recorded = n;
+        }
+        // The record carries its command for the fit.
+        self.commands.retain(|(k, _)| *k != name);
+        self.commands.push((name.clone(), settings.command));
+        Ok(name)
+    }
+
+    /// Submits the lab's joint fit for judging against the hidden values (which are then
+    /// shown); refused in words without a joint fit.
+    pub fn submit(&mut self) -> Result<(), String> {
+        let Some(Ok(f)) = &self.joint else {
+            return Err("fit the records first: the lab judges the fit of all of them".into());
+        };
+        let verdict = match &self.mystery {
+            Some(m) => m.mystery.judge(f),
+            None => return Err("no mystery servo is open".into()),
+        };
+        if let Some(m) = &mut self.mystery {
+            m.verdict = Some(verdict);
+        }
+        Ok(())
+    }
+
+    /// Shows the hidden values to the teacher (nothing for a student).
+    pub fn reveal(&mut self) {
+        if let Some(m) = self.mystery.as_mut().filter(|m| m.teacher) {
+            m.revealed = true;
+        }
+    }
+
+    /// Says something in the view's notice (a refusal of the mystery's buttons).
+    pub fn say(&mut self, words: String) {
+        self.notice = Some(words);
     }
 
     /// What was said of the last file added, if it was not.
@@ -161,7 +380,18 @@ impl FitView {
     /// Whether the fit is the lab's: several records, a window, offsets or profiles.
     pub fn wants_joint(&self) -> bool {
         let l = &self.lab;
-        !self.extras.is_empty() || l.window != FitWindow::default() || l.offset || l.profile
+        !self.extras.is_empty()
+            || l.window != FitWindow::default()
+            || l.offset
+            || l.profile
+            || self.mystery.is_some()
+    }
+
+    /// The command the record of this name was made under (none for a file).
+    fn command_of(&self, name: &str) -> crate::sim::Command {
+        (self.commands.iter())
+            .find(|(n, _)| n == name)
+            .map_or(crate::sim::Command::None, |(_, c)| *c)
     }
 
     /// The lab's records: the first (fitted) and the further ones, each with the window.
@@ -175,7 +405,7 @@ impl FitView {
                 data: l.data.clone(),
                 role,
                 window: self.lab.window,
-                command: crate::sim::Command::None,
+                command: self.command_of(&l.name),
             })
             .collect()
     }
@@ -253,14 +483,21 @@ impl FitView {
         let Some(loaded) = &self.loaded else {
             return;
         };
+        // A mystery servo's v acts through the default physical data.
+        let physical = if self.mystery.is_some() {
+            crate::sim::PhysicalParams::default()
+        } else {
+            settings.physical
+        };
         let model = match self.set {
-            FitSet::ByAir => FitModel::ThirdByAir(settings.physical),
+            FitSet::ByAir => FitModel::ThirdByAir(physical),
             FitSet::ThirdByHand => FitModel::ThirdByHand,
             FitSet::SecondByHand => FitModel::SecondByHand,
         };
         let options = FitOptions {
             model,
             initial_backlash: settings.initial_backlash(),
+            command: self.command_of(&loaded.name),
             ..FitOptions::default()
         };
         self.base = Some(*settings);

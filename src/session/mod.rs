@@ -32,6 +32,7 @@ pub mod keyed;
 pub mod lessons;
 pub mod link;
 pub mod motion;
+pub mod mystery;
 pub mod phase;
 pub mod pinned;
 pub mod prefs;

@@ -139,6 +139,7 @@ impl Session {
         if let Some(on) = flag("projector", &keys.projector, &mut notices) {
             self.view.prefs_mut().projector = on;
         }
+        self.open_mystery(&keys, &mut notices);
         let following = match keys.sequence(&mut notices) {
             Some((seq, source, step)) => {
                 self.follow(seq, source, step);
@@ -162,6 +163,27 @@ impl Session {
             .set_notice((!notices.is_empty()).then(|| notices.join(" ")));
         if opened.link != base || !following {
             self.apply_link(&opened.link);
+        }
+    }
+
+    /// Opens the link's mystery servo (`mystery=CODE`, with `teacher=KEY` the teacher's
+    /// view of it) in the Fit view; a damaged code or a wrong key is said in `notices`.
+    fn open_mystery(&mut self, keys: &TeachKeys, notices: &mut Vec<String>) {
+        let Some(code) = keys.mystery.as_deref() else {
+            if keys.teacher.is_some() {
+                notices.push("setting “teacher” is for a mystery servo (with mystery=CODE)".into());
+            }
+            return;
+        };
+        match crate::session::mystery::Mystery::decode(code) {
+            Ok(m) => {
+                let teacher = keys.teacher.as_deref().is_some_and(|k| m.is_teacher(k));
+                if keys.teacher.is_some() && !teacher {
+                    notices.push("the teacher key does not open this mystery servo".into());
+                }
+                self.view.analysis_mut().fit.open_mystery(m, code, teacher);
+            }
+            Err(e) => notices.push(e.to_string()),
         }
     }
 
@@ -214,6 +236,11 @@ impl Session {
         };
         if self.view.prefs().projector {
             out.push_str("&projector=1");
+        }
+        // A mystery servo stays in the link (never the teacher's key).
+        if let Some(m) = self.view.analysis().fit.mystery() {
+            out.push_str("&mystery=");
+            out.push_str(&m.code);
         }
         out
     }

@@ -90,6 +90,10 @@ pub struct TeachKeys {
     pub embed: Option<String>,
     /// `controls=1|0`: an embedded page's control panel.
     pub controls: Option<String>,
+    /// `mystery=CODE`: a mystery servo to identify ([`crate::session::mystery`]).
+    pub mystery: Option<String>,
+    /// `teacher=KEY`: the key that shows a mystery's values.
+    pub teacher: Option<String>,
 }
 
 impl TeachKeys {
@@ -106,6 +110,8 @@ impl TeachKeys {
                 "projector" => &mut keys.projector,
                 "embed" => &mut keys.embed,
                 "controls" => &mut keys.controls,
+                "mystery" => &mut keys.mystery,
+                "teacher" => &mut keys.teacher,
                 _ => {
                     rest.append_pair(&k, &v);
                     continue;

@@ -18,6 +18,7 @@ use crate::ui::theme::SERIES;
 /// Draws the view; returns a scenario to load into the controls.
 pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request> {
     let f = &mut a.fit;
+    super::mystery::panel(ui, f, settings);
     ui.label(
         "Fit the loop to a measured response: a CSV file with a header naming a time and a \
          displacement column (t, x in s and m, or with units: t (ms), x (um), t_s, x_m; \
@@ -37,7 +38,10 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
     if let Some(why) = f.refused() {
         error_label(ui, &why);
     }
-    let loaded = f.loaded()?.clone();
+    let Some(loaded) = f.loaded().cloned() else {
+        super::mystery::maker(ui, f, settings);
+        return None;
+    };
     ui.label(format!(
         "{}: {} samples over {:.4} ms, x from {:.3} to {:.3} µm.",
         loaded.name,

@@ -26,6 +26,7 @@ pub mod describing;
 pub mod fit;
 pub mod lab;
 pub mod map;
+pub mod mystery;
 pub mod paper;
 pub mod sweeps;
 

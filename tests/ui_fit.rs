@@ -304,3 +304,76 @@ fn the_lab_fits_several_records_and_designs_the_next_run() {
     assert_eq!(s.x0, best);
     assert_eq!(s.h, joint.scenario.backlash);
 }
+
+/// Contract (issue 26): the mystery servo's panel. Opened from a student's link, the Fit
+/// view says what is hidden and what the sensor is; "Record a run" twice puts two runs of
+/// the hidden servo in the lab; Fit fits them together; "Submit the estimates" judges them
+/// and shows the hidden values. The maker is offered only outside a mystery.
+#[test]
+fn a_mystery_servo_is_recorded_fitted_and_submitted() {
+    let hidden = Settings {
+        v: 0.016,
+        h: 14e-6,
+        ..Settings::default()
+    };
+    let mut maker = hydroservo::session::fit::Maker {
+        key: "heron".into(),
+        budget: 4,
+        ..Default::default()
+    };
+    maker.make(&hidden, 9);
+    let (student, _) = maker.made.clone().unwrap().unwrap();
+    let mut h = app_of_height(true, 2200.0);
+    h.get_by_label("Analysis").click();
+    h.step();
+    h.state_mut()
+        .session_mut()
+        .view_mut()
+        .show_analysis(AnalysisView::Fit);
+    h.step();
+    h.get_by_label("Make a mystery servo for students");
+    h.state_mut().session_mut().open_link(&student);
+    h.step();
+    h.get_by_label("Mystery servo");
+    h.get_by_label_contains("4 of 4 runs left");
+    assert!(
+        h.query_by_label("Make a mystery servo for students")
+            .is_none()
+    );
+    for x0 in [60e-6, -110e-6] {
+        let s = Settings {
+            x0,
+            duration: 0.03,
+            ..*h.state().session().bench().settings()
+        };
+        h.state_mut().session_mut().set_settings(s);
+        h.step();
+        h.get_by_label("Record a run").click_accesskit();
+        h.step();
+    }
+    h.step();
+    h.get_by_label_contains("2 of 4 runs left");
+    h.get_by_label_contains("run 2 (x0 = -110.0 µm)");
+    fit_to_the_end(&mut h);
+    let mut frames = 0;
+    while h.state().session().view().analysis().fit.running() {
+        h.step();
+        frames += 1;
+        assert!(frames < 60, "the joint fit did not end");
+    }
+    h.step();
+    h.get_by_label("Submit the estimates").click_accesskit();
+    h.step();
+    h.get_by_label_contains("estimates are right");
+    h.get_by_label("hidden value");
+    h.get_by_label(&format!("{:.6} µm", hidden.h * 1e6));
+    h.state_mut()
+        .session_mut()
+        .bench_mut()
+        .run_mut()
+        .run_to_end();
+    for _ in 0..3 {
+        h.step();
+    }
+    h.snapshot("fit_mystery_tall");
+}

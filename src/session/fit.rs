@@ -262,11 +262,13 @@ impl FitView {
     }
 
     /// Opens a mystery servo (its link's code; `teacher`: opened with the teacher's key):
-    /// the records so far go, files and recorded runs add to the lab, and the parameter
-    /// set is the mystery's.
+    /// the records so far go, files and recorded runs add to the lab, the profile
+    /// intervals are on, and the parameter set is the mystery's.
     pub fn open_mystery(&mut self, mystery: Mystery, code: &str, teacher: bool) {
         *self = Self::default();
         self.lab.adding = true;
+        // Judged within the profile intervals, which follow a rough or one-sided cost.
+        self.lab.profile = true;
         self.set = match mystery.plant {
             HiddenPlant::Air { .. } => FitSet::ByAir,
             HiddenPlant::Third { .. } => FitSet::ThirdByHand,

@@ -21,15 +21,19 @@
 //!    the best starts of different families, over the whole record, with a
 //!    finite-difference Jacobian of the exact simulation. The lowest cost wins.
 //! 3. **Judge**: one-sigma deviations from a secant Jacobian at the optimum (central
-//!    differences over the range where the estimate can lie: the `judge` module says why),
-//!    scaled by
-//!    the residual variance, `σ² (JᵀJ)⁻¹`; a parameter the record
+//!    differences over the range where the estimate can lie: the `judge` module says
+//!    why), scaled by the residual variance, `σ² (JᵀJ)⁻¹`; a parameter the record
 //!    cannot determine (a direction of JᵀJ with no curvature, or σ larger than the value)
 //!    is named with the reason instead, for example h and K when the record never closes
 //!    the play.
 //!
-//! The deviations are local, linearised values: they are right when the noise is small
-//! against the response and the optimum is not at a switching's edge.
+//! The deviations are linearised over a few deviations about the optimum (the secant),
+//! so a cost that is rough at the nanometre scale of a grazing switching does not shrink
+//! them; the profile intervals ([`Profile`]) also follow a curved or one-sided cost.
+//!
+//! Several records of one servo are fitted together by [`fit_records`] (shared plant,
+//! each record's x0, offset, command and window; validation records; profile-likelihood
+//! intervals), and [`design()`] predicts the deviations after a candidate next run.
 //!
 //! [`Fitter`] runs these steps a piece at a time (a few runs of the model each, for a
 //! progress bar and a cancel; the solver resumes where it stopped);

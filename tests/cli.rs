@@ -353,6 +353,7 @@ fn fit_of_several_records() {
         "--command-of",
         &spec,
         "--offset",
+        "--delay",
         "--profile",
         "--json",
     ]);
@@ -364,6 +365,11 @@ fn fit_of_several_records() {
         "{v}"
     );
     assert!(records[0]["offset"].as_f64().is_some(), "{v}");
+    let delay = records[0]["delay"].as_f64().unwrap();
+    assert!(
+        delay.abs() <= 4.0 * records[0]["delay_std"].as_f64().unwrap(),
+        "{v}"
+    );
     let rms = v["validation_rms"].as_f64().unwrap();
     assert!(rms < 1e-6, "validation RMS {rms}");
     for (key, truth) in [("h", 15e-6), ("v", 0.013)] {
@@ -384,7 +390,7 @@ fn fit_of_several_records() {
     }
     let names = v["correlation"]["names"].as_array().unwrap();
     let matrix = v["correlation"]["matrix"].as_array().unwrap();
-    assert_eq!(names.len(), 2 + 2 * 2, "{names:?}");
+    assert_eq!(names.len(), 2 + 2 * 3, "{names:?}");
     for (i, row) in matrix.iter().enumerate() {
         let row = row.as_array().unwrap();
         assert_eq!(row.len(), names.len());
@@ -414,6 +420,17 @@ fn fit_of_several_records() {
     let err = fails(&["fit", "--data", &a, "--command-of", &format!("{a}=jump:1")]);
     assert!(
         err.contains("--command-of") && err.contains("not a command"),
+        "{err}"
+    );
+    let err = fails(&[
+        "fit",
+        "--data",
+        &a,
+        "--initial-of",
+        &format!("{a}=sideways"),
+    ]);
+    assert!(
+        err.contains("--initial-of") && err.contains("below, above or centred"),
         "{err}"
     );
     let err = fails(&["fit", "--data", &a, "--from", "0.02", "--to", "0.0201"]);

@@ -8,8 +8,8 @@
 //! so instead of inventing a value.
 
 use hydroservo::sim::fit::{
-    Fit, FitModel, FitOptions, FitWindow, JointFit, JointOptions, Key, Measured, Record, Role, fit,
-    fit_records,
+    Fit, FitModel, FitOptions, FitWindow, JointFit, JointOptions, Key, Measured, Record,
+    RecordExtras, Role, fit, fit_records,
 };
 use hydroservo::sim::{
     Command, Method, PhysicalParams, Plant, Rk4Backlash, Scenario, SimOptions, simulate,
@@ -859,7 +859,10 @@ fn sensor_offsets_are_fitted_per_record() {
     let f = fit_records(
         &records,
         &JointOptions {
-            offset: true,
+            extras: RecordExtras {
+                offset: true,
+                ..RecordExtras::default()
+            },
             ..JointOptions::default()
         },
     )
@@ -1074,4 +1077,131 @@ fn the_design_shows_which_run_determines_h() {
     let reported = shared(&after, Key::H).std.expect("determined");
     println!("σ_h predicted {predicted:.3e}, reported {reported:.3e}");
     assert!((0.67..1.5).contains(&(predicted / reported)));
+}
+
+/// A record whose release comes 0.4 ms (20 samples) after its first sample, resting at x0
+/// before, fitted with a release record: with a delay per record the joint fit finds the
+/// delay (and the other record's, 0) and the plant within 4 σ; without, the delayed
+/// record's residuals are far above its noise and the notes name it.
+#[test]
+fn a_time_delay_is_fitted_per_record() {
+    let (v, h, x0) = (0.012, 20e-6, 100e-6);
+    let (dt, lag, n) = (20e-6, 20, 1500);
+    let scenario = Scenario::new(third(v), h, x0);
+    let clean = record(
+        &scenario,
+        Method::Exact,
+        (n - lag - 1) as f64 * dt,
+        n - lag,
+        0.0,
+        0,
+    );
+    let mut noise = Noise(21);
+    let total = lag + clean.len();
+    let late = Measured::new(
+        (0..total).map(|k| k as f64 * dt).collect(),
+        (0..total)
+            .map(|k| if k < lag { x0 } else { clean.x[k - lag] } + 0.3e-6 * noise.gauss())
+            .collect(),
+    )
+    .expect("valid");
+    let other = record(
+        &Scenario::new(third(v), h, -80e-6),
+        Method::Exact,
+        0.03,
+        n,
+        0.3e-6,
+        22,
+    );
+    let records = [Record::new("late", late), Record::new("on time", other)];
+    let with = JointOptions {
+        extras: RecordExtras {
+            delay: true,
+            ..RecordExtras::default()
+        },
+        ..JointOptions::default()
+    };
+    let f = fit_records(&records, &with).expect("fits");
+    joint_within(
+        &f,
+        &[(Key::H, h), (Key::V, v)],
+        &[x0, -80e-6],
+        "with delays",
+    );
+    for (r, truth) in f.records.iter().zip([lag as f64 * dt, 0.0]) {
+        let d = r.delay.as_ref().expect("a delay");
+        let s = d.std.expect("determined");
+        println!(
+            "delay[{}] = {:.4e} ± {s:.2e} s (truth {truth:.1e})",
+            r.name, d.value
+        );
+        assert!(
+            (d.value - truth).abs() <= 4.0 * s,
+            "{}: {}",
+            r.name,
+            d.value
+        );
+    }
+    assert!(
+        f.names.contains(&"delay[late]".to_string()),
+        "{:?}",
+        f.names
+    );
+    let without = fit_records(&records, &JointOptions::default()).expect("fits");
+    println!("without delays: {:?}", without.notes);
+    assert!(
+        without.records[0].rms > 3.0 * 0.3e-6,
+        "{}",
+        without.records[0].rms
+    );
+    assert!(
+        without.notes.iter().any(|n| n.contains("record late")),
+        "{:?}",
+        without.notes
+    );
+}
+
+/// Each record's own initial state of the backlash: a release from above (x_k(0) = x0 + h)
+/// fitted with one from below, each told its own, gives the truth within 4 σ; told the
+/// fit's (from below) for both, the one from above is not explained and the notes name it.
+#[test]
+fn each_record_has_its_own_initial_backlash() {
+    use hydroservo::sim::InitialBacklash;
+    let (v, h) = (0.012, 20e-6);
+    let above = Scenario {
+        initial_backlash: InitialBacklash::FromAbove,
+        ..Scenario::new(third(v), h, 60e-6)
+    };
+    let a = record(&above, Method::Exact, 0.03, 1500, 0.3e-6, 31);
+    let b = record(
+        &Scenario::new(third(v), h, 90e-6),
+        Method::Exact,
+        0.03,
+        1500,
+        0.3e-6,
+        32,
+    );
+    let told = [
+        Record {
+            initial: Some(InitialBacklash::FromAbove),
+            ..Record::new("above", a.clone())
+        },
+        Record::new("below", b.clone()),
+    ];
+    let f = fit_records(&told, &JointOptions::default()).expect("fits");
+    assert!(f.notes.is_empty(), "{:?}", f.notes);
+    joint_within(
+        &f,
+        &[(Key::H, h), (Key::V, v)],
+        &[60e-6, 90e-6],
+        "each its own",
+    );
+    let untold = [Record::new("above", a), Record::new("below", b)];
+    let g = fit_records(&untold, &JointOptions::default()).expect("fits");
+    println!("untold: {:?}", g.notes);
+    assert!(
+        g.notes.iter().any(|n| n.contains("record above")),
+        "{:?}",
+        g.notes
+    );
 }

@@ -146,9 +146,16 @@ pub(super) struct JointArgs {
     /// step:A, ramp:R, sine:A:F in SI units). May be repeated; the others are releases.
     #[arg(long, value_name = "FILE=SPEC")]
     pub command_of: Vec<String>,
+    /// The backlash's state at a record's release, FILE=below|above|centred (the others:
+    /// --initial). May be repeated.
+    #[arg(long, value_name = "FILE=STATE")]
+    pub initial_of: Vec<String>,
     /// Fit a constant sensor offset per record (m).
     #[arg(long)]
     pub offset: bool,
+    /// Fit a time delay per record (s): its release that long after its first sample.
+    #[arg(long)]
+    pub delay: bool,
     /// Compare each record from this time on (s from its first sample; the model is
     /// still released at the first sample).
     #[arg(long)]
@@ -166,7 +173,9 @@ impl JointArgs {
     pub fn any(&self) -> bool {
         !self.validate.is_empty()
             || !self.command_of.is_empty()
+            || !self.initial_of.is_empty()
             || self.offset
+            || self.delay
             || self.from.is_some()
             || self.to.is_some()
             || self.profile

@@ -226,22 +226,46 @@ fn records_of(
         .map(|p| (p, Role::Fitted))
         .chain(j.validate.iter().map(|p| (p, Role::Validation)))
         .collect();
-    let mut commands = Vec::new();
-    for spec in &j.command_of {
-        let (file, command) = spec.rsplit_once('=').ok_or_else(|| {
-            CliError::Input(format!(
-                "--command-of {spec}: expected FILE=SPEC, such as B.csv=step:1e-4"
-            ))
-        })?;
-        let command = crate::sim::Command::parse(command)
-            .map_err(|e| CliError::Input(format!("--command-of {spec}: {e}")))?;
-        if !paths.iter().any(|(p, _)| p.as_os_str() == file) {
-            return Err(CliError::Input(format!(
-                "--command-of {spec}: {file} is not one of the records (--data, --validate)"
-            )));
-        }
-        commands.push((file.to_owned(), command));
-    }
+    // FILE=SPEC flags, each naming one of the records.
+    let per_file = |flag: &str, specs: &[String], example: &str| {
+        specs
+            .iter()
+            .map(|spec| {
+                let (file, value) = spec.rsplit_once('=').ok_or_else(|| {
+                    CliError::Input(format!(
+                        "--{flag} {spec}: expected FILE=SPEC, such as {example}"
+                    ))
+                })?;
+                if !paths.iter().any(|(p, _)| p.as_os_str() == file) {
+                    return Err(CliError::Input(format!(
+                        "--{flag} {spec}: {file} is not one of the records (--data, --validate)"
+                    )));
+                }
+                Ok((spec.clone(), file.to_owned(), value.to_owned()))
+            })
+            .collect::<Result<Vec<_>, CliError>>()
+    };
+    let commands = per_file("command-of", &j.command_of, "B.csv=step:1e-4")?
+        .into_iter()
+        .map(|(spec, file, value)| {
+            crate::sim::Command::parse(&value)
+                .map(|c| (file, c))
+                .map_err(|e| CliError::Input(format!("--command-of {spec}: {e}")))
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let initials = per_file("initial-of", &j.initial_of, "B.csv=above")?
+        .into_iter()
+        .map(|(spec, file, value)| {
+            use clap::ValueEnum as _;
+            super::args::InitialArg::from_str(&value, true)
+                .map(|i| (file, crate::sim::InitialBacklash::from(i)))
+                .map_err(|_| {
+                    CliError::Input(format!(
+                        "--initial-of {spec}: expected below, above or centred"
+                    ))
+                })
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
     let window = FitWindow {
         from: j.from,
         to: j.to,
@@ -254,17 +278,26 @@ fn records_of(
             .rev()
             .find(|(f, _)| *f == name)
             .map_or(crate::sim::Command::None, |(_, c)| *c);
+        let initial = initials
+            .iter()
+            .rev()
+            .find(|(f, _)| *f == name)
+            .map(|(_, i)| *i);
         records.push(Record {
             name,
             data: read(path)?,
             role,
             window,
             command,
+            initial,
         });
     }
     let joint = JointOptions {
         fit: options,
-        offset: j.offset,
+        extras: crate::sim::fit::RecordExtras {
+            offset: j.offset,
+            delay: j.delay,
+        },
         profile: j.profile,
     };
     Ok((records, joint))

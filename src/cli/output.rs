@@ -387,7 +387,8 @@ pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
 /// `fit` of several records (or with a window, an offset, a profile): the shared
 /// estimates, per record its x0 (and offset), role and residual, the profiles, the
 /// correlation; as JSON the single fit's keys (x0 the first fitted record's) and records
-/// (per record: name, role, x0, x0_std, offset, offset_std, rms, noise, from, to as sample
+/// (per record: name, role, x0, x0_std, offset, offset_std, delay, delay_std, rms, noise,
+/// from, to as sample
 /// indices), profile (per parameter: value, lo68, hi68, lo95, hi95, points, notes),
 /// correlation (names and matrix) and validation_rms, SI units.
 pub(super) fn joint_fit(f: &crate::sim::fit::JointFit, json: bool) -> String {
@@ -426,6 +427,8 @@ fn joint_fit_json(f: &crate::sim::fit::JointFit) -> String {
                     "x0_std": r.x0.std,
                     "offset": r.offset.as_ref().map(|o| o.value),
                     "offset_std": r.offset.as_ref().and_then(|o| o.std),
+                    "delay": r.delay.as_ref().map(|o| o.value),
+                    "delay_std": r.delay.as_ref().and_then(|o| o.std),
                     "rms": r.rms,
                     "noise": r.noise,
                     "from": r.samples.0,
@@ -518,6 +521,9 @@ fn joint_fit_text(f: &crate::sim::fit::JointFit) -> String {
         line(&mut out, "  x0", r.x0.value, r.x0.std, "m");
         if let Some(o) = &r.offset {
             line(&mut out, "  offset", o.value, o.std, "m");
+        }
+        if let Some(d) = &r.delay {
+            line(&mut out, "  delay", d.value, d.std, "s");
         }
     }
     for p in &f.profiles {

@@ -8,7 +8,8 @@ use super::progressive::Budget;
 use super::settings::{Settings, limits};
 use crate::sim::fit::{
     Candidate, Design, Fit, FitError, FitModel, FitOptions, FitWindow, Fitter, JointFit,
-    JointOptions, Measured, Progress, Record, Role, RunKind, design, fit_records_from,
+    JointOptions, Measured, Progress, Record, RecordExtras, Role, RunKind, design,
+    fit_records_from,
 };
 use crate::sim::{Order, SimError};
 
@@ -90,8 +91,8 @@ pub struct LabOptions {
     pub adding: bool,
     /// The part of each record compared (s from its first sample).
     pub window: FitWindow,
-    /// Fit a sensor offset per record.
-    pub offset: bool,
+    /// Fit a sensor offset and a time delay per record.
+    pub extras: RecordExtras,
     /// Profile-likelihood intervals of the shared parameters.
     pub profile: bool,
 }
@@ -384,7 +385,7 @@ impl FitView {
         let l = &self.lab;
         !self.extras.is_empty()
             || l.window != FitWindow::default()
-            || l.offset
+            || l.extras != RecordExtras::default()
             || l.profile
             || self.mystery.is_some()
     }
@@ -408,6 +409,7 @@ impl FitView {
                 role,
                 window: self.lab.window,
                 command: self.command_of(&l.name),
+                initial: None,
             })
             .collect()
     }
@@ -550,7 +552,7 @@ impl FitView {
             if let (Some(Ok(single)), Some(options)) = (&self.result, self.options) {
                 let joint = JointOptions {
                     fit: options,
-                    offset: self.lab.offset,
+                    extras: self.lab.extras,
                     profile: self.lab.profile,
                 };
                 let mut singles = vec![None; 1 + self.extras.len()];

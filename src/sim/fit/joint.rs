@@ -21,11 +21,11 @@ use serde::Serialize;
 
 use super::judge::{Covariance, Objective, covariance, estimates};
 use super::lm::{Polished, polish};
-use super::model::{Layout, Times, respond};
+use super::model::{Layout, Times, delayed, respond};
 use super::profile::{Optimum, Profile, profile};
 use super::start::Features;
 use super::{Estimate, Fit, FitError, FitOptions, Key, MIN_SAMPLES, Measured, fit};
-use crate::sim::{Command, Scenario};
+use crate::sim::{Command, InitialBacklash, Scenario};
 
 /// A record's part in a joint fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -60,6 +60,9 @@ pub struct Record {
     pub window: FitWindow,
     /// The command the record was made under.
     pub command: Command,
+    /// The backlash's state at its release, when not the fit's
+    /// ([`FitOptions::initial_backlash`]): from below, from above or centred.
+    pub initial: Option<InitialBacklash>,
 }
 
 impl Record {
@@ -71,6 +74,7 @@ impl Record {
             role: Role::Fitted,
             window: FitWindow::default(),
             command: Command::None,
+            initial: None,
         }
     }
 }
@@ -81,10 +85,50 @@ pub struct JointOptions {
     /// The parameter set, the backlash's initial state and the starts polished per
     /// record's own fit (its `command` is each record's own).
     pub fit: FitOptions,
-    /// Fit a constant sensor offset per record (m): the record reads x + offset.
-    pub offset: bool,
+    /// What each record has of its own beside x0: a sensor offset, a time delay.
+    pub extras: RecordExtras,
     /// Profile-likelihood intervals of the shared parameters.
     pub profile: bool,
+}
+
+/// What each record of a joint fit has of its own beside its x0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RecordExtras {
+    /// A constant sensor offset (m): the record reads x + offset.
+    pub offset: bool,
+    /// A time delay (s): the release is this long after the record's first sample,
+    /// before which the servo rests at x0 (negative: the record began that long after
+    /// the release, x0 being the position at the release).
+    pub delay: bool,
+}
+
+impl RecordExtras {
+    /// A record's own coordinates: x0, then the offset and the delay if fitted.
+    fn keys(self) -> Vec<Key> {
+        let mut k = vec![Key::X0];
+        if self.offset {
+            k.push(Key::Offset);
+        }
+        if self.delay {
+            k.push(Key::Delay);
+        }
+        k
+    }
+
+    fn per(self) -> usize {
+        self.keys().len()
+    }
+
+    /// A record's own coordinates' start beside its x0's: offset 0, delay 0.
+    fn start(self, x0: f64) -> Vec<f64> {
+        self.keys()
+            .iter()
+            .map(|k| match k {
+                Key::X0 => x0,
+                _ => 0.0,
+            })
+            .collect()
+    }
 }
 
 /// What a joint fit says of one record.
@@ -96,8 +140,10 @@ pub struct RecordFit {
     pub role: Role,
     /// Its release position.
     pub x0: Estimate,
-    /// Its sensor offset, when fitted (m; its key is x0's, the value an offset).
+    /// Its sensor offset, when fitted (m).
     pub offset: Option<Estimate>,
+    /// Its time delay, when fitted (s).
+    pub delay: Option<Estimate>,
     /// The window's samples: first and one past the last.
     pub samples: (usize, usize),
     /// The window's times, from the record's first sample (s).
@@ -150,6 +196,8 @@ struct Prepared {
     x: Vec<f64>,
     from: usize,
     command: Command,
+    /// The backlash's state at the release.
+    initial: InitialBacklash,
     /// Residual weight: the noise of reference over the record's.
     weight: f64,
     noise: f64,
@@ -163,7 +211,7 @@ struct Joint<'a> {
     /// The shared coordinates held (a validation's), or `None`: they are in p.
     held: Option<Vec<f64>>,
     shared: usize,
-    per: usize,
+    extras: RecordExtras,
     cache: RefCell<Vec<Vec<Cached>>>,
     runs: std::cell::Cell<usize>,
 }
@@ -179,7 +227,7 @@ impl<'a> Joint<'a> {
         layout: &'a Layout,
         records: Vec<&'a Prepared>,
         held: Option<Vec<f64>>,
-        per: usize,
+        extras: RecordExtras,
     ) -> Self {
         let shared = layout.keys.len() - 1;
         let n = records.len();
@@ -188,7 +236,7 @@ impl<'a> Joint<'a> {
             records,
             held,
             shared,
-            per,
+            extras,
             cache: RefCell::new(vec![Vec::new(); n]),
             runs: std::cell::Cell::new(0),
         }
@@ -196,28 +244,37 @@ impl<'a> Joint<'a> {
 
     /// Where record i's own coordinates start in p.
     fn own(&self, i: usize) -> usize {
-        self.held.as_ref().map_or(self.shared, |_| 0) + i * self.per
+        self.held.as_ref().map_or(self.shared, |_| 0) + i * self.extras.per()
     }
 
-    /// Record i's residuals at its single-record coordinates q (shared, x0) and offset.
-    fn record(&self, i: usize, q: &[f64], offset: f64) -> DVector<f64> {
+    /// Record i's residuals at its single-record coordinates q (shared, x0), its offset
+    /// (coordinate) and its delay (s).
+    fn record(&self, i: usize, q: &[f64], (offset, delay): (f64, f64)) -> DVector<f64> {
         let rec = self.records[i];
-        let key: Vec<f64> = q.iter().copied().chain(std::iter::once(offset)).collect();
+        let key: Vec<f64> = q.iter().copied().chain([offset, delay]).collect();
         if let Some((_, r)) = self.cache.borrow()[i].iter().find(|(k, _)| *k == key) {
             return r.clone();
         }
         let len = rec.x.len() - rec.from;
         self.layout.command.set(rec.command);
+        self.layout.side.set(rec.initial);
         let scale = self.layout.scale;
         let r = match self.layout.scenario(q) {
             Ok((scenario, _)) => match respond(&scenario, &rec.times, &self.layout.tables) {
-                Ok(resp) => DVector::from_iterator(
-                    len,
-                    resp.x[rec.from..]
-                        .iter()
-                        .zip(&rec.x[rec.from..])
-                        .map(|(m, d)| (m + offset * scale - d) / scale * rec.weight),
-                ),
+                Ok(resp) => {
+                    let x = if delay == 0.0 {
+                        resp.x
+                    } else {
+                        delayed(&resp, &rec.times.t, delay, scenario.x0)
+                    };
+                    DVector::from_iterator(
+                        len,
+                        x[rec.from..]
+                            .iter()
+                            .zip(&rec.x[rec.from..])
+                            .map(|(m, d)| (m + offset * scale - d) / scale * rec.weight),
+                    )
+                }
                 Err(_) => DVector::from_element(len, FAR),
             },
             Err(_) => DVector::from_element(len, FAR),
@@ -232,7 +289,9 @@ impl<'a> Joint<'a> {
         r
     }
 
-    fn coordinates(&self, p: &[f64], i: usize) -> (Vec<f64>, f64) {
+    /// Record i's single-record coordinates (shared, x0), its offset (coordinate) and its
+    /// delay (s) at p.
+    fn coordinates(&self, p: &[f64], i: usize) -> (Vec<f64>, (f64, f64)) {
         let shared = match &self.held {
             Some(held) => held.as_slice(),
             None => &p[..self.shared],
@@ -243,8 +302,16 @@ impl<'a> Joint<'a> {
             .copied()
             .chain(std::iter::once(p[own]))
             .collect();
-        let offset = if self.per > 1 { p[own + 1] } else { 0.0 };
-        (q, offset)
+        let mut j = own + 1;
+        let mut next = |on: bool| {
+            on.then(|| {
+                j += 1;
+                p[j - 1]
+            })
+        };
+        let offset = next(self.extras.offset).unwrap_or(0.0);
+        let delay = next(self.extras.delay).map_or(0.0, |c| self.layout.value(Key::Delay, c));
+        (q, (offset, delay))
     }
 
     /// The closures of the play in the records' runs at p (none: the reason a plant's
@@ -254,6 +321,7 @@ impl<'a> Joint<'a> {
             .map(|i| {
                 let (q, _) = self.coordinates(p, i);
                 self.layout.command.set(self.records[i].command);
+                self.layout.side.set(self.records[i].initial);
                 self.layout
                     .scenario(&q)
                     .ok()
@@ -327,8 +395,8 @@ struct Setup {
     layout: Layout,
     /// The fitted records' indices.
     fitted: Vec<usize>,
-    /// Coordinates per record: 1 (x0) or 2 (x0, offset).
-    per: usize,
+    /// What each record has of its own beside x0.
+    extras: RecordExtras,
 }
 
 impl Setup {
@@ -354,6 +422,7 @@ impl Setup {
                     x,
                     from,
                     command: rec.command,
+                    initial: rec.initial.unwrap_or(options.fit.initial_backlash),
                     weight: 1.0,
                     noise: f.noise.max(1e-6 * f.scale),
                 }
@@ -386,15 +455,15 @@ impl Setup {
             fitted: (0..records.len())
                 .filter(|&i| records[i].role == Role::Fitted)
                 .collect(),
-            per: if options.offset { 2 } else { 1 },
+            extras: options.extras,
         })
     }
 
     /// Whether every fitted record's residual RMS at p is within three times its noise.
     fn explains(&self, joint: &Joint<'_>, p: &[f64]) -> bool {
         (0..self.fitted.len()).all(|k| {
-            let (q, off) = joint.coordinates(p, k);
-            let r = joint.record(k, &q, off);
+            let (q, extra) = joint.coordinates(p, k);
+            let r = joint.record(k, &q, extra);
             let prep = &self.prepared[self.fitted[k]];
             let rms = r.norm() / (r.len().max(1) as f64).sqrt() * self.layout.scale / prep.weight;
             rms <= 3.0 * prep.noise
@@ -411,7 +480,7 @@ impl Setup {
             &self.layout,
             self.fitted.iter().map(|&i| &self.prepared[i]).collect(),
             None,
-            self.per,
+            self.extras,
         )
     }
 
@@ -435,10 +504,10 @@ impl Setup {
                 for &i in &self.fitted {
                     match singles[i].as_ref().and_then(|s| s.estimate(Key::X0)) {
                         Some(e) => {
-                            p.push(self.layout.coordinate(Key::X0, e.value));
-                            if self.per > 1 {
-                                p.push(0.0);
-                            }
+                            let mut own =
+                                self.extras.start(self.layout.coordinate(Key::X0, e.value));
+                            self.scan_delay(i, &shared, &mut own);
+                            p.extend(own);
                         }
                         None => p.extend(self.own(i, &shared).0.p),
                     }
@@ -448,6 +517,35 @@ impl Setup {
             .collect()
     }
 
+    /// Sets the delay among record i's own coordinates `own` (the shared ones held) to the
+    /// best of a scan from 0 to the time the record leaves its first value by five times
+    /// its noise: a delay's cost ripples with the oscillation, and a polish from half a
+    /// sample does not get past the first ripple.
+    fn scan_delay(&self, i: usize, shared: &[f64], own: &mut [f64]) {
+        let Some(j) = self.extras.keys().iter().position(|&k| k == Key::Delay) else {
+            return;
+        };
+        let prep = &self.prepared[i];
+        let alone = Joint::new(&self.layout, vec![prep], Some(shared.to_vec()), self.extras);
+        let leaves = prep
+            .x
+            .iter()
+            .position(|x| (x - prep.x[0]).abs() > 5.0 * prep.noise)
+            .map_or(0.0, |k| prep.times.t[k]);
+        let most = self.layout.coordinate(Key::Delay, leaves) + 1.0;
+        let best = (0..=24)
+            .map(|k| f64::from(k) / 24.0 * most)
+            .map(|c| {
+                let mut q = own.to_vec();
+                q[j] = c;
+                (alone.residuals(&q).norm_squared(), q[j])
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((_, c)) = best {
+            own[j] = c;
+        }
+    }
+
     /// Record i's own coordinates (x0, and its offset) with the shared ones held: a scan
     /// of x0 over its first sample ± 4 of its noise, then Levenberg–Marquardt, then once
     /// more with steps of the deviation's size (its cost is rough at the nanometre scale
@@ -455,17 +553,11 @@ impl Setup {
     /// sample stops in a dimple). Returns the polish, its covariance and the runs.
     fn own(&self, i: usize, shared: &[f64]) -> (Polished, Covariance, usize) {
         let prep = &self.prepared[i];
-        let alone = Joint::new(&self.layout, vec![prep], Some(shared.to_vec()), self.per);
+        let alone = Joint::new(&self.layout, vec![prep], Some(shared.to_vec()), self.extras);
         let g = |q: &[f64]| alone.residuals(q);
         let first = self.layout.coordinate(Key::X0, prep.x[0]);
         let spread = 4.0 * prep.noise / self.layout.scale;
-        let with = |c: f64| -> Vec<f64> {
-            let mut q = vec![c];
-            if self.per > 1 {
-                q.push(0.0);
-            }
-            q
-        };
+        let with = |c: f64| self.extras.start(c);
         let start = (-8..=8)
             .map(|k| first + spread * f64::from(k) / 8.0)
             .map(|c| {
@@ -474,6 +566,8 @@ impl Setup {
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map_or_else(|| with(first), |(_, q)| q);
+        let mut start = start;
+        self.scan_delay(i, shared, &mut start);
         let (best, cov) = best_of(&g, &[start]).unwrap_or_else(|_| {
             let r = g(&with(first));
             let cov = covariance(&g, &with(first), &r);
@@ -526,6 +620,7 @@ impl Singles {
             let data = Measured::new(rec.data.t[..to].to_vec(), rec.data.x[..to].to_vec())?;
             let single = FitOptions {
                 command: rec.command,
+                initial_backlash: rec.initial.unwrap_or(options.fit.initial_backlash),
                 ..options.fit
             };
             match fit(&data, &single) {
@@ -684,9 +779,8 @@ pub fn fit_records_from(
     let mut out = Vec::new();
     for (i, rec) in records.iter().enumerate() {
         let one = if let Some(k) = setup.fitted.iter().position(|&j| j == i) {
-            names.push(format!("x0[{}]", rec.name));
-            if setup.per > 1 {
-                names.push(format!("offset[{}]", rec.name));
+            for key in setup.extras.keys() {
+                names.push(format!("{}[{}]", key.name(), rec.name));
             }
             fitted_record(&setup, &joint, p, &cov, k)
         } else {
@@ -751,28 +845,38 @@ pub fn fit_records_from(
 /// A residual (in units of the record's scale) this small is round-off.
 const ROUND_OFF: f64 = 1e-12;
 
-/// One estimate of coordinate j: x0 (its value by the layout) or an offset (linear in the
-/// record's scale).
-fn own_estimate(layout: &Layout, p: &[f64], cov: &Covariance, j: usize, offset: bool) -> Estimate {
-    let sd = cov.sd(j);
-    let (value, std) = if offset {
-        (p[j] * layout.scale, sd * layout.scale)
-    } else {
-        (
-            layout.value(Key::X0, p[j]),
-            layout.derivative(Key::X0, p[j]).abs() * sd,
-        )
-    };
+/// The estimate of a record's own coordinate j (x0, offset or delay, by the layout).
+fn own_estimate(layout: &Layout, p: &[f64], cov: &Covariance, j: usize, key: Key) -> Estimate {
+    let std = layout.derivative(key, p[j]).abs() * cov.sd(j);
     let undetermined = cov.null_of[j].then(|| {
         "it moves the response only together with others: the record does not tell them apart"
             .to_string()
     });
     Estimate {
-        key: Key::X0,
-        value,
+        key,
+        value: layout.value(key, p[j]),
         std: (undetermined.is_none() && std.is_finite()).then_some(std),
         undetermined,
     }
+}
+
+/// A record's own estimates at coordinates p from `own` on: x0, offset, delay.
+fn own_estimates(
+    setup: &Setup,
+    p: &[f64],
+    cov: &Covariance,
+    own: usize,
+) -> (Estimate, Option<Estimate>, Option<Estimate>) {
+    let keys = setup.extras.keys();
+    let at = |key: Key| {
+        (keys.iter().position(|&k| k == key))
+            .map(|i| own_estimate(&setup.layout, p, cov, own + i, key))
+    };
+    (
+        own_estimate(&setup.layout, p, cov, own, Key::X0),
+        at(Key::Offset),
+        at(Key::Delay),
+    )
 }
 
 /// A record's fit from its residuals (the objective's: weighted, in the scale's units).
@@ -780,8 +884,7 @@ fn record_fit(
     setup: &Setup,
     i: usize,
     r: &DVector<f64>,
-    x0: Estimate,
-    offset: Option<Estimate>,
+    (x0, offset, delay): (Estimate, Option<Estimate>, Option<Estimate>),
 ) -> RecordFit {
     let prep = &setup.prepared[i];
     let (from, to) = setup.windows[i];
@@ -799,6 +902,7 @@ fn record_fit(
         role: Role::Fitted,
         x0,
         offset,
+        delay,
         samples: (from, to),
         times: prep.times.t[from..to].to_vec(),
         rms: rms(&residuals),
@@ -816,21 +920,21 @@ fn fitted_record(
     cov: &Covariance,
     k: usize,
 ) -> RecordFit {
-    let own = joint.own(k);
-    let (q, off) = joint.coordinates(p, k);
-    let r = joint.record(k, &q, off);
-    let x0 = own_estimate(&setup.layout, p, cov, own, false);
-    let offset = (setup.per > 1).then(|| own_estimate(&setup.layout, p, cov, own + 1, true));
-    record_fit(setup, setup.fitted[k], &r, x0, offset)
+    let (q, extra) = joint.coordinates(p, k);
+    let r = joint.record(k, &q, extra);
+    record_fit(
+        setup,
+        setup.fitted[k],
+        &r,
+        own_estimates(setup, p, cov, joint.own(k)),
+    )
 }
 
 /// Validation record i: the shared coordinates held, its own x0 (from its first sample)
 /// and offset polished. Returns its fit and the runs made.
 fn validation_record(setup: &Setup, shared: &[f64], i: usize) -> (RecordFit, usize) {
     let (best, cov, runs) = setup.own(i, shared);
-    let x0 = own_estimate(&setup.layout, &best.p, &cov, 0, false);
-    let offset = (setup.per > 1).then(|| own_estimate(&setup.layout, &best.p, &cov, 1, true));
-    let mut one = record_fit(setup, i, &best.r, x0, offset);
+    let mut one = record_fit(setup, i, &best.r, own_estimates(setup, &best.p, &cov, 0));
     one.role = Role::Validation;
     (one, runs)
 }

@@ -52,7 +52,8 @@ pub mod start;
 pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
 pub use design::{Candidate, Design, Predicted, RunKind, design};
 pub use joint::{
-    FitWindow, JointFit, JointOptions, Record, RecordFit, Role, fit_records, fit_records_from,
+    FitWindow, JointFit, JointOptions, Record, RecordExtras, RecordFit, Role, fit_records,
+    fit_records_from,
 };
 pub use profile::{LEVEL_68, LEVEL_95, Profile};
 pub use solve::{Fitter, Progress, fit};
@@ -88,10 +89,15 @@ pub enum Key {
     Zeta,
     /// Release position x0 (m).
     X0,
+    /// A record's sensor offset (m): it reads x + offset.
+    Offset,
+    /// A record's time delay (s): the release is this long after its first sample.
+    Delay,
 }
 
 impl Key {
-    /// The key's name in the CLI's JSON: "h", "v", "K", "T", "zeta", "x0".
+    /// The key's name in the CLI's JSON: "h", "v", "K", "T", "zeta", "x0", "offset",
+    /// "delay".
     pub fn name(self) -> &'static str {
         match self {
             Self::H => "h",
@@ -100,15 +106,17 @@ impl Key {
             Self::T => "T",
             Self::Zeta => "zeta",
             Self::X0 => "x0",
+            Self::Offset => "offset",
+            Self::Delay => "delay",
         }
     }
 
     /// The SI unit of the value, "" for a pure number.
     pub fn unit(self) -> &'static str {
         match self {
-            Self::H | Self::X0 => "m",
+            Self::H | Self::X0 | Self::Offset => "m",
             Self::K => "1/s",
-            Self::T => "s",
+            Self::T | Self::Delay => "s",
             Self::V | Self::Zeta => "",
         }
     }

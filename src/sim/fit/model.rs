@@ -19,7 +19,7 @@ use crate::sim::{InitialBacklash, Method, Plant, Scenario, SimError, SimOptions}
 pub(super) struct Layout {
     pub model: FitModel,
     pub keys: &'static [Key],
-    pub side: InitialBacklash,
+    pub side: std::cell::Cell<InitialBacklash>,
     /// The command of the record being fitted (a joint fit sets it per record).
     pub command: std::cell::Cell<crate::sim::Command>,
     /// Length scale (m): the record's largest |x|.
@@ -36,6 +36,9 @@ pub(super) struct Layout {
 /// run would take a step per fifty-th of a sample: the search steps back from it.
 const FASTEST_PER_SAMPLE: f64 = 50.0;
 
+/// A delay's coordinate is in units of this many sample spacings.
+pub(super) const DELAY_UNIT: f64 = 10.0;
+
 /// Most air ratio the search may reach (the formulas hold below 1).
 const V_MAX: f64 = 0.95;
 
@@ -49,7 +52,7 @@ impl Layout {
         Self {
             model,
             keys,
-            side,
+            side: std::cell::Cell::new(side),
             command: std::cell::Cell::new(crate::sim::Command::None),
             scale,
             spacing,
@@ -60,8 +63,9 @@ impl Layout {
     /// The coordinate of a parameter's value (SI).
     pub fn coordinate(&self, key: Key, value: f64) -> f64 {
         match key {
-            Key::H | Key::X0 => value / self.scale,
+            Key::H | Key::X0 | Key::Offset => value / self.scale,
             Key::K | Key::T | Key::Zeta => value.max(f64::MIN_POSITIVE).ln(),
+            Key::Delay => value / (DELAY_UNIT * self.spacing),
             Key::V => value.max(0.0).sqrt(),
         }
     }
@@ -70,18 +74,20 @@ impl Layout {
     pub fn value(&self, key: Key, c: f64) -> f64 {
         match key {
             Key::H => self.scale * c.abs(),
-            Key::X0 => self.scale * c,
+            Key::X0 | Key::Offset => self.scale * c,
             Key::K | Key::T | Key::Zeta => c.exp(),
             Key::V => (c * c).min(V_MAX),
+            Key::Delay => DELAY_UNIT * self.spacing * c,
         }
     }
 
     /// d value / d coordinate, for the standard deviations (delta method).
     pub fn derivative(&self, key: Key, c: f64) -> f64 {
         match key {
-            Key::H | Key::X0 => self.scale,
+            Key::H | Key::X0 | Key::Offset => self.scale,
             Key::K | Key::T | Key::Zeta => c.exp(),
             Key::V => 2.0 * c.abs(),
+            Key::Delay => DELAY_UNIT * self.spacing,
         }
     }
 
@@ -134,7 +140,7 @@ impl Layout {
             plant,
             backlash: h,
             x0,
-            initial_backlash: self.side,
+            initial_backlash: self.side.get(),
             command: self.command.get(),
         }
         .validated()?;
@@ -188,6 +194,8 @@ impl Times {
 pub(super) struct Response {
     /// x at each time (m); after a divergence, the divergence limit.
     pub x: Vec<f64>,
+    /// ẋ at each time (m/s), for a delayed reading's interpolation.
+    pub v: Vec<f64>,
     /// Closures of the play (Gap → Up or Down) in the run.
     pub closures: usize,
     /// The run diverged.
@@ -215,6 +223,7 @@ pub(super) fn respond(
         .map_err(FitError::Model)?;
     let mut out = Response {
         x: Vec::with_capacity(n),
+        v: Vec::with_capacity(n),
         ..Response::default()
     };
     let mut closures = 0;
@@ -226,12 +235,13 @@ pub(super) fn respond(
     let stop = if times.even.is_some() {
         // The output grid is the record's: a little past the end, so that rounding does
         // not lose the last sample.
-        let xs = &mut out.x;
+        let (xs, vs) = (&mut out.x, &mut out.v);
         sim.advance_to(
             end + 0.5 * interval,
             &mut |s| {
                 if xs.len() < n {
                     xs.push(s.x);
+                    vs.push(s.v);
                 }
             },
             &mut on_event,
@@ -244,6 +254,7 @@ pub(super) fn respond(
                 break;
             }
             out.x.push(sim.current().x);
+            out.v.push(sim.current().v);
         }
         stop
     };
@@ -258,7 +269,40 @@ pub(super) fn respond(
         let last = sim.current().x;
         out.x.resize(n, last);
     }
+    out.v.resize(n, 0.0);
     Ok(out)
+}
+
+/// The response read `delay` (s) late at `times` (from 0): x0 at rest before the delay,
+/// then x(t − delay), interpolated between the run's samples by cubic Hermite from x and
+/// ẋ (error O(dt⁴·x⁗)). A negative delay reads the run early (the record began after the
+/// release); past the run's last sample its last interval is extrapolated.
+pub(super) fn delayed(resp: &Response, times: &[f64], delay: f64, x0: f64) -> Vec<f64> {
+    times
+        .iter()
+        .map(|&t| {
+            let s = t - delay;
+            if s <= 0.0 {
+                return x0;
+            }
+            let last = times.len() - 1;
+            let j = times
+                .partition_point(|&ti| ti <= s)
+                .saturating_sub(1)
+                .min(last.saturating_sub(1));
+            let k = (j + 1).min(last);
+            let h = times[k] - times[j];
+            if h <= 0.0 {
+                return resp.x[j];
+            }
+            let u = (s - times[j]) / h;
+            let (u2, u3) = (u * u, u * u * u);
+            (2.0 * u3 - 3.0 * u2 + 1.0) * resp.x[j]
+                + (u3 - 2.0 * u2 + u) * h * resp.v[j]
+                + (-2.0 * u3 + 3.0 * u2) * resp.x[k]
+                + (u3 - u2) * h * resp.v[k]
+        })
+        .collect()
 }
 
 /// Residuals (model − record) / scale at coordinates `p`; a scenario the model refuses

@@ -63,8 +63,12 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
                     "Files opened or dropped join the lab (up to {MAX_RECORDS} records of one \
                      servo: h and v shared, each its own x0) instead of replacing the record"
                 ));
-            ui.checkbox(&mut f.lab.offset, "Sensor offset per record")
+            ui.checkbox(&mut f.lab.extras.offset, "Sensor offset per record")
                 .on_hover_text("Fit a constant offset of each record's sensor with the plant");
+            ui.checkbox(&mut f.lab.extras.delay, "Delay per record")
+                .on_hover_text(
+                    "Fit each record's time delay: the release that long after its first sample",
+                );
             ui.checkbox(&mut f.lab.profile, "Profile intervals")
                 .on_hover_text(
                     "Profile-likelihood intervals (68 % and 95 %) of h and v, or K, T, ζ",
@@ -120,7 +124,12 @@ pub fn result(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
     ui.strong(format!(
         "All {} records together: the plant shared, each record its own x0{}",
         joint.records.len(),
-        if f.lab.offset { " and offset" } else { "" }
+        match (f.lab.extras.offset, f.lab.extras.delay) {
+            (true, true) => ", offset and delay",
+            (true, false) => " and offset",
+            (false, true) => " and delay",
+            (false, false) => "",
+        }
     ));
     shared(ui, &joint);
     per_record(ui, &joint);
@@ -158,8 +167,8 @@ fn level_line(p: &crate::sim::fit::Profile, level: f64) -> Vec<[f64; 2]> {
 /// A value in the units the view shows.
 pub(super) fn shown(key: Key, v: f64) -> (f64, &'static str) {
     match key {
-        Key::H | Key::X0 => (v * 1e6, "µm"),
-        Key::T => (v * 1e3, "ms"),
+        Key::H | Key::X0 | Key::Offset => (v * 1e6, "µm"),
+        Key::T | Key::Delay => (v * 1e3, "ms"),
         Key::V => (v * 100.0, "%"),
         Key::K => (v, "1/s"),
         Key::Zeta => (v, ""),
@@ -220,10 +229,18 @@ fn shared(ui: &mut Ui, j: &JointFit) {
 
 fn per_record(ui: &mut Ui, j: &JointFit) {
     egui::Grid::new("lab records")
-        .num_columns(6)
+        .num_columns(7)
         .striped(true)
         .show(ui, |ui| {
-            for h in ["record", "role", "x0", "offset", "residual RMS", "noise"] {
+            for h in [
+                "record",
+                "role",
+                "x0",
+                "offset",
+                "delay",
+                "residual RMS",
+                "noise",
+            ] {
                 ui.strong(h);
             }
             ui.end_row();
@@ -237,6 +254,11 @@ fn per_record(ui: &mut Ui, j: &JointFit) {
                 };
                 ui.label(pm(&r.x0));
                 ui.label(r.offset.as_ref().map_or("–".to_owned(), pm));
+                ui.label(r.delay.as_ref().map_or("–".to_owned(), |d| {
+                    d.std.map_or(format!("{:.4} ms", d.value * 1e3), |s| {
+                        format!("{:.4} ± {:.2e} ms", d.value * 1e3, s * 1e3)
+                    })
+                }));
                 ui.label(format!("{:.4} µm", r.rms * 1e6));
                 ui.label(format!("{:.4} µm", r.noise * 1e6));
                 ui.end_row();

@@ -410,6 +410,17 @@ fn fit_of_several_records() {
         "{text}"
     );
 
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `fit`'s flags of several records are refused in words that name the flag: a FILE=SPEC
+/// without its `=`, a file that is not a record, a command or a state that is not one, a
+/// window without enough samples.
+#[test]
+fn bad_flags_of_several_records_are_named() {
+    let dir = std::env::temp_dir().join(format!("hydroservo-cli-flags-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = noisy_run(&dir, "a.csv", "80e-6", "none");
     let err = fails(&["fit", "--data", &a, "--command-of", "step:1e-4"]);
     assert!(
         err.contains("--command-of step:1e-4: expected FILE=SPEC"),

@@ -377,3 +377,74 @@ fn a_mystery_servo_is_recorded_fitted_and_submitted() {
     }
     h.snapshot("fit_mystery_tall");
 }
+
+/// Contract (issue 26): the window chosen by a drag on the plot. With "Select on the
+/// plot" on, a drag across the record's plot from a quarter to three quarters of its
+/// width sets the window to about the middle half of the record (the plot's margins make
+/// it inexact), and the record's fit then compares only that part.
+#[test]
+fn a_drag_across_the_plot_selects_the_window() {
+    let truth = Settings {
+        v: 0.014,
+        h: 12e-6,
+        x0: 75e-6,
+        duration: 0.03,
+        ..Settings::default()
+    };
+    let mut h = app(false);
+    h.state_mut()
+        .session_mut()
+        .load_record("run.csv", &noisy(truth))
+        .expect("reads");
+    h.step();
+    h.get_by_label("Select on the plot").click();
+    h.step();
+    let rect = h.get_by_label_contains("x (µm) against t (ms)").rect();
+    let at = |f: f32| egui::pos2(rect.left() + f * rect.width(), rect.center().y);
+    let press = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.event(egui::Event::PointerMoved(at(0.25)));
+    h.step();
+    h.event(press(at(0.25), true));
+    h.step();
+    for k in 1..=10 {
+        h.event(egui::Event::PointerMoved(at(0.25 + 0.05 * k as f32)));
+        h.step();
+    }
+    h.event(press(at(0.75), false));
+    h.step();
+    h.step();
+    let w = h.state().session().view().analysis().fit.lab.window;
+    println!("window {w:?}");
+    let (from, to) = (w.from.expect("a start"), w.to.expect("an end"));
+    assert!(
+        (0.004..0.011).contains(&from) && (0.019..0.026).contains(&to),
+        "{w:?}"
+    );
+    fit_to_the_end(&mut h);
+    let mut frames = 0;
+    while h.state().session().view().analysis().fit.running() {
+        h.step();
+        frames += 1;
+        assert!(frames < 60, "the joint fit did not end");
+    }
+    let joint = h
+        .state()
+        .session()
+        .view()
+        .analysis()
+        .fit
+        .joint()
+        .expect("a joint fit")
+        .clone();
+    let r = &joint.expect("fitted").records[0];
+    assert!(
+        r.times.first().unwrap() >= &from && r.times.last().unwrap() <= &to,
+        "{:?}",
+        r.samples
+    );
+}

@@ -83,12 +83,10 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
                     }
                 }
             }
+            let fit = fit.clone();
+            plots(ui, f, &fit);
             if f.wants_joint() && f.joint().is_some() {
-                let fit = fit.clone();
-                plots(ui, f, &fit);
                 action = action.or(super::lab::result(ui, f));
-            } else {
-                plots(ui, f, fit);
             }
         }
     }
@@ -210,35 +208,46 @@ fn points(t: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn plot_record(ui: &mut Ui, f: &FitView) {
+fn plot_record(ui: &mut Ui, f: &mut FitView) {
     let Some(l) = f.loaded() else { return };
-    Chart::new("fit record", Axes::linear("t (ms)", "x (µm)"), 260.0)
-        .with(Series::line(
-            "measured",
-            points(&l.data.t, &l.data.x),
-            SERIES[0],
-        ))
-        .show(ui);
+    let mut chart = Chart::new("fit record", Axes::linear("t (ms)", "x (µm)"), 260.0).with(
+        Series::line("measured", points(&l.data.t, &l.data.x), SERIES[0]),
+    );
+    let selecting = super::lab::selecting(ui);
+    if selecting {
+        chart = super::lab::window_marks(chart, f).without_pan();
+    }
+    let (response, pointer) = chart.show_pointing(ui);
+    if selecting {
+        super::lab::select_window(ui, &response, pointer, f);
+    }
 }
 
-fn plots(ui: &mut Ui, f: &FitView, fit: &Fit) {
-    let Some(l) = f.loaded() else { return };
+fn plots(ui: &mut Ui, f: &mut FitView, fit: &Fit) {
+    let Some(l) = f.loaded().cloned() else { return };
     let t = &l.data.t;
     let measured = points(t, &l.data.x);
     let fitted = points(t, &fit.fitted);
     let residual = points(t, &fit.residuals);
     let link = egui::Id::unique("hydroservo::fit::plots");
+    let selecting = super::lab::selecting(ui);
     // A few samples as dots; a dense record as a line, the fit dashed over it.
     let measured = if measured.len() <= 200 {
         Series::dots("measured", measured, SERIES[0])
     } else {
         Series::line("measured", measured, SERIES[0])
     };
-    Chart::new("fit overlay", Axes::linear("t (ms)", "x (µm)"), 240.0)
+    let mut overlay = Chart::new("fit overlay", Axes::linear("t (ms)", "x (µm)"), 240.0)
         .with(measured)
         .with(Series::dashed("fitted", fitted, SERIES[1]))
-        .linked(link)
-        .show(ui);
+        .linked(link);
+    if selecting {
+        overlay = super::lab::window_marks(overlay, f).without_pan();
+    }
+    let (response, pointer) = overlay.show_pointing(ui);
+    if selecting {
+        super::lab::select_window(ui, &response, pointer, f);
+    }
     Chart::new(
         "fit residuals",
         Axes::linear("t (ms)", "residual (µm)"),

@@ -96,12 +96,73 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
             ui.label(
                 "(0: the record's start, its end); the model is released at the first sample.",
             );
+            let id = selecting_id();
+            let mut on = selecting(ui);
+            if ui
+                .checkbox(&mut on, "Select on the plot")
+                .on_hover_text("Drag across the fitted record's plot to choose the window")
+                .changed()
+            {
+                ui.data_mut(|d| d.insert_temp(id, on));
+            }
             if a.changed() || b.changed() {
                 f.lab.window.from = (from > 0.0).then_some(from * 1e-3);
                 f.lab.window.to = (to > 0.0).then_some(to * 1e-3);
             }
         });
     });
+}
+
+/// Where the view keeps whether a drag on the plot selects the window (a UI state).
+fn selecting_id() -> egui::Id {
+    egui::Id::unique("hydroservo::lab::selecting")
+}
+
+/// Whether a drag on the fitted record's plot selects the window.
+pub fn selecting(ui: &Ui) -> bool {
+    ui.data(|d| d.get_temp(selecting_id())).unwrap_or(false)
+}
+
+/// The chart with the window's ends marked (t in ms).
+pub fn window_marks(chart: Chart, f: &FitView) -> Chart {
+    let mut chart = chart;
+    for (name, t) in [
+        ("window from", f.lab.window.from),
+        ("window to", f.lab.window.to),
+    ] {
+        if let Some(t) = t {
+            chart = chart.marker(Marker {
+                name: name.into(),
+                x: t * 1e3,
+                color: SERIES[3],
+                dashed: false,
+            });
+        }
+    }
+    chart
+}
+
+/// A drag across the plot (t in ms at the pointer) sets the window from its start to its
+/// end; a click without a drag clears it.
+pub fn select_window(ui: &Ui, response: &egui::Response, pointer: Option<f64>, f: &mut FitView) {
+    let start = selecting_id().with("start");
+    if response.drag_started()
+        && let Some(t) = pointer
+    {
+        ui.data_mut(|d| d.insert_temp(start, t));
+    }
+    if response.drag_stopped() {
+        let from: Option<f64> = ui.data_mut(|d| d.remove_temp(start));
+        if let (Some(a), Some(b)) = (from, pointer) {
+            let (lo, hi) = (a.min(b).max(0.0), a.max(b).max(0.0));
+            if hi > lo {
+                f.lab.window.from = (lo > 0.0).then_some(lo * 1e-3);
+                f.lab.window.to = Some(hi * 1e-3);
+            }
+        }
+    } else if response.clicked() {
+        f.lab.window = crate::sim::fit::FitWindow::default();
+    }
 }
 
 fn role_name(role: Role) -> &'static str {

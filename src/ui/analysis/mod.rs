@@ -235,6 +235,8 @@ pub(super) struct Chart {
     pub link_x: Option<egui::Id>,
     /// Whether it draws its legend (a figure under another with the same series need not).
     pub legend: bool,
+    /// Whether a drag pans it (off where a drag selects a span).
+    pub pan: bool,
 }
 
 impl Chart {
@@ -248,7 +250,15 @@ impl Chart {
             markers: Vec::new(),
             link_x: None,
             legend: true,
+            pan: true,
         }
+    }
+
+    /// The figure without panning: a drag across it is the caller's (a span's selection).
+    #[must_use]
+    pub fn without_pan(mut self) -> Self {
+        self.pan = false;
+        self
     }
 
     /// The figure with this series added.
@@ -282,9 +292,11 @@ impl Chart {
     /// Draws the figure. Series and markers of the same name share one legend entry (and
     /// are hidden together).
     pub fn show(self, ui: &mut Ui) -> egui::Response {
-        let width = ui.available_width();
-        let (ax, ay) = (self.axes.x.clone(), self.axes.y.clone());
-        // The figure in words for a screen reader: the axes, each series, each marker.
+        self.show_pointing(ui).0
+    }
+
+    /// The figure in words: its axes, each series by its extremes, each marker.
+    fn words(&self, ax: &AxisSpec, ay: &AxisSpec) -> String {
         let words: Vec<String> = [format!("x is {}, y is {}.", ax.title, ay.title)]
             .into_iter()
             .chain(
@@ -298,7 +310,16 @@ impl Chart {
                     .map(|m| format!("{} at x = {:.4}.", m.name, m.x)),
             )
             .collect();
-        let words = words.join(" ");
+        words.join(" ")
+    }
+
+    /// Draws the figure as [`Self::show`] does, and says where the pointer is on its x
+    /// axis (in the value shown), when it is over the plot.
+    pub fn show_pointing(self, ui: &mut Ui) -> (egui::Response, Option<f64>) {
+        let width = ui.available_width();
+        let (ax, ay) = (self.axes.x.clone(), self.axes.y.clone());
+        // The figure in words for a screen reader: the axes, each series, each marker.
+        let words = self.words(&ax, &ay);
         let plotted: Vec<Vec<[f64; 2]>> = self
             .series
             .iter()
@@ -328,9 +349,14 @@ impl Chart {
             axes.y_width = axes.y_width.max(56.0);
         }
         plot = axes.apply(ui, plot, egui::vec2(width, self.height));
+        if !self.pan {
+            plot = plot.allow_drag(false).allow_boxed_zoom(false);
+        }
         let mut keys = Vec::new();
+        let mut pointer = None;
         let response = plot
             .show(ui, |pu| {
+                pointer = pu.pointer_coordinate().map(|p| p.x);
                 let mut key = |entry: Entry| {
                     if !keys.iter().any(|k: &Entry| k.name == entry.name) {
                         keys.push(entry);
@@ -379,7 +405,11 @@ impl Chart {
         if under {
             legend::keys_row(ui, &keys);
         }
-        response
+        let pointer = pointer.map(|x| match ax.scale {
+            Scale::Linear => x,
+            Scale::Log10 => 10f64.powf(x),
+        });
+        (response, pointer)
     }
 }
 

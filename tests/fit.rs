@@ -1205,3 +1205,46 @@ fn each_record_has_its_own_initial_backlash() {
         g.notes
     );
 }
+
+/// The words of a fit that left the model's range say what in the record may have caused
+/// it and what to try: no oscillation, too few samples a period, a period longer than the
+/// record, a growth by orders of magnitude; else the units, the order and the backlash.
+#[test]
+fn a_failed_fit_says_what_to_try() {
+    use hydroservo::sim::fit::Features;
+    let base = Features {
+        x0: 1e-4,
+        scale: 1e-4,
+        noise: 1e-7,
+        crossings: 6,
+        omega: 1700.0,
+        growth: -50.0,
+        period: Some(3.7e-3),
+        peaks: vec![1e-4, 6e-5],
+    };
+    let (duration, spacing) = (0.03, 2e-5);
+    let plain = base.advice(duration, spacing);
+    assert!(plain.contains("check the units"), "{plain}");
+    let flat = Features {
+        crossings: 0,
+        period: None,
+        ..base.clone()
+    };
+    assert!(
+        flat.advice(duration, spacing)
+            .contains("crosses zero 0 time(s)")
+    );
+    let coarse = base.advice(duration, 1e-3);
+    assert!(
+        coarse.contains("fewer than four times a period") && coarse.contains("unit of t"),
+        "{coarse}"
+    );
+    let short = base.advice(2e-3, spacing);
+    assert!(short.contains("longer than the record"), "{short}");
+    let growing = Features {
+        growth: 300.0,
+        ..base
+    };
+    let said = growing.advice(duration, spacing);
+    assert!(said.contains("grows about 8103-fold"), "{said}");
+}

@@ -771,7 +771,10 @@ pub fn fit_records_from(
     let p = &best.p;
     let q0: Vec<f64> = p[..=ns].to_vec();
     let (mut scenario, air_ratio) = setup.layout.scenario(&q0).map_err(|e| {
-        FitError::NoFit(format!("every start ended outside the model's range: {e}"))
+        FitError::NoFit(format!(
+            "every start ended outside the model's range ({e}): check the records' units, \
+             the order and the initial states of the backlash"
+        ))
     })?;
     scenario.command = Command::None;
     let shared = estimates(&setup.layout, keys, p, &cov, joint.closures(p));

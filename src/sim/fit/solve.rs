@@ -453,7 +453,13 @@ impl Fitter {
             .min_by(|a, b| a.cost.total_cmp(&b.cost))
             .ok_or_else(|| FitError::NoFit("no start could be polished".into()))?;
         let (scenario, air_ratio) = self.layout.scenario(&best.p).map_err(|e| {
-            FitError::NoFit(format!("every start ended outside the model's range: {e}"))
+            let t = &self.times.t;
+            let duration = t[t.len() - 1];
+            let spacing = duration / (t.len() - 1).max(1) as f64;
+            FitError::NoFit(format!(
+                "every start ended outside the model's range ({e}): {}",
+                self.features.advice(duration, spacing)
+            ))
         })?;
         let (r, resp) = residuals(&self.layout, &self.times, &self.x, &best.p);
         let resp =

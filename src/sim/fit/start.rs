@@ -38,6 +38,45 @@ pub struct Features {
 }
 
 impl Features {
+    /// What in the record may have led a fit out of the model's range, and what to try:
+    /// for an error's words. `duration` and `spacing` are the record's (s).
+    pub fn advice(&self, duration: f64, spacing: f64) -> String {
+        let mut said = Vec::new();
+        if self.crossings < 2 {
+            said.push(format!(
+                "the record crosses zero {} time(s), so it shows no oscillation to fix K, T and \
+                 ζ: try a longer record, a larger x0, or the second order",
+                self.crossings
+            ));
+        }
+        if let Some(p) = self.period {
+            if p < 4.0 * spacing {
+                said.push(format!(
+                    "its oscillation ({p:.3e} s a period) is sampled fewer than four times a \
+                     period ({spacing:.3e} s apart): check the unit of t (s, ms?)"
+                ));
+            }
+            if p > duration {
+                said.push(format!(
+                    "its period ({p:.3e} s) is longer than the record ({duration:.3e} s): a \
+                     longer record"
+                ));
+            }
+        }
+        let growth = (self.growth * duration).exp();
+        if growth > 100.0 {
+            said.push(format!(
+                "it grows about {growth:.0}-fold: a real servo saturates first; end the record \
+                 (or the window) before it does"
+            ));
+        }
+        if said.is_empty() {
+            "check the units of t and x, the order, and the initial state of the backlash".into()
+        } else {
+            said.join("; ")
+        }
+    }
+
     /// Reads the features of a record (times from 0, s; displacements, m).
     pub fn of(t: &[f64], x: &[f64]) -> Self {
         let n = x.len();

@@ -809,3 +809,29 @@ fn a_new_scenario_forgets_the_ghosts() {
     s.open_link("order=2&h=1e-5&v=0&x0=1e-4");
     assert!(s.bench().ghosts().is_empty(), "a link forgets them");
 }
+
+/// The Fit view's records take the command they were made under as a spec; a spec that
+/// cannot be read is refused in words and the command stays; the lab's records carry it.
+#[test]
+fn a_records_command_is_said_in_a_spec() {
+    use hydroservo::sim::Command;
+    let mut s = Session::new(Settings::default());
+    let csv: String = std::iter::once("t_s,x_m\n".to_owned())
+        .chain((0..40).map(|i| {
+            format!(
+                "{},{}\n",
+                f64::from(i) * 1e-4,
+                1e-4 * (f64::from(i) * 0.3).cos()
+            )
+        }))
+        .collect();
+    s.load_record("run.csv", csv.as_bytes()).expect("reads");
+    let fit = &mut s.view_mut().analysis_mut().fit;
+    assert_eq!(fit.command_of("run.csv"), Command::None);
+    fit.set_command("run.csv", "step:1e-4").expect("a command");
+    assert_eq!(fit.command_of("run.csv"), Command::Step { amplitude: 1e-4 });
+    let err = fit.set_command("run.csv", "jump:1").expect_err("refused");
+    assert!(err.contains("not a command"), "{err}");
+    assert_eq!(fit.command_of("run.csv"), Command::Step { amplitude: 1e-4 });
+    assert_eq!(fit.records()[0].command, Command::Step { amplitude: 1e-4 });
+}

@@ -390,8 +390,23 @@ impl FitView {
             || self.mystery.is_some()
     }
 
-    /// The command the record of this name was made under (none for a file).
-    fn command_of(&self, name: &str) -> crate::sim::Command {
+    /// Says the command the record of this name was made under (a spec as the links write
+    /// it: none, step:A, ramp:R, sine:A:F); a spec that cannot be read is refused in words
+    /// and the command stays. The lab's results go (they were of the command before).
+    pub fn set_command(&mut self, name: &str, spec: &str) -> Result<(), String> {
+        let command = crate::sim::Command::parse(spec).map_err(|e| e.to_string())?;
+        if self.command_of(name) != command {
+            self.commands.retain(|(k, _)| k != name);
+            self.commands.push((name.to_owned(), command));
+            self.joint = None;
+            self.design = None;
+        }
+        Ok(())
+    }
+
+    /// The command the record of this name was made under (none for a file, unless one
+    /// was said).
+    pub fn command_of(&self, name: &str) -> crate::sim::Command {
         (self.commands.iter())
             .find(|(n, _)| n == name)
             .map_or(crate::sim::Command::None, |(_, c)| *c)

@@ -22,6 +22,12 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
     }
     let mut remove = None;
     let running = f.running();
+    let names: Vec<String> = (f.loaded().iter().map(|l| l.name.clone()))
+        .chain(f.extras.iter().map(|e| e.loaded.name.clone()))
+        .collect();
+    if names.len() > 1 || f.mystery().is_none() {
+        ui.add_enabled_ui(!running, |ui| commands(ui, f, &names));
+    }
     for (i, e) in f.extras.iter_mut().enumerate() {
         ui.horizontal_wrapped(|ui| {
             ui.label(format!(
@@ -110,6 +116,50 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
                 f.lab.window.to = (to > 0.0).then_some(to * 1e-3);
             }
         });
+    });
+}
+
+/// Each record's command, as a spec typed in (none, step:A, ramp:R, sine:A:F in SI
+/// units); one that cannot be read is named in red and the command stays.
+fn commands(ui: &mut Ui, f: &mut FitView, names: &[String]) {
+    ui.collapsing("Commands the records were made under", |ui| {
+        egui::Grid::new("lab commands")
+            .num_columns(3)
+            .show(ui, |ui| {
+                for name in names {
+                    let id = egui::Id::unique("hydroservo::lab::command").with(name);
+                    let mut text: String = ui
+                        .data(|d| d.get_temp(id))
+                        .unwrap_or_else(|| f.command_of(name).spec());
+                    ui.label(name);
+                    let edit = ui.add(
+                        egui::TextEdit::singleline(&mut text)
+                            .desired_width(160.0)
+                            .hint_text("none, step:A, ramp:R, sine:A:F"),
+                    );
+                    let edit =
+                        edit.on_hover_text(format!("The command {name} was made under (SI units)"));
+                    if edit.changed() {
+                        ui.data_mut(|d| d.insert_temp(id, text.clone()));
+                    }
+                    if edit.lost_focus() || edit.changed() && text.ends_with('\n') {
+                        match f.set_command(name, text.trim()) {
+                            Ok(()) => {
+                                ui.data_mut(|d| d.remove_temp::<String>(id));
+                                ui.label("");
+                            }
+                            Err(e) => {
+                                ui.colored_label(ui.visuals().error_fg_color, e);
+                            }
+                        }
+                    } else if crate::sim::Command::parse(text.trim()).is_err() {
+                        ui.colored_label(ui.visuals().error_fg_color, "not a command yet");
+                    } else {
+                        ui.label("");
+                    }
+                    ui.end_row();
+                }
+            });
     });
 }
 

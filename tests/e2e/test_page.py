@@ -69,9 +69,10 @@ VIEWPORT = {"width": 1280, "height": 800}
 # (median 3.4-3.6 ms against 3.5-3.7). The live region, the named dialogs and the keys'
 # list took it to 4,005,611; the UI at z, the PNG, image and CSV crates at z: 3,924,785
 # (drag frames median 3.7-4.1 ms). 4,000,000 again, as issue 28 asked. The
-# identification lab (issue 26: the joint fit, profiles, design, the mystery servo and
-# their views) took it from 3,987,005 to 4,166,869 (1,713,795 gzipped): the budget is
-# what that reached, with 13 KB over it; issue 28's 4.0 MB is lost again until code is cut.
+# identification lab (issue 26: the joint fit, profiles, design, delays, the mystery servo
+# and their views) took it from 3,987,005 to 4,181,577; one Levenberg–Marquardt problem
+# type instead of two, 4,172,166 (1,716,976 gzipped): the budget is what that reached, with
+# 8 KB over it; issue 28's 4.0 MB is lost again until code is cut.
 FIRST_FRAME_BUDGET_MS = 1500.0
 WASM_BUDGET_BYTES = 4_180_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.

@@ -576,6 +576,8 @@ impl Setup {
                     p: with(first),
                     r,
                     runs: 1,
+                    evaluations: 0,
+                    stopped: true,
                 },
                 cov,
             )

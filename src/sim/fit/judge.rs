@@ -41,6 +41,10 @@ pub(super) const SECANT_RISE: f64 = 9.0;
 /// parabola's: 4) for the rise to be the envelope's rather than a dimple's wall.
 const GROWTH: f64 = 2.5;
 
+/// A residual RMS (in units of the record's scale) below which the residuals are
+/// round-off: a record without noise.
+const ROUND_OFF: f64 = 1e-9;
+
 /// Rounds of the secant Jacobian after the tangent one, at most (they stop when the
 /// principal curvatures have settled to a tenth).
 const SECANT_ROUNDS: usize = 3;
@@ -111,7 +115,9 @@ pub(super) fn covariance(f: &Objective<'_>, p: &[f64], r: &DVector<f64>) -> Cova
     }
     let level = SECANT_RISE * s2;
     for _ in 0..SECANT_ROUNDS {
-        if level <= 0.0 {
+        // Residuals at round-off (a record without noise): the cost's rise is round-off
+        // too, and the tangent is the Jacobian.
+        if s2.sqrt() < ROUND_OFF {
             break;
         }
         let svd = jac.clone().svd(false, true);

@@ -5,7 +5,7 @@
 
 use std::cell::Cell;
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn};
 
@@ -20,6 +20,11 @@ pub(super) struct Polished {
     pub r: DVector<f64>,
     /// Runs of the objective made.
     pub runs: usize,
+    /// Levenberg–Marquardt's residual evaluations.
+    pub evaluations: usize,
+    /// Whether it stopped of itself (converged, or could go no further) rather than for
+    /// its patience.
+    pub stopped: bool,
 }
 
 impl Polished {
@@ -100,6 +105,8 @@ pub(super) fn polish(
             p: start.to_vec(),
             r,
             runs: 1,
+            evaluations: 0,
+            stopped: true,
         };
     }
     let problem = Sub {
@@ -111,7 +118,7 @@ pub(super) fn polish(
         r,
         runs: Cell::new(1),
     };
-    let (problem, _) = LevenbergMarquardt::new()
+    let (problem, report) = LevenbergMarquardt::new()
         .with_patience(patience)
         .with_ftol(tol)
         .with_xtol(tol)
@@ -122,5 +129,7 @@ pub(super) fn polish(
         p,
         r: problem.r,
         runs: problem.runs.get(),
+        evaluations: report.number_of_evaluations,
+        stopped: report.termination != TerminationReason::LostPatience,
     }
 }

@@ -1,13 +1,10 @@
 //! The fit's three steps (screen, polish, judge) as a resumable [`Fitter`]; the judging
 //! itself (deviations, undetermined parameters, notes) is in [`super::judge`].
 
-use std::cell::Cell;
-
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
-use nalgebra::storage::Owned;
-use nalgebra::{DMatrix, DVector, Dyn};
+use nalgebra::DVector;
 
 use super::judge::{judge, notes};
+use super::lm::polish;
 use super::model::{Layout, Times, residuals};
 use super::start::{self, Features, Start};
 use super::{Fit, FitError, FitModel, FitOptions, MIN_SAMPLES, Measured};
@@ -107,56 +104,6 @@ pub struct Fitter {
 
 fn cost(r: &DVector<f64>) -> f64 {
     r.norm_squared()
-}
-
-/// The least-squares problem Levenberg–Marquardt solves.
-struct Problem<'a> {
-    layout: &'a Layout,
-    times: &'a Times,
-    x: &'a [f64],
-    p: DVector<f64>,
-    r: DVector<f64>,
-    runs: Cell<usize>,
-}
-
-impl Problem<'_> {
-    fn step(&self, j: usize) -> f64 {
-        1e-6 * self.p[j].abs().max(1.0)
-    }
-}
-
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-
-    fn set_params(&mut self, p: &DVector<f64>) {
-        self.p.copy_from(p);
-        self.r = residuals(self.layout, self.times, self.x, p.as_slice()).0;
-        self.runs.set(self.runs.get() + 1);
-    }
-
-    fn params(&self) -> DVector<f64> {
-        self.p.clone()
-    }
-
-    fn residuals(&self) -> Option<DVector<f64>> {
-        Some(self.r.clone())
-    }
-
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        let n = self.p.len();
-        let mut jac = DMatrix::zeros(self.x.len(), n);
-        for j in 0..n {
-            let mut q = self.p.clone();
-            let d = self.step(j);
-            q[j] += d;
-            let rq = residuals(self.layout, self.times, self.x, q.as_slice()).0;
-            jac.set_column(j, &((rq - &self.r) / d));
-        }
-        self.runs.set(self.runs.get() + n);
-        Some(jac)
-    }
 }
 
 impl Fitter {
@@ -400,14 +347,9 @@ impl Fitter {
     fn polish(&mut self, c: &Candidate, len: usize) -> (Candidate, usize, bool) {
         let times = self.times.prefix(len);
         let x = &self.x[..len];
-        let problem = Problem {
-            layout: &self.layout,
-            times: &times,
-            x,
-            r: residuals(&self.layout, &times, x, &c.p).0,
-            p: DVector::from_column_slice(&c.p),
-            runs: Cell::new(1),
-        };
+        let f = |p: &[f64]| residuals(&self.layout, &times, x, p).0;
+        let free: Vec<usize> = (0..c.p.len()).collect();
+        let steps: Vec<f64> = c.p.iter().map(|p| 1e-6 * p.abs().max(1.0)).collect();
         // The intermediate stages only lead the way to the next one: a loose tolerance.
         // The whole record's is tight, far below any deviation.
         let tol = if len == self.x.len() {
@@ -415,22 +357,16 @@ impl Fitter {
         } else {
             STAGE_TOL
         };
-        let (problem, report) = LevenbergMarquardt::new()
-            .with_patience(STEP_PATIENCE)
-            .with_ftol(tol)
-            .with_xtol(tol)
-            .with_gtol(tol)
-            .minimize(problem);
-        self.runs += problem.runs.get();
-        let stopped = report.termination != TerminationReason::LostPatience;
+        let polished = polish(&f, &c.p, &free, &steps, STEP_PATIENCE, tol);
+        self.runs += polished.runs;
         (
             Candidate {
-                cost: cost(&problem.r),
-                p: problem.p.as_slice().to_vec(),
-                iterations: c.iterations + report.number_of_evaluations,
+                cost: polished.cost(),
+                iterations: c.iterations + polished.evaluations,
+                p: polished.p,
             },
-            report.number_of_evaluations,
-            stopped,
+            polished.evaluations,
+            polished.stopped,
         )
     }
 

@@ -195,6 +195,48 @@ fn a_second_order_fit_loads_k_and_t_by_hand() {
     }
 }
 
+/// After a lab's fit: a design of steps, whose best "Run this next" loads with x0 = 0,
+/// and one of sines.
+fn designs_steps_and_sines(h: &mut Harness<'static, App>) {
+    // Steps as the next run: the best loads x0 = 0 and its step.
+    h.state_mut()
+        .session_mut()
+        .view_mut()
+        .show_analysis(AnalysisView::Fit);
+    h.step();
+    h.get_by_label("steps").click_accesskit();
+    h.step();
+    h.get_by_label("Design the next run").click_accesskit();
+    h.step();
+    h.step();
+    let best = {
+        let fit = &h.state().session().view().analysis().fit;
+        let d = fit.design().expect("designed").as_ref().expect("a design");
+        d.predicted[d.best.expect("a best run")].candidate
+    };
+    assert!(
+        matches!(best.command, hydroservo::sim::Command::Step { .. }),
+        "{best:?}"
+    );
+    h.get_by_label_contains("Best next run for h: a step of");
+    h.get_by_label("Run this next").click_accesskit();
+    h.step();
+    let s = *h.state().session().bench().settings();
+    assert_eq!((s.x0, s.command), (0.0, best.command));
+    // And sines, over frequencies about the fitted loop's.
+    h.state_mut()
+        .session_mut()
+        .view_mut()
+        .show_analysis(AnalysisView::Fit);
+    h.step();
+    h.get_by_label("sines").click_accesskit();
+    h.step();
+    h.get_by_label("Design the next run").click_accesskit();
+    h.step();
+    h.step();
+    h.get_by_label_contains("Best next run for h: a sine of");
+}
+
 /// Contract (issue 26): the lab fits several records together. Records opened while "Add
 /// files to the records" is on join the first; one is set to validation; with profile
 /// intervals on, Fit ends with the joint fit: the shared estimates with their 68 % and 95 %
@@ -303,6 +345,8 @@ fn the_lab_fits_several_records_and_designs_the_next_run() {
     let s = *h.state().session().bench().settings();
     assert_eq!(s.x0, best);
     assert_eq!(s.h, joint.scenario.backlash);
+
+    designs_steps_and_sines(&mut h);
 }
 
 /// Contract (issue 26): the mystery servo's panel. Opened from a student's link, the Fit

@@ -137,6 +137,8 @@ pub struct FitView {
     commands: Vec<(String, crate::sim::Command)>,
     /// A teacher's mystery servo in the making.
     pub maker: Maker,
+    /// The kind of run the design curve compares.
+    pub design_kind: RunKind,
 }
 
 /// A teacher's mystery servo in the making: the sensor and budget it will have, the key,
@@ -440,8 +442,10 @@ impl FitView {
     }
 
     /// Makes the design curve after the joint fit: the σ of the shared parameters after
-    /// one more release, for [`DESIGN_CANDIDATES`] x0 from a fifth to 2.5 times the
-    /// largest |x0| of the records (the first's sign).
+    /// one more run of the kind `design_kind`, for [`DESIGN_CANDIDATES`] runs: releases
+    /// from x0 (or steps of a size) from a fifth to 2.5 times the largest |x0| of the
+    /// records (the first's sign); sines of half that amplitude at frequencies from 0.3 to
+    /// 3 times the fitted closed loop's (geometric).
     pub fn make_design(&mut self) {
         let (Some(Ok(f)), Some(options)) = (&self.joint, self.options) else {
             return;
@@ -452,11 +456,23 @@ impl FitView {
             .max(1e-9);
         let sign = f.records.first().map_or(1.0, |r| r.x0.value.signum());
         let n = DESIGN_CANDIDATES;
-        let values: Vec<f64> = (0..n)
-            .map(|i| sign * largest * (0.2 + 2.3 * i as f64 / (n - 1) as f64))
-            .collect();
+        let w = |i: usize| i as f64 / (n - 1) as f64;
+        let kind = self.design_kind;
+        let values: Vec<f64> = match kind {
+            RunKind::Sine => {
+                let p = f.scenario.plant;
+                let omega =
+                    crate::sim::fit::start::closed_loop_pair(p.gain, p.time_constant, p.zeta)
+                        .map_or(1.0 / p.time_constant, |(_, w)| w);
+                let f0 = omega / std::f64::consts::TAU;
+                (0..n).map(|i| f0 * 0.3 * 10f64.powf(w(i))).collect()
+            }
+            _ => (0..n)
+                .map(|i| sign * largest * (0.2 + 2.3 * w(i)))
+                .collect(),
+        };
         let candidates: Vec<(f64, Candidate)> = (values.iter().copied())
-            .zip(RunKind::Release.candidates(&values, 0.0))
+            .zip(kind.candidates(&values, 0.5 * largest))
             .collect();
         self.design = Some(design(
             f,
@@ -466,12 +482,28 @@ impl FitView {
         ));
     }
 
-    /// The settings of the lab's fitted plant with x0 (the first record's when `None`):
-    /// for "run this next", the design's best release.
-    pub fn joint_settings(&self, x0: Option<f64>) -> Option<Result<Settings, SimError>> {
+    /// The settings of the lab's fitted plant released from x0 under a command (the first
+    /// record's x0 and no command when `None`): for "run this next", the design's best
+    /// run.
+    pub fn joint_settings(&self, run: Option<Candidate>) -> Option<Result<Settings, SimError>> {
         let f = self.joint.as_ref()?.as_ref().ok()?;
-        let x0 = x0.or_else(|| f.records.first().map(|r| r.x0.value))?;
-        Some(self.settings_of(&f.scenario, f.air_ratio, x0))
+        let run = match run {
+            Some(c) => c,
+            None => Candidate {
+                x0: f.records.first()?.x0.value,
+                command: crate::sim::Command::None,
+            },
+        };
+        Some(
+            self.settings_of(&f.scenario, f.air_ratio, run.x0)
+                .and_then(|s| {
+                    Settings {
+                        command: run.command,
+                        ..s
+                    }
+                    .validated()
+                }),
+        )
     }
 
     /// Says that the file `name` could not be read; what was loaded before stays.

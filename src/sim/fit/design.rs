@@ -30,10 +30,11 @@ pub struct Candidate {
 }
 
 /// The kinds of candidate runs a design compares.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RunKind {
     /// Releases from x0 over the range (m).
+    #[default]
     Release,
     /// Steps of a size over the range (m), from rest at 0.
     Step,

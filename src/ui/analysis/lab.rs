@@ -11,7 +11,7 @@ use egui::Ui;
 
 use super::{Chart, Marker, Request, Series, error_label};
 use crate::session::fit::{FitView, MAX_RECORDS};
-use crate::sim::fit::{JointFit, Key, LEVEL_68, LEVEL_95, Role};
+use crate::sim::fit::{JointFit, Key, LEVEL_68, LEVEL_95, Role, RunKind};
 use crate::ui::axis::Axes;
 use crate::ui::theme::SERIES;
 
@@ -445,13 +445,36 @@ fn overlays(ui: &mut Ui, j: &JointFit) {
     residuals.linked(link).show(ui);
 }
 
+/// A candidate run in words ("a step of 40.00 µm from rest at 0").
+fn run_words(p: &crate::sim::fit::Predicted) -> String {
+    match p.candidate.command {
+        crate::sim::Command::Step { amplitude } => {
+            format!("a step of {:.2} µm from rest at 0", amplitude * 1e6)
+        }
+        crate::sim::Command::Sine {
+            amplitude,
+            frequency,
+        } => format!("a sine of {:.2} µm at {frequency:.1} Hz", amplitude * 1e6),
+        _ => format!("a release from x0 = {:.2} µm", p.at * 1e6),
+    }
+}
+
 /// The design curve and "run this next".
 fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
     let mut action = None;
     ui.horizontal_wrapped(|ui| {
+        for (kind, name) in [
+            (RunKind::Release, "releases"),
+            (RunKind::Step, "steps"),
+            (RunKind::Sine, "sines"),
+        ] {
+            ui.selectable_value(&mut f.design_kind, kind, name)
+                .on_hover_text(format!("Compare {name} as the next run"));
+        }
         let b = ui.button("Design the next run").on_hover_text(
-            "Predict σ of h and v after one more release, for x0 over a range, from the \
-             Fisher information of the records and the run",
+            "Predict σ of h and v after one more run (releases over x0, steps over their \
+             size, sines over their frequency), from the Fisher information of the records \
+             and the run",
         );
         crate::ui::hook::note_rect(ui.ctx(), "Design the next run", b.rect);
         if b.clicked() {
@@ -470,18 +493,34 @@ fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
         .iter()
         .find(|(k, _)| *k == Key::H)
         .and_then(|(_, s)| *s);
+    let sine = matches!(
+        d.predicted.first().map(|p| p.candidate.command),
+        Some(crate::sim::Command::Sine { .. })
+    );
+    let (unit, title) = match d.predicted.first().map(|p| p.candidate.command) {
+        Some(crate::sim::Command::Sine { .. }) => (1.0, "frequency of the next sine (Hz)"),
+        Some(crate::sim::Command::Step { .. }) => (1e6, "size of the next step (µm)"),
+        _ => (1e6, "x0 of the next release (µm)"),
+    };
     let curve: Vec<[f64; 2]> = (d.predicted.iter())
-        .filter_map(|p| Some([p.at * 1e6, p.sigma_of(Key::H)? * 1e6]))
+        .filter_map(|p| Some([p.at * unit, p.sigma_of(Key::H)? * 1e6]))
         .collect();
-    let mut chart = Chart::new(
-        "lab design",
-        Axes::linear("x0 of the next release (µm)", "predicted σ_h (µm)"),
-        180.0,
-    )
-    .with(Series::line("σ_h after the run", curve, SERIES[0]));
+    let axes = if sine {
+        crate::ui::axis::Axes::new(
+            crate::ui::axis::AxisSpec::log(title),
+            crate::ui::axis::AxisSpec::linear("predicted σ_h (µm)"),
+        )
+    } else {
+        Axes::linear(title, "predicted σ_h (µm)")
+    };
+    let mut chart = Chart::new("lab design", axes, 180.0).with(Series::line(
+        "σ_h after the run",
+        curve,
+        SERIES[0],
+    ));
     if let Some(s) = now_h {
-        let lo = d.predicted.first().map_or(0.0, |p| p.at * 1e6);
-        let hi = d.predicted.last().map_or(0.0, |p| p.at * 1e6);
+        let lo = d.predicted.first().map_or(0.0, |p| p.at * unit);
+        let hi = d.predicted.last().map_or(0.0, |p| p.at * unit);
         chart = chart.with(Series::dashed(
             "σ_h now",
             vec![[lo, s * 1e6], [hi, s * 1e6]],
@@ -491,18 +530,18 @@ fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
     if let Some(best) = d.best.and_then(|i| d.predicted.get(i)) {
         chart = chart.marker(Marker {
             name: "best for h".into(),
-            x: best.at * 1e6,
+            x: best.at * unit,
             color: SERIES[1],
             dashed: true,
         });
         let (sh, _) = shown(Key::H, best.sigma_of(Key::H).unwrap_or(f64::NAN));
+        let run = run_words(best);
         ui.label(format!(
-            "Best next run for h: a release from x0 = {:.2} µm, σ_h {} µm{}.",
-            best.at * 1e6,
+            "Best next run for h: {run}, σ_h {} µm{}.",
             format_args!("{sh:.2e}"),
             now_h.map_or(String::new(), |s| format!(" (now {:.2e} µm)", s * 1e6)),
         ));
-        match f.joint_settings(Some(best.at)) {
+        match f.joint_settings(Some(best.candidate)) {
             Some(Ok(s)) => {
                 let b = ui
                     .button("Run this next")

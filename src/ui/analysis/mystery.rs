@@ -19,11 +19,9 @@ pub fn panel(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
     ui.group(|ui| {
         ui.strong("Mystery servo");
         let hidden = match m.mystery.plant {
-            HiddenPlant::Air { .. } => {
-                "its backlash h and air ratio v are hidden (third order by v)"
-            }
-            HiddenPlant::Third { .. } => "its backlash h and K, T, ζ are hidden (third order)",
-            HiddenPlant::Second { .. } => "its backlash h and K, T are hidden (second order)",
+            HiddenPlant::Air { .. } => "backlash h and air ratio v are hidden (third order by v)",
+            HiddenPlant::Third { .. } => "backlash h and K, T, ζ are hidden (third order)",
+            HiddenPlant::Second { .. } => "backlash h and K, T are hidden (second order)",
         };
         ui.label(format!(
             "A servo whose {hidden}. Its sensor reads x with a noise of {:.3} µm (one σ), \

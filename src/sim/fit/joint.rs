@@ -170,7 +170,7 @@ pub struct JointFit {
     /// Per record, in the order given.
     pub records: Vec<RecordFit>,
     /// The names of the fitted coordinates, in the correlation's order: the shared keys,
-    /// then x0 (and offset) per fitted record, "x0[name]".
+    /// then x0 (and offset, delay) per fitted record, "x0\[name\]".
     pub names: Vec<String>,
     /// The correlation matrix of the fitted coordinates.
     pub correlation: Vec<Vec<f64>>,
@@ -729,7 +729,10 @@ fn search(
     Ok((best, cov, singles))
 }
 
-/// Fits several records of one servo together (see the [module documentation](self)).
+/// Fits several records of one servo together: the plant shared, each record its own x0
+/// (and offset, delay); the first record that fits alone gives the start, the others are
+/// fitted alone only when the joint fit leaves one unexplained (the reasons are in
+/// `src/sim/fit/joint.rs`).
 ///
 /// ```
 /// # use hydroservo_core::sim::fit::{fit_records, JointOptions, Key, Measured, Record};

@@ -297,23 +297,9 @@ pub(super) fn reproductions(tables: &[Reproduction], json: bool) -> String {
 /// deviation of each fitted key, null when undetermined), undetermined (the reason, per
 /// key), iterations, evaluations and notes, SI units.
 pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
-    use crate::sim::fit::Key;
     let plant = &f.scenario.plant;
     if json {
-        let std: serde_json::Map<String, serde_json::Value> = f
-            .estimates
-            .iter()
-            .map(|e| (e.key.name().to_owned(), json!(e.std)))
-            .collect();
-        let undetermined: serde_json::Map<String, serde_json::Value> = f
-            .estimates
-            .iter()
-            .filter_map(|e| {
-                e.undetermined
-                    .as_ref()
-                    .map(|why| (e.key.name().to_owned(), json!(why)))
-            })
-            .collect();
+        let (std, undetermined) = deviation_maps(&f.estimates);
         return pretty(&json!({
             "order": plant.order.number(),
             "h": f.scenario.backlash,
@@ -335,37 +321,9 @@ pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
     let mut out = String::new();
     out.push_str("                estimate    ± 1 sigma  unit\n");
     for e in &f.estimates {
-        let sigma = e.std.map_or("-".to_owned(), |s| format!("{s:.3e}"));
-        writeln!(
-            out,
-            "{:<6} {:>16.9e} {:>12}  {}",
-            e.key.name(),
-            e.value,
-            sigma,
-            e.key.unit()
-        )
-        .ok();
+        estimate_line(&mut out, 6, e.key.name(), e.value, e.std, e.key.unit());
     }
-    // The element's values that follow from v (by v) or were not fitted.
-    for (key, value) in [
-        (Key::K, plant.gain),
-        (Key::T, plant.time_constant),
-        (Key::Zeta, plant.zeta),
-    ] {
-        if f.estimate(key).is_none()
-            && (key != Key::Zeta || plant.order == crate::sim::Order::Third)
-        {
-            writeln!(
-                out,
-                "{:<6} {:>16.9e} {:>12}  {} (from v)",
-                key.name(),
-                value,
-                "",
-                key.unit()
-            )
-            .ok();
-        }
-    }
+    from_v_lines(&mut out, 6, &f.estimates, plant);
     writeln!(
         out,
         "residual RMS {:.3e} m (noise in the record about {:.1e} m); {} residual evaluations in \
@@ -373,15 +331,83 @@ pub(super) fn fit(f: &crate::sim::fit::Fit, json: bool) -> String {
         f.rms, f.noise, f.iterations, f.evaluations, f.starts.0, f.starts.1
     )
     .ok();
-    for e in &f.estimates {
+    reasons_and_notes(&mut out, &f.estimates, &f.notes);
+    out
+}
+
+/// The JSON maps of a fit's deviations (`std`, null where undetermined) and of the
+/// reasons a parameter is undetermined (`undetermined`), by key.
+fn deviation_maps(
+    estimates: &[crate::sim::fit::Estimate],
+) -> (
+    serde_json::Map<String, serde_json::Value>,
+    serde_json::Map<String, serde_json::Value>,
+) {
+    let std = (estimates.iter())
+        .map(|e| (e.key.name().to_owned(), json!(e.std)))
+        .collect();
+    let undetermined = (estimates.iter())
+        .filter_map(|e| {
+            e.undetermined
+                .as_ref()
+                .map(|why| (e.key.name().to_owned(), json!(why)))
+        })
+        .collect();
+    (std, undetermined)
+}
+
+/// A line of the estimates' table: the name in `width` columns, the value, ± 1 σ ("-"
+/// when undetermined), the unit.
+fn estimate_line(
+    out: &mut String,
+    width: usize,
+    name: &str,
+    value: f64,
+    std: Option<f64>,
+    unit: &str,
+) {
+    let sigma = std.map_or("-".to_owned(), |s| format!("{s:.3e}"));
+    writeln!(out, "{name:<width$} {value:>16.9e} {sigma:>12}  {unit}").ok();
+}
+
+/// The element's values that follow from v (by v) or were not fitted, marked "(from v)".
+fn from_v_lines(
+    out: &mut String,
+    width: usize,
+    estimates: &[crate::sim::fit::Estimate],
+    plant: &crate::sim::Plant,
+) {
+    use crate::sim::fit::Key;
+    for (key, value) in [
+        (Key::K, plant.gain),
+        (Key::T, plant.time_constant),
+        (Key::Zeta, plant.zeta),
+    ] {
+        if !estimates.iter().any(|e| e.key == key)
+            && (key != Key::Zeta || plant.order == crate::sim::Order::Third)
+        {
+            writeln!(
+                out,
+                "{:<width$} {value:>16.9e} {:>12}  {} (from v)",
+                key.name(),
+                "",
+                key.unit()
+            )
+            .ok();
+        }
+    }
+}
+
+/// Why each undetermined parameter is, then the notes.
+fn reasons_and_notes(out: &mut String, estimates: &[crate::sim::fit::Estimate], notes: &[String]) {
+    for e in estimates {
         if let Some(why) = &e.undetermined {
             writeln!(out, "{} not determined: {why}", e.key.name()).ok();
         }
     }
-    for n in &f.notes {
+    for n in notes {
         writeln!(out, "note: {n}").ok();
     }
-    out
 }
 
 /// `fit` of several records (or with a window, an offset, a profile): the shared
@@ -401,112 +427,78 @@ pub(super) fn joint_fit(f: &crate::sim::fit::JointFit, json: bool) -> String {
 /// `fit` of several records as JSON.
 fn joint_fit_json(f: &crate::sim::fit::JointFit) -> String {
     let plant = &f.scenario.plant;
-    {
-        let std: serde_json::Map<String, serde_json::Value> = f
-            .shared
-            .iter()
-            .map(|e| (e.key.name().to_owned(), json!(e.std)))
-            .collect();
-        let undetermined: serde_json::Map<String, serde_json::Value> = f
-            .shared
-            .iter()
-            .filter_map(|e| {
-                e.undetermined
-                    .as_ref()
-                    .map(|why| (e.key.name().to_owned(), json!(why)))
+    let (std, undetermined) = deviation_maps(&f.shared);
+    let records: Vec<serde_json::Value> = f
+        .records
+        .iter()
+        .map(|r| {
+            json!({
+                "name": r.name,
+                "role": r.role,
+                "x0": r.x0.value,
+                "x0_std": r.x0.std,
+                "offset": r.offset.as_ref().map(|o| o.value),
+                "offset_std": r.offset.as_ref().and_then(|o| o.std),
+                "delay": r.delay.as_ref().map(|o| o.value),
+                "delay_std": r.delay.as_ref().and_then(|o| o.std),
+                "rms": r.rms,
+                "noise": r.noise,
+                "from": r.samples.0,
+                "to": r.samples.1,
             })
-            .collect();
-        let records: Vec<serde_json::Value> = f
-            .records
-            .iter()
-            .map(|r| {
+        })
+        .collect();
+    let profile: serde_json::Map<String, serde_json::Value> = f
+        .profiles
+        .iter()
+        .map(|p| {
+            (
+                p.key.name().to_owned(),
                 json!({
-                    "name": r.name,
-                    "role": r.role,
-                    "x0": r.x0.value,
-                    "x0_std": r.x0.std,
-                    "offset": r.offset.as_ref().map(|o| o.value),
-                    "offset_std": r.offset.as_ref().and_then(|o| o.std),
-                    "delay": r.delay.as_ref().map(|o| o.value),
-                    "delay_std": r.delay.as_ref().and_then(|o| o.std),
-                    "rms": r.rms,
-                    "noise": r.noise,
-                    "from": r.samples.0,
-                    "to": r.samples.1,
-                })
-            })
-            .collect();
-        let profile: serde_json::Map<String, serde_json::Value> = f
-            .profiles
-            .iter()
-            .map(|p| {
-                (
-                    p.key.name().to_owned(),
-                    json!({
-                        "value": p.value,
-                        "lo68": p.lo68, "hi68": p.hi68, "lo95": p.lo95, "hi95": p.hi95,
-                        "points": p.points,
-                        "notes": p.notes,
-                    }),
-                )
-            })
-            .collect();
-        let first = f
-            .records
-            .iter()
-            .find(|r| r.role == crate::sim::fit::Role::Fitted);
-        pretty(&json!({
-            "order": plant.order.number(),
-            "h": f.scenario.backlash,
-            "x0": first.map(|r| r.x0.value),
-            "K": plant.gain,
-            "T": plant.time_constant,
-            "zeta": (plant.order == crate::sim::Order::Third).then_some(plant.zeta),
-            "v": f.air_ratio,
-            "rms": f.rms,
-            "std": std,
-            "undetermined": undetermined,
-            "records": records,
-            "profile": profile,
-            "correlation": { "names": f.names, "matrix": f.correlation },
-            "validation_rms": f.validation_rms,
-            "evaluations": f.evaluations,
-            "notes": f.notes,
-        }))
-    }
+                    "value": p.value,
+                    "lo68": p.lo68, "hi68": p.hi68, "lo95": p.lo95, "hi95": p.hi95,
+                    "points": p.points,
+                    "notes": p.notes,
+                }),
+            )
+        })
+        .collect();
+    let first = f
+        .records
+        .iter()
+        .find(|r| r.role == crate::sim::fit::Role::Fitted);
+    pretty(&json!({
+        "order": plant.order.number(),
+        "h": f.scenario.backlash,
+        "x0": first.map(|r| r.x0.value),
+        "K": plant.gain,
+        "T": plant.time_constant,
+        "zeta": (plant.order == crate::sim::Order::Third).then_some(plant.zeta),
+        "v": f.air_ratio,
+        "rms": f.rms,
+        "std": std,
+        "undetermined": undetermined,
+        "records": records,
+        "profile": profile,
+        "correlation": { "names": f.names, "matrix": f.correlation },
+        "validation_rms": f.validation_rms,
+        "evaluations": f.evaluations,
+        "notes": f.notes,
+    }))
 }
 
 /// `fit` of several records as text.
 fn joint_fit_text(f: &crate::sim::fit::JointFit) -> String {
-    use crate::sim::fit::Key;
     let plant = &f.scenario.plant;
     let mut out = String::new();
     out.push_str("shared          estimate    ± 1 sigma  unit\n");
     let line = |out: &mut String, name: &str, value: f64, std: Option<f64>, unit: &str| {
-        let sigma = std.map_or("-".to_owned(), |s| format!("{s:.3e}"));
-        writeln!(out, "{name:<10} {value:>16.9e} {sigma:>12}  {unit}").ok();
+        estimate_line(out, 10, name, value, std, unit);
     };
     for e in &f.shared {
         line(&mut out, e.key.name(), e.value, e.std, e.key.unit());
     }
-    for (key, value) in [
-        (Key::K, plant.gain),
-        (Key::T, plant.time_constant),
-        (Key::Zeta, plant.zeta),
-    ] {
-        if !f.shared.iter().any(|e| e.key == key)
-            && (key != Key::Zeta || plant.order == crate::sim::Order::Third)
-        {
-            writeln!(
-                out,
-                "{:<10} {value:>16.9e} {:>12}  {} (from v)",
-                key.name(),
-                "",
-                key.unit()
-            )
-            .ok();
-        }
-    }
+    from_v_lines(&mut out, 10, &f.shared, plant);
     for r in &f.records {
         let role = match r.role {
             crate::sim::fit::Role::Fitted => "fitted",
@@ -553,14 +545,7 @@ fn joint_fit_text(f: &crate::sim::fit::JointFit) -> String {
         write!(out, ", {v:.3e} m over the validation records").ok();
     }
     writeln!(out, "; {} model runs in all", f.evaluations).ok();
-    for e in &f.shared {
-        if let Some(why) = &e.undetermined {
-            writeln!(out, "{} not determined: {why}", e.key.name()).ok();
-        }
-    }
-    for n in &f.notes {
-        writeln!(out, "note: {n}").ok();
-    }
+    reasons_and_notes(&mut out, &f.shared, &f.notes);
     out
 }
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The core's tests on wasm32 in headless Chromium: the unit tests of both libraries
-# (hydroservo-core: the simulation and the session; hydroservo: the UI's pure parts) and
+# The core's tests on wasm32 in headless Chromium: the unit tests of the three libraries
+# (hydroservo-sim: the engine; hydroservo-core: the fit and the session; hydroservo: the
+# UI's pure parts) and
 # the simulation and session test files, built for wasm32-unknown-unknown and run by
 # wasm-bindgen-test-runner (.cargo/config.toml) through chromedriver. WebAssembly's
 # floating point is so checked against the same reference values as natively.
@@ -9,6 +10,7 @@ cd "$(dirname "$0")/.."
 source scripts/web-tools.sh
 source scripts/browser-tools.sh
 export WASM_BINDGEN_TEST_TIMEOUT=900
+cargo test --target wasm32-unknown-unknown -p hydroservo-sim --lib
 cargo test --target wasm32-unknown-unknown -p hydroservo-core --lib
 cargo test --target wasm32-unknown-unknown -p hydroservo --lib \
     --test sim_analysis --test sim_integrators --test sim_params --test sim_paper --test sim_command --test session

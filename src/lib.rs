@@ -11,8 +11,9 @@
 //! - [`ui`], the egui/eframe app drawn over the session, for the web and the desktop.
 //!
 //! The first two are the crate `hydroservo-core` (its root is `src/core.rs`, its manifest
-//! `core/Cargo.toml`), which the page builds at full speed while it builds this one for
-//! size.
+//! `core/Cargo.toml`), whose `sim` is the crate `hydroservo-sim` (the engine, root
+//! `src/sim/mod.rs`, manifest `sim/Cargo.toml`) with the fit added. The page builds the
+//! engine at full speed and the rest, this crate too, for size.
 //!
 //! `cli` is the command-line program `hydroservo-cli` over the first two, compiled natively
 //! only: the page carries no command-line parser.

@@ -97,7 +97,7 @@ impl Command {
     /// x_a at t (s), in m.
     ///
     /// ```
-    /// # use hydroservo_core::sim::Command;
+    /// # use hydroservo_sim::Command;
     /// let c = Command::Sine { amplitude: 1e-4, frequency: 50.0 };
     /// assert!((c.at(0.005) - 1e-4).abs() < 1e-18);
     /// assert_eq!(Command::Ramp { rate: 0.01 }.at(0.5), 0.005);
@@ -203,7 +203,7 @@ impl Command {
     /// ([`Self::validated`]).
     ///
     /// ```
-    /// # use hydroservo_core::sim::Command;
+    /// # use hydroservo_sim::Command;
     /// let c = Command::parse("sine:1e-4:50").unwrap();
     /// assert_eq!(c, Command::Sine { amplitude: 1e-4, frequency: 50.0 });
     /// assert_eq!(Command::parse(&c.spec()), Ok(c));

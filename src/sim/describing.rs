@@ -28,7 +28,7 @@ use super::{Order, Plant, SimError, roots};
 /// N(a) for the amplitude ratio a = A/h > 1.
 ///
 /// ```
-/// # use hydroservo_core::sim::describing::backlash_df;
+/// # use hydroservo_sim::describing::backlash_df;
 /// let n = backlash_df(1e6);          // large amplitude: the backlash is transparent
 /// assert!((n.re - 1.0).abs() < 1e-3 && n.im.abs() < 1e-5);
 /// let n = backlash_df(2.0);
@@ -50,7 +50,7 @@ pub fn backlash_df(a: f64) -> Complex<f64> {
 /// amplitude ratio a = A/h > 1.
 ///
 /// ```
-/// # use hydroservo_core::sim::describing::minus_inverse_df;
+/// # use hydroservo_sim::describing::minus_inverse_df;
 /// let m = minus_inverse_df(2.0);                  // N(2) = 1/2 − i/π
 /// let n = 0.25 + 1.0 / std::f64::consts::PI.powi(2);
 /// assert!((m.re + 0.5 / n).abs() < 1e-12 && (m.im + 1.0 / std::f64::consts::PI / n).abs() < 1e-12);
@@ -155,7 +155,7 @@ pub fn predict(plant: &Plant) -> Result<Vec<Prediction>, SimError> {
 /// x_a) stays below 60° unless the motion barely exceeds the play.
 ///
 /// ```
-/// # use hydroservo_core::sim::describing::wrap_phase;
+/// # use hydroservo_sim::describing::wrap_phase;
 /// let deg = |d: f64| d.to_radians();
 /// assert!((wrap_phase(deg(124.0)) - deg(-236.0)).abs() < 1e-12);
 /// assert!((wrap_phase(deg(-10.0)) - deg(-10.0)).abs() < 1e-12);
@@ -200,7 +200,7 @@ fn forced_residual(g: Complex<f64>, h: f64, amplitude: f64, x: f64) -> f64 {
 /// Without play the one solution is the linear closed loop G/(1 + G):
 ///
 /// ```
-/// # use hydroservo_core::sim::{Plant, describing::{forced, plant_response}};
+/// # use hydroservo_sim::{Plant, describing::{forced, plant_response}};
 /// let plant = Plant::third(992.56, 4.72e-4, 0.2746).unwrap();
 /// let f = 150.0;
 /// let s = forced(&plant, 0.0, 1e-4, f).unwrap();
@@ -208,7 +208,7 @@ fn forced_residual(g: Complex<f64>, h: f64, amplitude: f64, x: f64) -> f64 {
 /// let cl = g / (1.0 + g);
 /// assert_eq!(s.len(), 1);
 /// assert!((s[0].gain - cl.norm()).abs() < 1e-12);
-/// assert!((s[0].phase - hydroservo_core::sim::describing::wrap_phase(cl.arg())).abs() < 1e-12);
+/// assert!((s[0].phase - hydroservo_sim::describing::wrap_phase(cl.arg())).abs() < 1e-12);
 /// ```
 pub fn forced(
     plant: &Plant,

@@ -27,8 +27,12 @@ pub enum SimError {
 }
 
 impl SimError {
-    /// Checks that `value` is finite and satisfies `ok`, naming the parameter otherwise.
-    pub(crate) fn check(
+    /// Checks that `value` is finite and satisfies `ok`, naming the parameter otherwise
+    /// (the session checks its settings with it too).
+    ///
+    /// # Errors
+    /// [`SimError::NotFinite`] or [`SimError::OutOfRange`], naming `name`.
+    pub fn check(
         name: &'static str,
         value: f64,
         ok: impl FnOnce(f64) -> bool,

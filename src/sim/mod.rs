@@ -1,6 +1,11 @@
 //! The simulation core: physical parameters, the loop model, two integrators and the
 //! analyses of the paper.
 //!
+//! This file is the root of the crate `hydroservo-sim` (sim/Cargo.toml), which the page
+//! builds at full speed; `hydroservo-core` re-exports it as its module `sim` and adds the
+//! fit (`sim::fit`, in src/sim/fit), which the page builds for size. So every path is
+//! still `hydroservo::sim::…`, and inside this crate `crate::sim::…` names this crate.
+//!
 //! Units are SI throughout (m, s, Pa, kg). Internally the integrators work in the
 //! nondimensional time τ = t/T, where T is the time constant of the linear element
 //! (T2 for the third-order loop), so that every coefficient is of order one; conversions
@@ -16,9 +21,14 @@
 //! - [`analysis`]: limit cycles, critical initial displacement, critical amplitude.
 //! - [`describing`]: the describing-function (harmonic balance) prediction.
 //! - [`sweep`]: the same analyses over ranges of h, v and K·T.
-//! - [`fit`]: identification of h, v (or K, T, ζ) and x0 from a measured response.
+//! - `fit` (in hydroservo-core, above this crate): identification of h, v (or K, T, ζ)
+//!   and x0 from measured responses.
 //! - [`paper`]: the paper's printed tables as data, and their reproduction.
 //! - [`speed`]: the core's speed figures, timed alike natively and in WebAssembly.
+
+// `crate::sim::…` names this crate, as it did when it was the module `sim` of a larger
+// one (its files and their paths did not move).
+extern crate self as sim;
 
 pub mod analysis;
 pub mod command;
@@ -26,7 +36,6 @@ pub mod describing;
 mod engine;
 mod error;
 pub mod exact;
-pub mod fit;
 pub mod model;
 pub mod paper;
 pub mod params;
@@ -44,3 +53,7 @@ pub use params::{Order, PhysicalParams, Plant};
 pub use simulate::{
     Event, EventKind, Method, Rk4Backlash, Sample, SimOptions, StopReason, Trajectory, simulate,
 };
+
+// The unit tests also run on wasm32, in headless Chromium (scripts/test-wasm.sh).
+#[cfg(all(test, target_arch = "wasm32"))]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);

@@ -217,7 +217,7 @@ impl PhysicalParams {
     /// working pressure plus pure oil.
     ///
     /// ```
-    /// # use hydroservo_core::sim::PhysicalParams;
+    /// # use hydroservo_sim::PhysicalParams;
     /// let p = PhysicalParams::default();
     /// assert_eq!(p.mixture_compressibility(0.0).unwrap(), p.oil_compressibility);
     /// assert!(p.mixture_compressibility(0.02).unwrap() > p.oil_compressibility);
@@ -248,7 +248,7 @@ impl PhysicalParams {
     /// percent): Table 1 (T2, ζ, K).
     ///
     /// ```
-    /// # use hydroservo_core::sim::PhysicalParams;
+    /// # use hydroservo_sim::PhysicalParams;
     /// let plant = PhysicalParams::default().third_order(0.02).unwrap();
     /// assert!((plant.time_constant - 5.467e-4).abs() < 1e-7); // Table 1: 5.467e-4 s
     /// assert!((plant.gain - 997.55).abs() < 0.1);             // Table 1: 997.55 1/s

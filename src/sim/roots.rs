@@ -7,7 +7,7 @@ use super::SimError;
 /// absolute tolerance `tol` in x.
 ///
 /// ```
-/// # use hydroservo_core::sim::roots::brent;
+/// # use hydroservo_sim::roots::brent;
 /// let r = brent(|x| x * x - 2.0, 0.0, 2.0, 1e-15, 100).unwrap();
 /// assert!((r - 2f64.sqrt()).abs() < 1e-14);
 /// ```

@@ -375,7 +375,7 @@ impl Simulation {
 /// Runs a whole trajectory.
 ///
 /// ```
-/// # use hydroservo_core::sim::{simulate, PhysicalParams, Scenario, SimOptions, StopReason};
+/// # use hydroservo_sim::{simulate, PhysicalParams, Scenario, SimOptions, StopReason};
 /// let plant = PhysicalParams::default().third_order(0.02).unwrap();
 /// let scenario = Scenario::new(plant, 20e-6, 100e-6); // h = 20 µm, x0 = 100 µm
 /// let run = simulate(&scenario, &SimOptions::default()).unwrap();

@@ -135,7 +135,7 @@ impl Sample {
     /// (see [`Self::jerk_driven`] for a ramp or a sine).
     ///
     /// ```
-    /// # use hydroservo_core::sim::{Mode, Plant, Sample};
+    /// # use hydroservo_sim::{Mode, Plant, Sample};
     /// let p = Plant::third(1000.0, 5e-4, 0.25).unwrap();
     /// let s = Sample { t: 0.0, x: 1e-4, v: 0.0, a: 0.0, xk: 8e-5, mode: Mode::Up, xa: 0.0 };
     /// // At rest, the jerk is −K·x_k/T².

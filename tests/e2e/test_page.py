@@ -72,9 +72,12 @@ VIEWPORT = {"width": 1280, "height": 800}
 # identification lab (issue 26: the joint fit, profiles, design, delays, the mystery servo
 # and their views) took it from 3,987,005 to 4,181,577; one Levenberg–Marquardt problem
 # type instead of two, 4,172,166 (1,716,976 gzipped): the budget is what that reached, with
-# 8 KB over it; issue 28's 4.0 MB is lost again until code is cut.
+# 8 KB over it; issue 28's 4.0 MB is lost again until code is cut. The engine became a
+# crate of its own (hydroservo-sim, at level 3) and the session and the fit above it are
+# built at z: 3,991,749 (1,655,276 gzipped), the engine as fast as before (wasm/native
+# 1.05-1.25) and the drag's frames too (median 3.4-3.7 ms). 4,000,000 again.
 FIRST_FRAME_BUDGET_MS = 1500.0
-WASM_BUDGET_BYTES = 4_180_000
+WASM_BUDGET_BYTES = 4_000_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
 

@@ -7,7 +7,7 @@ use crate::sim::{Method, Order, Plant, SimError};
 /// The second-order limit cycle of K/(s(Ts+1)) with a backlash of half-width `h` (m).
 ///
 /// ```
-/// # use hydroservo_core::sim::{Plant, Method, analysis::limit_cycle};
+/// # use hydroservo_sim::{Plant, Method, analysis::limit_cycle};
 /// let plant = Plant::second(20.14 / 1e-3, 1e-3).unwrap(); // K·T = 20.14
 /// let r = limit_cycle(&plant, 10e-6, Method::Exact).unwrap();
 /// let c = r.cycle.unwrap();

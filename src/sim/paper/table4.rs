@@ -100,7 +100,7 @@ pub struct PrintedLine {
 /// digit, for the binary representation of the step ends).
 ///
 /// ```
-/// # use hydroservo_core::sim::paper::table4::label_of;
+/// # use hydroservo_sim::paper::table4::label_of;
 /// assert_eq!(label_of(5.125e-3), 5.12);
 /// assert_eq!(label_of(3.03e-3), 3.03);
 /// assert_eq!(label_of(12.135e-3), 12.13);

@@ -9,7 +9,7 @@
 
 use hydroservo::sim::fit::{
     Fit, FitModel, FitOptions, FitWindow, JointFit, JointOptions, Key, Measured, Record,
-    RecordExtras, Role, fit, fit_records,
+    RecordExtras, Role, fit, fit_records, fit_records_from,
 };
 use hydroservo::sim::{
     Command, Method, PhysicalParams, Plant, Rk4Backlash, Scenario, SimOptions, simulate,
@@ -508,6 +508,92 @@ fn the_view_state_cancels_and_refits() {
         .expect("a fit")
         .expect("valid settings");
     assert!((loaded.v / 0.012 - 1.0).abs() < 1e-6 && !loaded.manual_plant);
+}
+
+/// The lab's joint fit is made a part a frame, so that no frame holds all of it: after the
+/// first record's own fit, one call of `advance` makes the search and each further call
+/// one shared parameter's profile (h, then v), the progress going 0.5, 0.75, 1. Its result
+/// is `fit_records_from`'s on the same records from the same first fit; cancelled after
+/// its search it says so and makes no more.
+#[test]
+fn the_labs_joint_fit_is_made_a_part_a_frame() {
+    use hydroservo::session::Settings;
+    use hydroservo::session::fit::FitView;
+    use hydroservo::session::progressive::Budget;
+    use hydroservo::sim::fit::FitError;
+    let settings = Settings {
+        v: 0.019,
+        h: 12e-6,
+        x0: 50e-6,
+        ..Settings::default()
+    };
+    let scenario = settings.scenario().expect("valid");
+    let a = record(&scenario, Method::Exact, 0.03, 1500, 0.2e-6, 3);
+    let other = Scenario {
+        x0: 70e-6,
+        ..scenario
+    };
+    let b = record(&other, Method::Exact, 0.03, 1500, 0.2e-6, 4);
+    let lab = |cancel: bool| {
+        let mut view = FitView::default();
+        assert_eq!(view.load("a.csv", a.to_csv().as_bytes()), Ok(1500));
+        view.lab.adding = true;
+        view.lab.profile = true;
+        assert_eq!(view.load("b.csv", b.to_csv().as_bytes()), Ok(1500));
+        view.start(&settings);
+        let mut calls = 0;
+        while !view.joint_running() {
+            assert!(
+                view.advance(Budget::items(usize::MAX)),
+                "the joint fit follows"
+            );
+            calls += 1;
+            assert!(calls < 1000, "the first record's fit did not end");
+        }
+        let mut fractions = Vec::new();
+        while view.advance(Budget::items(usize::MAX)) {
+            fractions.push(view.progress());
+            if cancel {
+                view.cancel();
+                assert!(!view.running() && !view.advance(Budget::items(1)));
+                break;
+            }
+        }
+        fractions.push(view.progress());
+        (view, fractions)
+    };
+    let (view, fractions) = lab(false);
+    assert_eq!(fractions, [0.5, 0.75, 1.0], "a call per part");
+    assert!(!view.running());
+    let stepped = view.joint().expect("ended").as_ref().expect("fitted");
+    let single = view
+        .result()
+        .expect("ended")
+        .as_ref()
+        .expect("fitted")
+        .clone();
+    let options = JointOptions {
+        fit: FitOptions {
+            model: FitModel::ThirdByAir(settings.physical),
+            initial_backlash: settings.initial_backlash(),
+            ..FitOptions::default()
+        },
+        profile: true,
+        ..JointOptions::default()
+    };
+    let records = [
+        Record::new("a.csv", a.clone()),
+        Record::new("b.csv", b.clone()),
+    ];
+    let whole = fit_records_from(&records, &options, vec![Some(single), None]).expect("fits");
+    assert_eq!(stepped.shared, whole.shared);
+    assert_eq!(
+        (stepped.profiles.len(), &stepped.profiles),
+        (2, &whole.profiles)
+    );
+    assert_eq!(stepped.records[1].x0, whole.records[1].x0);
+    let (view, _) = lab(true);
+    assert!(matches!(view.joint(), Some(Err(FitError::Cancelled))));
 }
 
 /// The profile of one parameter of a joint fit.

@@ -7,9 +7,8 @@ use super::mystery::{HiddenPlant, Judged, Mystery};
 use super::progressive::Budget;
 use super::settings::{Settings, limits};
 use crate::sim::fit::{
-    Candidate, Design, Fit, FitError, FitModel, FitOptions, FitWindow, Fitter, JointFit,
+    Candidate, Design, Fit, FitError, FitModel, FitOptions, FitWindow, Fitter, JointFit, JointJob,
     JointOptions, Measured, Progress, Record, RecordExtras, Role, RunKind, design,
-    fit_records_from,
 };
 use crate::sim::{Order, SimError};
 
@@ -130,6 +129,8 @@ pub struct FitView {
     options: Option<FitOptions>,
     /// The joint fit is to follow the first record's own fit.
     joint_pending: bool,
+    /// The joint fit under way, a part a frame.
+    joint_job: Option<Box<JointJob>>,
     joint: Option<Result<JointFit, FitError>>,
     design: Option<Result<Design, FitError>>,
     mystery: Option<MysteryLab>,
@@ -259,9 +260,16 @@ impl FitView {
         }
         self.job = None;
         self.result = None;
-        self.joint = None;
-        self.design = None;
+        self.forget_lab_results();
         true
+    }
+
+    /// The joint fit and the design go, and a joint fit under way stops: they were of the
+    /// records, commands or options before.
+    fn forget_lab_results(&mut self) {
+        self.joint = None;
+        self.joint_job = None;
+        self.design = None;
     }
 
     /// Opens a mystery servo (its link's code; `teacher`: opened with the teacher's key):
@@ -377,8 +385,7 @@ impl FitView {
     pub fn remove(&mut self, i: usize) {
         if i < self.extras.len() {
             self.extras.remove(i);
-            self.joint = None;
-            self.design = None;
+            self.forget_lab_results();
         }
     }
 
@@ -400,8 +407,7 @@ impl FitView {
         if self.command_of(name) != command {
             self.commands.retain(|(k, _)| k != name);
             self.commands.push((name.to_owned(), command));
-            self.joint = None;
-            self.design = None;
+            self.forget_lab_results();
         }
         Ok(())
     }
@@ -554,6 +560,7 @@ impl FitView {
         self.base = Some(*settings);
         self.options = Some(options);
         self.joint = None;
+        self.joint_job = None;
         self.design = None;
         self.joint_pending = self.wants_joint();
         self.progress = 0.0;
@@ -578,11 +585,20 @@ impl FitView {
         if self.job.take().is_some() {
             self.result = Some(Err(FitError::Cancelled));
         }
+        self.joint_pending = false;
+        if self.joint_job.take().is_some() {
+            self.joint = Some(Err(FitError::Cancelled));
+        }
     }
 
     /// A fit is in progress (the lab's joint fit included).
     pub fn running(&self) -> bool {
-        self.job.is_some() || self.joint_pending
+        self.job.is_some() || self.joint_pending || self.joint_job.is_some()
+    }
+
+    /// The lab's joint fit is under way (the first record's own fit has ended).
+    pub fn joint_running(&self) -> bool {
+        self.job.is_none() && (self.joint_pending || self.joint_job.is_some())
     }
 
     /// The fraction of the fit done (0–1).
@@ -594,7 +610,7 @@ impl FitView {
     pub fn advance(&mut self, budget: Budget) -> bool {
         let start = web_time::Instant::now();
         if self.job.is_none() && self.joint_pending {
-            // The lab's joint fit: one step, from the first record's own fit.
+            // The lab's joint fit, from the first record's own fit.
             self.joint_pending = false;
             if let (Some(Ok(single)), Some(options)) = (&self.result, self.options) {
                 let joint = JointOptions {
@@ -604,10 +620,22 @@ impl FitView {
                 };
                 let mut singles = vec![None; 1 + self.extras.len()];
                 singles[0] = Some(single.clone());
-                self.joint = Some(fit_records_from(&self.records(), &joint, singles));
-                self.longest_step = self.longest_step.max(start.elapsed().as_secs_f64());
+                self.joint_job = Some(Box::new(JointJob::new(self.records(), joint, singles)));
+                self.progress = 0.0;
             }
-            return false;
+        }
+        if self.job.is_none() {
+            // One part a frame: the search, then each profile (each is one step).
+            let Some(job) = &mut self.joint_job else {
+                return false;
+            };
+            let more = job.step();
+            self.progress = job.fraction();
+            self.longest_step = self.longest_step.max(start.elapsed().as_secs_f64());
+            if !more && let Some(job) = self.joint_job.take() {
+                self.joint = Some(job.finish());
+            }
+            return more;
         }
         loop {
             let Some(job) = &mut self.job else {

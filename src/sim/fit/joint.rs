@@ -759,15 +759,135 @@ pub fn fit_records(records: &[Record], options: &JointOptions) -> Result<JointFi
 
 /// [`fit_records`] with some records' own fits already made (per record, in order;
 /// `None` where not made): they are the starts, and are not made again. A UI makes them
-/// a step at a time with [`super::Fitter`] and finishes with this.
+/// a step at a time with [`super::Fitter`], and the rest with [`JointJob`].
 pub fn fit_records_from(
     records: &[Record],
     options: &JointOptions,
     singles: Vec<Option<Fit>>,
 ) -> Result<JointFit, FitError> {
+    JointJob::new(records.to_vec(), *options, singles).finish()
+}
+
+/// A joint fit made a part at a time, so that a UI can draw frames between the parts (as
+/// it steps [`super::Fitter`]): first the search and each record's estimates, then one
+/// shared parameter's profile a step. Its result is [`fit_records_from`]'s.
+pub struct JointJob {
+    records: Vec<Record>,
+    options: JointOptions,
+    stage: Stage,
+}
+
+/// Where a [`JointJob`] is.
+enum Stage {
+    /// To search, from these records' own fits.
+    Search(Vec<Option<Fit>>),
+    /// Searched; the profiles to make.
+    Profiles(Box<Profiling>),
+    Done(Box<Result<JointFit, FitError>>),
+}
+
+/// A searched joint fit and what its profiles start from.
+struct Profiling {
+    setup: Setup,
+    best: Polished,
+    cov: Covariance,
+    fit: JointFit,
+    /// Profiles are asked for and can be made (the residuals are not at round-off).
+    wanted: bool,
+    /// The shared parameter whose profile is next.
+    next: usize,
+}
+
+impl JointJob {
+    /// A joint fit of `records` (see [`fit_records_from`] for `singles`), not yet begun.
+    pub fn new(records: Vec<Record>, options: JointOptions, singles: Vec<Option<Fit>>) -> Self {
+        Self {
+            records,
+            options,
+            stage: Stage::Search(singles),
+        }
+    }
+
+    /// Makes the next part (the search, or one profile); whether there is more to do.
+    pub fn step(&mut self) -> bool {
+        let stage = std::mem::replace(
+            &mut self.stage,
+            Stage::Done(Box::new(Err(FitError::Cancelled))),
+        );
+        self.stage = match stage {
+            Stage::Search(singles) => match searched(&self.records, &self.options, singles) {
+                Ok(pr) if pr.wanted => Stage::Profiles(Box::new(pr)),
+                Ok(pr) => Stage::Done(Box::new(Ok(pr.fit))),
+                Err(e) => Stage::Done(Box::new(Err(e))),
+            },
+            Stage::Profiles(mut pr) => {
+                pr.profile_next();
+                if pr.next == pr.setup.shared_keys().len() {
+                    Stage::Done(Box::new(Ok(pr.fit)))
+                } else {
+                    Stage::Profiles(pr)
+                }
+            }
+            done @ Stage::Done(_) => done,
+        };
+        !matches!(self.stage, Stage::Done(_))
+    }
+
+    /// The fraction done (0–1): the search counts as much as all the profiles.
+    pub fn fraction(&self) -> f64 {
+        match &self.stage {
+            Stage::Search(_) => 0.0,
+            Stage::Profiles(pr) => {
+                let n = pr.setup.shared_keys().len() as f64;
+                0.5 + 0.5 * pr.next as f64 / n
+            }
+            Stage::Done(_) => 1.0,
+        }
+    }
+
+    /// The result, the parts not yet made made now.
+    ///
+    /// # Errors
+    /// As [`fit_records`].
+    pub fn finish(mut self) -> Result<JointFit, FitError> {
+        while self.step() {}
+        match self.stage {
+            Stage::Done(result) => *result,
+            Stage::Search(_) | Stage::Profiles(_) => unreachable!("step() ran to the end"),
+        }
+    }
+}
+
+impl Profiling {
+    /// Makes the next shared parameter's profile.
+    fn profile_next(&mut self) {
+        let joint = self.setup.joint();
+        let f = |p: &[f64]| joint.residuals(p);
+        let opt = Optimum {
+            f: &f,
+            p: &self.best.p,
+            cost: self.best.cost(),
+            cov: &self.cov,
+        };
+        let j = self.next;
+        let key = self.setup.shared_keys()[j];
+        let value = |c: f64| self.setup.layout.value(key, c);
+        let (pr, runs) = profile(&opt, j, key, &value, matches!(key, Key::H | Key::V));
+        self.fit.evaluations += runs + joint.runs.get();
+        self.fit.profiles.push(pr);
+        self.next += 1;
+    }
+}
+
+/// The search of a joint fit and each record's estimates, without the profiles, with what
+/// the profiles start from.
+fn searched(
+    records: &[Record],
+    options: &JointOptions,
+    singles: Vec<Option<Fit>>,
+) -> Result<Profiling, FitError> {
     let setup = Setup::new(records, options)?;
     let joint = setup.joint();
-    let f = |p: &[f64]| joint.residuals(p);
     let (best, cov, singles) = search(records, options, &setup, &joint, singles)?;
     let mut notes = singles.notes.clone();
     let mut evaluations = singles.runs;
@@ -811,30 +931,14 @@ pub fn fit_records_from(
         .filter(|r| r.role == Role::Validation)
         .flat_map(|r| r.residuals.iter().copied())
         .collect();
-    let mut profiles = Vec::new();
-    if options.profile {
-        if best.cost() <= ROUND_OFF * ROUND_OFF * best.r.len() as f64 {
-            notes.push(
-                "the residuals are at round-off (a record without noise): no profile interval"
-                    .into(),
-            );
-        } else {
-            let opt = Optimum {
-                f: &f,
-                p,
-                cost: best.cost(),
-                cov: &cov,
-            };
-            for (j, &key) in keys.iter().enumerate() {
-                let value = |c: f64| setup.layout.value(key, c);
-                let (pr, runs) = profile(&opt, j, key, &value, matches!(key, Key::H | Key::V));
-                evaluations += runs;
-                profiles.push(pr);
-            }
-        }
+    let round_off = best.cost() <= ROUND_OFF * ROUND_OFF * best.r.len() as f64;
+    if options.profile && round_off {
+        notes.push(
+            "the residuals are at round-off (a record without noise): no profile interval".into(),
+        );
     }
     evaluations += joint.runs.get() + cov.runs;
-    Ok(JointFit {
+    let fit = JointFit {
         scenario,
         air_ratio,
         shared,
@@ -842,11 +946,19 @@ pub fn fit_records_from(
         names,
         correlation: cov.correlation(),
         information: shared_information(&setup.layout, keys, p, &cov),
-        profiles,
+        profiles: Vec::new(),
         rms: rms(&fitted_residuals),
         validation_rms: (!validation.is_empty()).then(|| rms(&validation)),
         evaluations,
         notes,
+    };
+    Ok(Profiling {
+        setup,
+        best,
+        cov,
+        fit,
+        wanted: options.profile && !round_off,
+        next: 0,
     })
 }
 

@@ -52,8 +52,8 @@ pub mod start;
 pub use data::{DataError, MAX_SAMPLES, MIN_SAMPLES, Measured, decode_text};
 pub use design::{Candidate, Design, Predicted, RunKind, design};
 pub use joint::{
-    FitWindow, JointFit, JointOptions, Record, RecordExtras, RecordFit, Role, fit_records,
-    fit_records_from,
+    FitWindow, JointFit, JointJob, JointOptions, Record, RecordExtras, RecordFit, Role,
+    fit_records, fit_records_from,
 };
 pub use profile::{LEVEL_68, LEVEL_95, Profile};
 pub use solve::{Fitter, Progress, fit};

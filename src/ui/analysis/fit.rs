@@ -110,7 +110,11 @@ fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
             ui.add(
                 egui::ProgressBar::new(f.progress() as f32)
                     .desired_width(180.0)
-                    .text(format!("fitting: {:.0} %", 100.0 * f.progress())),
+                    .text(if f.joint_running() {
+                        format!("all records together: {:.0} %", 100.0 * f.progress())
+                    } else {
+                        format!("fitting: {:.0} %", 100.0 * f.progress())
+                    }),
             );
             if ui.button("Cancel").on_hover_text("Stop the fit").clicked() {
                 f.cancel();

@@ -81,25 +81,26 @@ fn fit_and_say(data: &Measured, options: &FitOptions) -> Fit {
 /// Checks every fitted parameter of `f` against `truth` within `k` σ, and prints them.
 fn within(f: &Fit, truth: &[(Key, f64)], k: f64, what: &str) {
     for &(key, t) in truth {
-        let e = f.estimate(key).expect("fitted");
-        let s = e
-            .std
-            .unwrap_or_else(|| panic!("{what}: {} undetermined: {:?}", key.name(), e.undetermined));
-        println!(
-            "{what}: {} = {:.6e} ± {:.2e} (truth {t:.6e}, {:.2} σ)",
-            key.name(),
-            e.value,
-            s,
-            (e.value - t) / s
-        );
-        assert!(
-            (e.value - t).abs() <= k * s,
-            "{what}: {} = {} ± {} against {t}",
-            key.name(),
-            e.value,
-            s
-        );
+        estimate_within(f.estimate(key).expect("fitted"), key.name(), t, k, what);
     }
+}
+
+/// Checks that estimate `e` of `name` is within k σ of the truth t (printing it), and
+/// that it has a σ.
+fn estimate_within(e: &hydroservo::sim::fit::Estimate, name: &str, t: f64, k: f64, what: &str) {
+    let s = e
+        .std
+        .unwrap_or_else(|| panic!("{what}: {name} undetermined: {:?}", e.undetermined));
+    println!(
+        "{what}: {name} = {:.6e} ± {s:.2e} (truth {t:.6e}, {:.2} σ)",
+        e.value,
+        (e.value - t) / s
+    );
+    assert!(
+        (e.value - t).abs() <= k * s,
+        "{what}: {name} = {} ± {s} against {t}",
+        e.value
+    );
 }
 
 fn third(v: f64) -> Plant {
@@ -692,34 +693,10 @@ fn commanded(scenario: Scenario, command: Command, seed: u64) -> Measured {
 /// Checks a joint fit's shared estimates and record x0 against the truth within 4 σ.
 fn joint_within(f: &JointFit, truth: &[(Key, f64)], x0: &[f64], what: &str) {
     for &(key, t) in truth {
-        let e = shared(f, key);
-        let s = e
-            .std
-            .unwrap_or_else(|| panic!("{what}: {} undetermined", key.name()));
-        println!(
-            "{what}: {} = {:.6e} ± {s:.2e} (truth {t:.6e})",
-            key.name(),
-            e.value
-        );
-        assert!(
-            (e.value - t).abs() <= 4.0 * s,
-            "{what}: {} = {} ± {s}",
-            key.name(),
-            e.value
-        );
+        estimate_within(shared(f, key), key.name(), t, 4.0, what);
     }
     for (r, &t) in f.records.iter().zip(x0) {
-        let s = r.x0.std.expect("x0 determined");
-        println!(
-            "{what}: x0[{}] = {:.6e} ± {s:.2e} (truth {t:.6e})",
-            r.name, r.x0.value
-        );
-        assert!(
-            (r.x0.value - t).abs() <= 4.0 * s,
-            "{what}: x0[{}] = {}",
-            r.name,
-            r.x0.value
-        );
+        estimate_within(&r.x0, &format!("x0[{}]", r.name), t, 4.0, what);
     }
 }
 

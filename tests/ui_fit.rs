@@ -69,6 +69,18 @@ fn fit_to_the_end(h: &mut Harness<'static, App>) -> usize {
     frames
 }
 
+/// [`fit_to_the_end`], then steps frames until the lab's joint fit that follows has
+/// ended (a part a frame: its search, then each profile).
+fn fit_and_join(h: &mut Harness<'static, App>) {
+    fit_to_the_end(h);
+    let mut frames = 0;
+    while h.state().session().view().analysis().fit.running() {
+        h.step();
+        frames += 1;
+        assert!(frames < 60, "the joint fit did not end");
+    }
+}
+
 #[test]
 fn a_record_is_fitted_and_loaded_into_the_controls() {
     let truth = Settings {
@@ -276,13 +288,7 @@ fn the_lab_fits_several_records_and_designs_the_next_run() {
     fit.lab.profile = true;
     h.step();
     h.get_by_label_contains("+ b.csv: ");
-    fit_to_the_end(&mut h);
-    let mut frames = 0;
-    while h.state().session().view().analysis().fit.running() {
-        h.step();
-        frames += 1;
-        assert!(frames < 60, "the joint fit did not end");
-    }
+    fit_and_join(&mut h);
     h.state_mut()
         .session_mut()
         .bench_mut()
@@ -398,13 +404,7 @@ fn a_mystery_servo_is_recorded_fitted_and_submitted() {
     h.step();
     h.get_by_label_contains("2 of 4 runs left");
     h.get_by_label_contains("run 2 (x0 = -110.0 µm)");
-    fit_to_the_end(&mut h);
-    let mut frames = 0;
-    while h.state().session().view().analysis().fit.running() {
-        h.step();
-        frames += 1;
-        assert!(frames < 60, "the joint fit did not end");
-    }
+    fit_and_join(&mut h);
     h.step();
     h.get_by_label("Submit the estimates").click_accesskit();
     h.step();
@@ -469,13 +469,7 @@ fn a_drag_across_the_plot_selects_the_window() {
         (0.004..0.011).contains(&from) && (0.019..0.026).contains(&to),
         "{w:?}"
     );
-    fit_to_the_end(&mut h);
-    let mut frames = 0;
-    while h.state().session().view().analysis().fit.running() {
-        h.step();
-        frames += 1;
-        assert!(frames < 60, "the joint fit did not end");
-    }
+    fit_and_join(&mut h);
     let joint = h
         .state()
         .session()

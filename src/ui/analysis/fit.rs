@@ -132,14 +132,11 @@ fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
 }
 
 fn estimates(ui: &mut Ui, fit: &Fit) {
-    egui::Grid::new("fit estimates")
-        .num_columns(3)
-        .striped(true)
-        .show(ui, |ui| {
-            ui.strong("parameter");
-            ui.strong("estimate");
-            ui.strong("± 1 σ");
-            ui.end_row();
+    super::table(
+        ui,
+        "fit estimates",
+        &["parameter", "estimate", "± 1 σ"],
+        |ui| {
             for e in &fit.estimates {
                 let (value, unit) = super::lab::shown(e.key, e.value);
                 ui.label(e.key.name());
@@ -169,7 +166,8 @@ fn estimates(ui: &mut Ui, fit: &Fit) {
                     ui.end_row();
                 }
             }
-        });
+        },
+    );
     ui.label(format!(
         "Residual RMS {} µm (the record's noise, read from it alone: about {} µm); {} \
          evaluations in the winning polish, {} runs of the model, {} starts screened, {} \

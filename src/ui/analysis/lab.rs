@@ -287,20 +287,17 @@ pub(super) fn shown(key: Key, v: f64) -> (f64, &'static str) {
 }
 
 fn shared(ui: &mut Ui, j: &JointFit) {
-    egui::Grid::new("lab shared")
-        .num_columns(5)
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "shared",
-                "estimate",
-                "± 1 σ",
-                "68 % profile",
-                "95 % profile",
-            ] {
-                ui.strong(h);
-            }
-            ui.end_row();
+    super::table(
+        ui,
+        "lab shared",
+        &[
+            "shared",
+            "estimate",
+            "± 1 σ",
+            "68 % profile",
+            "95 % profile",
+        ],
+        |ui| {
             for e in &j.shared {
                 let (value, unit) = shown(e.key, e.value);
                 ui.label(e.key.name());
@@ -327,7 +324,8 @@ fn shared(ui: &mut Ui, j: &JointFit) {
                 }
                 ui.end_row();
             }
-        });
+        },
+    );
     for p in &j.profiles {
         for n in &p.notes {
             ui.colored_label(
@@ -339,22 +337,19 @@ fn shared(ui: &mut Ui, j: &JointFit) {
 }
 
 fn per_record(ui: &mut Ui, j: &JointFit) {
-    egui::Grid::new("lab records")
-        .num_columns(7)
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "record",
-                "role",
-                "x0",
-                "offset",
-                "delay",
-                "residual RMS",
-                "noise",
-            ] {
-                ui.strong(h);
-            }
-            ui.end_row();
+    super::table(
+        ui,
+        "lab records",
+        &[
+            "record",
+            "role",
+            "x0",
+            "offset",
+            "delay",
+            "residual RMS",
+            "noise",
+        ],
+        |ui| {
             for r in &j.records {
                 ui.label(&r.name);
                 ui.label(role_name(r.role));
@@ -374,7 +369,8 @@ fn per_record(ui: &mut Ui, j: &JointFit) {
                 ui.label(format!("{:.4} µm", r.noise * 1e6));
                 ui.end_row();
             }
-        });
+        },
+    );
     let mut words = format!("Residual RMS {:.4} µm over the fitted records", j.rms * 1e6);
     if let Some(v) = j.validation_rms {
         let _ = write!(words, ", {:.4} µm over the validation records", v * 1e6);

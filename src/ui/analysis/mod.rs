@@ -161,6 +161,21 @@ fn csv_button(ui: &mut Ui, note: &Note, label: &str, file: &str, table: impl FnO
 }
 
 /// An error of a computation, in the error colour.
+/// A striped table: a grid with a bold row of `headers` (one column each), then the rows
+/// `body` adds (each ended with `end_row`).
+fn table(ui: &mut Ui, id: &str, headers: &[&str], body: impl FnOnce(&mut Ui)) {
+    egui::Grid::new(id)
+        .num_columns(headers.len())
+        .striped(true)
+        .show(ui, |ui| {
+            for h in headers {
+                ui.strong(*h);
+            }
+            ui.end_row();
+            body(ui);
+        });
+}
+
 fn error_label(ui: &mut Ui, e: &impl std::fmt::Display) {
     ui.colored_label(ui.visuals().error_fg_color, e.to_string());
 }

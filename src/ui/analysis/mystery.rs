@@ -86,20 +86,17 @@ fn verdict(ui: &mut Ui, m: &crate::session::fit::MysteryLab) {
     if let Some(verdict) = &m.verdict {
         let right = verdict.iter().filter(|j| j.inside).count();
         ui.label(format!("{right} of {} estimates are right.", verdict.len()));
-        egui::Grid::new("mystery verdict")
-            .num_columns(5)
-            .striped(true)
-            .show(ui, |ui| {
-                for h in [
-                    "parameter",
-                    "estimate",
-                    "judged within",
-                    "hidden value",
-                    "verdict",
-                ] {
-                    ui.strong(h);
-                }
-                ui.end_row();
+        super::table(
+            ui,
+            "mystery verdict",
+            &[
+                "parameter",
+                "estimate",
+                "judged within",
+                "hidden value",
+                "verdict",
+            ],
+            |ui| {
                 for j in verdict {
                     let (scale, unit) = super::lab::shown(j.key, 1.0);
                     ui.label(j.key.name());
@@ -118,7 +115,8 @@ fn verdict(ui: &mut Ui, m: &crate::session::fit::MysteryLab) {
                     }
                     ui.end_row();
                 }
-            });
+            },
+        );
     } else if m.shown() {
         let truths: Vec<String> = (m.mystery.truths().iter())
             .map(|&(k, v)| {

@@ -269,6 +269,7 @@ fn identification(c: &mut Criterion) {
     g.bench_function("one record with the profiles of h and v", |b| {
         b.iter(|| fit_records(black_box(&records[..1]), &profiled).unwrap());
     });
+    lab_parts(&mut g, &records, profiled);
     // The design curve over 20 releases from x0 = 20 to 200 µm after the first record.
     let one = fit_records(&records[..1], &JointOptions::default()).unwrap();
     let values: Vec<f64> = (0..20).map(|i| 20e-6 + 9e-6 * f64::from(i)).collect();
@@ -290,6 +291,52 @@ fn identification(c: &mut Criterion) {
         });
     });
     g.finish();
+}
+
+/// The app's lab, a part a frame (`JointJob`) after the first record's own fit: its whole
+/// search (part by part), its third part (a covariance, the longest kind) and one
+/// profile.
+fn lab_parts(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    records: &[hydroservo::sim::fit::Record],
+    profiled: hydroservo::sim::fit::JointOptions,
+) {
+    use hydroservo::sim::fit::{FitOptions, JointJob, fit};
+    let single = fit(&records[0].data, &FitOptions::default()).unwrap();
+    let job = || {
+        JointJob::new(
+            records.to_vec(),
+            profiled,
+            vec![Some(single.clone()), None, None],
+        )
+    };
+    let searched = |parts: Option<usize>| {
+        let mut j = job();
+        match parts {
+            Some(n) => (0..n).for_each(|_| {
+                j.step();
+            }),
+            None => {
+                while j.fraction() < 0.5 {
+                    j.step();
+                }
+            }
+        }
+        j
+    };
+    g.bench_function("lab of 3 records: the search, from the first's fit", |b| {
+        b.iter(|| black_box(searched(None)));
+    });
+    // Parts: the setup, the starts, the polish from the first fit, then its covariance.
+    for (name, before) in [("the covariance", Some(3)), ("one profile", None)] {
+        g.bench_function(format!("lab of 3 records: {name}"), |b| {
+            b.iter_batched(
+                || searched(before),
+                |mut j| j.step(),
+                criterion::BatchSize::LargeInput,
+            );
+        });
+    }
 }
 
 criterion_group! {

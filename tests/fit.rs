@@ -512,10 +512,12 @@ fn the_view_state_cancels_and_refits() {
 }
 
 /// The lab's joint fit is made a part a frame, so that no frame holds all of it: after the
-/// first record's own fit, one call of `advance` makes the search and each further call
-/// one shared parameter's profile (h, then v), the progress going 0.5, 0.75, 1. Its result
-/// is `fit_records_from`'s on the same records from the same first fit; cancelled after
-/// its search it says so and makes no more.
+/// first record's own fit, each call of `advance` (a budget of one item) makes one part:
+/// its setup, each polish and covariance of its search (at least three parts: a polish
+/// from the first fit, its covariance, the polish again), then one shared parameter's
+/// profile (h, then v), the progress rising to 0.5, 0.75, 1. Its result is
+/// `fit_records_from`'s on the same records from the same first fit; cancelled after its
+/// first part it says so and makes no more.
 #[test]
 fn the_labs_joint_fit_is_made_a_part_a_frame() {
     use hydroservo::session::Settings;
@@ -564,7 +566,11 @@ fn the_labs_joint_fit_is_made_a_part_a_frame() {
         (view, fractions)
     };
     let (view, fractions) = lab(false);
-    assert_eq!(fractions, [0.5, 0.75, 1.0], "a call per part");
+    println!("progress after each part: {fractions:?}");
+    assert!(fractions.len() >= 6, "a call per part: {fractions:?}");
+    assert!(fractions.windows(2).all(|w| w[0] <= w[1]), "{fractions:?}");
+    assert!(fractions[..fractions.len() - 3].iter().all(|&p| p < 0.5));
+    assert_eq!(fractions[fractions.len() - 3..], [0.5, 0.75, 1.0]);
     assert!(!view.running());
     let stepped = view.joint().expect("ended").as_ref().expect("fitted");
     let single = view

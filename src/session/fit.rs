@@ -625,17 +625,29 @@ impl FitView {
             }
         }
         if self.job.is_none() {
-            // One part a frame: the search, then each profile (each is one step).
+            // Parts until the budget is spent: the search's polishes and covariances, then
+            // each profile.
             let Some(job) = &mut self.joint_job else {
                 return false;
             };
-            let more = job.step();
-            self.progress = job.fraction();
-            self.longest_step = self.longest_step.max(start.elapsed().as_secs_f64());
-            if !more && let Some(job) = self.joint_job.take() {
-                self.joint = Some(job.finish());
+            loop {
+                let step = web_time::Instant::now();
+                let more = job.step();
+                self.progress = job.fraction();
+                self.longest_step = self.longest_step.max(step.elapsed().as_secs_f64());
+                if !more {
+                    if let Some(job) = self.joint_job.take() {
+                        self.joint = Some(job.finish());
+                    }
+                    return false;
+                }
+                if budget
+                    .seconds
+                    .is_none_or(|s| start.elapsed().as_secs_f64() >= s)
+                {
+                    return true;
+                }
             }
-            return more;
         }
         loop {
             let Some(job) = &mut self.job else {

@@ -653,80 +653,208 @@ impl Singles {
 /// steps of its deviations' size (on a cost rough at small scales a tangent polish stops
 /// in a dimple), and its covariance.
 fn best_of(f: &Objective<'_>, starts: &[Vec<f64>]) -> Result<(Polished, Covariance), FitError> {
-    let mut best: Option<Polished> = None;
-    for p in starts {
-        let free: Vec<usize> = (0..p.len()).collect();
-        let steps: Vec<f64> = p.iter().map(|c| 1e-6 * c.abs().max(1.0)).collect();
-        let polished = polish(f, p, &free, &steps, 40, 1e-10);
-        if best.as_ref().is_none_or(|b| polished.cost() < b.cost()) {
-            best = Some(polished);
+    let mut b = BestOf::new(starts.to_vec());
+    loop {
+        if let Some(done) = b.step(f)? {
+            return Ok(done);
         }
-    }
-    let best = best.ok_or_else(|| FitError::NoFit("no start could be polished".into()))?;
-    let cov = covariance(f, &best.p, &best.r);
-    let free: Vec<usize> = (0..best.p.len()).collect();
-    let steps: Vec<f64> = (0..best.p.len())
-        .map(|j| (0.3 * cov.sd(j)).max(1e-6 * best.p[j].abs().max(1.0)))
-        .collect();
-    let again = polish(f, &best.p, &free, &steps, 20, 1e-10);
-    if again.cost() < best.cost() {
-        let cov = covariance(f, &again.p, &again.r);
-        Ok((again, cov))
-    } else {
-        Ok((best, cov))
     }
 }
 
-/// The joint optimum: the first record that fits alone gives the start; the others are
-/// fitted alone (more starts) only when the joint fit from it leaves a record
-/// unexplained. Returns the optimum, its covariance and the records' own fits.
-fn search(
-    records: &[Record],
-    options: &JointOptions,
-    setup: &Setup,
-    joint: &Joint<'_>,
-    given: Vec<Option<Fit>>,
-) -> Result<(Polished, Covariance, Singles), FitError> {
-    let f = |p: &[f64]| joint.residuals(p);
-    let mut singles = Singles::new(records.len());
-    for (i, g) in given.into_iter().enumerate().take(records.len()) {
-        if g.is_some() {
-            singles.fits[i] = (true, g);
+/// [`best_of`] a part a step: each start's polish, the covariance, the polish again with
+/// its steps, the covariance there.
+struct BestOf {
+    starts: Vec<Vec<f64>>,
+    /// The start to polish next.
+    next: usize,
+    best: Option<Polished>,
+    cov: Option<Covariance>,
+    again: Option<Polished>,
+    /// The polish again was better, and this is it with its covariance.
+    better: Option<(Polished, Covariance)>,
+    /// The parts made.
+    parts: usize,
+}
+
+impl BestOf {
+    fn new(starts: Vec<Vec<f64>>) -> Self {
+        Self {
+            starts,
+            next: 0,
+            best: None,
+            cov: None,
+            again: None,
+            better: None,
+            parts: 0,
         }
     }
-    if singles.fits.iter().all(|(_, f)| f.is_none()) {
-        singles.fit(records, &setup.windows, options, true)?;
+
+    /// Makes the next part; the best and its covariance once all are made.
+    fn step(&mut self, f: &Objective<'_>) -> Result<Option<(Polished, Covariance)>, FitError> {
+        if let Some(better) = self.better.take() {
+            return Ok(Some(better));
+        }
+        self.parts += 1;
+        if let Some(p) = self.starts.get(self.next) {
+            self.next += 1;
+            let free: Vec<usize> = (0..p.len()).collect();
+            let steps: Vec<f64> = p.iter().map(|c| 1e-6 * c.abs().max(1.0)).collect();
+            let polished = polish(f, p, &free, &steps, 40, 1e-10);
+            if self
+                .best
+                .as_ref()
+                .is_none_or(|b| polished.cost() < b.cost())
+            {
+                self.best = Some(polished);
+            }
+            return Ok(None);
+        }
+        let best = (self.best.take())
+            .ok_or_else(|| FitError::NoFit("no start could be polished".into()))?;
+        let Some(cov) = self.cov.take() else {
+            self.cov = Some(covariance(f, &best.p, &best.r));
+            self.best = Some(best);
+            return Ok(None);
+        };
+        let Some(again) = self.again.take() else {
+            let free: Vec<usize> = (0..best.p.len()).collect();
+            let steps: Vec<f64> = (0..best.p.len())
+                .map(|j| (0.3 * cov.sd(j)).max(1e-6 * best.p[j].abs().max(1.0)))
+                .collect();
+            self.again = Some(polish(f, &best.p, &free, &steps, 20, 1e-10));
+            self.best = Some(best);
+            self.cov = Some(cov);
+            return Ok(None);
+        };
+        if again.cost() < best.cost() {
+            // Its covariance is a part of its own, as long as the first.
+            let cov = covariance(f, &again.p, &again.r);
+            self.better = Some((again, cov));
+            Ok(None)
+        } else {
+            Ok(Some((best, cov)))
+        }
     }
-    let mut tried = Vec::new();
-    let mut found = None;
-    loop {
-        let starts: Vec<Vec<f64>> = (setup.starts(&singles.all()).into_iter())
-            .filter(|s| !tried.contains(s))
-            .collect();
-        if !starts.is_empty() {
-            let (best, cov) = best_of(&f, &starts)?;
-            tried.extend(starts);
-            if found
+}
+
+/// The joint optimum, a part a step: the first record that fits alone gives the start;
+/// the others are fitted alone (more starts) only when the joint fit from it leaves a
+/// record unexplained. Ends with the optimum, its covariance and the records' own fits.
+struct Searching {
+    setup: Setup,
+    state: SearchState,
+    /// The records' own fits are to be made first (none was given).
+    first_singles: bool,
+    /// The objective's runs so far (each part's objective counts its own).
+    runs: usize,
+}
+
+/// What a search has made so far.
+struct SearchState {
+    singles: Singles,
+    /// The starts polished so far.
+    tried: Vec<Vec<f64>>,
+    found: Option<(Polished, Covariance)>,
+    /// The polish of the starts under way.
+    polishing: Option<BestOf>,
+}
+
+impl Searching {
+    fn new(setup: Setup, records: &[Record], given: Vec<Option<Fit>>) -> Self {
+        let mut singles = Singles::new(records.len());
+        for (i, g) in given.into_iter().enumerate().take(records.len()) {
+            if g.is_some() {
+                singles.fits[i] = (true, g);
+            }
+        }
+        let first_singles = singles.fits.iter().all(|(_, f)| f.is_none());
+        Self {
+            setup,
+            state: SearchState {
+                singles,
+                tried: Vec::new(),
+                found: None,
+                polishing: None,
+            },
+            first_singles,
+            runs: 0,
+        }
+    }
+
+    /// Makes the next part (the records' own fits, a polish or a covariance); whether the
+    /// search has ended.
+    fn step(&mut self, records: &[Record], options: &JointOptions) -> Result<bool, FitError> {
+        if std::mem::take(&mut self.first_singles) {
+            (self.state.singles).fit(records, &self.setup.windows, options, true)?;
+            return Ok(false);
+        }
+        let joint = self.setup.joint();
+        let f = |p: &[f64]| joint.residuals(p);
+        let ended = self.state.part(&self.setup, &f, &joint, records, options);
+        self.runs += joint.runs.get();
+        ended
+    }
+}
+
+impl SearchState {
+    /// One part of the search over `setup`'s records with objective `f` (`joint`'s).
+    fn part(
+        &mut self,
+        setup: &Setup,
+        f: &Objective<'_>,
+        joint: &Joint<'_>,
+        records: &[Record],
+        options: &JointOptions,
+    ) -> Result<bool, FitError> {
+        if let Some(b) = &mut self.polishing {
+            let Some((best, cov)) = b.step(f)? else {
+                return Ok(false);
+            };
+            self.polishing = None;
+            if (self.found)
                 .as_ref()
                 .is_none_or(|(b, _): &(Polished, Covariance)| best.cost() < b.cost())
             {
-                found = Some((best, cov));
+                self.found = Some((best, cov));
+            }
+        } else {
+            let starts: Vec<Vec<f64>> = (setup.starts(&self.singles.all()).into_iter())
+                .filter(|s| !self.tried.contains(s))
+                .collect();
+            if !starts.is_empty() {
+                self.tried.extend(starts.iter().cloned());
+                self.polishing = Some(BestOf::new(starts));
+                return Ok(false);
             }
         }
-        let explained = found
+        let explained = (self.found)
             .as_ref()
             .is_some_and(|(best, _)| setup.explains(joint, &best.p));
-        if explained || !singles.fit(records, &setup.windows, options, false)? {
-            break;
-        }
+        Ok(explained || !(self.singles).fit(records, &setup.windows, options, false)?)
     }
-    let (best, cov) = found.ok_or_else(|| {
-        FitError::NoFit(format!(
-            "no fitted record could be fitted alone, so the joint fit has no start: {}",
-            singles.notes.join("; ")
-        ))
-    })?;
-    Ok((best, cov, singles))
+}
+
+impl Searching {
+    /// The fraction of the search done, up to 1/2: an eighth a part made, never more than
+    /// 7/16 (a search of more starts has more parts).
+    fn fraction(&self) -> f64 {
+        let s = &self.state;
+        let parts =
+            s.polishing.as_ref().map_or(0, |b| b.parts) + usize::from(s.found.is_some()) * 4;
+        (parts as f64 / 8.0).min(7.0 / 16.0)
+    }
+
+    /// The optimum found, its covariance and the records' own fits.
+    fn found(self) -> Result<(Setup, Polished, Covariance, Singles, usize), FitError> {
+        let SearchState { singles, found, .. } = self.state;
+        let (best, cov) = found.ok_or_else(|| {
+            FitError::NoFit(format!(
+                "no fitted record could be fitted alone, so the joint fit has no start: {}",
+                singles.notes.join("; ")
+            ))
+        })?;
+        Ok((self.setup, best, cov, singles, self.runs))
+    }
 }
 
 /// Fits several records of one servo together: the plant shared, each record its own x0
@@ -779,8 +907,10 @@ pub struct JointJob {
 
 /// Where a [`JointJob`] is.
 enum Stage {
-    /// To search, from these records' own fits.
-    Search(Vec<Option<Fit>>),
+    /// To begin, from these records' own fits.
+    Begin(Vec<Option<Fit>>),
+    /// Searching for the optimum.
+    Search(Box<Searching>),
     /// Searched; the profiles to make.
     Profiles(Box<Profiling>),
     Done(Box<Result<JointFit, FitError>>),
@@ -804,20 +934,33 @@ impl JointJob {
         Self {
             records,
             options,
-            stage: Stage::Search(singles),
+            stage: Stage::Begin(singles),
         }
     }
 
-    /// Makes the next part (the search, or one profile); whether there is more to do.
+    /// Makes the next part (the setup, the records' own fits, a polish or a covariance of
+    /// the search, or one profile); whether there is more to do.
     pub fn step(&mut self) -> bool {
         let stage = std::mem::replace(
             &mut self.stage,
             Stage::Done(Box::new(Err(FitError::Cancelled))),
         );
         self.stage = match stage {
-            Stage::Search(singles) => match searched(&self.records, &self.options, singles) {
-                Ok(pr) if pr.wanted => Stage::Profiles(Box::new(pr)),
-                Ok(pr) => Stage::Done(Box::new(Ok(pr.fit))),
+            Stage::Begin(singles) => match Setup::new(&self.records, &self.options) {
+                Ok(setup) => Stage::Search(Box::new(Searching::new(setup, &self.records, singles))),
+                Err(e) => Stage::Done(Box::new(Err(e))),
+            },
+            Stage::Search(mut search) => match search.step(&self.records, &self.options) {
+                Ok(false) => Stage::Search(search),
+                Ok(true) => {
+                    let assembled = (search.found())
+                        .and_then(|found| assembled(&self.records, &self.options, found));
+                    match assembled {
+                        Ok(pr) if pr.wanted => Stage::Profiles(Box::new(pr)),
+                        Ok(pr) => Stage::Done(Box::new(Ok(pr.fit))),
+                        Err(e) => Stage::Done(Box::new(Err(e))),
+                    }
+                }
                 Err(e) => Stage::Done(Box::new(Err(e))),
             },
             Stage::Profiles(mut pr) => {
@@ -833,10 +976,12 @@ impl JointJob {
         !matches!(self.stage, Stage::Done(_))
     }
 
-    /// The fraction done (0–1): the search counts as much as all the profiles.
+    /// The fraction done (0–1): the search counts as much as all the profiles, each of
+    /// its polishes and covariances (usually four) an eighth.
     pub fn fraction(&self) -> f64 {
         match &self.stage {
-            Stage::Search(_) => 0.0,
+            Stage::Begin(_) => 0.0,
+            Stage::Search(search) => search.fraction(),
             Stage::Profiles(pr) => {
                 let n = pr.setup.shared_keys().len() as f64;
                 0.5 + 0.5 * pr.next as f64 / n
@@ -853,7 +998,9 @@ impl JointJob {
         while self.step() {}
         match self.stage {
             Stage::Done(result) => *result,
-            Stage::Search(_) | Stage::Profiles(_) => unreachable!("step() ran to the end"),
+            Stage::Begin(_) | Stage::Search(_) | Stage::Profiles(_) => {
+                unreachable!("step() ran to the end")
+            }
         }
     }
 }
@@ -879,18 +1026,16 @@ impl Profiling {
     }
 }
 
-/// The search of a joint fit and each record's estimates, without the profiles, with what
-/// the profiles start from.
-fn searched(
+/// A joint fit's estimates from its search (`runs`: the search's runs), without the
+/// profiles, with what the profiles start from.
+fn assembled(
     records: &[Record],
     options: &JointOptions,
-    singles: Vec<Option<Fit>>,
+    (setup, best, cov, singles, runs): (Setup, Polished, Covariance, Singles, usize),
 ) -> Result<Profiling, FitError> {
-    let setup = Setup::new(records, options)?;
     let joint = setup.joint();
-    let (best, cov, singles) = search(records, options, &setup, &joint, singles)?;
     let mut notes = singles.notes.clone();
-    let mut evaluations = singles.runs;
+    let mut evaluations = singles.runs + runs;
     let keys = setup.shared_keys();
     let ns = keys.len();
     let p = &best.p;

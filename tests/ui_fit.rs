@@ -207,20 +207,26 @@ fn a_second_order_fit_loads_k_and_t_by_hand() {
     }
 }
 
-/// After a lab's fit: a design of steps, whose best "Run this next" loads with x0 = 0,
-/// and one of sines.
-fn designs_steps_and_sines(h: &mut Harness<'static, App>) {
-    // Steps as the next run: the best loads x0 = 0 and its step.
+/// Back in the Fit view, designs the next run of this kind ("releases", "steps" or
+/// "sines").
+fn design_of(h: &mut Harness<'static, App>, kind: &str) {
     h.state_mut()
         .session_mut()
         .view_mut()
         .show_analysis(AnalysisView::Fit);
     h.step();
-    h.get_by_label("steps").click_accesskit();
+    h.get_by_label(kind).click_accesskit();
     h.step();
     h.get_by_label("Design the next run").click_accesskit();
     h.step();
     h.step();
+}
+
+/// After a lab's fit: a design of steps, whose best "Run this next" loads with x0 = 0,
+/// and one of sines.
+fn designs_steps_and_sines(h: &mut Harness<'static, App>) {
+    // Steps as the next run: the best loads x0 = 0 and its step.
+    design_of(h, "steps");
     let best = {
         let fit = &h.state().session().view().analysis().fit;
         let d = fit.design().expect("designed").as_ref().expect("a design");
@@ -236,16 +242,7 @@ fn designs_steps_and_sines(h: &mut Harness<'static, App>) {
     let s = *h.state().session().bench().settings();
     assert_eq!((s.x0, s.command), (0.0, best.command));
     // And sines, over frequencies about the fitted loop's.
-    h.state_mut()
-        .session_mut()
-        .view_mut()
-        .show_analysis(AnalysisView::Fit);
-    h.step();
-    h.get_by_label("sines").click_accesskit();
-    h.step();
-    h.get_by_label("Design the next run").click_accesskit();
-    h.step();
-    h.step();
+    design_of(h, "sines");
     h.get_by_label_contains("Best next run for h: a sine of");
 }
 

@@ -559,15 +559,13 @@ impl FitView {
         };
         self.base = Some(*settings);
         self.options = Some(options);
-        self.joint = None;
-        self.joint_job = None;
-        self.design = None;
-        self.joint_pending = self.wants_joint();
-        self.progress = 0.0;
-        self.longest_step = 0.0;
         let start = web_time::Instant::now();
         let job = Fitter::new(&loaded.data, &options);
         self.preparing = start.elapsed().as_secs_f64();
+        self.forget_lab_results();
+        self.joint_pending = self.wants_joint();
+        self.progress = 0.0;
+        self.longest_step = 0.0;
         match job {
             Ok(job) => {
                 self.job = Some(job);

@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/browser-tools.sh
-cargo build --quiet --bin hydroservo-cli
+cargo build --quiet -p hydroservo-cli
 [ -f dist/index.html ] || ./scripts/build-web.sh
 HYDROSERVO_E2E_ONLY=memory_is_bounded_over_a_session \
     HYDROSERVO_SESSION_SECONDS="${SOAK_SECONDS:-3600}" \

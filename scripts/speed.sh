@@ -5,8 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/browser-tools.sh
-cargo build --quiet --release --bin hydroservo-cli
-cargo build --quiet --bin hydroservo-cli
+cargo build --quiet --release -p hydroservo-cli
+cargo build --quiet -p hydroservo-cli
 [ -f dist/index.html ] || ./scripts/build-web.sh
 HYDROSERVO_E2E_ONLY=core_speed_in_the_page HYDROSERVO_NATIVE_CLI=target/release/hydroservo-cli \
     "$E2E_PYTHON" tests/e2e/test_page.py dist target/debug/hydroservo-cli

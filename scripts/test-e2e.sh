@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/browser-tools.sh
-cargo build --quiet --bin hydroservo-cli
+cargo build --quiet -p hydroservo-cli
 dist=dist
 [ "${HYDROSERVO_E2E_SET:-full}" = quick ] && dist=dist-quick
 # Chromium writes its profile and caches under HOME: keep them out of the user's.

@@ -3,24 +3,22 @@
 //! positional servomechanism considering the hysteresis backlash and the hydraulic fluid
 //! compressibility".
 //!
-//! Three layers:
-//! - [`sim`], the simulation core. It knows nothing of any user interface: it takes
-//!   parameters in SI units and returns plain data.
-//! - [`session`], the state of one session of the app (settings, shareable links,
+//! Three floors, each a crate of its own (`crates/`), each knowing only the ones below:
+//! - [`sim`], the engine (the crate `hydroservo-sim`). It knows nothing of any user
+//!   interface: it takes parameters in SI units and returns plain data.
+//! - [`fit`] and [`session`] (the crate `hydroservo-core`): identification from measured
+//!   responses, and the state of one session of the app (settings, shareable links,
 //!   presets, the live run, the readouts), still without any UI dependency.
-//! - [`ui`], the egui/eframe app drawn over the session, for the web and the desktop.
+//! - [`ui`], this crate: the egui/eframe app drawn over the session, for the web and the
+//!   desktop.
 //!
-//! The first two are the crate `hydroservo-core` (its root is `src/core.rs`, its manifest
-//! `core/Cargo.toml`), whose `sim` is the crate `hydroservo-sim` (the engine, root
-//! `src/sim/mod.rs`, manifest `sim/Cargo.toml`) with the fit added. The page builds the
-//! engine at full speed and the rest, this crate too, for size.
+//! The command line, `hydroservo-cli`, is a crate of its own on the first two floors
+//! (`crates/hydroservo-cli`), so that it compiles no GUI.
 //!
-//! `cli` is the command-line program `hydroservo-cli` over the first two, compiled natively
-//! only: the page carries no command-line parser.
+//! The page builds the engine at full speed and the rest, this crate too, for size.
 
-#[cfg(not(target_arch = "wasm32"))]
-pub mod cli;
-pub use hydroservo_core::{session, sim};
+pub use hydroservo_core::{fit, session};
+pub use hydroservo_sim as sim;
 pub mod ui;
 
 pub use ui::App;

@@ -79,22 +79,29 @@ fn main() {
 
 /// The bytes of the file at `url` (relative to the page), or why not in words.
 #[cfg(target_arch = "wasm32")]
-async fn fetch_bytes(url: &str) -> Result<Vec<u8>, String> {
+async fn fetch_bytes(url: &str) -> Result<Vec<u8>, hydroservo::ui::BrowserError> {
     use eframe::wasm_bindgen::JsCast as _;
+    use hydroservo::ui::BrowserError;
     use wasm_bindgen_futures::JsFuture;
-    let words =
-        |e: eframe::wasm_bindgen::JsValue| e.as_string().unwrap_or_else(|| format!("{e:?}"));
-    let window = web_sys::window().ok_or("no window")?;
+    let refused = BrowserError::refused;
+    let window = web_sys::window().ok_or(BrowserError::Missing("window"))?;
     let response: web_sys::Response = JsFuture::from(window.fetch_with_str(url))
         .await
-        .map_err(words)?
+        .map_err(refused("the fetch"))?
         .dyn_into()
-        .map_err(words)?;
+        .map_err(refused("the fetch's response"))?;
     if !response.ok() {
-        return Err(format!("{url}: HTTP {}", response.status()));
+        return Err(BrowserError::Http {
+            url: url.to_owned(),
+            status: response.status(),
+        });
     }
-    let buffer = JsFuture::from(response.array_buffer().map_err(words)?)
-        .await
-        .map_err(words)?;
+    let buffer = JsFuture::from(
+        response
+            .array_buffer()
+            .map_err(refused("the file's bytes"))?,
+    )
+    .await
+    .map_err(refused("the file's bytes"))?;
     Ok(js_sys::Uint8Array::new(&buffer).to_vec())
 }

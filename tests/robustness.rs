@@ -14,11 +14,11 @@
 
 use egui_kittest::Harness;
 use hydroservo::App;
-use hydroservo::cli::{CliError, run_args};
 use hydroservo::session::INSTANT_CALLS_PER_FRAME;
 use hydroservo::session::run::MAX_RK4_STEPS_PER_CALL;
 use hydroservo::session::{Link, Settings};
 use hydroservo::session::{Prefs, ViewMode};
+use hydroservo_cli::{CliError, run_args};
 use proptest::prelude::*;
 
 /// Cases of each fuzz target (the closing note of issue 6 reports them).
@@ -380,7 +380,10 @@ fn assert_sane(h: &mut Harness<'static, App>, case: &str) {
             }
             assert!(!v.fate.is_empty(), "{case}");
         }
-        Err(e) => assert!(!e.is_empty(), "{case}: an error without a message"),
+        Err(e) => assert!(
+            !e.to_string().is_empty(),
+            "{case}: an error without a message"
+        ),
     }
     assert!(report.session.run.time.is_finite(), "{case}");
 }

@@ -12,9 +12,10 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use hydroservo::App;
+use hydroservo::fit::Measured;
+use hydroservo::session::fit::LabOptions;
 use hydroservo::session::table::Table;
 use hydroservo::session::{AnalysisView, Run, Settings, Tab};
-use hydroservo::sim::fit::Measured;
 
 /// The record the app itself exports for these settings (its "run.csv").
 fn export(settings: Settings) -> Vec<u8> {
@@ -254,7 +255,7 @@ fn designs_steps_and_sines(h: &mut Harness<'static, App>) {
 /// loads the fitted plant released from the best x0 into the controls.
 #[test]
 fn the_lab_fits_several_records_and_designs_the_next_run() {
-    use hydroservo::sim::fit::{Key, Role};
+    use hydroservo::fit::{Key, Role};
     let truth = Settings {
         v: 0.014,
         h: 12e-6,
@@ -266,7 +267,11 @@ fn the_lab_fits_several_records_and_designs_the_next_run() {
     let mut h = app_of_height(true, 2600.0);
     let session = h.state_mut().session_mut();
     session.load_record("a.csv", &noisy(truth)).expect("reads");
-    session.view_mut().analysis_mut().fit.lab.adding = true;
+    let fit = &mut session.view_mut().analysis_mut().fit;
+    fit.set_lab(LabOptions {
+        adding: true,
+        ..fit.lab()
+    });
     session
         .load_record(
             "b.csv",
@@ -280,9 +285,12 @@ fn the_lab_fits_several_records_and_designs_the_next_run() {
         .load_record("c.csv", &noisy(Settings { x0: 40e-6, ..truth }))
         .expect("reads");
     let fit = &mut session.view_mut().analysis_mut().fit;
-    assert_eq!(fit.extras.len(), 2);
-    fit.extras[1].role = Role::Validation;
-    fit.lab.profile = true;
+    assert_eq!(fit.extras().len(), 2);
+    fit.set_role(1, Role::Validation);
+    fit.set_lab(LabOptions {
+        profile: true,
+        ..fit.lab()
+    });
     h.step();
     h.get_by_label_contains("+ b.csv: ");
     fit_and_join(&mut h);
@@ -363,13 +371,14 @@ fn a_mystery_servo_is_recorded_fitted_and_submitted() {
         h: 14e-6,
         ..Settings::default()
     };
-    let mut maker = hydroservo::session::fit::Maker {
+    let mut maker = hydroservo::session::fit::FitView::default();
+    maker.set_maker(hydroservo::session::fit::Maker {
         key: "heron".into(),
         budget: 4,
         ..Default::default()
-    };
-    maker.make(&hidden, 9);
-    let (student, _) = maker.made.clone().unwrap().unwrap();
+    });
+    maker.make_mystery(&hidden, 9);
+    let student = maker.made().cloned().unwrap().unwrap().student;
     let mut h = app_of_height(true, 2200.0);
     h.get_by_label("Analysis").click();
     h.step();
@@ -459,7 +468,7 @@ fn a_drag_across_the_plot_selects_the_window() {
     h.event(press(at(0.75), false));
     h.step();
     h.step();
-    let w = h.state().session().view().analysis().fit.lab.window;
+    let w = h.state().session().view().analysis().fit.lab().window;
     println!("window {w:?}");
     let (from, to) = (w.from.expect("a start"), w.to.expect("an end"));
     assert!(

@@ -128,7 +128,7 @@ impl App {
         }
         if web::prefers("(prefers-reduced-motion: reduce)") {
             ctx.all_styles_mut(|s| s.animation_time = 0.0);
-            self.session.bench_mut().run_mut().set_playing(false);
+            self.session.bench_mut().set_playing(false);
         }
     }
 

@@ -34,7 +34,7 @@ pub enum ExportError {
     },
     /// The browser refused the download.
     #[error("the browser refused the download: {0}")]
-    Browser(String),
+    Browser(super::web::BrowserError),
     /// The part of the window to save is not on screen.
     #[error("the view is not on screen")]
     OffScreen,

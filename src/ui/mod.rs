@@ -59,3 +59,4 @@ pub use plots::{PlotCache, time_view};
 pub use theme::{PALETTE, TEXT_FONT_FILE, fonts_with};
 #[cfg(any(not(target_arch = "wasm32"), test))]
 pub use theme::{TEXT_FONT, fonts};
+pub use web::BrowserError;

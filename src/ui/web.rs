@@ -2,6 +2,41 @@
 //! opened with, kept in step with the app), its clock, and downloads. Natively each
 //! function does nothing (or says there is nothing).
 
+/// Why the page could not have what it asked of the browser.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BrowserError {
+    /// A part of the page the browser did not give (its window, document, body).
+    #[error("the browser gave no {0}")]
+    Missing(&'static str),
+    /// A call the browser refused: what was asked, and what it threw.
+    #[error("{what}: {thrown}")]
+    Refused {
+        /// What the page asked.
+        what: &'static str,
+        /// What the browser threw, in its words.
+        thrown: String,
+    },
+    /// A file of the page answered with an HTTP status other than success.
+    #[error("{url}: HTTP {status}")]
+    Http {
+        /// The file's address, relative to the page.
+        url: String,
+        /// The status.
+        status: u16,
+    },
+}
+
+impl BrowserError {
+    /// The browser refused `what`, throwing `thrown`.
+    #[cfg(target_arch = "wasm32")]
+    pub fn refused(what: &'static str) -> impl Fn(wasm_bindgen::JsValue) -> Self {
+        move |e| Self::Refused {
+            what,
+            thrown: e.as_string().unwrap_or_else(|| format!("{e:?}")),
+        }
+    }
+}
+
 /// The page's link: the URL fragment, or else the query (web); `None` natively or when
 /// the page has neither.
 pub fn page_link() -> Option<String> {
@@ -123,26 +158,27 @@ pub fn now_ms() -> Option<f64> {
 
 /// Offers `contents` to the browser as a download named `file` of type `mime`.
 #[cfg(target_arch = "wasm32")]
-pub fn download(file: &str, contents: &[u8], mime: &str) -> Result<(), String> {
+pub fn download(file: &str, contents: &[u8], mime: &str) -> Result<(), BrowserError> {
     use wasm_bindgen::JsCast;
-    let err = |e: wasm_bindgen::JsValue| format!("{e:?}");
-    let window = web_sys::window().ok_or("no window")?;
-    let document = window.document().ok_or("no document")?;
+    let refused = BrowserError::refused;
+    let window = web_sys::window().ok_or(BrowserError::Missing("window"))?;
+    let document = window.document().ok_or(BrowserError::Missing("document"))?;
     let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(contents));
     let options = web_sys::BlobPropertyBag::new();
     options.set_type(mime);
-    let blob =
-        web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).map_err(err)?;
-    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(err)?;
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options)
+        .map_err(refused("a blob of the file"))?;
+    let url =
+        web_sys::Url::create_object_url_with_blob(&blob).map_err(refused("the blob's address"))?;
     let a: web_sys::HtmlAnchorElement = document
         .create_element("a")
-        .map_err(err)?
+        .map_err(refused("a link"))?
         .dyn_into()
-        .map_err(|_| "not an anchor".to_owned())?;
+        .map_err(|e| refused("a link")(e.into()))?;
     a.set_href(&url);
     a.set_download(file);
     a.click();
-    web_sys::Url::revoke_object_url(&url).map_err(err)?;
+    web_sys::Url::revoke_object_url(&url).map_err(refused("the blob's address freed"))?;
     Ok(())
 }
 

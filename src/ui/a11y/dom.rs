@@ -20,6 +20,7 @@ use wasm_bindgen::JsCast as _;
 use wasm_bindgen::closure::Closure;
 
 use super::{Change, Element, Mirror};
+use crate::ui::BrowserError;
 
 /// How many frames' costs are kept (the test hook's window; its own ring here, since the
 /// hook reads this module and `tests/layout.rs` forbids the import circle back).
@@ -226,25 +227,28 @@ fn supports(id: NodeId, action: Action) -> bool {
 }
 
 impl Dom {
-    fn new(ctx: egui::Context) -> Result<Self, String> {
+    fn new(ctx: egui::Context) -> Result<Self, BrowserError> {
+        let refused = BrowserError::refused;
         let document = web_sys::window()
             .and_then(|w| w.document())
-            .ok_or("no document")?;
+            .ok_or(BrowserError::Missing("document"))?;
         let layer = if let Some(l) = document.get_element_by_id("a11y_layer") {
             l
         } else {
             let l = document
                 .create_element("div")
-                .map_err(|_| "cannot make the layer")?;
+                .map_err(refused("the layer made"))?;
             l.set_id("a11y_layer");
             document
                 .body()
-                .ok_or("no body")?
+                .ok_or(BrowserError::Missing("body"))?
                 .prepend_with_node_1(&l)
-                .map_err(|_| "cannot place the layer")?;
+                .map_err(refused("the layer placed"))?;
             l
         };
-        let layer: web_sys::HtmlElement = layer.dyn_into().map_err(|_| "the layer is not HTML")?;
+        let layer: web_sys::HtmlElement = layer
+            .dyn_into()
+            .map_err(|e| refused("the layer as HTML")(e.into()))?;
         listen(&layer)?;
         Ok(Self {
             document,
@@ -365,18 +369,14 @@ fn write(el: &web_sys::Element, old: Option<&Element>, element: &Element) {
 }
 
 /// Listens, once, to what is done to the layer's elements.
-fn listen(layer: &web_sys::HtmlElement) -> Result<(), String> {
-    let on = |name: &str, f: Box<dyn FnMut(web_sys::Event)>| {
+fn listen(layer: &web_sys::HtmlElement) -> Result<(), BrowserError> {
+    let on = |name: &'static str, f: Box<dyn FnMut(web_sys::Event)>| {
         let closure = Closure::wrap(f);
-        let ok = layer
+        let listened = layer
             .add_event_listener_with_callback(name, closure.as_ref().unchecked_ref())
-            .is_ok();
+            .map_err(BrowserError::refused(name));
         closure.forget();
-        if ok {
-            Ok(())
-        } else {
-            Err(format!("cannot listen to {name}"))
-        }
+        listened
     };
     on(
         "focusin",

@@ -7,11 +7,11 @@
 use egui::Ui;
 
 use super::{Chart, Request, Series, error_label};
+use crate::fit::{Fit, FitError, Key};
 use crate::session::Settings;
 use crate::session::analysis::Analysis;
 use crate::session::file::FileKind;
 use crate::session::fit::{FitSet, FitView};
-use crate::sim::fit::{Fit, FitError, Key};
 use crate::ui::axis::Axes;
 use crate::ui::theme::SERIES;
 
@@ -102,7 +102,9 @@ fn controls(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
         ui.label("Fit:");
         for set in [FitSet::ByAir, FitSet::ThirdByHand, FitSet::SecondByHand] {
             ui.add_enabled_ui(!f.running(), |ui| {
-                ui.selectable_value(&mut f.set, set, set.label());
+                if ui.selectable_label(f.set() == set, set.label()).clicked() {
+                    f.choose_set(set);
+                }
             });
         }
         ui.separator();

@@ -3,32 +3,33 @@
 //! intervals; after the fit, the shared estimates with their profile intervals, each
 //! record's x0, offset and residual, the correlation matrix, the profile of h, each
 //! record's overlay, and the design curve of the next run with "run this next". The
-//! computation is the core's joint fit and design ([`crate::sim::fit`]).
+//! computation is the core's joint fit and design ([`crate::fit`]).
 
 use std::fmt::Write as _;
 
 use egui::Ui;
 
 use super::{Chart, Marker, Request, Series, error_label};
+use crate::fit::{FitWindow, JointFit, Key, LEVEL_68, LEVEL_95, Role, RunKind};
 use crate::session::fit::{FitView, MAX_RECORDS};
-use crate::sim::fit::{JointFit, Key, LEVEL_68, LEVEL_95, Role, RunKind};
 use crate::ui::axis::Axes;
 use crate::ui::theme::SERIES;
 
 /// The further records with their roles and a remove button, and the lab's options.
 pub fn records(ui: &mut Ui, f: &mut FitView) {
     if let Some(n) = f.notice() {
-        ui.colored_label(ui.visuals().warn_fg_color, n);
+        ui.colored_label(ui.visuals().warn_fg_color, n.to_string());
     }
     let mut remove = None;
+    let mut roles = Vec::new();
     let running = f.running();
     let names: Vec<String> = (f.loaded().iter().map(|l| l.name.clone()))
-        .chain(f.extras.iter().map(|e| e.loaded.name.clone()))
+        .chain(f.extras().iter().map(|e| e.loaded.name.clone()))
         .collect();
     if names.len() > 1 || f.mystery().is_none() {
         ui.add_enabled_ui(!running, |ui| commands(ui, f, &names));
     }
-    for (i, e) in f.extras.iter_mut().enumerate() {
+    for (i, e) in f.extras().iter().enumerate() {
         ui.horizontal_wrapped(|ui| {
             ui.label(format!(
                 "+ {}: {} samples over {:.4} ms,",
@@ -37,12 +38,13 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
                 e.loaded.data.duration() * 1e3
             ));
             ui.add_enabled_ui(!running, |ui| {
+                let mut role = e.role;
                 egui::ComboBox::from_id_salt(("lab role", i))
                     .selected_text(role_name(e.role))
                     .show_ui(ui, |ui| {
-                        ui.selectable_value(&mut e.role, Role::Fitted, role_name(Role::Fitted));
+                        ui.selectable_value(&mut role, Role::Fitted, role_name(Role::Fitted));
                         ui.selectable_value(
-                            &mut e.role,
+                            &mut role,
                             Role::Validation,
                             role_name(Role::Validation),
                         );
@@ -56,26 +58,38 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
                 {
                     remove = Some(i);
                 }
+                if role != e.role {
+                    roles.push((i, role));
+                }
             });
         });
+    }
+    for (i, role) in roles {
+        f.set_role(i, role);
     }
     if let Some(i) = remove {
         f.remove(i);
     }
+    options(ui, f, running);
+}
+
+/// The lab's options: adding files, offsets and delays, profiles, the window.
+fn options(ui: &mut Ui, f: &mut FitView, running: bool) {
+    let mut lab = f.lab();
     ui.horizontal_wrapped(|ui| {
         ui.add_enabled_ui(!running, |ui| {
-            ui.checkbox(&mut f.lab.adding, "Add files to the records")
+            ui.checkbox(&mut lab.adding, "Add files to the records")
                 .on_hover_text(format!(
                     "Files opened or dropped join the lab (up to {MAX_RECORDS} records of one \
                      servo: h and v shared, each its own x0) instead of replacing the record"
                 ));
-            ui.checkbox(&mut f.lab.extras.offset, "Sensor offset per record")
+            ui.checkbox(&mut lab.extras.offset, "Sensor offset per record")
                 .on_hover_text("Fit a constant offset of each record's sensor with the plant");
-            ui.checkbox(&mut f.lab.extras.delay, "Delay per record")
+            ui.checkbox(&mut lab.extras.delay, "Delay per record")
                 .on_hover_text(
                     "Fit each record's time delay: the release that long after its first sample",
                 );
-            ui.checkbox(&mut f.lab.profile, "Profile intervals")
+            ui.checkbox(&mut lab.profile, "Profile intervals")
                 .on_hover_text(
                     "Profile-likelihood intervals (68 % and 95 %) of h and v, or K, T, ζ",
                 );
@@ -84,8 +98,8 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
     ui.horizontal_wrapped(|ui| {
         ui.add_enabled_ui(!running, |ui| {
             ui.label("Compare from");
-            let mut from = f.lab.window.from.unwrap_or(0.0) * 1e3;
-            let mut to = f.lab.window.to.unwrap_or(0.0) * 1e3;
+            let mut from = lab.window.from.unwrap_or(0.0) * 1e3;
+            let mut to = lab.window.to.unwrap_or(0.0) * 1e3;
             let a = ui.add(
                 egui::DragValue::new(&mut from)
                     .range(0.0..=1e6)
@@ -112,11 +126,12 @@ pub fn records(ui: &mut Ui, f: &mut FitView) {
                 ui.data_mut(|d| d.insert_temp(id, on));
             }
             if a.changed() || b.changed() {
-                f.lab.window.from = (from > 0.0).then_some(from * 1e-3);
-                f.lab.window.to = (to > 0.0).then_some(to * 1e-3);
+                lab.window.from = (from > 0.0).then_some(from * 1e-3);
+                lab.window.to = (to > 0.0).then_some(to * 1e-3);
             }
         });
     });
+    f.set_lab(lab);
 }
 
 /// Each record's command, as a spec typed in (none, step:A, ramp:R, sine:A:F in SI
@@ -149,7 +164,7 @@ fn commands(ui: &mut Ui, f: &mut FitView, names: &[String]) {
                                 ui.label("");
                             }
                             Err(e) => {
-                                ui.colored_label(ui.visuals().error_fg_color, e);
+                                ui.colored_label(ui.visuals().error_fg_color, e.to_string());
                             }
                         }
                     } else if crate::sim::Command::parse(text.trim()).is_err() {
@@ -177,8 +192,8 @@ pub fn selecting(ui: &Ui) -> bool {
 pub fn window_marks(chart: Chart, f: &FitView) -> Chart {
     let mut chart = chart;
     for (name, t) in [
-        ("window from", f.lab.window.from),
-        ("window to", f.lab.window.to),
+        ("window from", f.lab().window.from),
+        ("window to", f.lab().window.to),
     ] {
         if let Some(t) = t {
             chart = chart.marker(Marker {
@@ -206,12 +221,14 @@ pub fn select_window(ui: &Ui, response: &egui::Response, pointer: Option<f64>, f
         if let (Some(a), Some(b)) = (from, pointer) {
             let (lo, hi) = (a.min(b).max(0.0), a.max(b).max(0.0));
             if hi > lo {
-                f.lab.window.from = (lo > 0.0).then_some(lo * 1e-3);
-                f.lab.window.to = Some(hi * 1e-3);
+                f.set_window(FitWindow {
+                    from: (lo > 0.0).then_some(lo * 1e-3),
+                    to: Some(hi * 1e-3),
+                });
             }
         }
     } else if response.clicked() {
-        f.lab.window = crate::sim::fit::FitWindow::default();
+        f.set_window(FitWindow::default());
     }
 }
 
@@ -235,7 +252,7 @@ pub fn result(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
     ui.strong(format!(
         "All {} records together: the plant shared, each record its own x0{}",
         joint.records.len(),
-        match (f.lab.extras.offset, f.lab.extras.delay) {
+        match (f.lab().extras.offset, f.lab().extras.delay) {
             (true, true) => ", offset and delay",
             (true, false) => " and offset",
             (false, true) => " and delay",
@@ -269,7 +286,7 @@ pub fn result(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
 }
 
 /// A horizontal line at Δχ² = level across the profile's range (h in µm).
-fn level_line(p: &crate::sim::fit::Profile, level: f64) -> Vec<[f64; 2]> {
+fn level_line(p: &crate::fit::Profile, level: f64) -> Vec<[f64; 2]> {
     let lo = p.points.first().map_or(p.value, |q| q.0) * 1e6;
     let hi = p.points.last().map_or(p.value, |q| q.0) * 1e6;
     vec![[lo, level], [hi, level]]
@@ -353,7 +370,7 @@ fn per_record(ui: &mut Ui, j: &JointFit) {
             for r in &j.records {
                 ui.label(&r.name);
                 ui.label(role_name(r.role));
-                let pm = |e: &crate::sim::fit::Estimate| {
+                let pm = |e: &crate::fit::Estimate| {
                     e.std.map_or(format!("{:.4} µm", e.value * 1e6), |s| {
                         format!("{:.4} ± {:.2e} µm", e.value * 1e6, s * 1e6)
                     })
@@ -442,7 +459,7 @@ fn overlays(ui: &mut Ui, j: &JointFit) {
 }
 
 /// A candidate run in words ("a step of 40.00 µm from rest at 0").
-fn run_words(p: &crate::sim::fit::Predicted) -> String {
+fn run_words(p: &crate::fit::Predicted) -> String {
     match p.candidate.command {
         crate::sim::Command::Step { amplitude } => {
             format!("a step of {:.2} µm from rest at 0", amplitude * 1e6)
@@ -455,17 +472,21 @@ fn run_words(p: &crate::sim::fit::Predicted) -> String {
     }
 }
 
-/// The design curve and "run this next".
-fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
-    let mut action = None;
+/// The kind of run the design compares, and the button that designs it.
+fn design_kind(ui: &mut Ui, f: &mut FitView) {
     ui.horizontal_wrapped(|ui| {
         for (kind, name) in [
             (RunKind::Release, "releases"),
             (RunKind::Step, "steps"),
             (RunKind::Sine, "sines"),
         ] {
-            ui.selectable_value(&mut f.design_kind, kind, name)
-                .on_hover_text(format!("Compare {name} as the next run"));
+            if ui
+                .selectable_label(f.design_kind() == kind, name)
+                .on_hover_text(format!("Compare {name} as the next run"))
+                .clicked()
+            {
+                f.set_design_kind(kind);
+            }
         }
         let b = ui.button("Design the next run").on_hover_text(
             "Predict σ of h and v after one more run (releases over x0, steps over their \
@@ -477,6 +498,12 @@ fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
             f.make_design();
         }
     });
+}
+
+/// The design curve and "run this next".
+fn design(ui: &mut Ui, f: &mut FitView) -> Option<Request> {
+    let mut action = None;
+    design_kind(ui, f);
     let d = match f.design()? {
         Ok(d) => d.clone(),
         Err(e) => {

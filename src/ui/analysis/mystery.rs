@@ -8,7 +8,7 @@ use egui::Ui;
 
 use super::error_label;
 use crate::session::Settings;
-use crate::session::fit::FitView;
+use crate::session::fit::{FitView, MysteryLinks};
 use crate::session::mystery::HiddenPlant;
 
 /// The student's panel (with the teacher's reveal) when a mystery servo is open.
@@ -67,7 +67,7 @@ pub fn panel(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
             }
         });
         if let Some(n) = f.notice() {
-            ui.colored_label(ui.visuals().warn_fg_color, n);
+            ui.colored_label(ui.visuals().warn_fg_color, n.to_string());
         }
         let m = f.mystery().cloned().unwrap_or(m);
         verdict(ui, &m);
@@ -141,7 +141,7 @@ pub fn maker(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
              but it is a sealed envelope, not a safe: the page's source is public and it \
              must decode the servo to simulate it.",
         );
-        let k = &mut f.maker;
+        let mut k = f.maker().clone();
         ui.horizontal_wrapped(|ui| {
             let mut noise = k.noise * 1e6;
             let mut res = k.resolution * 1e6;
@@ -175,13 +175,16 @@ pub fn maker(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
             ui.add(egui::TextEdit::singleline(&mut k.key).desired_width(120.0))
                 .on_hover_text("Your link carries it; it shows you the values");
         });
+        if k != *f.maker() {
+            f.set_maker(k);
+        }
         if ui.button("Make the links").clicked() {
             // Any number that varies makes another code of the same servo.
             let nonce = ui.input(|i| i.time).to_bits() ^ ui.ctx().cumulative_pass_nr();
-            k.make(settings, nonce);
+            f.make_mystery(settings, nonce);
         }
-        match &k.made {
-            Some(Ok((student, teacher))) => {
+        match f.made() {
+            Some(Ok(MysteryLinks { student, teacher })) => {
                 for (who, link) in [
                     ("Students' link", student),
                     ("Your link (with the key)", teacher),
@@ -200,7 +203,7 @@ pub fn maker(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
                     });
                 }
             }
-            Some(Err(e)) => error_label(ui, e),
+            Some(Err(e)) => error_label(ui, &e.to_string()),
             None => {}
         }
     });

@@ -137,9 +137,9 @@ pub fn ticks(
     scale: Scale,
     m: TextMetrics,
 ) -> Vec<Tick> {
-    type Key = (u64, u64, u32, bool, bool, u32, u32);
+    type TicksKey = (u64, u64, u32, bool, bool, u32, u32);
     thread_local! {
-        static KEPT: RefCell<rustc_hash::FxHashMap<Key, Vec<Tick>>> = RefCell::default();
+        static KEPT: RefCell<rustc_hash::FxHashMap<TicksKey, Vec<Tick>>> = RefCell::default();
     }
     let key = (
         lo.to_bits(),

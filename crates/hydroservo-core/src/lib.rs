@@ -1,0 +1,20 @@
+//! hydroservo's identification and session, with no user interface (the crate
+//! `hydroservo-core`, on the engine `hydroservo-sim`).
+//!
+//! - [`fit`]: identification of h, v (or K, T, ζ) and x0 from measured responses: one
+//!   record or several together, honest deviations, profile intervals, experiment design.
+//! - [`session`]: the state of one session of the app (settings, shareable links,
+//!   presets, the live run, the readouts, the analysis views' jobs, the lessons), still
+//!   without any UI dependency.
+//!
+//! The page builds this crate for size (the web profile in the workspace's Cargo.toml);
+//! the engine under it keeps full speed, since it is where the time goes. The app
+//! re-exports both modules (`hydroservo::fit`, `hydroservo::session`), and the command
+//! line (`hydroservo-cli`) is built on this crate alone.
+
+pub mod fit;
+pub mod session;
+
+// The unit tests also run on wasm32, in headless Chromium (scripts/test-wasm.sh).
+#[cfg(all(test, target_arch = "wasm32"))]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test of the project: the Rust tests (unit, integration, headless UI, fuzzing,
-# doctests); the core's tests again on wasm32 in headless Chromium; the release web build
-# (installing trunk and wasm-bindgen-cli when missing) and its checks; and the browser
+# doctests); the engine's instruction counts against their baseline (valgrind, installed
+# when missing); the core's tests again on wasm32 in headless Chromium; the release web
+# build (installing trunk and wasm-bindgen-cli when missing) and its checks; the browser
 # end-to-end tests of that page. Installs Chromium, chromedriver and playwright when they
 # are missing. Prints how long each stage took and ends with the line "N passed, N failed".
 #
@@ -39,6 +40,23 @@ fail() { # a stage that failed before any test could report
 cargo test 2>&1 | tee "$log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 stage "Rust tests"
+
+# The engine's instruction counts against their baseline (scripts/instructions.py): a rise
+# of more than 5 % fails. valgrind counts instructions, so a loaded machine cannot hide a
+# loss or fake a gain. The quick run leaves it out (a release build of the engine).
+if [ "$set_" != quick ]; then
+    if ! command -v valgrind >/dev/null 2>&1 || ! command -v callgrind_annotate >/dev/null 2>&1; then
+        sudo_=""
+        [ "$(id -u)" -eq 0 ] || sudo_="sudo"
+        $sudo_ apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive $sudo_ apt-get install -y -qq valgrind
+    fi
+    python3 scripts/instructions.py --self-test 2>&1 | tee -a "$log"
+    [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+    python3 scripts/instructions.py 2>&1 | tee -a "$log"
+    [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+    stage "instruction counts"
+fi
 
 if [ "$set_" = quick ]; then
     if ./scripts/build-web.sh --quick 2>&1 | tee -a "$log"; then

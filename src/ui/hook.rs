@@ -85,7 +85,7 @@ impl FrameTimes {
         if v.is_empty() {
             return None;
         }
-        v.sort_by(f64::total_cmp);
+        v.sort_unstable_by(f64::total_cmp);
         // Nearest rank: the smallest value with at least q of the values at or below it.
         let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
         Some(Self {

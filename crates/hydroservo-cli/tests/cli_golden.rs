@@ -1,10 +1,16 @@
 //! Contract: `hydroservo-cli` prints, byte for byte, what it printed before the CLI was
 //! reshaped into `src/cli/` (issue 17): stdout, stderr and the exit code of every command
 //! in `tests/data/cli/cases.txt` (the README's examples, every other subcommand, and a few
-//! refusals). The expected outputs were recorded with the binary at commit 399b986.
+//! refusals). The expected outputs were recorded with the binary at commit 399b986; the
+//! last nine, from `simulate-command-step-exact` on (steps under both methods, RK4 under a
+//! sine, a ramp and the hold variant, runs that diverge, a second-order limit cycle and a
+//! tight critical search), with the binary at 5b0fce9, before the engine's runs without a
+//! varying command got their own path (issue 42): they show that the path changed no
+//! output.
 //!
 //! A deliberate change of the output is recorded again with
-//! `UPDATE_CLI_GOLDEN=1 cargo test --test cli_golden`; read the diff before committing.
+//! `UPDATE_CLI_GOLDEN=1 cargo test -p hydroservo-cli --test cli_golden`; read the diff
+//! before committing.
 
 // Native only: it runs the CLI as a process.
 #![cfg(not(target_arch = "wasm32"))]

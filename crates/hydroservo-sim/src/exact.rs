@@ -14,6 +14,15 @@
 //! event function cannot cross zero twice within one step unless the motion is smaller
 //! than the rounding of its own derivative. With a sampling interval the step is shrunk so
 //! that the samples fall on the step grid.
+//!
+//! The engine is generic over what the command adds (`Drive`): without a varying
+//! command (none, or a step) it is `Constant`, and a step is one matrix-vector product
+//! with nothing added, no check for a particular solution, x_a held for the divergence
+//! guard, and the engine's state carried from one sampled call to the next
+//! (`Resume`); a ramp or a sine takes the `Particular` engine. The two give the same
+//! numbers to the last bit as the one engine before them (the CLI's golden outputs), and
+//! the first is as fast as the engine was before commands came
+//! (`scripts/instructions.py` guards it).
 
 use std::ops::ControlFlow;
 
@@ -136,6 +145,9 @@ pub struct ExactPropagator {
     lp: Loop,
     engaged: ModeTable,
     gap: ModeTable,
+    /// A constant command's x_a (0 without one or with a varying one), for the divergence
+    /// guard.
+    held: f64,
 }
 
 impl ExactPropagator {
@@ -156,6 +168,11 @@ impl ExactPropagator {
             lp,
             engaged: ModeTable::new(&a_engaged, row, step(&a_engaged), 0),
             gap: ModeTable::new(&a_gap, row, step(&a_gap), GAP_DOUBLINGS),
+            held: if lp.cmd.varies() {
+                0.0
+            } else {
+                lp.cmd.value(0.0)
+            },
         }
     }
 
@@ -182,27 +199,31 @@ impl ExactPropagator {
             return false;
         }
         let alpha = s[1] - f;
-        let bound = match self.lp.order {
+        let limit = 0.9 * f.abs();
+        match self.lp.order {
             // v' = −v + f: the transient decays monotonically.
-            Order::Second => alpha.abs(),
+            Order::Second => alpha.abs() < limit,
             // v'' + 2ζv' + v = f.
             Order::Third => {
                 let zeta = 0.5 * self.lp.two_zeta;
                 let a = s[2];
                 if zeta < 1.0 - 1e-3 {
+                    // The envelope √(α² + β²) < limit, compared squared: `hypot`, which
+                    // guards against overflow this test does not need (a square that
+                    // overflows says no), was a twentieth of a critical search's time.
                     let wd = (1.0 - zeta * zeta).sqrt();
-                    alpha.hypot((a + zeta * alpha) / wd)
+                    let beta = (a + zeta * alpha) / wd;
+                    alpha * alpha + beta * beta < limit * limit
                 } else if zeta > 1.0 + 1e-3 {
                     let d = (zeta * zeta - 1.0).sqrt();
                     let (r1, r2) = (-zeta + d, -zeta - d);
                     let c1 = (a - r2 * alpha) / (r1 - r2);
-                    c1.abs() + (alpha - c1).abs()
+                    c1.abs() + (alpha - c1).abs() < limit
                 } else {
-                    return false;
+                    false
                 }
             }
-        };
-        bound < 0.9 * f.abs()
+        }
     }
 }
 
@@ -254,19 +275,130 @@ fn spectral_radius(a: &Matrix3<f64>, dim: usize) -> f64 {
     }
 }
 
-/// A run of the exact method: a propagator and the current state.
+/// What a command adds to an exact run's motion: nothing beyond the constant forcing for
+/// none or a step ([`Constant`]), a particular solution for a ramp or a sine
+/// ([`Particular`]). The engine is generic over it, so that a run without a varying
+/// command pays nothing for one: no particular solution added at each product of the
+/// tables, no check for one, and an engine the size of its state.
+pub(crate) trait Drive: Copy + std::fmt::Debug {
+    /// Whether the command varies (a particular solution is added to the motion).
+    const VARIES: bool;
+    /// The particular solution of the current mode from τ0 (see [`Particular::new`]).
+    fn of(lp: &Loop, engaged: bool, tau0: f64) -> Self;
+    /// The particular solution's state at τ.
+    fn at(&self, tau: f64) -> [f64; 3];
+}
+
+/// No command, or a constant one (a step): the motion has no particular part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Constant;
+
+impl Drive for Constant {
+    const VARIES: bool = false;
+
+    #[inline]
+    fn of(_: &Loop, _: bool, _: f64) -> Self {
+        Self
+    }
+
+    #[inline]
+    fn at(&self, _: f64) -> [f64; 3] {
+        [0.0; 3]
+    }
+}
+
+impl Drive for Particular {
+    const VARIES: bool = true;
+
+    fn of(lp: &Loop, engaged: bool, tau0: f64) -> Self {
+        Particular::new(lp.order, lp.k, lp.two_zeta, engaged, lp.cmd, tau0)
+    }
+
+    #[inline]
+    fn at(&self, tau: f64) -> [f64; 3] {
+        Particular::at(self, tau)
+    }
+}
+
+/// A run of the exact method: a propagator and the current state, for a command of the
+/// kind `D` ([`Constant`] without a varying command, else [`Particular`]; see
+/// [`ExactPropagator::engine`]).
 #[derive(Debug, Clone)]
-pub(crate) struct ExactEngine<'a> {
+pub(crate) struct ExactEngine<'a, D: Drive> {
     prop: &'a ExactPropagator,
     tau: f64,
     state: HybridState,
     /// Sign of x' in the gap (the direction of the last motion), for gap reversals.
     dir: f64,
     /// The command's particular solution in the current mode.
-    part: Particular,
+    part: D,
     /// The constant forcing of the current mode: the mode's, a step's, and a ramp's value
     /// at the mode's start (its growth from there is in `part`).
     f: f64,
+    /// A constant command's x_a (0 without one), for the divergence guard.
+    held: f64,
+}
+
+impl ExactPropagator {
+    /// An engine of the exact method from `state` at τ, of the kind the loop's command
+    /// needs (see [`Drive`]).
+    pub(crate) fn engine(&self, tau: f64, state: HybridState) -> Box<dyn Engine + '_> {
+        if self.lp.cmd.varies() {
+            Box::new(ExactEngine::<Particular>::new(self, tau, state))
+        } else {
+            Box::new(ExactEngine::<Constant>::new(self, tau, state))
+        }
+    }
+
+    /// Runs an engine of the kind the loop's command needs from `at` as
+    /// [`Engine::advance`] does, and moves `at` to where it ended: the sampled runs' way,
+    /// which keep only this between calls. Without a varying command the engine goes on
+    /// from `at` as it was (its direction in the gap kept); with one it is set up afresh
+    /// at `at`'s τ, its particular solution rebased there.
+    pub(crate) fn advance(
+        &self,
+        at: &mut Resume,
+        target: f64,
+        x_limit: f64,
+        on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
+    ) -> Halt {
+        if self.lp.cmd.varies() {
+            let mut engine = ExactEngine::<Particular>::new(self, at.tau, at.state);
+            let halt = engine.advance(target, x_limit, on_event);
+            *at = engine.resume();
+            halt
+        } else {
+            let mut engine = ExactEngine::<Constant>::resumed(self, at);
+            let halt = engine.advance(target, x_limit, on_event);
+            *at = engine.resume();
+            halt
+        }
+    }
+}
+
+/// Where an exact run stands between two calls of [`ExactPropagator::advance`]: τ, the
+/// state, and (once an engine ran) the direction of the motion in the gap and the mode's
+/// constant forcing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Resume {
+    /// τ.
+    pub tau: f64,
+    /// The state at τ.
+    pub state: HybridState,
+    /// The sign of x' in the gap and the constant forcing of the mode (`None`: from the
+    /// state, as a new engine takes them).
+    carried: Option<(f64, f64)>,
+}
+
+impl Resume {
+    /// A run at `state` at τ, its direction taken from the state.
+    pub fn at(tau: f64, state: HybridState) -> Self {
+        Self {
+            tau,
+            state,
+            carried: None,
+        }
+    }
 }
 
 /// a − b, componentwise.
@@ -281,7 +413,7 @@ fn add(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-impl<'a> ExactEngine<'a> {
+impl<'a, D: Drive> ExactEngine<'a, D> {
     pub fn new(prop: &'a ExactPropagator, tau: f64, state: HybridState) -> Self {
         let lp = &prop.lp;
         let dir = if state.v() == 0.0 {
@@ -302,18 +434,61 @@ impl<'a> ExactEngine<'a> {
             tau,
             state,
             dir,
-            part: Particular::Zero,
+            part: D::of(lp, true, tau),
             f: 0.0,
+            held: prop.held,
         };
         engine.rebase();
         engine
+    }
+
+    /// The engine going on from `at` (a run without a varying command, so nothing of the
+    /// command's is rebased).
+    #[inline]
+    fn resumed(prop: &'a ExactPropagator, at: &Resume) -> Self {
+        match at.carried {
+            // Without a varying command nothing of the mode changes between events: the
+            // forcing carried is the one a rebase would compute again.
+            Some((dir, f)) if !D::VARIES => Self {
+                prop,
+                tau: at.tau,
+                state: at.state,
+                dir,
+                part: D::of(&prop.lp, true, at.tau),
+                f,
+                held: prop.held,
+            },
+            _ => Self::new(prop, at.tau, at.state),
+        }
+    }
+
+    /// Where the engine stands, to go on from later.
+    #[inline]
+    fn resume(&self) -> Resume {
+        Resume {
+            tau: self.tau,
+            state: self.state,
+            carried: Some((self.dir, self.f)),
+        }
+    }
+
+    /// Whether the state is finite and within the divergence limit (see [`within`]), x_a
+    /// held without a varying command.
+    #[inline]
+    fn within(&self, x_limit: f64) -> bool {
+        if D::VARIES {
+            within(&self.prop.lp, &self.state, self.tau, x_limit)
+        } else {
+            let s = &self.state.s;
+            s.iter().all(|v| v.is_finite()) && (s[0] - self.held).abs() <= x_limit
+        }
     }
 
     /// Sets the particular solution and the constant forcing of the current mode, from now.
     fn rebase(&mut self) {
         let lp = &self.prop.lp;
         let engaged = !matches!(self.state.memory, Memory::Gap(_));
-        self.part = Particular::new(lp.order, lp.k, lp.two_zeta, engaged, lp.cmd, self.tau);
+        self.part = D::of(lp, engaged, self.tau);
         let ramp = match lp.cmd {
             NdCommand::Ramp { rho } => lp.k * rho * self.tau,
             _ => 0.0,
@@ -324,7 +499,7 @@ impl<'a> ExactEngine<'a> {
     /// The state δ after τ + `t` from the state `s` at τ + `t`, by table level `level`.
     #[inline]
     fn moved(&self, table: &ModeTable, level: usize, s: &[f64; 3], t: f64) -> [f64; 3] {
-        if matches!(self.part, Particular::Zero) {
+        if !D::VARIES {
             return table.apply(level, s, self.f);
         }
         let at = self.tau + t;
@@ -355,10 +530,11 @@ impl<'a> ExactEngine<'a> {
         }
     }
 
-    /// Having found an event within (τ, τ + span], locates it by binary search down the
-    /// table and applies its switching.
-    fn locate(&mut self, span: f64, seen: RawKind) -> RawEvent {
-        let table = self.prop.table(self.state.memory);
+    /// The binary search down the table for the last state before the event within
+    /// (τ, τ + span]: the state and its time from τ. The hot loop of every switching: a
+    /// matrix-vector product per level (and, with a varying command, its particular
+    /// solution twice).
+    fn search(&self, table: &ModeTable, span: f64) -> ([f64; 3], f64) {
         let mut s = self.state.s;
         let mut t = 0.0;
         for j in 0..table.levels() {
@@ -371,6 +547,14 @@ impl<'a> ExactEngine<'a> {
                 }
             }
         }
+        (s, t)
+    }
+
+    /// Having found an event within (τ, τ + span], locates it by binary search down the
+    /// table and applies its switching.
+    fn locate(&mut self, span: f64, seen: RawKind) -> RawEvent {
+        let table = self.prop.table(self.state.memory);
+        let (s, t) = self.search(table, span);
         // The first state past the event, a step of δ_52 beyond the last one before it.
         let last = table.levels() - 1;
         let past = self.moved(table, last, &s, t);
@@ -407,7 +591,7 @@ impl<'a> ExactEngine<'a> {
     }
 }
 
-impl Engine for ExactEngine<'_> {
+impl<D: Drive> Engine for ExactEngine<'_, D> {
     fn current(&self) -> (f64, HybridState) {
         (self.tau, self.state)
     }
@@ -418,8 +602,7 @@ impl Engine for ExactEngine<'_> {
         x_limit: f64,
         on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
     ) -> Halt {
-        let lp = self.prop.lp;
-        if !within(&lp, &self.state, self.tau, x_limit) {
+        if !self.within(x_limit) {
             return Halt::Diverged;
         }
         while self.tau < tau_target {
@@ -429,7 +612,7 @@ impl Engine for ExactEngine<'_> {
             // A varying command is a forcing that changes: no long monotone steps then.
             let creeping = table.up > 0
                 && left > 2.0 * table.base
-                && !lp.cmd.varies()
+                && !D::VARIES
                 && self.prop.gap_is_monotone(&self.state.s, f);
             // A full step, unless the target is nearer (then land on it exactly); while x
             // creeps monotonically across the play, the longest doubling that fits.
@@ -440,7 +623,7 @@ impl Engine for ExactEngine<'_> {
                 (table.apply(level, &self.state.s, f), table.delta(level))
             } else if left >= table.base * (1.0 - 1e-12) {
                 (self.moved(table, table.up, &self.state.s, 0.0), table.base)
-            } else if matches!(self.part, Particular::Zero) {
+            } else if !D::VARIES {
                 (table.advance(&self.state.s, f, left), left)
             } else {
                 let q = sub(&self.state.s, &self.part.at(self.tau));
@@ -451,7 +634,7 @@ impl Engine for ExactEngine<'_> {
             };
             if let Some(seen) = self.event_at(&next) {
                 let event = self.locate(span, seen);
-                if !within(&lp, &self.state, self.tau, x_limit) {
+                if !self.within(x_limit) {
                     return Halt::Diverged;
                 }
                 if on_event(&event).is_break() {
@@ -468,7 +651,7 @@ impl Engine for ExactEngine<'_> {
             } else {
                 self.tau + span
             };
-            if !within(&lp, &self.state, self.tau, x_limit) {
+            if !self.within(x_limit) {
                 return Halt::Diverged;
             }
         }

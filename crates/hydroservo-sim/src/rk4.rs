@@ -218,6 +218,17 @@ impl Rk4Engine {
         ]
     }
 
+    /// One step by [`Self::step`] for the loop's order and backlash variant, chosen at run
+    /// time: the varying commands' one loop.
+    fn step_any(&self, s: &[f64; 3], c: f64, tau: f64) -> [f64; 3] {
+        match (self.lp.order, self.variant) {
+            (Order::Third, Rk4Backlash::Clamp) => self.step::<true, false>(s, c, tau),
+            (Order::Third, Rk4Backlash::Hold) => self.step::<true, true>(s, c, tau),
+            (Order::Second, Rk4Backlash::Clamp) => self.step::<false, false>(s, c, tau),
+            (Order::Second, Rk4Backlash::Hold) => self.step::<false, true>(s, c, tau),
+        }
+    }
+
     /// The backlash memory after a step that ends at x, from `before`.
     fn update_memory(&self, before: Memory, c: f64, x: f64, v: f64) -> Memory {
         let h = self.lp.h;
@@ -409,39 +420,54 @@ impl Engine for Rk4Engine {
         x_limit: f64,
         on_event: &mut dyn FnMut(&RawEvent) -> ControlFlow<()>,
     ) -> Halt {
+        // Without a varying command (none, or a step) the forcing and x_a are the same at
+        // every step and no stage needs its time: a loop for each order and variant pays
+        // nothing for a command. Ramps and sines share one loop, whose step chooses the
+        // order and variant as it goes (`step_any`): their stages evaluate the command
+        // anyway, and one loop rather than four keeps the page smaller.
+        if self.lp.cmd.varies() {
+            return self.advance_impl::<true, false, true>(tau_target, x_limit, on_event);
+        }
         match (self.lp.order, self.variant) {
             (Order::Third, Rk4Backlash::Clamp) => {
-                self.advance_impl::<true, false>(tau_target, x_limit, on_event)
+                self.advance_impl::<true, false, false>(tau_target, x_limit, on_event)
             }
             (Order::Third, Rk4Backlash::Hold) => {
-                self.advance_impl::<true, true>(tau_target, x_limit, on_event)
+                self.advance_impl::<true, true, false>(tau_target, x_limit, on_event)
             }
             (Order::Second, Rk4Backlash::Clamp) => {
-                self.advance_impl::<false, false>(tau_target, x_limit, on_event)
+                self.advance_impl::<false, false, false>(tau_target, x_limit, on_event)
             }
             (Order::Second, Rk4Backlash::Hold) => {
-                self.advance_impl::<false, true>(tau_target, x_limit, on_event)
+                self.advance_impl::<false, true, false>(tau_target, x_limit, on_event)
             }
         }
     }
 }
 
 impl Rk4Engine {
-    /// The step as one linear map, if every stage stays in the mode of the step start and
-    /// the command does not vary within it (none, or a step: a constant forcing).
+    /// What a command that does not vary adds at every step: the forcing k·a of a step
+    /// (0 without a command) and its x_a, for the divergence guard; `None` for a ramp or a
+    /// sine, which the stages evaluate at their times.
+    fn constant_command(&self) -> Option<(f64, f64)> {
+        match self.lp.cmd {
+            NdCommand::None => Some((0.0, 0.0)),
+            NdCommand::Step { a } => Some((self.lp.k * a, a)),
+            NdCommand::Ramp { .. } | NdCommand::Sine { .. } => None,
+        }
+    }
+
+    /// The step as one linear map, if every stage stays in the mode of the step start;
+    /// `step` is a constant command's forcing k·a ([`Self::constant_command`]).
     #[inline(always)]
     fn fast_step<const HOLD: bool>(
         &self,
         s: &[f64; 3],
         memory: Memory,
         c: f64,
+        step: f64,
     ) -> Option<[f64; 3]> {
         let (k, h) = (self.lp.k, self.lp.h);
-        let step = match self.lp.cmd {
-            NdCommand::None => 0.0,
-            NdCommand::Step { a } => k * a,
-            NdCommand::Ramp { .. } | NdCommand::Sine { .. } => return None,
-        };
         if HOLD {
             // The feedback is c at every stage: the open-play map with f = −k·c.
             return Some(self.open.step(s, step - k * c));
@@ -462,7 +488,7 @@ impl Rk4Engine {
         holds.then(|| map.step(s, f))
     }
 
-    fn advance_impl<const THIRD: bool, const HOLD: bool>(
+    fn advance_impl<const THIRD: bool, const HOLD: bool, const VARIES: bool>(
         &mut self,
         tau_target: f64,
         x_limit: f64,
@@ -488,13 +514,24 @@ impl Rk4Engine {
             Some(p) => (p.s, p.memory, true),
             None => (s, memory, false),
         };
+        // Found once, not at every step: without a varying command the forcing and x_a are
+        // the same throughout, and no stage needs its time.
+        let (step_forcing, held) = self.constant_command().unwrap_or_default();
         while steps < last_step {
             let (s0, m0) = (s, memory);
             let c = m0.output(s0[0], self.lp.h);
-            let tau = self.tau0 + self.dt * steps as f64;
-            s = self
-                .fast_step::<HOLD>(&s0, m0, c)
-                .unwrap_or_else(|| self.step::<THIRD, HOLD>(&s0, c, tau));
+            let at = steps;
+            let tau = || self.tau0 + self.dt * at as f64;
+            let fast = if VARIES {
+                None
+            } else {
+                self.fast_step::<HOLD>(&s0, m0, c, step_forcing)
+            };
+            s = match fast {
+                Some(s) => s,
+                None if VARIES => self.step_any(&s0, c, tau()),
+                None => self.step::<THIRD, HOLD>(&s0, c, tau()),
+            };
             memory = self.update_memory(m0, c, s[0], s[1]);
             if m0 != memory || s0[1] * s[1] <= 0.0 {
                 let before = HybridState { s: s0, memory: m0 };
@@ -522,7 +559,12 @@ impl Rk4Engine {
             }
             // |x − x_a| within the limit (false for NaN too); v and a follow x in a linear
             // loop.
-            let off = s[0] - lp.cmd.value(tau + self.dt);
+            let off = s[0]
+                - if VARIES {
+                    lp.cmd.value(tau() + self.dt)
+                } else {
+                    held
+                };
             if !matches!(
                 off.abs().partial_cmp(&x_limit),
                 Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)

@@ -13,7 +13,7 @@ use std::collections::VecDeque;
 use std::ops::ControlFlow;
 
 use super::engine::{Engine, Halt, HybridState, Loop, RawEvent, RawKind};
-use super::exact::{ExactEngine, ExactPropagator};
+use super::exact::{ExactPropagator, Resume};
 use super::model::MAX_LENGTH;
 use super::rk4::Rk4Engine;
 use super::{Scenario, SimError};
@@ -26,8 +26,7 @@ pub use super::trajectory::{
 enum Runner {
     Exact {
         prop: Box<ExactPropagator>,
-        tau: f64,
-        state: HybridState,
+        at: Resume,
     },
     Rk4(Box<Rk4Engine>),
 }
@@ -121,8 +120,7 @@ impl Simulation {
                 (
                     Runner::Exact {
                         prop,
-                        tau: 0.0,
-                        state,
+                        at: Resume::at(0.0, state),
                     },
                     dtau,
                 )
@@ -196,7 +194,7 @@ impl Simulation {
 
     fn tau(&self) -> f64 {
         match &self.runner {
-            Runner::Exact { tau, .. } => *tau,
+            Runner::Exact { at, .. } => at.tau,
             Runner::Rk4(e) => e.current().0,
         }
     }
@@ -204,7 +202,7 @@ impl Simulation {
     /// The state now, as a sample.
     pub fn current(&self) -> Sample {
         let (tau, st) = match &self.runner {
-            Runner::Exact { tau, state, .. } => (*tau, *state),
+            Runner::Exact { at, .. } => (at.tau, at.state),
             Runner::Rk4(e) => e.current(),
         };
         self.sample(tau, &st)
@@ -361,16 +359,15 @@ impl Simulation {
             }
         };
         match &mut self.runner {
-            Runner::Exact { prop, tau, state } => {
-                let mut engine = ExactEngine::new(prop, *tau, *state);
-                let halt = engine.advance(target, x_limit, &mut push);
-                (*tau, *state) = engine.current();
-                halt
-            }
+            Runner::Exact { prop, at } => prop.advance(at, target, x_limit, &mut push),
             Runner::Rk4(engine) => engine.advance(target, x_limit, &mut push),
         }
     }
 }
+
+/// Most samples [`simulate`] reserves room for before a run (64 MB); a longer run grows
+/// its vector as it goes.
+const RESERVED_SAMPLES: usize = 1 << 20;
 
 /// Runs a whole trajectory.
 ///
@@ -384,12 +381,22 @@ impl Simulation {
 /// ```
 pub fn simulate(scenario: &Scenario, options: &SimOptions) -> Result<Trajectory, SimError> {
     let mut sim = Simulation::new(*scenario, options)?;
-    let mut samples = Vec::new();
+    let max_samples = options.max_samples;
+    // The samples a run to its end keeps, reserved at once (up to RESERVED_SAMPLES):
+    // growing the vector copied every sample about twice, a tenth of a long exact run's
+    // time.
+    let expected = (options.duration / sim.sample_interval()).ceil() + 2.0;
+    let mut samples = Vec::with_capacity(if expected.is_finite() {
+        (expected as usize)
+            .min(max_samples.saturating_add(1))
+            .min(RESERVED_SAMPLES)
+    } else {
+        0
+    });
     let mut stride = 1_u64;
     let mut seen = 0_u64;
     let mut events = VecDeque::new();
     let mut events_total = 0;
-    let max_samples = options.max_samples;
     let max_events = options.max_events;
     let stop = sim.advance_to(
         options.duration,
@@ -418,6 +425,10 @@ pub fn simulate(scenario: &Scenario, options: &SimOptions) -> Result<Trajectory,
             }
         },
     );
+    // A run that stopped early (diverged) gives back what it reserved.
+    if samples.capacity() > 2 * samples.len() {
+        samples.shrink_to_fit();
+    }
     Ok(Trajectory {
         samples,
         sample_interval: sim.sample_interval() * stride as f64,

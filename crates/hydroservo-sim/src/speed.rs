@@ -124,7 +124,8 @@ pub fn measure(now: &dyn Fn() -> f64, budget: f64) -> Result<Vec<Figure>, SimErr
                 }
                 times.push((now() - t0) / batch as f64);
             }
-            times.sort_by(f64::total_cmp);
+            // Plain numbers: an unstable sort orders them as a stable one would.
+            times.sort_unstable_by(f64::total_cmp);
             let seconds = times[times.len() / 2];
             Ok(Figure {
                 name: case.name,

@@ -255,7 +255,7 @@ fn members(model: &FitModel, f: &Features, h: f64) -> Vec<Member> {
         FitModel::ThirdByAir(phys) => {
             let mut vs = air_members(phys, omega, sigma);
             vs.extend(std::iter::once(0.0).chain(geometric(5e-4, 0.3, 14)));
-            vs.sort_by(f64::total_cmp);
+            vs.sort_unstable_by(f64::total_cmp);
             vs.dedup_by(|a, b| (*a - *b).abs() <= 1e-3 * b.abs());
             vs.into_iter().map(|v| Member::Air { v }).collect()
         }
@@ -352,7 +352,7 @@ fn air_members(phys: &hydroservo_sim::PhysicalParams, omega: f64, sigma: f64) ->
         minima.sort_by(|a, b| a.0.total_cmp(&b.0));
         out.extend(minima.iter().take(3).map(|m| m.1));
     }
-    out.sort_by(f64::total_cmp);
+    out.sort_unstable_by(f64::total_cmp);
     out.dedup();
     if out.is_empty() {
         out = std::iter::once(0.0)

@@ -37,7 +37,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use super::engine::{Engine, Halt, HybridState, Loop, Memory, RawKind};
-use super::exact::{ExactEngine, ExactPropagator};
+use super::exact::ExactPropagator;
 use super::model::Mode;
 use super::rk4::Rk4Engine;
 use super::{InitialBacklash, Method, Order, Plant, Scenario, SimError};
@@ -111,7 +111,7 @@ impl Flow {
 
     fn engine(&self, state: HybridState) -> Box<dyn Engine + '_> {
         match &self.kind {
-            FlowKind::Exact(prop) => Box::new(ExactEngine::new(prop, 0.0, state)),
+            FlowKind::Exact(prop) => prop.engine(0.0, state),
             FlowKind::Rk4 { dtau, backlash } => {
                 Box::new(Rk4Engine::new(self.lp, *backlash, *dtau, 0.0, state))
             }

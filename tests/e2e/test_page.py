@@ -673,7 +673,9 @@ def recovers(browser, server):
         check(not p.errors, f"console errors: {p.errors}")
 
 
-LESSON_FILES = sorted((Path(__file__).resolve().parents[2] / "assets" / "lessons").glob("*.json"))
+LESSON_FILES = sorted(
+    (Path(__file__).resolve().parents[2] / "crates" / "hydroservo-core" / "lessons").glob("*.json")
+)
 # Screenshots of every lesson step, to look at (not compared): target/e2e-lessons/.
 SHOTS = Path(__file__).resolve().parents[2] / "target" / "e2e-lessons"
 
@@ -1227,7 +1229,7 @@ def axe_finds_no_serious_violation(browser, server):
 @test("a_parent_page_drives_two_embedded_instances")
 def embedded_instances(browser, server):
     # assets/embed-example.html: two instances (v = 1 % and 3 %) in iframes, driven by the
-    # page through postMessage (src/session/embed.rs).
+    # page through postMessage (crates/hydroservo-core/src/session/embed.rs).
     with Page(browser, server.url().rstrip("/") + "/embed-example.html") as p:
         page = p.page
 

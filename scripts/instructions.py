@@ -140,10 +140,15 @@ def rustc_version():
 
 
 def build():
+    """The example in release with one codegen unit, as the page's build has: the counts
+    then move far less when code moves between files (with 16 units, which functions
+    share a unit, and so what is inlined, changes with the files: a split of exact.rs
+    into three files moved the exact run's count by 5 %)."""
     subprocess.run(
         ["cargo", "build", "--quiet", "--release", "-p", "hydroservo-sim", "--example", "instructions"],
         check=True,
         cwd=ROOT,
+        env={**os.environ, "CARGO_PROFILE_RELEASE_CODEGEN_UNITS": "1"},
     )
 
 

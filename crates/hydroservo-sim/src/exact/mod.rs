@@ -26,7 +26,13 @@
 
 use std::ops::ControlFlow;
 
-use nalgebra::{Matrix3, Matrix4, Vector3};
+use nalgebra::Matrix3;
+
+mod drive;
+mod table;
+
+pub(crate) use drive::{Constant, Drive, Resume};
+use table::{GAP_DOUBLINGS, ModeTable};
 
 use super::Order;
 use super::command::{NdCommand, Particular};
@@ -34,109 +40,6 @@ use super::engine::{
     Engine, Halt, HybridState, Loop, Memory, RawEvent, RawKind, close_play, open_play, within,
 };
 use super::model::Mode;
-
-/// Levels of the table: δ_52 = Δ·2⁻⁵² is below the rounding of τ for any τ ≥ Δ.
-const LEVELS: usize = 53;
-
-/// The maps of one mode (engaged or gap) at δ_i = base·2^(up − i), i = 0 … up + 52:
-/// `up` doubling levels above the base step (built by squaring) and 52 halvings below.
-#[derive(Debug, Clone)]
-struct ModeTable {
-    base: f64,
-    up: usize,
-    phi: Vec<Matrix3<f64>>,
-    gamma: Vec<Vector3<f64>>,
-    /// δ_i = base·2^(up − i): exact powers of two times the base, kept rather than
-    /// recomputed (a `powi` per level per step was a third of a long run's time).
-    deltas: Vec<f64>,
-}
-
-impl ModeTable {
-    #[allow(
-        clippy::cast_possible_wrap,
-        reason = "levels are below up + LEVELS, a small constant"
-    )]
-    fn new(a: &Matrix3<f64>, forcing_row: usize, base: f64, up: usize) -> Self {
-        let mut m = Matrix4::<f64>::zeros();
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(a);
-        m[(forcing_row, 3)] = 1.0;
-        let mut phi = Vec::with_capacity(up + LEVELS);
-        let mut gamma = Vec::with_capacity(up + LEVELS);
-        let norm = m.abs().row_sum().max();
-        for j in 0..LEVELS {
-            let delta = base * 0.5_f64.powi(j as i32);
-            let md = m * delta;
-            let e = if norm * delta < 1.0 / 1024.0 {
-                taylor_exp(&md)
-            } else {
-                md.exp()
-            };
-            phi.push(e.fixed_view::<3, 3>(0, 0).into_owned());
-            gamma.push(e.fixed_view::<3, 1>(0, 3).into_owned());
-        }
-        // Doublings: Φ(2δ) = Φ(δ)², γ(2δ) = Φ(δ)·γ(δ) + γ(δ).
-        for _ in 0..up {
-            let (p, g) = (phi[0], gamma[0]);
-            phi.insert(0, p * p);
-            gamma.insert(0, p * g + g);
-        }
-        let deltas = (0..phi.len())
-            .map(|i| base * 2.0_f64.powi(up as i32 - i as i32))
-            .collect();
-        Self {
-            base,
-            up,
-            phi,
-            gamma,
-            deltas,
-        }
-    }
-
-    #[inline]
-    fn levels(&self) -> usize {
-        self.phi.len()
-    }
-
-    #[inline]
-    fn delta(&self, level: usize) -> f64 {
-        self.deltas[level]
-    }
-
-    #[inline]
-    fn apply(&self, level: usize, s: &[f64; 3], f: f64) -> [f64; 3] {
-        let v = self.phi[level] * Vector3::from(*s) + self.gamma[level] * f;
-        [v.x, v.y, v.z]
-    }
-
-    /// Advances by `delta ≤ base` using the binary digits of delta/base.
-    fn advance(&self, s: &[f64; 3], f: f64, delta: f64) -> [f64; 3] {
-        let mut s = *s;
-        let mut left = delta;
-        for j in self.up..self.levels() {
-            let d = self.delta(j);
-            if d <= left {
-                s = self.apply(j, &s, f);
-                left -= d;
-            }
-        }
-        s
-    }
-}
-
-/// Doubling levels of the gap table: steps up to 2⁴⁰ base steps, for the slow creep of x
-/// across the play when the backlash output is nearly zero.
-const GAP_DOUBLINGS: usize = 40;
-
-/// exp(X) by its Taylor series, for ‖X‖ < 2⁻¹⁰ (8 terms: truncation below 1e-30).
-fn taylor_exp(x: &Matrix4<f64>) -> Matrix4<f64> {
-    let mut sum = Matrix4::identity();
-    let mut term = Matrix4::identity();
-    for n in 1..=8 {
-        term = term * x / f64::from(n);
-        sum += term;
-    }
-    sum
-}
 
 /// The per-plant part of the exact method: the tables of both modes. Build once per
 /// parameter set and share between runs.
@@ -275,51 +178,6 @@ fn spectral_radius(a: &Matrix3<f64>, dim: usize) -> f64 {
     }
 }
 
-/// What a command adds to an exact run's motion: nothing beyond the constant forcing for
-/// none or a step ([`Constant`]), a particular solution for a ramp or a sine
-/// ([`Particular`]). The engine is generic over it, so that a run without a varying
-/// command pays nothing for one: no particular solution added at each product of the
-/// tables, no check for one, and an engine the size of its state.
-pub(crate) trait Drive: Copy + std::fmt::Debug {
-    /// Whether the command varies (a particular solution is added to the motion).
-    const VARIES: bool;
-    /// The particular solution of the current mode from τ0 (see [`Particular::new`]).
-    fn of(lp: &Loop, engaged: bool, tau0: f64) -> Self;
-    /// The particular solution's state at τ.
-    fn at(&self, tau: f64) -> [f64; 3];
-}
-
-/// No command, or a constant one (a step): the motion has no particular part.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Constant;
-
-impl Drive for Constant {
-    const VARIES: bool = false;
-
-    #[inline]
-    fn of(_: &Loop, _: bool, _: f64) -> Self {
-        Self
-    }
-
-    #[inline]
-    fn at(&self, _: f64) -> [f64; 3] {
-        [0.0; 3]
-    }
-}
-
-impl Drive for Particular {
-    const VARIES: bool = true;
-
-    fn of(lp: &Loop, engaged: bool, tau0: f64) -> Self {
-        Particular::new(lp.order, lp.k, lp.two_zeta, engaged, lp.cmd, tau0)
-    }
-
-    #[inline]
-    fn at(&self, tau: f64) -> [f64; 3] {
-        Particular::at(self, tau)
-    }
-}
-
 /// A run of the exact method: a propagator and the current state, for a command of the
 /// kind `D` ([`Constant`] without a varying command, else [`Particular`]; see
 /// [`ExactPropagator::engine`]).
@@ -372,31 +230,6 @@ impl ExactPropagator {
             let halt = engine.advance(target, x_limit, on_event);
             *at = engine.resume();
             halt
-        }
-    }
-}
-
-/// Where an exact run stands between two calls of [`ExactPropagator::advance`]: τ, the
-/// state, and (once an engine ran) the direction of the motion in the gap and the mode's
-/// constant forcing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Resume {
-    /// τ.
-    pub tau: f64,
-    /// The state at τ.
-    pub state: HybridState,
-    /// The sign of x' in the gap and the constant forcing of the mode (`None`: from the
-    /// state, as a new engine takes them).
-    carried: Option<(f64, f64)>,
-}
-
-impl Resume {
-    /// A run at `state` at τ, its direction taken from the state.
-    pub fn at(tau: f64, state: HybridState) -> Self {
-        Self {
-            tau,
-            state,
-            carried: None,
         }
     }
 }

@@ -26,6 +26,7 @@ scripts/test.sh counts.
 """
 
 import os
+import platform
 import re
 import subprocess
 import sys
@@ -33,9 +34,13 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BASELINE = os.path.join(ROOT, "crates", "hydroservo-sim", "benches", "instructions.baseline")
-EXAMPLE = os.path.join(ROOT, "target", "release", "examples", "instructions")
+TARGET = os.environ.get("CARGO_TARGET_DIR") or os.path.join(ROOT, "target")
+EXAMPLE = os.path.join(TARGET, "release", "examples", "instructions")
 # A rise beyond this fraction fails.
 TOLERANCE = 0.05
+# The calls into the system's libraries are few (tens to thousands): a rise of this many
+# more passes whatever the fraction (one allocation more is not a loss of speed).
+CALLS_SLACK = 16
 # Objects whose instructions are not counted: the system's libraries and the loader.
 SYSTEM = re.compile(r"\[(/usr)?/lib[^\]]*\]$")
 
@@ -101,20 +106,24 @@ def own_instructions(annotated):
 
 def compare(baseline, counts, tolerance=TOLERANCE):
     """Per measure (name, count, baseline or None, verdict): 'ok', 'faster' (below the
-    baseline by more than the tolerance), 'slower' (above it: fails) or 'new' (no
-    baseline: fails). A measure with a baseline of 0 fails on any count above it."""
+    baseline by more than the tolerance), 'slower' (above it: fails), 'new' (no
+    baseline: fails) or 'missing' (in the baseline, not measured: fails, count None). A
+    `[system calls]` measure may also rise by CALLS_SLACK calls."""
     out = []
     for name, count in counts:
         base = baseline.get(name)
+        slack = CALLS_SLACK if name.endswith("[system calls]") else 0
         if base is None:
             verdict = "new"
-        elif count > base * (1.0 + tolerance):
+        elif count > base * (1.0 + tolerance) and count > base + slack:
             verdict = "slower"
         elif count < base * (1.0 - tolerance):
             verdict = "faster"
         else:
             verdict = "ok"
         out.append((name, count, base, verdict))
+    measured = {name for name, _ in counts}
+    out += [(name, None, base, "missing") for name, base in baseline.items() if name not in measured]
     return out
 
 
@@ -240,8 +249,17 @@ def self_test():
             {**base, "z": 0}, [("a", 1049), ("b", 1051), ("c", 940), ("d", 5), ("z", 1)]
         )
     }
+    calls = {
+        n: v
+        for n, _, _, v in compare(
+            {"c [system calls]": 48, "gone": 7},
+            [("c [system calls]", 60), ("d [system calls]", 0)],
+        )
+    }
     checks += [
         (verdicts["a"] == "ok", "a rise of 4.9 % passes"),
+        (calls["c [system calls]"] == "ok", "a few system calls more pass"),
+        (calls["gone"] == "missing", "a case of the baseline not measured fails"),
         (verdicts["b"] == "slower", "a rise of 5.1 % fails"),
         (verdicts["c"] == "faster", "a fall of 6 % asks for a new baseline"),
         (verdicts["d"] == "new", "a case without a baseline fails"),
@@ -268,9 +286,29 @@ def measures(case_counts):
     return out
 
 
+def summary(passed, failed):
+    print(
+        f"test result: {'ok' if not failed else 'FAILED'}. {passed} passed; {failed} failed; "
+        "0 ignored; 0 measured; 0 filtered out"
+    )
+
+
 def main(argv):
     if "--self-test" in argv:
         return self_test()
+    if platform.machine() not in ("x86_64", "AMD64"):
+        print(f"note: the baseline is of x86-64; this is {platform.machine()}: not compared")
+        summary(0, 0)
+        return 0
+    try:
+        return guard(argv)
+    except (OSError, subprocess.CalledProcessError, ValueError) as e:
+        print(f"test instructions::guard ... FAILED: {e}")
+        summary(0, 1)
+        return 1
+
+
+def guard(argv):
     build()
     rustc = rustc_version()
     counts = measures([(c, count(c)) for c in cases()])
@@ -282,17 +320,25 @@ def main(argv):
     baseline, recorded_with = read_baseline()
     failed = 0
     if recorded_with != rustc:
+        # Another compiler makes other counts: comparing them would fail or pass by chance.
         print(
-            f"note: the baseline was recorded with {recorded_with}, this is {rustc}: another "
-            "compiler makes other counts; record a new baseline (docs/testing.md)"
+            f"note: the baseline was recorded with {recorded_with}, this is {rustc}: not "
+            "compared; record a new baseline with this compiler (docs/testing.md)"
         )
-    for name, n, base, verdict in compare(baseline, counts):
+        summary(0, 0)
+        return 0
+    results = compare(baseline, counts)
+    for name, n, base, verdict in results:
+        label = "test instructions::" + re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_")
+        if verdict == "missing":
+            failed += 1
+            print(f"{label} ... FAILED: in the baseline, not measured (a case renamed or gone?)")
+            continue
         change = ""
         if base:
             change = f" ({100.0 * (n - base) / base:+.2f} % against {base:,})"
         elif base == 0:
             change = " (against 0)"
-        label = "test instructions::" + re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_")
         if verdict in ("slower", "new"):
             failed += 1
             why = "no baseline" if verdict == "new" else f"more than {TOLERANCE:.0%} above the baseline"
@@ -300,11 +346,7 @@ def main(argv):
         else:
             note = " (fewer: record a new baseline to keep the gain)" if verdict == "faster" else ""
             print(f"{label} ... ok: {n:,}{change}{note}")
-    passed = len(counts) - failed
-    print(
-        f"test result: {'ok' if not failed else 'FAILED'}. {passed} passed; {failed} failed; "
-        "0 ignored; 0 measured; 0 filtered out"
-    )
+    summary(len(results) - failed, failed)
     return 1 if failed else 0
 
 

@@ -3,7 +3,8 @@
 //! positional servomechanism considering the hysteresis backlash and the hydraulic fluid
 //! compressibility".
 //!
-//! Three floors, each a crate of its own (`crates/`), each knowing only the ones below:
+//! Three floors, each a crate of its own (the two below in `crates/`, this one at the top),
+//! each knowing only the ones below:
 //! - [`sim`], the engine (the crate `hydroservo-sim`). It knows nothing of any user
 //!   interface: it takes parameters in SI units and returns plain data.
 //! - [`fit`] and [`session`] (the crate `hydroservo-core`): identification from measured

@@ -794,7 +794,7 @@ fn the_docs_name_what_exists() {
     docs.extend(
         CRATES
             .iter()
-            .skip(1)
+            .filter(|(dir, _, _)| *dir != ".")
             .map(|(dir, _, _)| root().join(dir).join("Cargo.toml")),
     );
     docs.sort();
@@ -947,7 +947,7 @@ fn docs_root(first: &str) -> Option<ModPath> {
 }
 
 /// Whether `segs` (`session::studies::spec`, `session::Run::restart_coarse`,
-/// `hydroservo::sim::fit`) names a module of the tree followed by names it defines.
+/// `hydroservo::fit::joint`) names a module of the tree followed by names it defines.
 fn module_path_exists(
     krate: &Crate,
     names: &BTreeMap<ModPath, BTreeSet<String>>,
@@ -1253,12 +1253,14 @@ fn no_source_file_is_over_600_lines() {
 /// whose signature asks for one (egui's `DroppedFile`).
 fn string_results(text: &str) -> usize {
     let code = blank(text);
-    // The unit tests start at the first `#[cfg(…test…)]`.
+    // The unit tests start at the first `#[cfg(test)]` or `#[cfg(all(test, …))]` (not
+    // `any(…, test)`, which holds outside the tests too).
     let tests_from = code
         .match_indices("#[cfg(")
         .find(|(i, _)| {
             let attr = &code[*i..code[*i..].find(']').map_or(code.len(), |e| i + e)];
-            tokenize(attr).iter().any(|w| w == "test")
+            let words = tokenize(attr);
+            words.iter().any(|w| w == "test") && !words.iter().any(|w| w == "any")
         })
         .map_or(code.len(), |(i, _)| i);
     let tokens = tokenize(&code[..tests_from]);
@@ -1321,5 +1323,11 @@ fn the_string_error_reader_finds_them() {
                 const S: &str = \"Result<(), String>\";\n\
                 #[cfg(all(test, unix))]\nmod tests { fn e() -> Result<(), String> { Ok(()) } }";
     assert_eq!(string_results(text), 1);
+    let either = "#[cfg(any(unix, test))]\nfn f() -> Result<(), String> { todo!() }";
+    assert_eq!(
+        string_results(either),
+        1,
+        "any(…, test) holds outside the tests"
+    );
     assert_eq!(string_results("type R = Result<u8, String>;"), 1);
 }

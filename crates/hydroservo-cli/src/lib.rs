@@ -1,8 +1,8 @@
 //! `hydroservo-cli`: the simulation core from the command line. SI units in and out.
 //!
 //! Every subcommand has `--help`; `--json` gives machine-readable output. Bad input is a
-//! clear message on stderr and exit code 2. The binary (`src/bin/hydroservo-cli.rs`) only
-//! calls [`main`]; [`run`] and [`run_args`] are the same without the process, for tests.
+//! clear message on stderr and exit code 2. The binary (`src/main.rs`) only calls
+//! [`main`]; [`run`] and [`run_args`] are the same without the process, for tests.
 //!
 //! Layout: `args` is the command line as clap reads it, `commands` computes each
 //! subcommand's typed result, `output` formats it (text, JSON, CSV). A new subcommand is

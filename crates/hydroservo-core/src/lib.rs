@@ -10,7 +10,7 @@
 //! The page builds this crate for size (the web profile in the workspace's Cargo.toml);
 //! the engine under it keeps full speed, since it is where the time goes. The app
 //! re-exports both modules (`hydroservo::fit`, `hydroservo::session`), and the command
-//! line (`hydroservo-cli`) is built on this crate alone.
+//! line (`hydroservo-cli`) is built on this crate and the engine alone.
 
 pub mod fit;
 pub mod session;

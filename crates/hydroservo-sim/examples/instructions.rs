@@ -1,6 +1,6 @@
 //! Runs one of the engine's speed cases (`hydroservo_sim::speed::cases`) a fixed number of
 //! times and nothing else, for an instruction count under callgrind
-//! (`scripts/instructions.sh`): the count of [`measured`] alone is read, so the program's
+//! (`scripts/instructions.py`): the count of [`measured`] alone is read, so the program's
 //! start and the case's set-up are left out.
 //!
 //! ```sh

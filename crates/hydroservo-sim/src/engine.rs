@@ -68,7 +68,7 @@ impl Memory {
     #[inline(always)]
     #[allow(
         clippy::inline_always,
-        reason = "in the RK4 stage loop; measured (benches/core.rs)"
+        reason = "in the RK4 stage loop; measured (hydroservo-core's benches/core.rs)"
     )]
     pub fn output(self, x: f64, h: f64) -> f64 {
         match self {

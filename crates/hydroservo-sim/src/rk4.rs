@@ -26,7 +26,7 @@
 
 #![allow(
     clippy::inline_always,
-    reason = "the step loop's helpers are forced inline: measured faster (benches/core.rs, RK4)"
+    reason = "the step loop's helpers are forced inline: measured faster (hydroservo-core's benches/core.rs, RK4)"
 )]
 
 use std::ops::ControlFlow;

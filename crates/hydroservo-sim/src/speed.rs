@@ -3,7 +3,7 @@
 //! clock, so that the two sets of figures divide into a wasm/native ratio (the browser
 //! tests print it; `scripts/speed.sh` builds the native side in release).
 //!
-//! The criterion benchmarks (`benches/core.rs`) run the same [`cases`] as the native
+//! The criterion benchmarks (`hydroservo-core's benches/core.rs`) run the same [`cases`] as the native
 //! reference with their statistics; here they are timed by a plain median, which a
 //! browser can run.
 
@@ -15,7 +15,7 @@ use super::{analysis, simulate};
 /// One case's figure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure {
-    /// The case, named as in `benches/core.rs`.
+    /// The case, named as in `hydroservo-core's benches/core.rs`.
     pub name: &'static str,
     /// The median time of one run of the case (s).
     pub seconds: f64,
@@ -51,7 +51,7 @@ const RK4_STEPS: u32 = 200_000;
 
 /// The cases, ready to run: `critical v=2% tol 1e-9`, `limit cycle K·T=20.14`,
 /// `rk4 steps (T/20)` (200 000 steps) and `exact run, 20 periods`. The criterion
-/// benchmarks (`benches/core.rs`) run these same cases.
+/// benchmarks (`hydroservo-core's benches/core.rs`) run these same cases.
 pub fn cases() -> Result<Vec<Case>, SimError> {
     let p = plant()?;
     let second = Plant::second(20.14 / 1e-3, 1e-3)?;

@@ -210,6 +210,10 @@ pub fn window_marks(chart: Chart, f: &FitView) -> Chart {
 /// A drag across the plot (t in ms at the pointer) sets the window from its start to its
 /// end; a click without a drag clears it.
 pub fn select_window(ui: &Ui, response: &egui::Response, pointer: Option<f64>, f: &mut FitView) {
+    // Not while a fit runs: a new window would drop it (the lab's controls are off then).
+    if f.running() {
+        return;
+    }
     let start = selecting_id().with("start");
     if response.drag_started()
         && let Some(t) = pointer

@@ -112,13 +112,13 @@ impl FitView {
         match Measured::from_bytes(bytes) {
             Ok(data) => {
                 let n = data.len();
-                let taken = self.add(Loaded {
+                // The file was read: an earlier refusal goes; a full lab says so in the
+                // notice, and the fit shown stays.
+                self.refused = None;
+                let _taken = self.add(Loaded {
                     name: name.to_owned(),
                     data,
                 });
-                if taken.is_ok() {
-                    self.refused = None;
-                }
                 Ok(n)
             }
             Err(e) => {

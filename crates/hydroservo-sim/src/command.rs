@@ -322,6 +322,17 @@ impl NdCommand {
         matches!(self, Self::Ramp { .. } | Self::Sine { .. })
     }
 
+    /// x_a of a command that does not change with τ (0 without one, a for a step);
+    /// `None` for a ramp or a sine. What the integrators' paths for such a command hold
+    /// fixed.
+    pub fn held(&self) -> Option<f64> {
+        match *self {
+            Self::None => Some(0.0),
+            Self::Step { a } => Some(a),
+            Self::Ramp { .. } | Self::Sine { .. } => None,
+        }
+    }
+
     /// The angular frequency (rad per τ) of a sine, else 0.
     pub fn omega(&self) -> f64 {
         match *self {

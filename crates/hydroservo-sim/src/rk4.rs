@@ -448,7 +448,9 @@ impl Engine for Rk4Engine {
 impl Rk4Engine {
     /// What a command that does not vary adds at every step: the forcing k·a of a step
     /// (0 without a command) and its x_a, for the divergence guard; `None` for a ramp or a
-    /// sine, which the stages evaluate at their times.
+    /// sine, which the stages evaluate at their times. Its own match rather than
+    /// `NdCommand::held` and a product: written that way the step loop compiled to 7 %
+    /// more instructions (scripts/instructions.py).
     fn constant_command(&self) -> Option<(f64, f64)> {
         match self.lp.cmd {
             NdCommand::None => Some((0.0, 0.0)),

@@ -71,11 +71,7 @@ impl ExactPropagator {
             lp,
             engaged: ModeTable::new(&a_engaged, row, step(&a_engaged), 0),
             gap: ModeTable::new(&a_gap, row, step(&a_gap), GAP_DOUBLINGS),
-            held: if lp.cmd.varies() {
-                0.0
-            } else {
-                lp.cmd.value(0.0)
-            },
+            held: lp.cmd.held().unwrap_or(0.0),
         }
     }
 
@@ -193,8 +189,6 @@ pub(crate) struct ExactEngine<'a, D: Drive> {
     /// The constant forcing of the current mode: the mode's, a step's, and a ramp's value
     /// at the mode's start (its growth from there is in `part`).
     f: f64,
-    /// A constant command's x_a (0 without one), for the divergence guard.
-    held: f64,
 }
 
 impl ExactPropagator {
@@ -269,7 +263,6 @@ impl<'a, D: Drive> ExactEngine<'a, D> {
             dir,
             part: D::of(lp, true, tau),
             f: 0.0,
-            held: prop.held,
         };
         engine.rebase();
         engine
@@ -289,7 +282,6 @@ impl<'a, D: Drive> ExactEngine<'a, D> {
                 dir,
                 part: D::of(&prop.lp, true, at.tau),
                 f,
-                held: prop.held,
             },
             _ => Self::new(prop, at.tau, at.state),
         }
@@ -313,7 +305,7 @@ impl<'a, D: Drive> ExactEngine<'a, D> {
             within(&self.prop.lp, &self.state, self.tau, x_limit)
         } else {
             let s = &self.state.s;
-            s.iter().all(|v| v.is_finite()) && (s[0] - self.held).abs() <= x_limit
+            s.iter().all(|v| v.is_finite()) && (s[0] - self.prop.held).abs() <= x_limit
         }
     }
 

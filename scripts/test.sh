@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test of the project: the Rust tests (unit, integration, headless UI, fuzzing,
 # doctests); the engine's instruction counts against their baseline (valgrind, installed
-# when missing); the core's tests again on wasm32 in headless Chromium; the release web
+# when missing); the Python package's wheel and its tests (scripts/test-python.sh); the
+# core's tests again on wasm32 in headless Chromium; the release web
 # build (installing trunk and wasm-bindgen-cli when missing) and its checks; the browser
 # end-to-end tests of that page. Installs Chromium, chromedriver and playwright when they
 # are missing. Prints how long each stage took and ends with the line "N passed, N failed".
@@ -56,6 +57,16 @@ if [ "$set_" != quick ]; then
     python3 scripts/instructions.py 2>&1 | tee -a "$log"
     [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
     stage "instruction counts"
+fi
+
+# The Python package (crates/hydroservo-py): its wheel built by maturin into the project's
+# virtual environment with the pinned packages from PyPI, then its tests (pytest: the
+# CLI's results to the bit, python-control's describing function and limit cycle, the
+# batches on every core, a Dask cluster of two workers). The quick run leaves it out.
+if [ "$set_" != quick ]; then
+    ./scripts/test-python.sh 2>&1 | tee -a "$log"
+    [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+    stage "Python package"
 fi
 
 if [ "$set_" = quick ]; then

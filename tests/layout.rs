@@ -34,19 +34,25 @@ type ModPath = Vec<String>;
 
 /// The crates of the workspace: the folder of each (from the root), its name as code
 /// names it, and its floor (the first segment of its modules' paths), bottom up.
-const CRATES: [(&str, &str, &str); 4] = [
+const CRATES: [(&str, &str, &str); 5] = [
     ("crates/hydroservo-sim", "hydroservo_sim", "sim"),
     ("crates/hydroservo-core", "hydroservo_core", "core"),
     ("crates/hydroservo-cli", "hydroservo_cli", "cli"),
+    ("crates/hydroservo-py", "hydroservo_native", "py"),
     (".", "hydroservo", "app"),
 ];
 
 /// Which crates each crate may depend on (normal and build dependencies; the app's tests
 /// may use the command line as a dev-dependency).
-const MAY_DEPEND_ON: [(&str, &[&str]); 4] = [
+const MAY_DEPEND_ON: [(&str, &[&str]); 5] = [
     ("hydroservo-sim", &[]),
     ("hydroservo-core", &["hydroservo-sim"]),
     ("hydroservo-cli", &["hydroservo-sim", "hydroservo-core"]),
+    // The Python package: the engine, the core and the command line's JSON.
+    (
+        "hydroservo-py",
+        &["hydroservo-sim", "hydroservo-core", "hydroservo-cli"],
+    ),
     (
         "hydroservo",
         &["hydroservo-sim", "hydroservo-core", "hydroservo-cli"],
@@ -615,9 +621,10 @@ fn no_import_circles() {
 fn the_floors_look_only_down() {
     let krate = Crate::read();
     let below: BTreeMap<&str, &[&str]> = BTreeMap::from([
-        ("sim", &["core", "cli", "app"][..]),
-        ("core", &["cli", "app"][..]),
-        ("cli", &["app"][..]),
+        ("sim", &["core", "cli", "py", "app"][..]),
+        ("core", &["cli", "py", "app"][..]),
+        ("cli", &["py", "app"][..]),
+        ("py", &["app"][..]),
     ]);
     let mut wrong = Vec::new();
     for (from, tos) in krate.graph() {
@@ -1205,6 +1212,14 @@ fn the_command_line_compiles_no_gui() {
     );
     let gui: Vec<&String> = cli.iter().filter(|p| is_gui(p)).collect();
     assert!(gui.is_empty(), "hydroservo-cli depends on {gui:?}");
+    // Nor does the Python package.
+    let py = lock_closure(&lock, "hydroservo-py");
+    assert!(
+        py.contains("pyo3") && py.contains("hydroservo-cli"),
+        "{py:?}"
+    );
+    let gui: Vec<&String> = py.iter().filter(|p| is_gui(p)).collect();
+    assert!(gui.is_empty(), "hydroservo-py depends on {gui:?}");
     let app = lock_closure(&lock, "hydroservo");
     assert!(
         app.iter().any(|p| is_gui(p)),

@@ -18,6 +18,11 @@ use hydroservo_sim::{
              SI units throughout (m, s, Pa)."
 )]
 pub(super) struct Cli {
+    /// Threads for the studies (sweep, map, bode, the design's candidates, the fit's
+    /// profiles); default every core (or RAYON_NUM_THREADS). The output is the same on
+    /// any number.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
     #[command(subcommand)]
     pub command: Verb,
 }
@@ -57,6 +62,9 @@ pub(super) enum Verb {
     /// v, x0_c/h and the critical x0 (µm) at each h.
     #[command(allow_negative_numbers = true)]
     Map(MapArgs),
+    /// Joins the shards of a `sweep` or `map` (written with --shard I/N, in any order)
+    /// into the table the unsharded command prints.
+    Merge(MergeArgs),
     /// Identification: fit h, v (or K, T, ζ) and x0 to a measured response x(t) read from
     /// a CSV file with a header (t, x in s and m, or unit-suffixed names such as t_s,
     /// x_m, "t (ms)", "x (um)"; the app's run export and `simulate`'s output read as they
@@ -340,6 +348,10 @@ pub(super) struct SweepArgs {
     /// Initial backlash state (v sweep).
     #[arg(long, value_enum, default_value_t = InitialArg::Below)]
     pub initial: InitialArg,
+    /// Only this share of the rows, I of N (1 ≤ I ≤ N): rows I, I + N, I + 2N, … of the
+    /// table, after a first line `# hydroservo shard I/N of M rows` that `merge` reads.
+    #[arg(long, value_parser = super::shard::parse)]
+    pub shard: Option<super::shard::Shard>,
     #[command(flatten)]
     pub phys: PhysArgs,
 }
@@ -372,8 +384,20 @@ pub(super) struct MapArgs {
     pub h: Option<Vec<f64>>,
     #[arg(long, value_enum, default_value_t = InitialArg::Below)]
     pub initial: InitialArg,
+    /// Only this share of the rows, I of N (1 ≤ I ≤ N): rows I, I + N, I + 2N, … of the
+    /// table, after a first line `# hydroservo shard I/N of M rows` that `merge` reads.
+    #[arg(long, value_parser = super::shard::parse)]
+    pub shard: Option<super::shard::Shard>,
     #[command(flatten)]
     pub phys: PhysArgs,
+}
+
+// `merge`.
+#[derive(Args)]
+pub(super) struct MergeArgs {
+    /// The shards' files, every one of I = 1..N once, in any order.
+    #[arg(required = true)]
+    pub files: Vec<std::path::PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

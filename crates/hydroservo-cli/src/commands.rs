@@ -7,6 +7,7 @@ use super::args::{
     CriticalArgs, MapArgs, ParamsArgs, PhysJsonArgs, ReproduceArgs, Rk4Arg, SimulateArgs, SweepArg,
     SweepArgs, check_count, method,
 };
+use super::shard::Shard;
 use hydroservo_core::session::settings::limits;
 use hydroservo_core::session::studies::{self, Sweep, spaced, spec};
 use hydroservo_core::session::table::Table;
@@ -19,6 +20,9 @@ use hydroservo_sim::{
 
 /// Most samples `simulate` prints.
 const MAX_SAMPLES: usize = 1_000_000;
+
+/// Most sample points `simulate` evaluates (--t-end / --sample).
+const MAX_POINTS: f64 = 1e7;
 
 /// `params`: the linear element at v.
 pub(super) fn params(a: &ParamsArgs) -> Result<Plant, CliError> {
@@ -60,6 +64,16 @@ pub(super) fn simulate(a: &SimulateArgs) -> Result<Simulated, CliError> {
         max_samples: MAX_SAMPLES,
         ..SimOptions::default()
     };
+    // A run evaluates every sample even where it keeps only some: 1e9 of them took
+    // minutes.
+    let points = options.duration / options.sample_interval;
+    if points > MAX_POINTS {
+        return Err(CliError::Input(format!(
+            "--t-end / --sample = {points:.3e} samples: at most 1e7 (a --sample of at least \
+             {:.3e} s)",
+            options.duration / MAX_POINTS
+        )));
+    }
     let run = hydroservo_sim::simulate(&scenario, &options)?;
     Ok(Simulated {
         plant,
@@ -98,9 +112,29 @@ pub(super) fn reproduce(a: &ReproduceArgs) -> Result<Vec<Reproduction>, CliError
     )?)
 }
 
+/// A table of a sweep or a map, whole or one shard of its rows.
+pub(super) struct Rows {
+    /// The rows computed (the shard's, with `shard`).
+    pub table: Table,
+    /// The shard and how many rows the whole table has.
+    pub shard: Option<(Shard, usize)>,
+}
+
+/// The values of `shard` (every one without): values `index`, `index` + `count`, ….
+fn share(values: Vec<f64>, shard: Option<Shard>) -> (Vec<f64>, Option<(Shard, usize)>) {
+    match shard {
+        None => (values, None),
+        Some(s) => {
+            let total = values.len();
+            let mine = values.into_iter().skip(s.index).step_by(s.count).collect();
+            (mine, Some((s, total)))
+        }
+    }
+}
+
 /// `sweep`: the K·T or v sweep as the table the app's Sweeps view exports. Without a
 /// range, the app's own ([`spec`]).
-pub(super) fn sweep(a: &SweepArgs) -> Result<Table, CliError> {
+pub(super) fn sweep(a: &SweepArgs) -> Result<Rows, CliError> {
     let values = match (a.from, a.to) {
         (Some(from), Some(to)) => {
             let n = a.n.unwrap_or(50);
@@ -128,16 +162,18 @@ pub(super) fn sweep(a: &SweepArgs) -> Result<Table, CliError> {
             }
         },
     };
-    Ok(match a.over {
+    let (values, shard) = share(values, a.shard);
+    let table = match a.over {
         SweepArg::Kt => Table::of_kt_sweep(finished(studies::kt_sweep(values))?.results()),
         SweepArg::V => Table::of_v_sweep(
             finished(studies::v_sweep(a.phys.params()?, values, a.initial.into()))?.results(),
         ),
-    })
+    };
+    Ok(Rows { table, shard })
 }
 
 /// `map`: the stability map as the table the app's Stability map view exports.
-pub(super) fn map(a: &MapArgs) -> Result<Table, CliError> {
+pub(super) fn map(a: &MapArgs) -> Result<Rows, CliError> {
     check_count(a.n)?;
     let phys = a.phys.params()?;
     let vs = spec::v_values(&phys, a.v_from, a.v_to, a.n)?;
@@ -149,13 +185,18 @@ pub(super) fn map(a: &MapArgs) -> Result<Table, CliError> {
             "--h {bad}: expected 0 < h ≤ {h_max} m"
         )));
     }
+    let (vs, shard) = share(vs, a.shard);
     let job = finished(studies::v_sweep(phys, vs, a.initial.into()))?;
-    Ok(Table::of_map(job.results(), &hs))
+    Ok(Rows {
+        table: Table::of_map(job.results(), &hs),
+        shard,
+    })
 }
 
-/// A sweep run to its end; its first failed row is the command's error.
-fn finished<R>(mut job: Sweep<R>) -> Result<Sweep<R>, CliError> {
-    job.run_to_end();
+/// A sweep run to its end (on every thread of the pool); its first failed row is the
+/// command's error.
+fn finished<R: Send>(mut job: Sweep<R>) -> Result<Sweep<R>, CliError> {
+    job.run_to_end_parallel();
     if let Some((at, e)) = job
         .results()
         .iter()
@@ -387,10 +428,13 @@ pub(super) fn bode(a: &super::args::BodeArgs) -> Result<Vec<BodeRow>, CliError> 
             a.amplitude
         )));
     }
-    forced::log_frequencies(a.from, a.to, a.points)?
-        .into_iter()
-        .map(|f| Ok(forced::bode_row(&scenario, a.amplitude, f, Method::Exact)?))
-        .collect()
+    let frequencies = forced::log_frequencies(a.from, a.to, a.points)?;
+    hydroservo_core::parallel::map(&frequencies, |&f| {
+        forced::bode_row(&scenario, a.amplitude, f, Method::Exact)
+    })
+    .into_iter()
+    .map(|row| Ok(row?))
+    .collect()
 }
 
 /// `speed`: the core's cases timed by the process's clock.

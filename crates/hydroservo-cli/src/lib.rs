@@ -20,6 +20,15 @@ use hydroservo_sim::SimError;
 mod args;
 mod commands;
 mod output;
+mod shard;
+
+/// The values of the `--json` outputs, for the Python package (`hydroservo-py`), whose
+/// results carry the same keys as the command line's, computed by the same code.
+pub mod json {
+    pub use super::output::{
+        bode_value, critical_value, fit_value, joint_fit_value, limit_cycle_value, plant_json,
+    };
+}
 
 use args::{Cli, Format, Verb};
 
@@ -74,7 +83,13 @@ where
     let command_line =
         std::iter::once(OsString::from("hydroservo-cli")).chain(args.into_iter().map(Into::into));
     let cli = Cli::try_parse_from(command_line).map_err(|e| CliError::Usage(e.to_string()))?;
-    execute(&cli.command)
+    on_threads(&cli)
+}
+
+/// Executes the parsed command on the threads `--threads` asks for.
+fn on_threads(cli: &Cli) -> Result<Printed, CliError> {
+    hydroservo_core::parallel::with_threads(cli.threads, || execute(&cli.command))
+        .map_err(|e| CliError::Input(format!("--{e}")))?
 }
 
 /// Runs one command line (`args` without the program name) and returns its stdout.
@@ -105,8 +120,9 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
         Verb::LimitCycle(a) => output::limit_cycle(&commands::limit_cycle(a)?, a.h, a.json).into(),
         Verb::Critical(a) => output::critical(&commands::critical(a)?, a.h, a.json).into(),
         Verb::Reproduce(a) => output::reproductions(&commands::reproduce(a)?, a.json).into(),
-        Verb::Sweep(a) => commands::sweep(a)?.to_csv().into(),
-        Verb::Map(a) => commands::map(a)?.to_csv().into(),
+        Verb::Sweep(a) => sharded(&commands::sweep(a)?).into(),
+        Verb::Map(a) => sharded(&commands::map(a)?).into(),
+        Verb::Merge(a) => shard::merge(a)?.to_csv().into(),
         Verb::Fit(a) => match commands::fit(a)? {
             commands::Fitted::One(fit) => output::fit(&fit, a.json).into(),
             commands::Fitted::Joint(fit) => output::joint_fit(&fit, a.json).into(),
@@ -117,11 +133,19 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
     })
 }
 
+/// A sweep's or a map's CSV, after the shard's first line when it is a shard.
+fn sharded(rows: &commands::Rows) -> String {
+    match rows.shard {
+        None => rows.table.to_csv(),
+        Some((shard, total)) => shard::line(shard, total) + &rows.table.to_csv(),
+    }
+}
+
 /// The `hydroservo-cli` program: parses the process's arguments, prints the output (and
 /// any note on stderr), and exits with 0, or 2 after a message on stderr.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    match execute(&cli.command) {
+    match on_threads(&cli) {
         Ok(printed) => {
             if let Some(note) = &printed.note {
                 eprintln!("{note}");

@@ -6,6 +6,7 @@
 //! - [`session`]: the state of one session of the app (settings, shareable links,
 //!   presets, the live run, the readouts, the analysis views' jobs, the lessons), still
 //!   without any UI dependency.
+//! - [`parallel`]: independent items on every core natively (the page runs them in turn).
 //!
 //! The page builds this crate for size (the web profile in the workspace's Cargo.toml);
 //! the engine under it keeps full speed, since it is where the time goes. The app
@@ -13,6 +14,7 @@
 //! line (`hydroservo-cli`) is built on this crate and the engine alone.
 
 pub mod fit;
+pub mod parallel;
 pub mod session;
 
 // The unit tests also run on wasm32, in headless Chromium (scripts/test-wasm.sh).

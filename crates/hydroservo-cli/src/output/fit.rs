@@ -15,24 +15,7 @@ use super::pretty;
 pub(crate) fn fit(f: &hydroservo_core::fit::Fit, json: bool) -> String {
     let plant = &f.scenario.plant;
     if json {
-        let (std, undetermined) = deviation_maps(&f.estimates);
-        return pretty(&json!({
-            "order": plant.order.number(),
-            "h": f.scenario.backlash,
-            "x0": f.scenario.x0,
-            "K": plant.gain,
-            "T": plant.time_constant,
-            "zeta": (plant.order == hydroservo_sim::Order::Third).then_some(plant.zeta),
-            "v": f.air_ratio,
-            "rms": f.rms,
-            "noise": f.noise,
-            "std": std,
-            "undetermined": undetermined,
-            "iterations": f.iterations,
-            "evaluations": f.evaluations,
-            "starts": { "screened": f.starts.0, "polished": f.starts.1 },
-            "notes": f.notes,
-        }));
+        return pretty(&fit_value(f));
     }
     let mut out = String::new();
     out.push_str("                estimate    ± 1 sigma  unit\n");
@@ -49,6 +32,29 @@ pub(crate) fn fit(f: &hydroservo_core::fit::Fit, json: bool) -> String {
     .ok();
     reasons_and_notes(&mut out, &f.estimates, &f.notes);
     out
+}
+
+/// `fit --json`'s value for one record.
+pub fn fit_value(f: &hydroservo_core::fit::Fit) -> serde_json::Value {
+    let plant = &f.scenario.plant;
+    let (std, undetermined) = deviation_maps(&f.estimates);
+    json!({
+        "order": plant.order.number(),
+        "h": f.scenario.backlash,
+        "x0": f.scenario.x0,
+        "K": plant.gain,
+        "T": plant.time_constant,
+        "zeta": (plant.order == hydroservo_sim::Order::Third).then_some(plant.zeta),
+        "v": f.air_ratio,
+        "rms": f.rms,
+        "noise": f.noise,
+        "std": std,
+        "undetermined": undetermined,
+        "iterations": f.iterations,
+        "evaluations": f.evaluations,
+        "starts": { "screened": f.starts.0, "polished": f.starts.1 },
+        "notes": f.notes,
+    })
 }
 
 /// The JSON maps of a fit's deviations (`std`, null where undetermined) and of the
@@ -139,13 +145,13 @@ fn reasons_and_notes(
 /// correlation (names and matrix) and validation_rms, SI units.
 pub(crate) fn joint_fit(f: &hydroservo_core::fit::JointFit, json: bool) -> String {
     if json {
-        return joint_fit_json(f);
+        return pretty(&joint_fit_value(f));
     }
     joint_fit_text(f)
 }
 
-/// `fit` of several records as JSON.
-fn joint_fit_json(f: &hydroservo_core::fit::JointFit) -> String {
+/// `fit --json`'s value for several records fitted together (or one with profiles).
+pub fn joint_fit_value(f: &hydroservo_core::fit::JointFit) -> serde_json::Value {
     let plant = &f.scenario.plant;
     let (std, undetermined) = deviation_maps(&f.shared);
     let records: Vec<serde_json::Value> = f
@@ -187,7 +193,7 @@ fn joint_fit_json(f: &hydroservo_core::fit::JointFit) -> String {
         .records
         .iter()
         .find(|r| r.role == hydroservo_core::fit::Role::Fitted);
-    pretty(&json!({
+    json!({
         "order": plant.order.number(),
         "h": f.scenario.backlash,
         "x0": first.map(|r| r.x0.value),
@@ -204,7 +210,7 @@ fn joint_fit_json(f: &hydroservo_core::fit::JointFit) -> String {
         "validation_rms": f.validation_rms,
         "evaluations": f.evaluations,
         "notes": f.notes,
-    }))
+    })
 }
 
 /// `fit` of several records as text.

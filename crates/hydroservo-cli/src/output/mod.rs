@@ -9,6 +9,7 @@ use super::commands::Simulated;
 
 mod fit;
 pub(super) use fit::{design, fit, joint_fit};
+pub use fit::{fit_value, joint_fit_value};
 use hydroservo_core::session::table::Table;
 use hydroservo_sim::analysis::forced::{BodeRow, SineSteady};
 use hydroservo_sim::analysis::{CriticalReport, LimitCycleReport};
@@ -21,6 +22,11 @@ pub(super) fn bode(rows: &[BodeRow], json: bool) -> String {
     if !json {
         return Table::of_bode(rows).to_csv();
     }
+    pretty(&bode_value(rows))
+}
+
+/// `bode --json`'s value: a list of rows.
+pub fn bode_value(rows: &[BodeRow]) -> Value {
     let rows: Vec<Value> = rows
         .iter()
         .map(|r| {
@@ -52,7 +58,7 @@ pub(super) fn bode(rows: &[BodeRow], json: bool) -> String {
             })
         })
         .collect();
-    pretty(&Value::Array(rows))
+    Value::Array(rows)
 }
 
 /// Pretty JSON and a newline.
@@ -63,7 +69,7 @@ fn pretty(v: &Value) -> String {
 }
 
 /// The linear element as JSON (`v` the air ratio it came from, if any).
-fn plant_json(v: Option<f64>, p: &Plant) -> Value {
+pub fn plant_json(v: Option<f64>, p: &Plant) -> Value {
     let third = p.order == Order::Third;
     json!({
         "v": v,
@@ -176,15 +182,7 @@ pub(super) fn trajectory_json(s: &Simulated, v: Option<f64>) -> String {
 /// `limit-cycle`.
 pub(super) fn limit_cycle(r: &LimitCycleReport, h: f64, json: bool) -> String {
     if json {
-        return pretty(&json!({
-            "amplitude": r.cycle.map(|c| c.amplitude),
-            "period": r.cycle.map(|c| c.period),
-            "stable": r.cycle.map(|c| c.stable),
-            "multiplier": r.cycle.map(|c| c.multiplier),
-            "amplitude_ratio": r.cycle.map(|c| c.amplitude / h),
-            "KT": r.kt,
-            "reason": r.reason,
-        }));
+        return pretty(&limit_cycle_value(r, h));
     }
     match r.cycle {
         Some(c) => format!(
@@ -201,20 +199,38 @@ pub(super) fn limit_cycle(r: &LimitCycleReport, h: f64, json: bool) -> String {
     }
 }
 
+/// `limit-cycle --json`'s value (`h` the play, m).
+pub fn limit_cycle_value(r: &LimitCycleReport, h: f64) -> Value {
+    json!({
+        "amplitude": r.cycle.map(|c| c.amplitude),
+        "period": r.cycle.map(|c| c.period),
+        "stable": r.cycle.map(|c| c.stable),
+        "multiplier": r.cycle.map(|c| c.multiplier),
+        "amplitude_ratio": r.cycle.map(|c| c.amplitude / h),
+        "KT": r.kt,
+        "reason": r.reason,
+    })
+}
+
+/// `critical --json`'s value (`h` the play, m).
+pub fn critical_value(r: &CriticalReport, h: f64) -> Value {
+    json!({
+        "x0_critical": r.x0_critical,
+        "amplitude_critical": r.orbit.map(|o| o.amplitude),
+        "period": r.orbit.map(|o| o.period),
+        "x0_critical_ratio": r.x0_critical.map(|x| x / h),
+        "amplitude_ratio": r.orbit.map(|o| o.amplitude / h),
+        "orbit": r.orbit,
+        "hurwitz_margin": r.hurwitz_margin,
+        "diverges_below": r.diverges_below,
+        "reason": r.reason,
+    })
+}
+
 /// `critical`.
 pub(super) fn critical(r: &CriticalReport, h: f64, json: bool) -> String {
     if json {
-        return pretty(&json!({
-            "x0_critical": r.x0_critical,
-            "amplitude_critical": r.orbit.map(|o| o.amplitude),
-            "period": r.orbit.map(|o| o.period),
-            "x0_critical_ratio": r.x0_critical.map(|x| x / h),
-            "amplitude_ratio": r.orbit.map(|o| o.amplitude / h),
-            "orbit": r.orbit,
-            "hurwitz_margin": r.hurwitz_margin,
-            "diverges_below": r.diverges_below,
-            "reason": r.reason,
-        }));
+        return pretty(&critical_value(r, h));
     }
     let mut out = String::new();
     if let Some(x0) = r.x0_critical {

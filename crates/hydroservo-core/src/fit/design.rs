@@ -194,23 +194,17 @@ pub fn design(
             .collect()
     };
     let now = sigmas(&info_now);
+    // Each candidate's runs alone, on every core natively; the first failure in order is
+    // the error, as one after another.
+    // Each with a layout of its own: its run tables are a cache of one thread.
+    let jacobians = crate::parallel::map(candidates, |&(_, candidate)| {
+        let layout = Layout::new(model, side, scale, interval);
+        candidate_jacobian(&layout, &times, &shared, &steps, candidate)
+    });
     let mut predicted = Vec::new();
-    for &(at, candidate) in candidates {
-        let jac = candidate_jacobian(&layout, &times, &shared, &steps, candidate)?;
-        // Its information over (shared, x0), its x0 marginalised.
-        let full = jac.transpose() * &jac / (noise / scale).powi(2);
-        let xx = full[(ns, ns)];
-        let mut info = info_now.clone();
-        for i in 0..ns {
-            for j in 0..ns {
-                let schur = if xx > 0.0 {
-                    full[(i, ns)] * full[(ns, j)] / xx
-                } else {
-                    0.0
-                };
-                info[(i, j)] += full[(i, j)] - schur;
-            }
-        }
+    for (&(at, candidate), jac) in candidates.iter().zip(jacobians) {
+        let jac = jac?;
+        let info = with_candidate(&info_now, &jac, noise / scale);
         predicted.push(Predicted {
             candidate,
             at,
@@ -229,6 +223,28 @@ pub fn design(
         duration,
         interval,
     })
+}
+
+/// The information over the shared parameters after a candidate run whose Jacobian over
+/// (shared, its own x0) is `jac`, its residuals' deviation `noise` (in units of the
+/// scale): the present information plus the run's, its x0 marginalised (a Schur
+/// complement).
+fn with_candidate(info_now: &DMatrix<f64>, jac: &DMatrix<f64>, noise: f64) -> DMatrix<f64> {
+    let ns = info_now.nrows();
+    let full = jac.transpose() * jac / noise.powi(2);
+    let xx = full[(ns, ns)];
+    let mut info = info_now.clone();
+    for i in 0..ns {
+        for j in 0..ns {
+            let schur = if xx > 0.0 {
+                full[(i, ns)] * full[(ns, j)] / xx
+            } else {
+                0.0
+            };
+            info[(i, j)] += full[(i, j)] - schur;
+        }
+    }
+    info
 }
 
 /// The inverse of an information matrix over its determined directions, `None` when it

@@ -76,6 +76,23 @@ impl<T> Progressive<T> {
         self.step(Budget::items(usize::MAX));
     }
 
+    /// Runs to the end with the items left computed on every core of the current pool
+    /// ([`crate::parallel`]); the results are [`Progressive::run_to_end`]'s, in order.
+    /// Natively only: the page steps its jobs a frame at a time.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn run_to_end_parallel(&mut self)
+    where
+        T: Send,
+    {
+        if self.finished() {
+            return;
+        }
+        let left: Vec<usize> = (self.done.len()..self.n).collect();
+        let f = &self.f;
+        let made = crate::parallel::map(&left, |&i| f(i));
+        self.done.extend(made);
+    }
+
     /// Stops the computation: no further item is computed.
     pub fn cancel(&mut self) {
         self.cancelled = true;
@@ -143,6 +160,24 @@ mod tests {
         assert_eq!(c.step(Budget::items(5)), 0);
         assert!(c.cancelled() && c.finished());
         assert_eq!(c.results().len(), 2);
+    }
+
+    /// Contract: the items left after some steps, made on a pool of threads, give the
+    /// one-thread result in order.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[test]
+    fn parallel_rest_equals_serial() {
+        let item = |i: usize| (i as f64).sqrt().sin();
+        let mut serial = Progressive::new(257, item);
+        serial.run_to_end();
+        for threads in [1, 2, 5] {
+            let mut p = Progressive::new(257, item);
+            p.step(Budget::items(10));
+            crate::parallel::with_threads(Some(threads), || p.run_to_end_parallel())
+                .unwrap_or_default();
+            assert!(p.finished());
+            assert_eq!(p.results(), serial.results(), "{threads} threads");
+        }
     }
 
     /// Contract: a time budget stops starting items once spent (but always does one).

@@ -103,7 +103,9 @@ impl JointJob {
                 Err(e) => Stage::Done(Box::new(Err(e))),
             },
             Stage::Profiles(mut pr) => {
-                pr.profile_next();
+                if pr.next < pr.setup.shared_keys().len() {
+                    pr.profile_next();
+                }
                 if pr.next == pr.setup.shared_keys().len() {
                     Stage::Done(Box::new(Ok(pr.fit)))
                 } else {
@@ -134,7 +136,17 @@ impl JointJob {
     /// # Errors
     /// As [`fit_records`].
     pub fn finish(mut self) -> Result<JointFit, FitError> {
-        while self.step() {}
+        loop {
+            // The profiles left, all at once on every core ([`crate::parallel`]); the
+            // page makes them one a step.
+            #[cfg(not(target_arch = "wasm32"))]
+            if let Stage::Profiles(pr) = &mut self.stage {
+                pr.profile_rest();
+            }
+            if !self.step() {
+                break;
+            }
+        }
         match self.stage {
             Stage::Done(result) => *result,
             Stage::Begin(_) | Stage::Search(_) | Stage::Profiles(_) => {

@@ -12,6 +12,7 @@ use crate::fit::{FitError, Key, MIN_SAMPLES};
 use hydroservo_sim::{Command, InitialBacklash};
 
 /// A record laid out for the objective.
+#[derive(Clone)]
 pub(super) struct Prepared {
     pub(super) times: Times,
     pub(super) x: Vec<f64>,

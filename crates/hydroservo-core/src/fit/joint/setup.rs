@@ -13,6 +13,7 @@ use crate::fit::{Fit, FitError, FitOptions, Key, Measured, fit};
 
 /// The records read for the objective: their windows, times, weights and the layout of
 /// the coordinates.
+#[derive(Clone)]
 pub(super) struct Setup {
     pub(super) windows: Vec<(usize, usize)>,
     pub(super) prepared: Vec<Prepared>,

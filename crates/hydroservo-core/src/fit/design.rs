@@ -194,13 +194,17 @@ pub fn design(
             .collect()
     };
     let now = sigmas(&info_now);
-    // Each candidate's runs alone, on every core natively; the first failure in order is
-    // the error, as one after another.
-    // Each with a layout of its own: its run tables are a cache of one thread.
+    // Each candidate's runs alone, on every core natively (each with a layout of its own:
+    // its run tables are a cache of one thread); the first failure in order is the error,
+    // as one after another. The page makes them in turn on the one layout.
+    #[cfg(not(target_arch = "wasm32"))]
     let jacobians = crate::parallel::map(candidates, |&(_, candidate)| {
         let layout = Layout::new(model, side, scale, interval);
         candidate_jacobian(&layout, &times, &shared, &steps, candidate)
     });
+    #[cfg(target_arch = "wasm32")]
+    let jacobians = (candidates.iter())
+        .map(|&(_, candidate)| candidate_jacobian(&layout, &times, &shared, &steps, candidate));
     let mut predicted = Vec::new();
     for (&(at, candidate), jac) in candidates.iter().zip(jacobians) {
         let jac = jac?;

@@ -176,7 +176,7 @@ fn bad_shards_and_threads_are_refused_by_name() {
     assert!(fails(&["merge", &whole]).contains("not a shard"));
     // A shard with a row cut off.
     let text = std::fs::read_to_string(&two).unwrap();
-    let cut: String = text.lines().take(3).map(|l| format!("{l}\n")).collect();
+    let cut: String = text.lines().take(3).flat_map(|l| [l, "\n"]).collect();
     let short = dir.join("short.csv");
     std::fs::write(&short, cut).unwrap();
     let err = fails(&["merge", &one, short.to_str().unwrap()]);

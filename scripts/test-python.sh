@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The Python package (crates/hydroservo-py): the project's virtual environment (.venv)
-# with the pinned packages from PyPI (crates/hydroservo-py/requirements-test.txt), the
-# abi3 wheel built by maturin and installed there, then the Python tests (pytest,
-# crates/hydroservo-py/tests), the Dask cluster's among them. Ends with a cargo-style
-# "test result:" line that scripts/test.sh counts.
+# The Python package (crates/hydroservo-py) and the FMU (crates/hydroservo-fmu): the
+# project's virtual environment (.venv) with the pinned packages from PyPI
+# (crates/hydroservo-py/requirements-test.txt), the abi3 wheel built by maturin and
+# installed there, the FMU built (scripts/build-fmu.sh), then the Python tests (pytest:
+# crates/hydroservo-py/tests with the Dask cluster's, crates/hydroservo-fmu/tests with
+# FMPy). Ends with a cargo-style "test result:" line that scripts/test.sh counts.
 #
 #   ./scripts/test-python.sh          build, install, test
 #   ./scripts/test-python.sh --build  build and install only (then `.venv/bin/python`)
@@ -39,12 +40,15 @@ rm -f target/wheels/hydroservo-*.whl
     -o target/wheels --compatibility linux || failed wheel_build
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall --no-deps \
     target/wheels/hydroservo-*.whl || failed wheel_install
+./scripts/build-fmu.sh || failed fmu_build
 [ "${1:-}" = "--build" ] && exit 0
 # The command line the tests compare with (the tests' own build of it).
 cargo build --quiet -p hydroservo-cli || failed cli_build
 export HYDROSERVO_CLI="$PWD/target/debug/hydroservo-cli"
+export HYDROSERVO_FMU="$PWD/target/fmu/hydroservo.fmu"
 junit=target/pytest.xml
-"$venv/bin/python" -m pytest crates/hydroservo-py/tests -q -p no:cacheprovider --junitxml="$junit"
+"$venv/bin/python" -m pytest crates/hydroservo-py/tests crates/hydroservo-fmu/tests -q \
+    -p no:cacheprovider --junitxml="$junit"
 status=$?
 "$venv/bin/python" - "$junit" <<'PY'
 import sys

@@ -34,8 +34,9 @@ type ModPath = Vec<String>;
 
 /// The crates of the workspace: the folder of each (from the root), its name as code
 /// names it, and its floor (the first segment of its modules' paths), bottom up.
-const CRATES: [(&str, &str, &str); 5] = [
+const CRATES: [(&str, &str, &str); 6] = [
     ("crates/hydroservo-sim", "hydroservo_sim", "sim"),
+    ("crates/hydroservo-fmu", "hydroservo_fmu", "fmu"),
     ("crates/hydroservo-core", "hydroservo_core", "core"),
     ("crates/hydroservo-cli", "hydroservo_cli", "cli"),
     ("crates/hydroservo-py", "hydroservo_native", "py"),
@@ -44,8 +45,10 @@ const CRATES: [(&str, &str, &str); 5] = [
 
 /// Which crates each crate may depend on (normal and build dependencies; the app's tests
 /// may use the command line as a dev-dependency).
-const MAY_DEPEND_ON: [(&str, &[&str]); 5] = [
+const MAY_DEPEND_ON: [(&str, &[&str]); 6] = [
     ("hydroservo-sim", &[]),
+    // The FMU: the engine alone.
+    ("hydroservo-fmu", &["hydroservo-sim"]),
     ("hydroservo-core", &["hydroservo-sim"]),
     ("hydroservo-cli", &["hydroservo-sim", "hydroservo-core"]),
     // The Python package: the engine, the core and the command line's JSON.
@@ -621,7 +624,8 @@ fn no_import_circles() {
 fn the_floors_look_only_down() {
     let krate = Crate::read();
     let below: BTreeMap<&str, &[&str]> = BTreeMap::from([
-        ("sim", &["core", "cli", "py", "app"][..]),
+        ("sim", &["fmu", "core", "cli", "py", "app"][..]),
+        ("fmu", &["core", "cli", "py", "app"][..]),
         ("core", &["cli", "py", "app"][..]),
         ("cli", &["py", "app"][..]),
         ("py", &["app"][..]),
@@ -1212,7 +1216,14 @@ fn the_command_line_compiles_no_gui() {
     );
     let gui: Vec<&String> = cli.iter().filter(|p| is_gui(p)).collect();
     assert!(gui.is_empty(), "hydroservo-cli depends on {gui:?}");
-    // Nor does the Python package.
+    // Nor do the FMU and the Python package.
+    let fmu = lock_closure(&lock, "hydroservo-fmu");
+    assert!(
+        fmu.contains("hydroservo-sim") && !fmu.contains("hydroservo-core"),
+        "{fmu:?}"
+    );
+    let gui: Vec<&String> = fmu.iter().filter(|p| is_gui(p)).collect();
+    assert!(gui.is_empty(), "hydroservo-fmu depends on {gui:?}");
     let py = lock_closure(&lock, "hydroservo-py");
     assert!(
         py.contains("pyo3") && py.contains("hydroservo-cli"),

@@ -122,7 +122,7 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
         Verb::Reproduce(a) => output::reproductions(&commands::reproduce(a)?, a.json).into(),
         Verb::Sweep(a) => sharded(&commands::sweep(a)?).into(),
         Verb::Map(a) => sharded(&commands::map(a)?).into(),
-        Verb::Merge(a) => shard::merge(a)?.to_csv().into(),
+        Verb::Merge(a) => shard::merge(&a.files)?.to_csv().into(),
         Verb::Fit(a) => match commands::fit(a)? {
             commands::Fitted::One(fit) => output::fit(&fit, a.json).into(),
             commands::Fitted::Joint(fit) => output::joint_fit(&fit, a.json).into(),

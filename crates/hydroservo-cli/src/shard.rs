@@ -4,7 +4,6 @@
 //! unsharded table.
 
 use super::CliError;
-use super::args::MergeArgs;
 use hydroservo_core::session::table::Table;
 
 /// One share of a table's rows: rows `index`, `index` + `count`, … (0-based `index`).
@@ -49,9 +48,9 @@ pub(super) fn line(shard: Shard, total: usize) -> String {
 
 /// `merge`: the shards' tables read and checked (one table, every shard once, each with
 /// its rows), their rows put back in the whole table's order.
-pub(super) fn merge(a: &MergeArgs) -> Result<Table, CliError> {
+pub(super) fn merge(files: &[std::path::PathBuf]) -> Result<Table, CliError> {
     let mut shards: Vec<(Shard, usize, Table, String)> = Vec::new();
-    for path in &a.files {
+    for path in files {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| CliError::Input(format!("cannot read {name}: {e}")))?;

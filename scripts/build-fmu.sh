@@ -5,13 +5,19 @@
 # of variables, and docs/fmu.md as its documentation, zipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The FMU's binary folder names the platform: this script packs Linux x86-64 only.
+if [ "$(uname -s)-$(uname -m)" != "Linux-x86_64" ]; then
+    echo "build-fmu.sh packs binaries/linux64 only; this is $(uname -s)-$(uname -m)" >&2
+    exit 1
+fi
 cargo build --release --quiet -p hydroservo-fmu
+built=${CARGO_TARGET_DIR:-target}/release
 out=target/fmu
 stage=$out/hydroservo
 rm -rf "$stage" "$out/hydroservo.fmu"
 mkdir -p "$stage/binaries/linux64" "$stage/documentation"
-cp target/release/libhydroservo_fmu.so "$stage/binaries/linux64/hydroservo.so"
-target/release/hydroservo-fmu-description > "$stage/modelDescription.xml"
+cp "$built/libhydroservo_fmu.so" "$stage/binaries/linux64/hydroservo.so"
+"$built/hydroservo-fmu-description" > "$stage/modelDescription.xml"
 cp docs/fmu.md "$stage/documentation/fmu.md"
 python3 - "$stage" "$out/hydroservo.fmu" <<'PY'
 import os

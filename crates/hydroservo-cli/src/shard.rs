@@ -111,18 +111,15 @@ pub(super) fn merge(files: &[std::path::PathBuf]) -> Result<Table, CliError> {
     })
 }
 
-/// `# hydroservo shard I/N of M rows`: the shard (0-based) and M.
+/// Most rows a shard line may announce (a sweep or a map has at most 10,000).
+const MAX_ROWS: usize = 1_000_000;
+
+/// `# hydroservo shard I/N of M rows`: the shard (0-based) and M, within the bounds of
+/// `--shard` (N ≤ 100000) and M ≤ [`MAX_ROWS`].
 fn read_shard_line(line: &str) -> Option<(Shard, usize)> {
     let rest = line.trim_end().strip_prefix("# hydroservo shard ")?;
     let (share, rest) = rest.split_once(" of ")?;
     let total: usize = rest.strip_suffix(" rows")?.parse().ok()?;
-    let (i, n) = share.split_once('/')?;
-    let (i, n): (usize, usize) = (i.parse().ok()?, n.parse().ok()?);
-    (i >= 1 && i <= n).then_some((
-        Shard {
-            index: i - 1,
-            count: n,
-        },
-        total,
-    ))
+    (total <= MAX_ROWS).then_some(())?;
+    Some((parse(share).ok()?, total))
 }

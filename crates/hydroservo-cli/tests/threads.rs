@@ -174,6 +174,14 @@ fn bad_shards_and_threads_are_refused_by_name() {
     assert!(fails(&["merge", &one, &one, &two]).contains("given twice"));
     assert!(fails(&["merge", &one, &other]).contains("another table"));
     assert!(fails(&["merge", &whole]).contains("not a shard"));
+    // A first line whose numbers are out of bounds is not a shard line either.
+    let huge = dir.join("huge.csv");
+    std::fs::write(
+        &huge,
+        "# hydroservo shard 1/100000000000000 of 0 rows\nv (%)\n",
+    )
+    .unwrap();
+    assert!(fails(&["merge", huge.to_str().unwrap()]).contains("not a shard"));
     // A shard with a row cut off.
     let text = std::fs::read_to_string(&two).unwrap();
     let cut: String = text.lines().take(3).flat_map(|l| [l, "\n"]).collect();

@@ -57,6 +57,10 @@ fn refused(words: String) -> Refusal {
     Refusal::Value(words)
 }
 
+/// Most time constants one communication step may span: a step visits the run at
+/// every T, and 1e9 s in one step would hold the host for hours.
+const MAX_STEP: f64 = 1e7;
+
 /// The motion of an initialised instance.
 struct Live {
     sim: Simulation,
@@ -159,7 +163,11 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), Refusal> {
-        self.expect(&[Phase::Stepping, Phase::Initializing], "fmi2Terminate")?;
+        // After a failure too: hosts terminate as they clean up.
+        self.expect(
+            &[Phase::Stepping, Phase::Initializing, Phase::Failed],
+            "fmi2Terminate",
+        )?;
         self.phase = Phase::Terminated;
         Ok(())
     }
@@ -199,6 +207,16 @@ impl Instance {
     /// `fmi2DoStep` from `current` (s) over `h` (s).
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), Refusal> {
         self.expect(&[Phase::Stepping], "fmi2DoStep")?;
+        let t = self
+            .run
+            .as_ref()
+            .map_or(1.0, |r| r.scenario.plant.time_constant);
+        if h / t > MAX_STEP {
+            return Err(refused(format!(
+                "communication step {h} s: at most {MAX_STEP:e} time constants T = {t} s in \
+                 one step"
+            )));
+        }
         if !(h.is_finite() && h > 0.0) {
             return Err(refused(format!(
                 "communication step {h} s: expected a positive step"
@@ -220,11 +238,18 @@ impl Instance {
                 command: held(xa),
                 ..run.scenario
             };
-            *run = if run.stepped {
-                resume(scenario, &run.now, self.time)?
+            let next = if run.stepped {
+                resume(scenario, &run.now, self.time)
             } else {
-                start(scenario, self.time, false)?
+                start(scenario, self.time, false)
             };
+            match next {
+                Ok(next) => *run = next,
+                Err(e) => {
+                    self.phase = Phase::Failed;
+                    return Err(e);
+                }
+            }
         }
         let end = current + h;
         run.sim
@@ -233,6 +258,7 @@ impl Instance {
         run.now = run.sim.current();
         self.time = end;
         if let Some(stop @ StopReason::Diverged { .. }) = run.sim.stopped() {
+            self.phase = Phase::Failed;
             return Err(refused(format!("at t = {end} s: {}", stop.describe())));
         }
         Ok(())
@@ -240,7 +266,16 @@ impl Instance {
 
     /// The Real at `vr`: a parameter or input as set, an output from the run.
     pub fn get_real(&self, vr: u32) -> Result<f64, Refusal> {
-        let s = self.run.as_ref().map(|r| r.now);
+        let is_output = matches!(vr, real::X | real::XDOT | real::XDDOT | real::XK);
+        // Before initialisation ends the outputs are the release's state the parameters
+        // set now (an FMI host may read them as initial unknowns).
+        let preview = if is_output && self.run.is_none() {
+            let scenario = self.scenario(self.reals[real::XA as usize])?;
+            Some(start(scenario, self.time, false)?.now)
+        } else {
+            None
+        };
+        let s = self.run.as_ref().map(|r| r.now).or(preview);
         let output =
             |f: fn(&Sample) -> f64| -> Result<f64, Refusal> { Ok(s.map_or(0.0, |s| f(&s))) };
         match vr {
@@ -261,6 +296,9 @@ impl Instance {
                 "{} = {value}: expected a finite number",
                 v.name
             )));
+        }
+        if vr == real::XA {
+            held(value).validated()?;
         }
         self.reals[vr as usize] = value;
         Ok(())
@@ -432,6 +470,20 @@ mod tests {
         }
     }
 
+    /// Contract: before initialisation ends the outputs are the release's state.
+    #[test]
+    fn the_initial_outputs_are_the_release() {
+        let mut i = Instance::new();
+        i.set_real(real::X0, 1.2e-4).unwrap();
+        i.set_real(real::H, 2e-5).unwrap();
+        i.enter_initialization().unwrap();
+        assert_eq!(i.get_real(real::X).unwrap(), 1.2e-4);
+        assert!((i.get_real(real::XK).unwrap() - 1.0e-4).abs() < 1e-18);
+        assert_eq!(i.get_real(real::XDOT).unwrap(), 0.0);
+        i.set_real(real::H, -1.0).unwrap();
+        assert!(i.get_real(real::X).is_err());
+    }
+
     #[test]
     fn bad_parameters_and_calls_are_refused_in_words() {
         let words = |r: Result<(), Refusal>| r.unwrap_err().to_string();
@@ -451,5 +503,10 @@ mod tests {
         assert!(words(i.do_step(0.0, -1.0)).contains("positive"));
         assert!(words(i.enter_initialization()).contains("not allowed now"));
         assert!(i.get_real(99).is_err());
+        assert!(words(i.set_real(real::XA, 20.0)).contains("command amplitude"));
+        assert!(words(i.do_step(0.0, 1e9)).contains("time constants"));
+        // Neither refusal stopped the instance.
+        assert!(i.do_step(0.0, 1e-3).is_ok());
+        assert!(i.terminate().is_ok());
     }
 }

@@ -421,10 +421,9 @@ pub extern "C" fn fmi2DoStep(
     _no_set_prior_state: Boolean,
 ) -> FmiStatus {
     with(c, |c| {
+        // A divergence or a refused resumption stops the instance (do_step says so); a
+        // refused step size does not.
         let r = c.instance.do_step(current, step);
-        if r.is_err() {
-            c.instance.fail();
-        }
         c.status(r)
     })
 }
@@ -452,10 +451,28 @@ macro_rules! unsupported {
     )*};
 }
 
+/// `fmi2FreeFMUstate`: the FMU makes no states, so there is none to free; freeing none
+/// (a null state) is allowed.
+///
+/// # Safety
+/// `s` must be null or point to a state pointer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, s: *mut *mut c_void) -> FmiStatus {
+    with(c, |c| {
+        // SAFETY: as the contract says.
+        if s.is_null() || unsafe { (*s).is_null() } {
+            OK
+        } else {
+            c.status(Err(Refusal::Value(
+                "fmi2FreeFMUstate: this FMU makes no states".into(),
+            )))
+        }
+    })
+}
+
 unsupported!(
     fmi2GetFMUstate(s: *mut *mut c_void),
     fmi2SetFMUstate(s: *mut c_void),
-    fmi2FreeFMUstate(s: *mut *mut c_void),
     fmi2SerializedFMUstateSize(s: *mut c_void, size: *mut usize),
     fmi2SerializeFMUstate(s: *mut c_void, bytes: *mut c_char, size: usize),
     fmi2DeSerializeFMUstate(bytes: *const c_char, size: usize, s: *mut *mut c_void),

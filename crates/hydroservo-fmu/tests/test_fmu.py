@@ -145,3 +145,57 @@ def test_a_diverging_run_is_an_fmi_error_not_a_crash():
     with pytest.raises(Exception, match="fmi2DoStep failed"):
         run({"x0": 5e-4}, 5.0, 1e-3, log=log)
     assert any("diverged" in m for _, _, m in log), log
+
+
+def test_the_c_interface_survives_null_pointers_and_wrong_calls(tmp_path):
+    """FMI's C functions called as a careless host would: null instances and arrays, a
+    wrong GUID or type, calls out of order, the unsupported functions; each an error
+    status (3), never a crash, and the initial outputs readable in initialisation."""
+    import ctypes
+    import zipfile
+
+    from fmpy import read_model_description
+
+    with zipfile.ZipFile(FMU) as z:
+        z.extractall(tmp_path)
+    lib = ctypes.CDLL(str(tmp_path / "binaries" / "linux64" / "hydroservo.so"))
+    guid = read_model_description(FMU).guid.encode()
+    vp, uint_p, dbl_p = ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.POINTER(ctypes.c_double)
+    lib.fmi2Instantiate.restype = vp
+    lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p, vp, ctypes.c_int, ctypes.c_int]
+    for name in ("fmi2GetReal", "fmi2SetReal"):
+        getattr(lib, name).argtypes = [vp, uint_p, ctypes.c_size_t, dbl_p]
+    for name in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2CancelStep"):
+        getattr(lib, name).argtypes = [vp]
+    lib.fmi2DoStep.argtypes = [vp, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    lib.fmi2FreeFMUstate.argtypes = [vp, vp]
+    lib.fmi2GetFMUstate.argtypes = [vp, vp]
+    lib.fmi2FreeInstance.argtypes = [vp]
+    lib.fmi2GetVersion.restype = ctypes.c_char_p
+    assert lib.fmi2GetVersion() == b"2.0"
+
+    assert lib.fmi2Instantiate(b"s", 1, b"{another}", b"", None, 0, 0) is None
+    assert lib.fmi2Instantiate(b"s", 0, guid, b"", None, 0, 0) is None  # Model Exchange
+    c = lib.fmi2Instantiate(None, 1, guid, None, None, 0, 0)
+    assert c is not None
+    one = (ctypes.c_uint * 1)
+    value = (ctypes.c_double * 1)()
+    assert lib.fmi2GetReal(None, one(1), 1, value) == 3
+    assert lib.fmi2GetReal(c, None, 1, value) == 3
+    assert lib.fmi2DoStep(c, 0.0, 1e-3, 1) == 3  # not initialised
+    assert lib.fmi2SetReal(c, one(10), 1, (ctypes.c_double * 1)(1.2e-4)) == 0  # x0
+    assert lib.fmi2EnterInitializationMode(c) == 0
+    assert lib.fmi2GetReal(c, one(1), 1, value) == 0 and value[0] == 1.2e-4  # x at the release
+    assert lib.fmi2ExitInitializationMode(c) == 0
+    assert lib.fmi2DoStep(c, 0.0, 1e-3, 1) == 0
+    assert lib.fmi2DoStep(c, 0.0, 1e-3, 1) == 3  # not where the FMU is
+    assert lib.fmi2DoStep(c, 1e-3, 1e12, 1) == 3  # too long a step, refused
+    assert lib.fmi2DoStep(c, 1e-3, 1e-3, 1) == 0  # and the FMU goes on
+    assert lib.fmi2CancelStep(c) == 3
+    assert lib.fmi2FreeFMUstate(c, None) == 0
+    state = ctypes.c_void_p()
+    assert lib.fmi2GetFMUstate(c, ctypes.byref(state)) == 3
+    assert lib.fmi2Terminate(c) == 0
+    assert lib.fmi2Reset(c) == 0
+    lib.fmi2FreeInstance(c)
+    lib.fmi2FreeInstance(None)

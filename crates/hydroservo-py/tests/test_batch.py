@@ -2,6 +2,7 @@
 number of threads, in the broadcast shape; and they release the GIL while they run."""
 
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -45,21 +46,26 @@ def test_items_without_an_orbit_are_nan_with_their_reason():
 
 
 def test_a_batch_releases_the_gil():
-    vs = np.geomspace(0.0152, 0.05, 64)
+    vs = np.geomspace(0.0152, 0.05, 256)
     done = threading.Event()
+    span = []
 
     def work():
+        start = time.perf_counter()
         hs.critical_many(vs, 20e-6, threads=1)
+        span.append(time.perf_counter() - start)
         done.set()
 
     worker = threading.Thread(target=work)
     worker.start()
-    ticks = 0
+    ticks = [time.perf_counter()]
     while not done.is_set():
-        ticks += 1
+        ticks.append(time.perf_counter())
     worker.join()
-    # With the GIL held by the batch this thread could not run at all until it ended.
-    assert ticks > 1000, ticks
+    gap = float(np.max(np.diff(ticks))) if len(ticks) > 1 else span[0]
+    # Had the batch held the GIL, this thread would have stopped for the whole batch:
+    # one gap as long as the batch. Released, it goes on with only the scheduler's gaps.
+    assert gap < 0.5 * span[0], (gap, span[0])
 
 
 def test_bad_batches_are_refused():

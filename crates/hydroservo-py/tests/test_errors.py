@@ -35,6 +35,11 @@ import hydroservo as hs
         (lambda: hs.tables("table9"), "values"),
         (lambda: hs.describing_function(0.0, 1.0), "h = 0"),
         (lambda: hs.critical_many(["a"], [1e-5]), "expected numbers"),
+        (lambda: hs.Plant(1.0, 1.0, order=300), "order = 300"),
+        (lambda: hs.Plant.from_air(0.02, order=2.9), "order = 2.9"),
+        (lambda: hs.critical_many([0.02], 2e-5, threads=-1), "threads = -1"),
+        (lambda: hs.fit(np.arange(50.0) * 1e-4, np.zeros(50), starts=0), "starts = 0"),
+        (lambda: hs.fit(np.arange(50.0) * 1e-4, np.zeros(50), order=2, mass=2.0), "physical data"),
     ],
 )
 def test_bad_input_is_a_value_error_with_words(call, words):
@@ -62,3 +67,18 @@ def test_results_are_read_only_and_name_their_keys():
     with pytest.raises(AttributeError):
         r.amplitude = 1.0
     assert math.isclose(r.amplitude_ratio, r.amplitude / 1e-5, rel_tol=1e-15)
+
+
+def test_results_and_tables_survive_pickle_and_copy():
+    import copy
+    import pickle
+
+    r = hs.critical(hs.Plant.from_air(0.02), 20e-6)
+    for other in (pickle.loads(pickle.dumps(r)), copy.copy(r), copy.deepcopy(r)):
+        assert other.to_dict() == r.to_dict() and other.x0_critical == r.x0_critical
+    t = hs.critical_many([0.02, 0.03], 20e-6)
+    back = pickle.loads(pickle.dumps(t))
+    np.testing.assert_array_equal(back.x0_critical, t.x0_critical)
+    run = hs.simulate(hs.Plant(4000.0, 1e-3), 1e-5, 5e-5, 0.01, 1e-3)
+    again = pickle.loads(pickle.dumps(run))
+    assert again.x.tolist() == run.x.tolist() and again.events[0].t == run.events[0].t

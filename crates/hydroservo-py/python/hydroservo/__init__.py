@@ -63,11 +63,18 @@ class Result(Mapping):
         object.__setattr__(self, "_data", data)
 
     def __getattr__(self, name: str) -> Any:
+        # Private and special names are never keys: pickle and copy look for them on an
+        # instance whose slot is not yet filled.
+        if name.startswith("_"):
+            raise AttributeError(name)
         try:
             return _wrap(self._data[name])
         except KeyError:
             keys = ", ".join(self._data)
             raise AttributeError(f"this result has no {name!r}; its keys: {keys}") from None
+
+    def __reduce__(self) -> tuple:
+        return (Result, (self._data,))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("a result is read-only")
@@ -113,7 +120,7 @@ class Plant:
         if order is None:
             order = 2 if zeta is None else 3
         z = None if zeta is None else float(zeta)
-        self._set(_native.plant(int(order), float(K), float(T), z))
+        self._set(_native.plant(_order(order), float(K), float(T), z))
 
     @classmethod
     def from_air(cls, v: float, order: int = 3, **physical: float) -> "Plant":
@@ -122,7 +129,7 @@ class Plant:
         of the command line's flags (p0, area, mass, volume, beta0, friction, pa, overlap,
         speed_gain; SI units). ``order=2`` gives the incompressible element."""
         plant = cls.__new__(cls)
-        plant._set(_native.plant_from_air(float(v), int(order), physical or None))
+        plant._set(_native.plant_from_air(float(v), _order(order), physical or None))
         return plant
 
     def _set(self, d: dict) -> None:
@@ -196,6 +203,23 @@ def _array(values: Any, name: str) -> np.ndarray:
     return a
 
 
+def _count(value: Any, name: str, lowest: int = 1, highest: int = 1_000_000) -> int:
+    """A whole number in [lowest, highest], or ValueError."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lowest <= value <= highest:
+        raise ValueError(f"{name} = {value!r}: expected a whole number from {lowest} to {highest}")
+    return int(value)
+
+
+def _threads(threads: Optional[int]) -> Optional[int]:
+    return None if threads is None else _count(threads, "threads", 1, _native.MAX_THREADS)
+
+
+def _order(order: Any) -> int:
+    if isinstance(order, bool) or order not in (2, 3):
+        raise ValueError(f"order = {order!r}: expected 2 or 3")
+    return int(order)
+
+
 def _flat(a: np.ndarray) -> np.ndarray:
     # Contiguous and aligned: an array unpickled on a Dask worker may be neither.
     return np.require(a.ravel(), dtype=np.float64, requirements=["C", "A"])
@@ -259,10 +283,16 @@ class Table(Mapping):
         return self._columns[key]
 
     def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        columns = self.__dict__.get("_columns", {})
         try:
-            return self.__dict__["_columns"][name]
+            return columns[name]
         except KeyError:
-            raise AttributeError(f"this table has no column {name!r}; its columns: {', '.join(self._columns)}") from None
+            raise AttributeError(f"this table has no column {name!r}; its columns: {', '.join(columns)}") from None
+
+    def __reduce__(self) -> tuple:
+        return (Table, (self._columns, self.rows))
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._columns)
@@ -324,7 +354,7 @@ def bode(plant: Plant, h: float, amplitude: float, freqs: Sequence[float], x0: f
     (linear_gain, linear_phase_deg) and every describing-function solution (in
     ``rows[i].df``). Frequencies run on every core (or ``threads``)."""
     f = _flat(_array(freqs, "freqs"))
-    rows = _native.bode(_spec(plant), float(h), float(amplitude), f, float(x0), start, threads)
+    rows = _native.bode(_spec(plant), float(h), float(amplitude), f, float(x0), start, _threads(threads))
     numeric = ["f", "amplitude", "gain", "phase_deg", "change", "periods", "linear_gain", "linear_phase_deg"]
     columns = {k: np.array([np.nan if r[k] is None else r[k] for r in rows], dtype=np.float64) for k in numeric}
     columns["settled"] = np.array([r["settled"] for r in rows], dtype=bool)
@@ -352,10 +382,15 @@ def fit(
     ``command`` the record followed) the record is fitted as the CLI's joint fit of one
     record, whose ``profile`` holds the 68 % and 95 % profile-likelihood intervals;
     ``name`` is the record's name there (the CLI names a record by its file)."""
+    if physical and (order == 2 or by_hand):
+        raise ValueError(
+            f"{', '.join(physical)}: physical data is for the fit by air ratio (order 3, by_hand=False)"
+        )
     tt, xx = _flat(_array(t, "t")), _flat(_array(x, "x"))
     return Result(
         _native.fit_record(
-            tt, xx, int(order), bool(by_hand), start, int(starts), command, bool(profile), physical or None, threads, name
+            tt, xx, _order(order), bool(by_hand), start, _count(starts, "starts", 1, 1000), command, bool(profile),
+            physical or None, _threads(threads), name
         )
     )
 
@@ -396,7 +431,7 @@ def critical_many(vs: Any, hs: Any, start: str = "below", tol: float = 1e-9, thr
     broadcast shape."""
     v, h = np.broadcast_arrays(_array(vs, "vs"), _array(hs, "hs"))
     shape = v.shape
-    d = _native.critical_many(_flat(v), _flat(h), start, float(tol), physical or None, threads)
+    d = _native.critical_many(_flat(v), _flat(h), start, float(tol), physical or None, _threads(threads))
     return _columns(d, shape)
 
 
@@ -408,7 +443,7 @@ def limit_cycle_many(K: Any, T: Any, h: Any, threads: Optional[int] = None) -> T
     k, t, hh = np.broadcast_arrays(_array(K, "K"), _array(T, "T"), _array(h, "h"))
     shape = k.shape
     flat = [_flat(a) for a in (k, t, hh)]
-    d = _native.limit_cycle_many(*flat, threads)
+    d = _native.limit_cycle_many(*flat, _threads(threads))
     return _columns(d, shape)
 
 

@@ -8,7 +8,9 @@
 //! matrix exponential). For each mode the propagator keeps a table of these maps for
 //! δ_j = Δ/2^j, j = 0…52. One step Δ is then one matrix–vector product, and an event
 //! (reversal x' = 0, play closure x − x_k = ±h) is located by a binary search down the
-//! table: 53 products place the switching instant to the last bit of τ.
+//! table: 53 products place the switching instant to the last bit of τ (without a varying
+//! command, a level that lands past the event costs only the components the event
+//! watches).
 //!
 //! The step Δ is a quarter radian of the fastest mode (`Δ ≤ 0.25/|λ|max`), so that an
 //! event function cannot cross zero twice within one step unless the motion is smaller
@@ -358,8 +360,47 @@ impl<'a, D: Drive> ExactEngine<'a, D> {
     /// The binary search down the table for the last state before the event within
     /// (τ, τ + span]: the state and its time from τ. The hot loop of every switching: a
     /// matrix-vector product per level (and, with a varying command, its particular
-    /// solution twice).
+    /// solution twice). Without a varying command a level's product is computed first
+    /// for the component the event watches (x' for a reversal, x and x' in the play),
+    /// and whole only for a state before the event: about half the levels land past
+    /// it, and this cut a fifth of a critical search's instructions.
+    #[allow(
+        clippy::neg_cmp_op_on_partial_ord,
+        reason = "not past the event is the negation of event_at's test, NaN included"
+    )]
     fn search(&self, table: &ModeTable, span: f64) -> ([f64; 3], f64) {
+        if !D::VARIES {
+            // A state past the event is known from the component(s) the event watches,
+            // by `event_at`'s own comparisons (so a NaN is kept as it keeps it).
+            let (f, s) = (self.f, &self.state.s);
+            return match self.state.memory {
+                Memory::Up => table.search(s, span, |m, s| {
+                    let v = m.row(1, s, f);
+                    (!(v < 0.0)).then(|| [m.row(0, s, f), v, m.row(2, s, f)])
+                }),
+                Memory::Down => table.search(s, span, |m, s| {
+                    let v = m.row(1, s, f);
+                    (!(v > 0.0)).then(|| [m.row(0, s, f), v, m.row(2, s, f)])
+                }),
+                Memory::Gap(c) => {
+                    let (hi, lo, dir) = (c + self.prop.lp.h, c - self.prop.lp.h, self.dir);
+                    table.search(s, span, |m, s| {
+                        let x = m.row(0, s, f);
+                        if x > hi || x < lo {
+                            return None;
+                        }
+                        let v = m.row(1, s, f);
+                        (!(v * dir < 0.0)).then(|| [x, v, m.row(2, s, f)])
+                    })
+                }
+            };
+        }
+        self.search_plainly(table, span)
+    }
+
+    /// [`Self::search`] by whole products and `event_at`: the way of a run with a varying
+    /// command, and for a constant one what its faster search must equal to the bit.
+    fn search_plainly(&self, table: &ModeTable, span: f64) -> ([f64; 3], f64) {
         let mut s = self.state.s;
         let mut t = 0.0;
         for j in 0..table.levels() {
@@ -481,5 +522,80 @@ impl<D: Drive> Engine for ExactEngine<'_, D> {
             }
         }
         Halt::Reached
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Constant, ExactEngine, ExactPropagator};
+    use crate::Order;
+    use crate::command::NdCommand;
+    use crate::engine::{HybridState, Loop, Memory};
+
+    /// The search that computes the watched component first finds the state and time the
+    /// plain one finds, to the bit, in every mode and for states on either side of their
+    /// events (and for one that is not finite).
+    #[test]
+    fn the_watched_component_search_equals_the_plain_one_to_the_bit() {
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            #[allow(clippy::cast_precision_loss, reason = "a test's random numbers")]
+            let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+            2.0 * u - 1.0
+        };
+        let mut searched = 0;
+        for (order, k, two_zeta) in [
+            (Order::Third, 1.07, 0.55),
+            (Order::Third, 3.0, 0.1),
+            (Order::Second, 20.14, 0.0),
+            (Order::Second, 2.0, 0.0),
+        ] {
+            let lp = Loop {
+                order,
+                k,
+                two_zeta,
+                h: 1.0,
+                cmd: NdCommand::None,
+            };
+            let prop = ExactPropagator::new(lp, None);
+            for i in 0..3000 {
+                let scale = 10f64.powf(3.0 * next());
+                let mut s = [scale * next(), scale * next(), scale * next()];
+                if order == Order::Second {
+                    s[2] = 0.0;
+                }
+                if i == 0 {
+                    s[1] = f64::NAN;
+                }
+                let memory = match i % 3 {
+                    0 => Memory::Up,
+                    1 => Memory::Down,
+                    _ => Memory::Gap(s[0] + 0.999 * next()),
+                };
+                let engine = ExactEngine::<Constant>::new(&prop, 0.0, HybridState { s, memory });
+                let table = prop.table(memory);
+                let span = table.base * (0.5 + 0.5 * next().abs());
+                let fast = engine.search(table, span);
+                let plain = engine.search_plainly(table, span);
+                assert_eq!(
+                    fast.1.to_bits(),
+                    plain.1.to_bits(),
+                    "{lp:?} {s:?} {memory:?}"
+                );
+                for j in 0..3 {
+                    assert_eq!(fast.0[j].to_bits(), plain.0[j].to_bits(), "{lp:?} {s:?}");
+                }
+                searched += usize::from(plain.1 > 0.0 && plain.1 < 0.99 * span);
+            }
+        }
+        // Many of the 12,000 searches ended inside their span (the others start past their
+        // event or meet none): the comparison covers found events, not only the ends.
+        assert!(
+            searched > 2000,
+            "only {searched} searches ended inside their span"
+        );
     }
 }

@@ -492,3 +492,61 @@ fn a_drag_across_the_plot_selects_the_window() {
         r.samples
     );
 }
+
+/// Issue 41: the Fit view can be tried without a file. One press of "Try it on a
+/// simulated record" leads to a fitted record (the estimates' table is drawn, and they
+/// hold the controls' h and v); the button then adds a record, and a second press leads
+/// to a lab of two records fitted together.
+#[test]
+fn the_fit_view_is_tried_without_a_file_in_one_press_and_a_lab_of_two_in_two() {
+    let mut h = app(false);
+    h.state_mut()
+        .session_mut()
+        .open_link("tab=analysis&view=fit&v=0.012&h=12e-6&x0=90e-6&duration=0.03");
+    h.step();
+    assert!(h.state().session().view().analysis().fit.loaded().is_none());
+    h.get_by_label("Try it on a simulated record").click();
+    h.step();
+    {
+        let fit = &h.state().session().view().analysis().fit;
+        assert!(fit.notice().is_none(), "{:?}", fit.notice());
+        assert!(fit.loaded().is_some(), "no record after the press");
+    }
+    let mut frames = 0;
+    while h.state().session().view().analysis().fit.running() {
+        h.step();
+        frames += 1;
+        assert!(frames < 600, "the fit did not end in 600 frames");
+    }
+    h.step();
+    h.get_by_label("± 1 σ");
+    let fit = &h.state().session().view().analysis().fit;
+    let result = fit.result().expect("a result").as_ref().expect("fitted");
+    for (key, truth) in [
+        (hydroservo::fit::Key::H, 12e-6),
+        (hydroservo::fit::Key::V, 0.012),
+    ] {
+        let e = result.estimate(key).expect("fitted");
+        assert!(
+            (e.value / truth - 1.0).abs() < 1e-2,
+            "{e:?} against {truth}"
+        );
+    }
+    println!("tried and fitted in {frames} frames");
+
+    h.get_by_label("Add a simulated record").click();
+    h.step();
+    assert_eq!(h.state().session().view().analysis().fit.trial_records(), 2);
+    let mut frames = 0;
+    while h.state().session().view().analysis().fit.running() {
+        h.step();
+        frames += 1;
+        assert!(frames < 600, "the lab's fit did not end in 600 frames");
+    }
+    h.step();
+    let fit = &h.state().session().view().analysis().fit;
+    assert_eq!(fit.extras().len(), 1);
+    let joint = fit.joint().expect("a joint fit").as_ref().expect("fitted");
+    assert_eq!(joint.records.len(), 2);
+    println!("a lab of two fitted in {frames} frames");
+}

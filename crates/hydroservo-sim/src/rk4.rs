@@ -567,10 +567,11 @@ impl Rk4Engine {
                 } else {
                     held
                 };
-            if !matches!(
-                off.abs().partial_cmp(&x_limit),
-                Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
-            ) {
+            #[allow(
+                clippy::neg_cmp_op_on_partial_ord,
+                reason = "NaN is beyond the limit too"
+            )]
+            if !(off.abs() <= x_limit) {
                 break;
             }
         }

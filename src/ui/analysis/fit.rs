@@ -34,11 +34,17 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
             crate::ui::files::choose(ui.ctx(), FileKind::Record);
         }
         ui.label("or drop a .csv file on the window.");
+        if f.mystery().is_none() {
+            try_it(ui, f, settings);
+        }
     });
     if let Some(why) = f.refused() {
         error_label(ui, &why);
     }
     let Some(loaded) = f.loaded().cloned() else {
+        if let Some(n) = f.notice() {
+            error_label(ui, &n.to_string());
+        }
         super::mystery::maker(ui, f, settings);
         return None;
     };
@@ -94,6 +100,32 @@ pub fn ui(ui: &mut Ui, a: &mut Analysis, settings: &Settings) -> Option<Request>
         plot_record(ui, f);
     }
     action
+}
+
+/// "Try it on a simulated record": a record of the controls' servo as the mystery
+/// servo's sensor reads it, fitted at once; once one is in, the button adds the next (a
+/// step, a sine) to the lab.
+fn try_it(ui: &mut Ui, f: &mut FitView, settings: &Settings) {
+    let (label, hover) = if f.trial_records() == 0 {
+        (
+            "Try it on a simulated record",
+            "No record of your own? Make one of the servo the controls set, as a sensor \
+             with 0.2 µm of noise and 0.05 µm resolution reads it, and fit it",
+        )
+    } else {
+        (
+            "Add a simulated record",
+            "Add another record of the same servo to the lab (a step, then a sine) and fit \
+             them together",
+        )
+    };
+    let b = ui.button(label).on_hover_text(hover);
+    crate::ui::hook::note_rect(ui.ctx(), "Try it on a simulated record", b.rect);
+    if b.clicked()
+        && let Err(e) = f.try_record(settings)
+    {
+        f.say(e);
+    }
 }
 
 /// The parameter set, the Fit button, and the progress with a cancel.

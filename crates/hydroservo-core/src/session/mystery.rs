@@ -78,6 +78,39 @@ pub enum MysteryError {
     Invalid(String),
 }
 
+/// A run of `scenario` over `duration` (s) as a sensor gives it: [`RECORD_SAMPLES`]
+/// samples of x with Gaussian noise of one σ = `noise` (m, seeded by `seed`), rounded to
+/// `resolution` (m; 0 for none). The mystery servo's records, and the Fit view's record
+/// to try the lab on.
+pub fn sensed(
+    scenario: &Scenario,
+    duration: f64,
+    noise: f64,
+    resolution: f64,
+    seed: u64,
+) -> Result<Measured, SimError> {
+    let n = RECORD_SAMPLES;
+    let options = SimOptions {
+        duration,
+        sample_interval: duration / (n - 1) as f64,
+        method: Method::Exact,
+        ..SimOptions::default()
+    };
+    let run = simulate(scenario, &options)?;
+    let mut gauss = SplitMix(seed ^ 0x5eed);
+    let read = |x: f64, gauss: &mut SplitMix| {
+        let y = x + noise * gauss.gauss();
+        if resolution > 0.0 {
+            (y / resolution).round() * resolution
+        } else {
+            y
+        }
+    };
+    let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
+    let x: Vec<f64> = run.samples.iter().map(|s| read(s.x, &mut gauss)).collect();
+    Measured::new(t, x).map_err(|e| SimError::Invalid(e.to_string()))
+}
+
 /// The key built into the program that the keystream starts from.
 const PAGE_KEY: u64 = 0x6879_6472_6f73_6572; // "hydroser"
 
@@ -257,26 +290,7 @@ impl Mystery {
         seed: u64,
     ) -> Result<Measured, SimError> {
         let scenario = self.scenario(x0, command)?;
-        let n = RECORD_SAMPLES;
-        let options = SimOptions {
-            duration,
-            sample_interval: duration / (n - 1) as f64,
-            method: Method::Exact,
-            ..SimOptions::default()
-        };
-        let run = simulate(&scenario, &options)?;
-        let mut noise = SplitMix(seed ^ 0x5eed);
-        let read = |x: f64, noise: &mut SplitMix| {
-            let y = x + self.noise * noise.gauss();
-            if self.resolution > 0.0 {
-                (y / self.resolution).round() * self.resolution
-            } else {
-                y
-            }
-        };
-        let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
-        let x: Vec<f64> = run.samples.iter().map(|s| read(s.x, &mut noise)).collect();
-        Measured::new(t, x).map_err(|e| SimError::Invalid(e.to_string()))
+        sensed(&scenario, duration, self.noise, self.resolution, seed)
     }
 
     /// The hidden values a fit estimates: h and v, or h, K, T (and ζ).

@@ -50,6 +50,10 @@ pub enum LabError {
         /// The record's name.
         name: String,
     },
+    /// A record to try while a mystery servo is open (its recorded runs are the lab's
+    /// records then).
+    #[error("a mystery servo is open: record its runs instead")]
+    MysteryOpen,
     /// A mystery's action without a mystery servo open.
     #[error("no mystery servo is open")]
     NoMystery,

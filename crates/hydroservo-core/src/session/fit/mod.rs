@@ -7,9 +7,11 @@
 
 mod classroom;
 mod lab;
+mod trial;
 
 pub use classroom::{Maker, MysteryLab, MysteryLinks};
 pub use lab::{DESIGN_CANDIDATES, Extra, LabError, LabOptions, MAX_RECORDS};
+pub use trial::trial_command;
 
 use super::file::{ReadError, RecordError};
 use super::progressive::Budget;
@@ -91,6 +93,8 @@ pub struct FitView {
     made: Option<Result<MysteryLinks, LabError>>,
     /// The kind of run the design curve compares.
     design_kind: RunKind,
+    /// Records "Try it" made for the lab (0 once a file replaced them).
+    trial: usize,
 }
 
 impl FitView {
@@ -112,6 +116,10 @@ impl FitView {
         match Measured::from_bytes(bytes) {
             Ok(data) => {
                 let n = data.len();
+                if !(self.lab.adding && self.loaded.is_some()) {
+                    // A file of one's own replaces the records tried.
+                    self.trial = 0;
+                }
                 // The file was read: an earlier refusal goes; a full lab says so in the
                 // notice, and the fit shown stays.
                 self.refused = None;

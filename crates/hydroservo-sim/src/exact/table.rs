@@ -3,38 +3,39 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
-/// One map of a table, q ↦ Φ·q + γ·f, its matrix by rows.
+/// One map of a table, q ↦ Φ·q + γ·f.
 ///
-/// A product is written out rather than left to nalgebra so that the binary search can
-/// compute the one or two components an event depends on first and the rest only for a
-/// state it keeps. The sums are nalgebra's, in its order (`Matrix3 * Vector3` adds the
-/// columns' terms one by one, then `+ γ·f`): every number is the one nalgebra computed,
-/// to the bit (a test below compares them).
+/// A whole product is nalgebra's. The binary search also asks for single components (the
+/// one or two an event depends on, before the rest of a state it keeps): [`Map::row`]
+/// writes one out with nalgebra's sums in nalgebra's order (`Matrix3 * Vector3` adds the
+/// columns' terms one by one, then `+ γ·f`), so that every number is the one the whole
+/// product gives, to the bit (a test below compares them).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Map {
-    phi: [[f64; 3]; 3],
-    gamma: [f64; 3],
+    phi: Matrix3<f64>,
+    gamma: Vector3<f64>,
 }
 
 impl Map {
     fn new(phi: &Matrix3<f64>, gamma: &Vector3<f64>) -> Self {
         Self {
-            phi: std::array::from_fn(|i| std::array::from_fn(|j| phi[(i, j)])),
-            gamma: [gamma.x, gamma.y, gamma.z],
+            phi: *phi,
+            gamma: *gamma,
         }
     }
 
-    /// Component `i` of Φ·s + γ·f.
+    /// Component `i` of Φ·s + γ·f, summed as nalgebra sums the whole product.
     #[inline]
     pub(super) fn row(&self, i: usize, s: &[f64; 3], f: f64) -> f64 {
-        let p = &self.phi[i];
-        (p[0] * s[0] + p[1] * s[1]) + p[2] * s[2] + self.gamma[i] * f
+        let p = &self.phi;
+        (p[(i, 0)] * s[0] + p[(i, 1)] * s[1]) + p[(i, 2)] * s[2] + self.gamma[i] * f
     }
 
-    /// Φ·s + γ·f.
+    /// Φ·s + γ·f, by nalgebra.
     #[inline]
     pub(super) fn apply(&self, s: &[f64; 3], f: f64) -> [f64; 3] {
-        [self.row(0, s, f), self.row(1, s, f), self.row(2, s, f)]
+        let v = self.phi * Vector3::from(*s) + self.gamma * f;
+        [v.x, v.y, v.z]
     }
 }
 

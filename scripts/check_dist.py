@@ -49,6 +49,15 @@ check("font_licence_beside_it", (dist / "UFL.txt").exists())
 check("font_preloaded", 'rel="preload" href="UbuntuLight-hydroservo.ttf"' in html)
 sw = (dist / "sw.js").read_text(encoding="utf-8") if (dist / "sw.js").exists() else ""
 check("font_cached_offline", '"./UbuntuLight-hydroservo.ttf"' in sw)
+# The page's frame before its wasm runs (issue 41): the skeleton with its progress bar and
+# its table of names, and the page's own loader beside it, preloaded and cached offline.
+check("skeleton_in_the_page", all(f'id="{i}"' in html for i in
+                                  ("skeleton", "sk_top", "sk_side", "skeleton_progress", "skeleton_names")))
+loader = dist / "loader.js"
+check("loader_beside_the_page", loader.exists() and loader.read_bytes() ==
+      (Path(__file__).resolve().parent.parent / "assets/loader.js").read_bytes())
+check("loader_called", re.search(r'import \{ start \} from "/?[^"]*loader\.js"', html) is not None)
+check("loader_cached_offline", '"./loader.js"' in sw)
 check("favicon_linked", re.search(r'rel="icon"[^>]*href="[^"]+\.png"', html) is not None)
 
 passed = sum(results)

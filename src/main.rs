@@ -63,16 +63,14 @@ fn main() {
                 Box::new(|cc| Ok(Box::new(hydroservo::App::with_fonts(cc, fonts)))),
             )
             .await;
-        if let Some(loading) = document.get_element_by_id("loading_text") {
-            match result {
-                Ok(()) => loading.remove(),
-                Err(e) => {
-                    loading.set_inner_html(
-                        "<p>The app has crashed. See the developer console for details.</p>",
-                    );
-                    log::error!("hydroservo failed to start: {e:?}");
-                }
-            }
+        // Started: the skeleton goes when the first frame is painted over it (the test
+        // hook's telemetry); a failure is said in its status line.
+        if let (Err(e), Some(loading)) = (result, document.get_element_by_id("loading_text")) {
+            loading.set_text_content(Some(
+                "hydroservo could not start (no WebGL in this browser?). See the developer \
+                 console for details.",
+            ));
+            log::error!("hydroservo failed to start: {e:?}");
         }
     });
 }

@@ -245,7 +245,12 @@ impl Telemetry {
         if self.started.is_none_or(|(f, _)| f != frame) {
             self.frame_cost(cpu_s);
         }
+        let painted = self.first_paint_ms.is_some();
         self.pass_started_at(frame, super::web::now_ms());
+        if !painted && self.first_paint_ms.is_some() {
+            // The first frame covers the page's skeleton now: it can go.
+            super::web::remove_skeleton();
+        }
     }
 
     /// Notes the CPU time of the frame before (eframe's `frame.info().cpu_usage`, s).

@@ -424,6 +424,48 @@ mod tests {
         );
     }
 
+    /// The page's skeleton (index.html, drawn before the wasm runs) is in each look's own
+    /// colours: its panel, plot ground, text, buttons, lines, chosen tab and strong text
+    /// are the visuals' (so that the first frame replaces it without a change of colour).
+    #[test]
+    fn the_pages_skeleton_has_every_looks_colours() {
+        let html = include_str!("../../index.html");
+        let hex = |c: Color32| format!("#{:02x}{:02x}{:02x}", c.r(), c.g(), c.b());
+        for ((name, v), class) in
+            every_look()
+                .into_iter()
+                .zip(["light", "dark", "projector", "contrast"])
+        {
+            let rule = format!("#skeleton.look-{class} {{");
+            let at = html
+                .find(&rule)
+                .unwrap_or_else(|| panic!("no {rule} in index.html"));
+            let body = &html[at + rule.len()..];
+            let body = &body[..body.find('}').expect("the rule ends")];
+            let var = |key: &str| -> String {
+                let k = format!("--{key}:");
+                let i = body.find(&k).unwrap_or_else(|| panic!("{name}: no {k}")) + k.len();
+                body[i..]
+                    .split(';')
+                    .next()
+                    .unwrap_or_default()
+                    .trim()
+                    .to_owned()
+            };
+            for (key, colour) in [
+                ("panel", v.panel_fill),
+                ("plot", v.extreme_bg_color),
+                ("ink", v.text_color()),
+                ("button", v.widgets.inactive.weak_bg_fill),
+                ("line", v.widgets.noninteractive.bg_stroke.color),
+                ("chosen", v.selection.bg_fill),
+                ("strong", v.strong_text_color()),
+            ] {
+                assert_eq!(var(key), hex(colour), "{name}: --{key}");
+            }
+        }
+    }
+
     /// Contract (WCAG 2.1 AA): in every look, text has 4.5:1 on every background it is
     /// drawn on (panels, dialogs, plots, striped rows, buttons, the selection), the
     /// controls' outlines and the focus ring 3:1 on the panels, and every plotted line 3:1

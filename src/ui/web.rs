@@ -75,6 +75,18 @@ pub fn prefers(query: &str) -> bool {
     }
 }
 
+/// Removes the page's skeleton (index.html's frame, drawn before the wasm ran) once the
+/// app's first frame has been painted over it (web; natively nothing).
+pub fn remove_skeleton() {
+    #[cfg(target_arch = "wasm32")]
+    if let Some(skeleton) = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.get_element_by_id("skeleton"))
+    {
+        skeleton.remove();
+    }
+}
+
 /// Writes the link into the address bar without adding a history entry (web; natively
 /// nothing).
 pub fn set_page_link(link: &str) {

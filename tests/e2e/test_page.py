@@ -77,9 +77,20 @@ VIEWPORT = {"width": 1280, "height": 800}
 # built at z: 3,991,749 (1,655,276 gzipped), the engine as fast as before (wasm/native
 # 1.05-1.25) and the drag's frames too (median 3.4-3.7 ms). 4,000,000 again.
 FIRST_FRAME_BUDGET_MS = 1500.0
+# Issue 41: the page's frame (its skeleton) painted within 300 ms of navigation.
+FIRST_CONTENTFUL_PAINT_BUDGET_MS = 300.0
 WASM_BUDGET_BYTES = 4_000_000
 # Equality with the CLI: both run the same Rust code, natively and in wasm.
 REL_TOL = 1e-9
+
+
+class QuietServer(socketserver.ThreadingTCPServer):
+    """A server that says nothing of a browser that went away mid-file (a test that holds
+    the wasm back closes its page before the file is sent)."""
+
+    def handle_error(self, request, client_address):
+        if not isinstance(sys.exc_info()[1], ConnectionError):
+            super().handle_error(request, client_address)
 
 
 class Server:
@@ -87,7 +98,7 @@ class Server:
 
     def __init__(self):
         handler = lambda *a, **k: Quiet(*a, directory=str(DIST), **k)  # noqa: E731
-        self.httpd = socketserver.ThreadingTCPServer(("127.0.0.1", 0), handler)
+        self.httpd = QuietServer(("127.0.0.1", 0), handler)
         self.httpd.daemon_threads = True
         self.port = self.httpd.server_address[1]
         self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
@@ -285,6 +296,156 @@ def missing_font(browser, server):
         # The console has the 404 and the app's own line; nothing else.
         others = [e for e in p.errors if "404" not in e and "could not load its font" not in e]
         check(not others, f"errors: {others}")
+
+
+# The skeleton's status lines as they change, and whether its frame and progress were
+# there when the document was parsed (index.html; the page's loader, assets/loader.js).
+WATCH_SKELETON = """
+window.__statusSeen = [];
+new MutationObserver((_, watcher) => {
+    const el = document.getElementById("loading_text");
+    if (!el) { return; }
+    watcher.disconnect();
+    const note = () => window.__statusSeen.push(el.textContent);
+    note();
+    new MutationObserver(note).observe(el, { childList: true, characterData: true, subtree: true });
+}).observe(document, { childList: true, subtree: true });
+// The responses compiled as they stream, by their addresses (a response with its address
+// is one the browser can keep the compiled code of).
+window.__streamed = [];
+const streaming = WebAssembly.instantiateStreaming;
+WebAssembly.instantiateStreaming = function (source, imports) {
+    Promise.resolve(source).then((r) => window.__streamed.push(r.url));
+    return streaming.call(WebAssembly, source, imports);
+};
+document.addEventListener("DOMContentLoaded", () => {
+    window.__skeletonAtLoad = ["sk_top", "sk_side", "sk_plots", "sk_phase", "skeleton_progress"]
+        .every((id) => document.getElementById(id) !== null);
+});
+"""
+
+
+def paint_ms(page, name="first-contentful-paint"):
+    """The paint timing API's entry `name` (ms from navigation), once there."""
+    page.wait_for_function(
+        f"() => performance.getEntriesByType('paint').some((e) => e.name === '{name}')",
+        timeout=30000)
+    return page.evaluate(
+        f"() => performance.getEntriesByType('paint').find((e) => e.name === '{name}').startTime")
+
+
+@test("first_contentful_paint_within_budget")
+def first_contentful_paint(browser, server):
+    """Issue 41: the page shows its frame (index.html's skeleton, in HTML and CSS) before
+    its wasm runs: first contentful paint within 300 ms of navigation, best of three cold
+    visits; the frame and the progress bar are in the document from its start; the
+    status line counts the wasm's bytes up to its size, then says "Starting", and the
+    skeleton is gone once the app's first frame is painted; the wasm is compiled by
+    instantiateStreaming from the network's response itself (its address kept)."""
+    wasm = next(DIST.glob("*_bg.wasm")).stat().st_size
+    times = []
+    for _ in range(3):
+        with Page(browser, server.url(), before=lambda pg: pg.add_init_script(WATCH_SKELETON)) as p:
+            times.append(paint_ms(p.page))
+            p.started()
+            check(p.page.evaluate("() => window.__skeletonAtLoad === true"),
+                  "the skeleton's frame or progress bar was not in the document")
+            check(p.page.evaluate("() => document.getElementById('skeleton') === null"),
+                  "the skeleton is still there after the first frame")
+            seen = p.page.evaluate("() => window.__statusSeen")
+            streamed = p.page.evaluate("() => window.__streamed")
+            check(len(streamed) == 1 and streamed[0].endswith("_bg.wasm"),
+                  f"the wasm was not compiled from its own response as it streamed: {streamed}")
+    counted = [s for s in seen if s.startswith("Loading hydroservo… ") and " of " in s]
+    total = f"of {wasm / 1e6:.1f} MB"
+    check(len(counted) >= 2 and all(total in s for s in counted),
+          f"the bytes were not counted towards {total}: {seen[:6]}")
+    got = [float(s.split("… ")[1].split(" of")[0]) for s in counted]
+    check(got == sorted(got) and got[-1] == round(wasm / 1e6, 1), f"counted {got}")
+    check(seen[-1] == "Starting hydroservo…", f"the last status: {seen[-1]!r}")
+    best = min(times)
+    figures["first_contentful_paint_ms"] = times
+    print(f"    first contentful paint after {', '.join(f'{t:.0f}' for t in times)} ms "
+          f"(budget {FIRST_CONTENTFUL_PAINT_BUDGET_MS:.0f} ms); the status said "
+          f"{len(counted)} counts, then {seen[-1]!r}")
+    check(best <= FIRST_CONTENTFUL_PAINT_BUDGET_MS, f"first contentful paint at {best:.0f} ms at best")
+
+
+def separators(shot, line):
+    """Where the frame's separators are in a screenshot (1280 × 800, light look): the
+    control panel's right edge (x, on the row y = 400), the top bar's bottom and the status
+    bar's top (y, on the column x = 150), each the first pixel of the line's colour."""
+    near = lambda p: all(abs(a - b) <= 14 for a, b in zip(p, line))  # noqa: E731
+    first = lambda pts: next((v for v, p in pts if near(p)), None)  # noqa: E731
+    return (first((x, shot.getpixel((x, 400))) for x in range(300, 372)),
+            first((y, shot.getpixel((150, y))) for y in range(10, 45)),
+            first((y, shot.getpixel((150, y))) for y in range(740, 790)))
+
+
+@test("the_skeleton_gives_way_without_a_jump")
+def skeleton_without_a_jump(browser, server):
+    """Issue 41: the skeleton's frame is where the app's first frame draws its own: the
+    control panel's edge, the top bar's and the status bar's within a pixel, the panel in
+    the same colour; a wasm that cannot be fetched is said in place, large."""
+    def held(page):
+        page.route("**/*_bg.wasm", lambda route: None)  # never answered: the skeleton stays
+    with Page(browser, server.url(), before=held) as p:
+        paint_ms(p.page)
+        time.sleep(0.3)
+        skeleton = Image.open(io.BytesIO(p.page.screenshot())).convert("RGB")
+    with Page(browser, server.url()) as p:
+        p.started()
+        p.next_frames()
+        app = Image.open(io.BytesIO(p.page.screenshot())).convert("RGB")
+    line = (190, 190, 190)  # the light look's separators (index.html's --line)
+    a, b = separators(skeleton, line), separators(app, line)
+    print(f"    separators (panel x, top y, status y): skeleton {a}, first frame {b}")
+    check(None not in a and None not in b, "a separator was not found")
+    check(all(abs(u - v) <= 1 for u, v in zip(a, b)), f"the frame jumps: {a} -> {b}")
+    panel = lambda im: im.getpixel((200, 700))  # noqa: E731
+    check(panel(skeleton) == panel(app), f"the panel turns {panel(skeleton)} -> {panel(app)}")
+
+    def missing(page):
+        page.route("**/*_bg.wasm", lambda route: route.fulfill(status=404))
+    with Page(browser, server.url(), before=missing) as p:
+        p.page.wait_for_function(
+            "() => document.getElementById('skeleton')?.classList.contains('failed')",
+            timeout=30000)
+        text = p.page.inner_text("#loading_text")
+        check("could not be loaded" in text and "404" in text, f"the page says: {text}")
+
+
+@test("a_second_visit_starts_from_the_cache")
+def second_visit(browser, server):
+    """A second visit in the same browser (its HTTP cache, the offline cache, and the
+    compiled code that instantiateStreaming lets it keep): its first contentful paint and
+    first frame beside the first visit's, as figures; the second frame must come within the
+    first-frame budget too."""
+    context = browser.new_context(viewport=VIEWPORT, service_workers="allow")
+    try:
+        visits = []
+        for _ in range(3):
+            page = context.new_page()
+            page.goto(server.url())
+            fcp = paint_ms(page)
+            end = time.monotonic() + 30
+            report = {}
+            while time.monotonic() < end:
+                text = page.evaluate("() => window.hydroservo?.report ? window.hydroservo.report() : null")
+                report = json.loads(text) if text else {}
+                if report.get("first_paint_ms") is not None:
+                    break
+                time.sleep(0.05)
+            visits.append((fcp, report.get("first_paint_ms")))
+            page.close()
+        figures["visits_fcp_and_first_frame_ms"] = visits
+        print("    visits (first contentful paint, first frame, ms): "
+              + ", ".join(f"({f:.0f}, {g:.0f})" for f, g in visits if g is not None))
+        check(all(g is not None for _, g in visits), f"a visit had no first frame: {visits}")
+        check(min(g for _, g in visits[1:]) <= FIRST_FRAME_BUDGET_MS,
+              f"a repeat visit's first frame at {visits[1:]}")
+    finally:
+        context.close()
 
 
 @test("canvas_is_drawn")
@@ -1374,7 +1535,8 @@ def main():
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
         try:
-            tests = [page_starts, first_frame, wasm_size, missing_font, canvas_drawn, link_opens, bad_link,
+            tests = [page_starts, first_frame, first_contentful_paint, skeleton_without_a_jump,
+                     second_visit, wasm_size, missing_font, canvas_drawn, link_opens, bad_link,
                      slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,

@@ -252,28 +252,17 @@ pub fn fonts() -> egui::FontDefinitions {
 }
 
 /// The app's fonts: `text` (the bytes of [`TEXT_FONT`]) for all text, monospace
-/// included, and egui's icons. egui's monospace font (Hack, 309 KB) is left out to keep
-/// the page's wasm small; the app shows no code, and the text face has every glyph the UI
-/// uses (the UI tests fail on a missing glyph).
+/// included. egui's monospace font (Hack, 309 KB) is left out to keep the page's wasm
+/// small, and so are its icons (egui-icons: the five logos of `egui::special_emojis`,
+/// which the app never shows; 3.5 KB of wasm): the app shows no code, and the text face
+/// has every glyph the UI uses (the UI tests fail on a missing glyph).
 pub fn fonts_with(text: egui::FontData) -> egui::FontDefinitions {
-    use egui::epaint::text::{FontData, FontTweak};
     let mut fonts = egui::FontDefinitions::empty();
     fonts
         .font_data
         .insert("Ubuntu-Light".into(), std::sync::Arc::new(text));
-    fonts.font_data.insert(
-        "egui-icons".into(),
-        std::sync::Arc::new(
-            FontData::from_static(epaint_default_fonts::EGUI_ICONS).tweak(FontTweak {
-                scale: 0.90,
-                ..Default::default()
-            }),
-        ),
-    );
     for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
-        fonts
-            .families
-            .insert(family, vec!["Ubuntu-Light".into(), "egui-icons".into()]);
+        fonts.families.insert(family, vec!["Ubuntu-Light".into()]);
     }
     fonts
 }

@@ -1527,6 +1527,11 @@ QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_it
          "the_page_follows_the_systems_contrast_and_motion"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
+# The tests that measure time (budgets, or figures of speed): scripts/test-e2e.sh runs
+# them alone ("timed") before it runs the rest ("untimed") beside the long session.
+TIMED = {"first_frame_within_budget", "first_contentful_paint_within_budget",
+         "a_second_visit_starts_from_the_cache", "instant_drag_frame_times",
+         "core_speed_in_the_page"}
 
 
 def main():
@@ -1546,16 +1551,20 @@ def main():
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts
             # speed.sh and soak.sh run one each); else HYDROSERVO_E2E_SET: "full" (all but
-            # LONG), "long" (all) or "quick" (QUICK, on an unoptimised page).
+            # LONG), "long" (all), "quick" (QUICK, on an unoptimised page), "timed" (TIMED)
+            # or "untimed" (the full set without TIMED).
             only = [n for n in os.environ.get("HYDROSERVO_E2E_ONLY", "").split(",") if n]
             chosen = os.environ.get("HYDROSERVO_E2E_SET", "full")
-            check(chosen in ("full", "long", "quick"), f"HYDROSERVO_E2E_SET={chosen}")
+            check(chosen in ("full", "long", "quick", "timed", "untimed"),
+                  f"HYDROSERVO_E2E_SET={chosen}")
             for t in tests:
                 name = getattr(t, "test_name", t.__name__)
                 if only:
                     run = name in only
                 elif chosen == "quick":
                     run = name in QUICK
+                elif chosen in ("timed", "untimed"):
+                    run = name not in LONG and (name in TIMED) == (chosen == "timed")
                 else:
                     run = chosen == "long" or name not in LONG
                 if run:

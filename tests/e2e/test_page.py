@@ -116,6 +116,16 @@ class Quiet(http.server.SimpleHTTPRequestHandler):
     def log_message(self, *args):
         pass
 
+    def copyfile(self, source, outputfile):
+        """The file; the wasm in 256 KB parts 20 ms apart while the server is throttled
+        (as a slow network gives it: the page's progress bar then has bytes to count)."""
+        if not (getattr(self.server, "throttle", False) and self.path.endswith("_bg.wasm")):
+            return super().copyfile(source, outputfile)
+        while part := source.read(256 * 1024):
+            outputfile.write(part)
+            outputfile.flush()
+            time.sleep(0.02)
+
 
 results = []
 figures = {}
@@ -339,26 +349,32 @@ def first_contentful_paint(browser, server):
     """Issue 41: the page shows its frame (index.html's skeleton, in HTML and CSS) before
     its wasm runs: first contentful paint within 300 ms of navigation, best of three cold
     visits; the frame and the progress bar are in the document from its start; the
-    status line counts the wasm's bytes up to its size, then says "Starting", and the
-    skeleton is gone once the app's first frame is painted; the wasm is compiled by
-    instantiateStreaming from the network's response itself (its address kept)."""
+    status line counts the wasm's bytes (sent in parts, as a slow network does) up to its
+    size, then says "Starting", and the skeleton is gone once the app's first frame is
+    painted; the wasm is compiled by instantiateStreaming from the network's response
+    itself (its address kept)."""
     wasm = next(DIST.glob("*_bg.wasm")).stat().st_size
     times = []
-    for _ in range(3):
-        with Page(browser, server.url(), before=lambda pg: pg.add_init_script(WATCH_SKELETON)) as p:
-            times.append(paint_ms(p.page))
-            p.started()
-            check(p.page.evaluate("() => window.__skeletonAtLoad === true"),
-                  "the skeleton's frame or progress bar was not in the document")
-            check(p.page.evaluate("() => document.getElementById('skeleton') === null"),
-                  "the skeleton is still there after the first frame")
-            seen = p.page.evaluate("() => window.__statusSeen")
-            streamed = p.page.evaluate("() => window.__streamed")
-            check(len(streamed) == 1 and streamed[0].endswith("_bg.wasm"),
-                  f"the wasm was not compiled from its own response as it streamed: {streamed}")
+    server.httpd.throttle = True
+    try:
+        for _ in range(3):
+            with Page(browser, server.url(),
+                      before=lambda pg: pg.add_init_script(WATCH_SKELETON)) as p:
+                times.append(paint_ms(p.page))
+                p.started()
+                check(p.page.evaluate("() => window.__skeletonAtLoad === true"),
+                      "the skeleton's frame or progress bar was not in the document")
+                check(p.page.evaluate("() => document.getElementById('skeleton') === null"),
+                      "the skeleton is still there after the first frame")
+                seen = p.page.evaluate("() => window.__statusSeen")
+                streamed = p.page.evaluate("() => window.__streamed")
+                check(len(streamed) == 1 and streamed[0].endswith("_bg.wasm"),
+                      f"the wasm was not compiled from its own response as it streamed: {streamed}")
+    finally:
+        server.httpd.throttle = False
     counted = [s for s in seen if s.startswith("Loading hydroservo… ") and " of " in s]
     total = f"of {wasm / 1e6:.1f} MB"
-    check(len(counted) >= 2 and all(total in s for s in counted),
+    check(len(counted) >= 4 and all(total in s for s in counted),
           f"the bytes were not counted towards {total}: {seen[:6]}")
     got = [float(s.split("… ")[1].split(" of")[0]) for s in counted]
     check(got == sorted(got) and got[-1] == round(wasm / 1e6, 1), f"counted {got}")
@@ -1527,11 +1543,6 @@ QUICK = {"page_starts_without_console_errors", "canvas_is_drawn", "link_opens_it
          "the_page_follows_the_systems_contrast_and_motion"}
 # The long set, run by scripts/test.sh --long (and by CI): the five-minute session.
 LONG = {"memory_is_bounded_over_a_session"}
-# The tests that measure time (budgets, or figures of speed): scripts/test-e2e.sh runs
-# them alone ("timed") before it runs the rest ("untimed") beside the long session.
-TIMED = {"first_frame_within_budget", "first_contentful_paint_within_budget",
-         "a_second_visit_starts_from_the_cache", "instant_drag_frame_times",
-         "core_speed_in_the_page"}
 
 
 def main():
@@ -1551,20 +1562,16 @@ def main():
                      core_speed, session_memory, offline]  # offline last: it stops the server
             # HYDROSERVO_E2E_ONLY: a comma-separated list of the tests to run (the scripts
             # speed.sh and soak.sh run one each); else HYDROSERVO_E2E_SET: "full" (all but
-            # LONG), "long" (all), "quick" (QUICK, on an unoptimised page), "timed" (TIMED)
-            # or "untimed" (the full set without TIMED).
+            # LONG), "long" (all) or "quick" (QUICK, on an unoptimised page).
             only = [n for n in os.environ.get("HYDROSERVO_E2E_ONLY", "").split(",") if n]
             chosen = os.environ.get("HYDROSERVO_E2E_SET", "full")
-            check(chosen in ("full", "long", "quick", "timed", "untimed"),
-                  f"HYDROSERVO_E2E_SET={chosen}")
+            check(chosen in ("full", "long", "quick"), f"HYDROSERVO_E2E_SET={chosen}")
             for t in tests:
                 name = getattr(t, "test_name", t.__name__)
                 if only:
                     run = name in only
                 elif chosen == "quick":
                     run = name in QUICK
-                elif chosen in ("timed", "untimed"):
-                    run = name not in LONG and (name in TIMED) == (chosen == "timed")
                 else:
                     run = chosen == "long" or name not in LONG
                 if run:

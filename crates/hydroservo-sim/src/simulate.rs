@@ -214,33 +214,11 @@ impl Simulation {
     }
 
     fn sample(&self, tau: f64, st: &HybridState) -> Sample {
-        let t = self.t_scale;
-        Sample {
-            t: tau * t,
-            x: st.x(),
-            v: st.v() / t,
-            a: st.a(&self.lp, tau) / (t * t),
-            xk: st.xk(&self.lp),
-            mode: st.memory.mode(),
-            xa: self.lp.cmd.value(tau),
-        }
+        sample_of(&self.lp, self.t_scale, tau, st)
     }
 
     fn event(&self, e: &RawEvent) -> Event {
-        let s = self.sample(e.tau, &e.state);
-        Event {
-            t: s.t,
-            kind: match e.kind {
-                RawKind::Reversal { from } => EventKind::Reversal { from },
-                RawKind::GapReversal => EventKind::GapReversal,
-                RawKind::Closure { to } => EventKind::Closure { to },
-            },
-            x: s.x,
-            v: s.v,
-            a: s.a,
-            xk: s.xk,
-            xa: s.xa,
-        }
+        event_of(&self.lp, self.t_scale, e)
     }
 
     /// Advances to time `t_end` (s), calling `on_sample` at every output time reached
@@ -288,6 +266,28 @@ impl Simulation {
             on_sample(self.current());
             self.next_sample = 1;
         }
+        // The exact method's samples, in one call: its engine goes on from sample to
+        // sample (the loop below, which calls it once per sample, gives the same numbers).
+        if !at_event && let Runner::Exact { prop, at } = &mut self.runner {
+            let (lp, t_scale) = (self.lp, self.t_scale);
+            let halt = prop.run_sampled(
+                at,
+                &mut self.next_sample,
+                self.dtau_out,
+                tau_end,
+                self.x_limit,
+                &mut |e| on_event(event_of(&lp, t_scale, e)),
+                &mut |tau, st, tau_sample| {
+                    let mut s = sample_of(&lp, t_scale, tau, st);
+                    s.t = tau_sample * t_scale;
+                    on_sample(s);
+                },
+            );
+            if halt == Halt::Diverged {
+                return (Some(self.diverged()), None);
+            }
+            return (None, None);
+        }
         loop {
             let tau_sample = self.next_sample as f64 * self.dtau_out;
             let target = tau_sample.min(tau_end);
@@ -306,18 +306,7 @@ impl Simulation {
                 on_event(self.event(e));
             }
             if halt == Halt::Diverged {
-                let now = self.current();
-                let stop = StopReason::Diverged {
-                    t: now.t,
-                    x: if now.x.is_finite() {
-                        now.x
-                    } else {
-                        self.x_limit.copysign(now.x)
-                    },
-                    limit: self.x_limit,
-                };
-                self.stop = Some(stop);
-                return (Some(stop), None);
+                return (Some(self.diverged()), None);
             }
             if at_event && let Some(e) = raw.last() {
                 return (None, Some(self.event(e)));
@@ -341,6 +330,22 @@ impl Simulation {
         }
     }
 
+    /// Stops the run where it diverged, and says so.
+    fn diverged(&mut self) -> StopReason {
+        let now = self.current();
+        let stop = StopReason::Diverged {
+            t: now.t,
+            x: if now.x.is_finite() {
+                now.x
+            } else {
+                self.x_limit.copysign(now.x)
+            },
+            limit: self.x_limit,
+        };
+        self.stop = Some(stop);
+        stop
+    }
+
     /// The run is integrated by the exact propagator.
     fn is_exact(&self) -> bool {
         matches!(self.runner, Runner::Exact { .. })
@@ -362,6 +367,38 @@ impl Simulation {
             Runner::Exact { prop, at } => prop.advance(at, target, x_limit, &mut push),
             Runner::Rk4(engine) => engine.advance(target, x_limit, &mut push),
         }
+    }
+}
+
+/// The sample of the state `st` at τ, for a loop whose time constant is `t_scale` (s).
+fn sample_of(lp: &Loop, t_scale: f64, tau: f64, st: &HybridState) -> Sample {
+    let t = t_scale;
+    Sample {
+        t: tau * t,
+        x: st.x(),
+        v: st.v() / t,
+        a: st.a(lp, tau) / (t * t),
+        xk: st.xk(lp),
+        mode: st.memory.mode(),
+        xa: lp.cmd.value(tau),
+    }
+}
+
+/// The event `e`, in SI units (see [`sample_of`]).
+fn event_of(lp: &Loop, t_scale: f64, e: &RawEvent) -> Event {
+    let s = sample_of(lp, t_scale, e.tau, &e.state);
+    Event {
+        t: s.t,
+        kind: match e.kind {
+            RawKind::Reversal { from } => EventKind::Reversal { from },
+            RawKind::GapReversal => EventKind::GapReversal,
+            RawKind::Closure { to } => EventKind::Closure { to },
+        },
+        x: s.x,
+        v: s.v,
+        a: s.a,
+        xk: s.xk,
+        xa: s.xa,
     }
 }
 

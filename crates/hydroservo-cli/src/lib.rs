@@ -109,13 +109,24 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
         Verb::Hurwitz(a) => output::hurwitz(commands::hurwitz(a)?, a.json).into(),
         Verb::Simulate(a) => {
             let s = commands::simulate(a)?;
-            match a.format {
+            let wav = match &a.wav {
+                Some(path) => Some(commands::write_wav(a, &s, path)?),
+                None => None,
+            };
+            let mut printed: Printed = match a.format {
                 Format::Csv => {
                     let (out, note) = output::trajectory_csv(&s);
                     Printed { out, note }
                 }
                 Format::Json => output::trajectory_json(&s, a.plant.v).into(),
+            };
+            if let Some(wav) = wav {
+                printed.note = Some(match printed.note {
+                    Some(note) => format!("{note}\n{wav}"),
+                    None => wav,
+                });
             }
+            printed
         }
         Verb::LimitCycle(a) => output::limit_cycle(&commands::limit_cycle(a)?, a.h, a.json).into(),
         Verb::Critical(a) => output::critical(&commands::critical(a)?, a.h, a.json).into(),

@@ -6,6 +6,7 @@
 //! - [`session`]: the state of one session of the app (settings, shareable links,
 //!   presets, the live run, the readouts, the analysis views' jobs, the lessons), still
 //!   without any UI dependency.
+//! - [`sound`]: the run as sound (Listen, the WAV) and the plots played as pitch.
 //! - [`parallel`]: independent items on every core natively (the page runs them in turn).
 //!
 //! The page builds this crate for size (the web profile in the workspace's Cargo.toml);
@@ -16,6 +17,7 @@
 pub mod fit;
 pub mod parallel;
 pub mod session;
+pub mod sound;
 
 // The unit tests also run on wasm32, in headless Chromium (scripts/test-wasm.sh).
 #[cfg(all(test, target_arch = "wasm32"))]

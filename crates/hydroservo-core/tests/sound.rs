@@ -353,3 +353,112 @@ fn argmax(v: &[f64], sign: f64) -> usize {
         .max_by(|&a, &b| (sign * v[a]).total_cmp(&(sign * v[b])))
         .expect("values")
 }
+
+/// The largest step from a sample to the next.
+fn largest_step(s: &[f32]) -> f32 {
+    s.windows(2).fold(0.0, |m, w| m.max((w[1] - w[0]).abs()))
+}
+
+/// The RMS of each 5 ms window.
+fn window_rms(s: &[f32], rate: u32) -> Vec<f64> {
+    s.chunks(rate as usize / 200)
+        .map(|c| (c.iter().map(|v| f64::from(*v).powi(2)).sum::<f64>() / c.len() as f64).sqrt())
+        .collect()
+}
+
+/// Contract: the player goes from one run's sound to the next (Live following a drag)
+/// without a click (no step from a sample to the next larger than the sounds' own) or a
+/// gap (no 5 ms window much quieter than the sounds), loops a sound's second half the
+/// same way, fades out within its crossfade when stopped, and refuses a sound of another
+/// rate.
+#[test]
+fn the_player_goes_from_sound_to_sound_without_a_click_or_a_gap() {
+    use hydroservo_core::sound::player::{CROSSFADE, Player};
+    let options = SoundOptions::default();
+    let rate = options.sample_rate;
+    let sounds: Vec<_> = [6000.0, 7000.0, 8000.0]
+        .iter()
+        .map(|&k| {
+            let plant = Plant::second(k, 1e-3).expect("a plant");
+            let run = sound::run_for(&Scenario::new(plant, 10e-6, 50e-6), 0.3, &options).unwrap();
+            sound::render(&run, &options).unwrap()
+        })
+        .collect();
+    let own_step = sounds
+        .iter()
+        .map(|s| largest_step(&s.samples))
+        .fold(0.0, f32::max);
+    let settled = |s: &sound::Sound| {
+        // The second half, before the end's fade.
+        let n = s.samples.len();
+        let rms = window_rms(&s.samples[n / 2..n - 2 * rate as usize / 100], rate);
+        rms.iter().copied().fold(f64::MAX, f64::min)
+    };
+    let quietest = sounds.iter().map(settled).fold(f64::MAX, f64::min);
+    assert!(quietest > 0.05, "the hums are heard: {quietest}");
+
+    let mut player = Player::new(rate);
+    let mut out = Vec::new();
+    let mut block = vec![0.0_f32; 480];
+    assert!(player.play(&sounds[0], 0, true));
+    // A swap every 37 ms, each sound taken up where the last one was.
+    for i in 0..40 {
+        for _ in 0..(37 * rate as usize / 1000).div_ceil(block.len()) {
+            player.fill(&mut block);
+            out.extend_from_slice(&block);
+        }
+        let from = player.position().expect("it plays");
+        assert!(player.play(&sounds[(i + 1) % 3], from, true));
+    }
+    // After the first fade-in (and the sound's own), every window is heard, and no step
+    // is larger than the sounds' own.
+    let heard = &out[rate as usize / 20..];
+    let rms = window_rms(heard, rate);
+    let low = rms.iter().copied().fold(f64::MAX, f64::min);
+    assert!(
+        low > 0.5 * quietest,
+        "a gap: a window at {low} against {quietest}"
+    );
+    // An equal-power crossfade a·cos θ + b·sin θ of 10 ms or more moves by at most √2 of
+    // the sounds' own largest step plus √2·(peak)·dθ; a click is a jump of the order of
+    // the level itself.
+    let fade = 0.01 * rate as f32;
+    let bound = std::f32::consts::SQRT_2 * (own_step + 0.5 * std::f32::consts::FRAC_PI_2 / fade);
+    let step = largest_step(heard);
+    assert!(step <= bound, "a click: a step of {step} against {bound}");
+    assert!(
+        heard.len() > 40 * 37 * rate as usize / 1000,
+        "{} samples",
+        heard.len()
+    );
+
+    // Stopped, it is silent within the crossfade.
+    player.stop();
+    let mut tail = vec![0.0_f32; (CROSSFADE * f64::from(rate)) as usize + 2];
+    player.fill(&mut tail);
+    assert_eq!(*tail.last().unwrap(), 0.0);
+    assert!(largest_step(&tail) <= bound);
+    assert!(!player.playing());
+    assert!(
+        !player.play(
+            &sound::render(
+                &sound::run_for(
+                    &hunting().1,
+                    0.05,
+                    &SoundOptions {
+                        sample_rate: 44_100,
+                        ..options
+                    }
+                )
+                .unwrap(),
+                &SoundOptions {
+                    sample_rate: 44_100,
+                    ..options
+                }
+            )
+            .unwrap(),
+            0,
+            false
+        )
+    );
+}

@@ -30,6 +30,7 @@ use std::io::{Seek, Write};
 use hydroservo_sim::{Method, Scenario, SimError, SimOptions, StopReason, Trajectory, simulate};
 use serde::{Deserialize, Serialize};
 
+pub mod player;
 pub mod plot;
 
 /// The level of a run's peak, as a fraction of full scale (−6 dBFS).

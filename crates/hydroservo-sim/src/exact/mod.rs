@@ -488,7 +488,7 @@ impl<'a, D: Drive> ExactEngine<'a, D> {
     fn search_plainly(&self, table: &ModeTable, span: f64) -> ([f64; 3], f64) {
         let mut s = self.state.s;
         let mut t = 0.0;
-        for j in 0..table.levels() {
+        for j in table.first_below(span)..table.levels() {
             let d = table.delta(j);
             if t + d < span {
                 let cand = self.moved(table, j, &s, t);

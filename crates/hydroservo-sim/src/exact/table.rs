@@ -125,7 +125,11 @@ impl ModeTable {
     ) -> ([f64; 3], f64) {
         let mut s = *s;
         let mut t = 0.0;
-        for (map, &d) in self.maps.iter().zip(&self.deltas) {
+        // The levels of a step at least `span` would land past it from t = 0, and t is 0
+        // until a level is taken: they are skipped (the gap's forty doublings, which every
+        // search of a closure went through).
+        let first = self.first_below(span);
+        for (map, &d) in self.maps[first..].iter().zip(&self.deltas[first..]) {
             if t + d < span
                 && let Some(next) = keep(map, &s)
             {
@@ -134,6 +138,12 @@ impl ModeTable {
             }
         }
         (s, t)
+    }
+
+    /// The first level whose step is below `span` (the steps fall by halves).
+    #[inline]
+    pub(super) fn first_below(&self, span: f64) -> usize {
+        self.deltas.partition_point(|&d| d >= span)
     }
 
     /// Advances by `delta ≤ base` using the binary digits of delta/base.

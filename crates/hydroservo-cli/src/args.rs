@@ -256,8 +256,8 @@ pub(super) struct SimulateArgs {
     #[arg(long)]
     pub wav: Option<std::path::PathBuf>,
     /// What the WAV is: x (the displacement) or z (the acceleration).
-    #[arg(long, value_parser = hydroservo_core::sound::Quantity::parse, default_value = "x", requires = "wav")]
-    pub wav_quantity: hydroservo_core::sound::Quantity,
+    #[arg(long, value_parser = hydroservo_core::sound::Signal::parse, default_value = "x", requires = "wav")]
+    pub wav_quantity: hydroservo_core::sound::Signal,
     /// How many times slower than real time the WAV plays the run, from 1 to 1000 (the
     /// pitch falls by as much).
     #[arg(long, default_value_t = 1.0, requires = "wav")]

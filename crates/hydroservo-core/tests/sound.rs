@@ -3,8 +3,8 @@
 //! a slowing that divides its pitch, and a plot's extremes at the ends of its pitch range.
 
 use hydroservo_core::sound::{
-    self, CEILING, HEADROOM, Quantity, SoundOptions,
-    plot::{self, Curve, PlotSoundOptions},
+    self, CEILING, HEADROOM, Signal, SoundOptions,
+    plot::{self, PlotSoundOptions, TimePlot},
 };
 use hydroservo_sim::analysis::limit_cycle;
 use hydroservo_sim::{
@@ -175,7 +175,7 @@ fn no_sample_is_ever_beyond_full_scale() {
     ];
     let mut diverged = 0;
     for (scenario, duration) in cases {
-        for quantity in [Quantity::X, Quantity::Z] {
+        for quantity in [Signal::X, Signal::Z] {
             for speed in [1.0, 3.7] {
                 let options = SoundOptions {
                     quantity,
@@ -235,8 +235,8 @@ fn bad_options_are_refused_and_the_wav_holds_the_sound() {
         sound::run_for(&scenario, 1.0, &long),
         Err(sound::SoundError::TooLong { .. })
     ));
-    assert!(Quantity::parse("y").is_err());
-    assert_eq!(Quantity::parse("z").ok(), Some(Quantity::Z));
+    assert!(Signal::parse("y").is_err());
+    assert_eq!(Signal::parse("z").ok(), Some(Signal::Z));
     let one = simulate(
         &scenario,
         &SimOptions {
@@ -286,7 +286,7 @@ fn a_plot_is_heard_from_the_low_end_to_the_high_end() {
     .expect("the run");
     assert_eq!(run.stop, StopReason::Completed);
     let options = PlotSoundOptions::default();
-    let p = plot::run_plot(&run, Curve::X, &options).expect("the plot's sound");
+    let p = plot::run_plot(&run, TimePlot::X, &options).expect("the plot's sound");
     let xs: Vec<f64> = run.samples.iter().map(|s| s.x).collect();
     let last = (xs.len() - 1) as f64;
     let n = p.pitch.len();

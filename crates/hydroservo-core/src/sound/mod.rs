@@ -5,7 +5,7 @@
 //! [`render`] turns a run into a mono sound at a sample rate, at real time (1 s simulated
 //! is 1 s of sound) or slowed by a factor (the pitch falls by that factor):
 //!
-//! - the quantity heard, x or ẍ ([`Quantity`]), interpolated linearly onto the sound's
+//! - the quantity heard, x or ẍ ([`Signal`]), interpolated linearly onto the sound's
 //!   grid (a run simulated at the sound's own interval, as [`run_for`] makes it, is taken
 //!   sample for sample);
 //! - its steady part removed by a DC blocker (a one-pole high-pass at [`DC_CUTOFF`] Hz of
@@ -81,7 +81,7 @@ pub enum SoundError {
 /// The quantity heard: the piston's displacement, or its acceleration (closer to what an
 /// accelerometer on the cylinder hears).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Quantity {
+pub enum Signal {
     /// x (m).
     #[default]
     #[serde(rename = "x")]
@@ -91,7 +91,7 @@ pub enum Quantity {
     Z,
 }
 
-impl Quantity {
+impl Signal {
     /// Its name in links, reports and the CLI: `x` or `z`.
     pub fn name(self) -> &'static str {
         match self {
@@ -123,7 +123,7 @@ impl Quantity {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SoundOptions {
     /// What is heard.
-    pub quantity: Quantity,
+    pub quantity: Signal,
     /// How many times slower than real time the run is played, from 1 (real time) to
     /// [`MAX_SPEED`]; the pitch falls by the same factor.
     pub speed: f64,
@@ -136,7 +136,7 @@ pub struct SoundOptions {
 impl Default for SoundOptions {
     fn default() -> Self {
         Self {
-            quantity: Quantity::X,
+            quantity: Signal::X,
             speed: 1.0,
             sample_rate: 48_000,
             volume: 1.0,

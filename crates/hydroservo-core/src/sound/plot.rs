@@ -126,7 +126,7 @@ impl PlotSound {
 /// Which of a run's curves a time plot shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Curve {
+pub enum TimePlot {
     /// x (m).
     X,
     /// ẋ (m/s).
@@ -137,7 +137,7 @@ pub enum Curve {
     Xk,
 }
 
-impl Curve {
+impl TimePlot {
     fn of(self, s: &hydroservo_sim::Sample) -> f64 {
         match self {
             Self::X => s.x,
@@ -152,7 +152,7 @@ impl Curve {
 /// with |ẋ| at most a thousandth of the run's largest).
 pub fn run_plot(
     run: &Trajectory,
-    curve: Curve,
+    curve: TimePlot,
     options: &PlotSoundOptions,
 ) -> Result<PlotSound, SoundError> {
     let values: Vec<f64> = run.samples.iter().map(|s| curve.of(s)).collect();

@@ -250,21 +250,8 @@ pub(super) struct SimulateArgs {
     /// JSON an xa key.
     #[arg(long, value_parser = hydroservo_sim::Command::parse, default_value = "none", allow_hyphen_values = true)]
     pub command: hydroservo_sim::Command,
-    /// Also write the run as sound to this WAV file (16-bit PCM, mono): heard from the
-    /// exact run sampled at the sound's own rate (whatever --method and --sample say), as
-    /// the app's Listen plays it.
-    #[arg(long)]
-    pub wav: Option<std::path::PathBuf>,
-    /// What the WAV is: x (the displacement) or z (the acceleration).
-    #[arg(long, value_parser = hydroservo_core::sound::Signal::parse, default_value = "x", requires = "wav")]
-    pub wav_quantity: hydroservo_core::sound::Signal,
-    /// How many times slower than real time the WAV plays the run, from 1 to 1000 (the
-    /// pitch falls by as much).
-    #[arg(long, default_value_t = 1.0, requires = "wav")]
-    pub wav_speed: f64,
-    /// The WAV's sample rate (Hz), from 8000 to 192000.
-    #[arg(long, default_value_t = 48_000, requires = "wav")]
-    pub wav_rate: u32,
+    #[command(flatten)]
+    pub wav: super::wav::WavArgs,
 }
 
 // `bode`.

@@ -82,42 +82,6 @@ pub(super) fn simulate(a: &SimulateArgs) -> Result<Simulated, CliError> {
     })
 }
 
-/// `simulate --wav`: the run of `s` as sound, written to the WAV file `path`; a note of
-/// what was written.
-pub(super) fn write_wav(
-    a: &SimulateArgs,
-    s: &Simulated,
-    path: &std::path::Path,
-) -> Result<String, CliError> {
-    use hydroservo_core::sound::{self, SoundOptions};
-    let options = SoundOptions {
-        quantity: a.wav_quantity,
-        speed: a.wav_speed,
-        sample_rate: a.wav_rate,
-        volume: 1.0,
-    };
-    let refused = |e: sound::SoundError| CliError::Input(format!("--wav: {e}"));
-    let run = sound::run_for(&s.scenario, a.t_end, &options).map_err(refused)?;
-    let heard = sound::render(&run, &options).map_err(refused)?;
-    let file = std::fs::File::create(path)
-        .map_err(|e| CliError::Input(format!("--wav: cannot create {}: {e}", path.display())))?;
-    heard
-        .write_wav(std::io::BufWriter::new(file))
-        .map_err(refused)?;
-    let diverged = heard.faded_at.map_or(String::new(), |at| {
-        format!("; the run diverged: its sound fades out at {at:.3} s")
-    });
-    Ok(format!(
-        "wrote {}: {:.3} s of {} at {} Hz, slowed {}×, peak {:.1} dBFS{diverged}",
-        path.display(),
-        heard.seconds(),
-        options.quantity.name(),
-        options.sample_rate,
-        options.speed,
-        20.0 * f64::from(heard.peak).max(1e-10).log10()
-    ))
-}
-
 /// `limit-cycle`: the second-order limit cycle (exact method).
 pub(super) fn limit_cycle(a: &super::args::LimitCycleArgs) -> Result<LimitCycleReport, CliError> {
     Ok(analysis::limit_cycle(

@@ -21,6 +21,7 @@ mod args;
 mod commands;
 mod output;
 mod shard;
+mod wav;
 
 /// The values of the `--json` outputs, for the Python package (`hydroservo-py`), whose
 /// results carry the same keys as the command line's, computed by the same code.
@@ -109,10 +110,7 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
         Verb::Hurwitz(a) => output::hurwitz(commands::hurwitz(a)?, a.json).into(),
         Verb::Simulate(a) => {
             let s = commands::simulate(a)?;
-            let wav = match &a.wav {
-                Some(path) => Some(commands::write_wav(a, &s, path)?),
-                None => None,
-            };
+            let wav = wav::write(&a.wav, &s, a.t_end)?;
             let mut printed: Printed = match a.format {
                 Format::Csv => {
                     let (out, note) = output::trajectory_csv(&s);

@@ -110,7 +110,7 @@ fn execute(command: &Verb) -> Result<Printed, CliError> {
         Verb::Hurwitz(a) => output::hurwitz(commands::hurwitz(a)?, a.json).into(),
         Verb::Simulate(a) => {
             let s = commands::simulate(a)?;
-            let wav = wav::write(&a.wav, &s, a.t_end)?;
+            let wav = wav::write(&a.wav, &s.scenario, a.t_end)?;
             let mut printed: Printed = match a.format {
                 Format::Csv => {
                     let (out, note) = output::trajectory_csv(&s);

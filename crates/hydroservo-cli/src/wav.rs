@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 use hydroservo_core::sound::{self, Signal, SoundOptions};
+use hydroservo_sim::Scenario;
 
 use super::CliError;
-use super::commands::Simulated;
 
 /// The flags of `simulate --wav`.
 #[derive(Args)]
@@ -28,9 +28,13 @@ pub(super) struct WavArgs {
     pub wav_rate: u32,
 }
 
-/// The run of `s` for `t_end` (s) as sound, written to the WAV file `--wav` names (if it
-/// names one); a note of what was written.
-pub(super) fn write(a: &WavArgs, s: &Simulated, t_end: f64) -> Result<Option<String>, CliError> {
+/// The run of `scenario` for `t_end` (s) as sound, written to the WAV file `--wav` names
+/// (if it names one); a note of what was written.
+pub(super) fn write(
+    a: &WavArgs,
+    scenario: &Scenario,
+    t_end: f64,
+) -> Result<Option<String>, CliError> {
     let Some(path) = &a.file else {
         return Ok(None);
     };
@@ -41,7 +45,7 @@ pub(super) fn write(a: &WavArgs, s: &Simulated, t_end: f64) -> Result<Option<Str
         volume: 1.0,
     };
     let refused = |e: sound::SoundError| CliError::Input(format!("--wav: {e}"));
-    let run = sound::run_for(&s.scenario, t_end, &options).map_err(refused)?;
+    let run = sound::run_for(scenario, t_end, &options).map_err(refused)?;
     let heard = sound::render(&run, &options).map_err(refused)?;
     let file = std::fs::File::create(path)
         .map_err(|e| CliError::Input(format!("--wav: cannot create {}: {e}", path.display())))?;

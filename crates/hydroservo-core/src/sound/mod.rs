@@ -153,20 +153,7 @@ impl SoundOptions {
                 self.speed
             )));
         }
-        if !SAMPLE_RATES.contains(&self.sample_rate) {
-            return Err(SoundError::Invalid(format!(
-                "the sample rate is from {} to {} Hz, not {}",
-                SAMPLE_RATES.start(),
-                SAMPLE_RATES.end(),
-                self.sample_rate
-            )));
-        }
-        if !(self.volume.is_finite() && (0.0..=1.0).contains(&self.volume)) {
-            return Err(SoundError::Invalid(format!(
-                "the volume is from 0 to 1, not {}",
-                self.volume
-            )));
-        }
+        check_rate_and_volume(self.sample_rate, self.volume)?;
         Ok(self)
     }
 
@@ -174,6 +161,24 @@ impl SoundOptions {
     pub fn run_interval(&self) -> f64 {
         1.0 / (f64::from(self.sample_rate) * self.speed)
     }
+}
+
+/// The checks that a run's sound and a plot's share: a rate in [`SAMPLE_RATES`], a volume
+/// from 0 to 1.
+pub(crate) fn check_rate_and_volume(sample_rate: u32, volume: f64) -> Result<(), SoundError> {
+    if !SAMPLE_RATES.contains(&sample_rate) {
+        return Err(SoundError::Invalid(format!(
+            "the sample rate is from {} to {} Hz, not {sample_rate}",
+            SAMPLE_RATES.start(),
+            SAMPLE_RATES.end(),
+        )));
+    }
+    if !(volume.is_finite() && (0.0..=1.0).contains(&volume)) {
+        return Err(SoundError::Invalid(format!(
+            "the volume is from 0 to 1, not {volume}"
+        )));
+    }
+    Ok(())
 }
 
 /// A run as sound: mono samples in [−1, 1].

@@ -12,7 +12,7 @@ use std::io::{Seek, Write};
 use hydroservo_sim::{Mode, Trajectory};
 use serde::{Deserialize, Serialize};
 
-use super::{SAMPLE_RATES, SoundError, write_wav};
+use super::{SoundError, check_rate_and_volume, write_wav};
 
 /// The tone's level (of full scale).
 const TONE: f64 = 0.4;
@@ -65,14 +65,7 @@ impl PlotSoundOptions {
                 self.seconds
             ));
         }
-        if !SAMPLE_RATES.contains(&self.sample_rate) {
-            return bad(format!(
-                "the sample rate is from {} to {} Hz, not {}",
-                SAMPLE_RATES.start(),
-                SAMPLE_RATES.end(),
-                self.sample_rate
-            ));
-        }
+        check_rate_and_volume(self.sample_rate, self.volume)?;
         let nyquist = 0.5 * f64::from(self.sample_rate);
         if !(self.low.is_finite() && self.high.is_finite())
             || self.low < 20.0
@@ -86,9 +79,6 @@ impl PlotSoundOptions {
                 self.low,
                 self.high
             ));
-        }
-        if !(self.volume.is_finite() && (0.0..=1.0).contains(&self.volume)) {
-            return bad(format!("the volume is from 0 to 1, not {}", self.volume));
         }
         Ok(self)
     }

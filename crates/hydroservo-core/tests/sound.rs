@@ -462,3 +462,46 @@ fn the_player_goes_from_sound_to_sound_without_a_click_or_a_gap() {
         )
     );
 }
+
+/// Contract: a looped sound is played as its [`Looped`](sound::player::Looped) samples,
+/// which the page's Web Audio loops: after the fade-in the player gives them sample for
+/// sample, then from the loop's start again, and the turn is no larger a step than the
+/// sound's own.
+#[test]
+fn the_player_loops_the_same_samples_the_page_loops() {
+    use hydroservo_core::sound::player::{CROSSFADE, Looped, Player};
+    let options = SoundOptions::default();
+    let run = sound::run_for(&hunting().1, 0.3, &options).expect("the run");
+    let s = sound::render(&run, &options).expect("the sound");
+    let l = Looped::of(&s).expect("long enough to loop");
+    assert_eq!(l.from, s.samples.len() / 2);
+    assert!(l.samples.len() < s.samples.len());
+    assert_eq!(l.samples[..l.from], s.samples[..l.from]);
+    let mut player = Player::new(options.sample_rate);
+    assert!(player.play(&s, l.from, true));
+    let fade = (CROSSFADE * f64::from(options.sample_rate)).round() as usize;
+    let turn = l.samples.len() - l.from;
+    let mut out = vec![0.0_f32; fade + 3 * turn];
+    player.fill(&mut out);
+    // From the end of the fade-in on, the loop's samples over and over.
+    for (k, got) in out.iter().enumerate().skip(fade + 1) {
+        let want = l.samples[l.from + k % turn];
+        assert!(
+            (got - want).abs() <= 1e-6,
+            "sample {k}: {got} against the loop's {want}"
+        );
+    }
+    let own = largest_step(&s.samples);
+    let at_turn = (l.samples[l.samples.len() - 1] - l.samples[l.from]).abs();
+    assert!(
+        at_turn <= 2.0 * own,
+        "the turn steps {at_turn}, the sound {own}"
+    );
+    // Too short a sound is not looped.
+    let short = sound::render(
+        &sound::run_for(&hunting().1, 0.02, &options).expect("the run"),
+        &options,
+    )
+    .expect("the sound");
+    assert_eq!(Looped::of(&short), None);
+}

@@ -42,6 +42,11 @@ impl<K: PartialEq, T> Keyed<K, T> {
         self.slot.as_ref().filter(|(k, _)| k == key).map(|(_, t)| t)
     }
 
+    /// The value kept, whatever key it was computed for.
+    pub fn value(&self) -> Option<&T> {
+        self.slot.as_ref().map(|(_, t)| t)
+    }
+
     /// Forgets the value.
     pub fn clear(&mut self) {
         self.slot = None;

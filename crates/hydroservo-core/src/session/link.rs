@@ -4,7 +4,9 @@
 //!
 //! Keys: `order h v x0 start manual k t zeta method dt rk4 duration command` for the
 //! settings (`command` a spec: `step:A`, `ramp:R`, `sine:A:F`, SI units),
-//! `tab`, `view`, `axes` and `mode` (`live` or `instant`) for the view. Every number is
+//! `tab`, `view`, `axes` and `mode` (`live` or `instant`) for the view, `listen` (`x` or
+//! `z`: Listen on, hearing that quantity; the page's sound still waits for a press in it)
+//! and `slowing` (1 to 1000, with `listen`) for the sound. Every number is
 //! written in Rust's shortest round-trip form, so a link read back gives exactly the same
 //! settings.
 //!
@@ -17,6 +19,7 @@
 
 use super::choice::{AnalysisView, PhaseAxes, Tab, ViewMode};
 use super::settings::{Integrator, Settings, StartBacklash};
+use crate::sound::{MAX_SPEED, Signal};
 use hydroservo_sim::command::CommandError;
 use hydroservo_sim::{Command, Order, Rk4Backlash, SimError};
 
@@ -274,6 +277,9 @@ pub struct Link {
     pub axes: PhaseAxes,
     /// Live or instant.
     pub mode: ViewMode,
+    /// Listen on, with what is heard and the slowing (`listen=x|z`, `slowing=S`); `None`:
+    /// off.
+    pub listen: Option<(Signal, f64)>,
 }
 
 /// A link as the app opened it: what could be read, and what could not.
@@ -321,6 +327,14 @@ impl Link {
             link.push_str("&mode=");
             link.push_str(key_of(&MODE_KEYS, self.mode));
         }
+        if let Some((quantity, slowing)) = self.listen {
+            link.push_str("&listen=");
+            link.push_str(quantity.name());
+            if slowing != 1.0 {
+                link.push_str("&slowing=");
+                link.push_str(&slowing.to_string());
+            }
+        }
         link
     }
 
@@ -344,6 +358,8 @@ impl Link {
         let mut seen: Vec<String> = Vec::new();
         // The settings' readable pairs, in link order, applied over the base below.
         let mut applied: Vec<(String, String)> = Vec::new();
+        // A slowing applies to the listen the whole link sets, whatever their order.
+        let mut slowing = None;
         for (key, value) in pairs(text) {
             if seen.contains(&key) {
                 refused.push(LinkError::Duplicate(key));
@@ -372,6 +388,20 @@ impl Link {
                     Some(m) => link.mode = m,
                     None => refused.push(bad("live or instant")),
                 },
+                "listen" => match value.as_str() {
+                    "x" | "z" => {
+                        let quantity = Signal::parse(&value).unwrap_or_default();
+                        link.listen = Some((quantity, link.listen.map_or(1.0, |l| l.1)));
+                    }
+                    "0" | "off" => link.listen = None,
+                    _ => refused.push(bad("x, z or off")),
+                },
+                "slowing" => match value.parse::<f64>() {
+                    Ok(s) if s.is_finite() && (1.0..=MAX_SPEED).contains(&s) => {
+                        slowing = Some(s);
+                    }
+                    _ => refused.push(bad("a slowing factor from 1 to 1000")),
+                },
                 k if SETTING_KEYS.contains(&k) => {
                     let mut probe = base.settings;
                     match probe.apply_pair(&key, &value) {
@@ -380,6 +410,16 @@ impl Link {
                     }
                 }
                 _ => refused.push(LinkError::UnknownKey(key)),
+            }
+        }
+        if let Some(s) = slowing {
+            match &mut link.listen {
+                Some(l) => l.1 = s,
+                None => refused.push(LinkError::BadValue {
+                    key: "slowing".to_owned(),
+                    value: s.to_string(),
+                    expected: "a slowing with listen=x or listen=z",
+                }),
             }
         }
         let (settings, left_out) = valid_subset(&base.settings, applied);
@@ -507,5 +547,44 @@ mod tests {
             "{:?}",
             o.notice()
         );
+    }
+
+    /// Contract: `listen=x|z` turns Listen on with that quantity and `slowing=S` sets its
+    /// slowing, in either order; both are written back; a slowing without a listen, out of
+    /// range or not a number, and a listen of another quantity, are refused by name.
+    #[test]
+    fn listen_and_its_slowing_are_link_keys() {
+        let base = Link::default();
+        let l = Link::parse("order=2&slowing=4&listen=z", &base).expect("a good link");
+        assert_eq!(l.listen, Some((Signal::Z, 4.0)));
+        assert!(
+            l.to_fragment().ends_with("&listen=z&slowing=4"),
+            "{}",
+            l.to_fragment()
+        );
+        assert_eq!(Link::parse(&l.to_fragment(), &base), Ok(l));
+        let x = Link::parse("listen=x", &base).expect("a good link");
+        assert_eq!(x.listen, Some((Signal::X, 1.0)));
+        assert!(
+            x.to_fragment().ends_with("&listen=x"),
+            "{}",
+            x.to_fragment()
+        );
+        assert_eq!(Link::parse("listen=off", &l).map(|l| l.listen), Ok(None));
+        for (bad, named) in [
+            ("slowing=4", "slowing"),
+            ("listen=x&slowing=0.5", "slowing"),
+            ("listen=x&slowing=1e4", "slowing"),
+            ("listen=x&slowing=fast", "slowing"),
+            ("listen=v", "listen"),
+        ] {
+            let o = Link::open(bad, &base);
+            assert!(
+                o.notice()
+                    .is_some_and(|n| n.contains(&format!("“{named}”"))),
+                "{bad}: {:?}",
+                o.notice()
+            );
+        }
     }
 }

@@ -31,6 +31,7 @@ pub mod fit;
 pub mod keyed;
 pub mod lessons;
 pub mod link;
+pub mod listen;
 pub mod motion;
 pub mod mystery;
 pub mod phase;

@@ -1,11 +1,12 @@
 //! How the user looks at the run, persisted with the settings: the view mode (live or
-//! instant), the slow-motion factor, the plots' options, the tab shown and the 3D view's
-//! camera. Plain data, no UI.
+//! instant), the slow-motion factor, the plots' options, the tab shown, the 3D view's
+//! camera and how the run is heard. Plain data, no UI.
 
 use serde::{Deserialize, Serialize};
 
 use super::bench::Driving;
 use super::choice::{Pace, PhaseAxes, Tab, ViewMode};
+use super::listen::ListenPrefs;
 use super::phase::Camera;
 use super::settings::motion_time_scale;
 use hydroservo_sim::Plant;
@@ -84,6 +85,8 @@ pub struct Prefs {
     pub high_contrast: bool,
     /// The scale of text and lines (egui's zoom factor), within [`SCALE_RANGE`].
     pub scale: f32,
+    /// Listen: the run heard (off at every start).
+    pub listen: ListenPrefs,
 }
 
 /// Smallest and largest scale of text and lines offered.
@@ -120,6 +123,7 @@ impl Default for Prefs {
             projector: false,
             high_contrast: false,
             scale: 1.0,
+            listen: ListenPrefs::default(),
         }
     }
 }
@@ -151,6 +155,7 @@ impl Prefs {
             } else {
                 1.0
             },
+            listen: self.listen.sanitized(),
             ..self
         }
     }

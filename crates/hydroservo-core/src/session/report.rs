@@ -14,6 +14,7 @@ use serde::Serialize;
 use super::choice::ViewMode;
 use super::describe::Described;
 use super::fit::FitView;
+use super::listen::AudioReport;
 use super::readouts::{NO_BACKLASH, Readouts};
 use super::settings::Settings;
 use super::state::Session;
@@ -72,6 +73,8 @@ pub struct Report {
     pub described: Option<Described>,
     /// The compact layout of an embedded page (`embed=1`), if the link asked for it.
     pub embed: Option<Embed>,
+    /// Listen: what is heard and the sound made (the UI adds whether its output started).
+    pub audio: AudioReport,
 }
 
 /// The lecturer's scenes, by title.
@@ -367,6 +370,7 @@ impl Report {
             },
             described,
             embed: view.embed(),
+            audio: view.audio_report(!bench.ghosts().dragging()),
         }
     }
 }

@@ -196,6 +196,10 @@ impl Session {
             view: self.view.analysis_view(),
             axes: prefs.phase.axes,
             mode: prefs.mode,
+            listen: prefs
+                .listen
+                .on
+                .then_some((prefs.listen.quantity, prefs.listen.slowing)),
         }
     }
 
@@ -205,6 +209,11 @@ impl Session {
         prefs.tab = link.tab;
         prefs.phase.axes = link.axes;
         prefs.mode = link.mode;
+        prefs.listen.on = link.listen.is_some();
+        if let Some((quantity, slowing)) = link.listen {
+            prefs.listen.quantity = quantity;
+            prefs.listen.slowing = slowing;
+        }
         self.view.analysis_mut().view = link.view;
         self.bench.load(link.settings, self.view.prefs().driving());
     }
@@ -319,6 +328,16 @@ impl Session {
                 .analysis_mut()
                 .advance(&settings, Budget::time(FRAME_BUDGET));
         run_on || analysis_on
+    }
+
+    /// The sound Listen plays for the settings set up, at an output of `sample_rate` Hz,
+    /// with its serial number (new for each new sound); `None` while Listen is off.
+    pub fn sound(
+        &mut self,
+        sample_rate: u32,
+    ) -> Option<(u64, &Result<crate::sound::Sound, crate::sound::SoundError>)> {
+        let settings = *self.bench.settings();
+        self.view.sound(&settings, sample_rate)
     }
 
     /// One frame of the run alone, `dt` seconds of real time after the last (see

@@ -1,12 +1,15 @@
 //! The view: how the user looks at the bench: the preferences (tab, mode, speed, plot and
 //! 3D options, look), the side panels shown, the analysis views with their computations,
-//! and the notice about the last link. It is the session's part that owns them; the
+//! the sound Listen plays, and the notice about the last link. It is the session's part that owns them; the
 //! changes that also move the run (a change of mode) are the session front's.
 
 use super::analysis::Analysis;
 use super::choice::{AnalysisView, Tab};
+use super::listen::{AudioReport, Listening};
 use super::prefs::Prefs;
 use super::scene::Panels;
+use super::settings::Settings;
+use crate::sound::{Sound, SoundError};
 
 /// How the bench is looked at.
 #[derive(Default)]
@@ -18,6 +21,8 @@ pub struct View {
     notice: Option<String>,
     /// The page is embedded in another, compact (`embed=1` in its link).
     embed: Option<Embed>,
+    /// The sound Listen plays.
+    listening: Listening,
 }
 
 impl View {
@@ -38,6 +43,26 @@ impl View {
     /// on a change of mode: [`super::Session::set_prefs`]).
     pub(super) fn prefs_mut(&mut self) -> &mut Prefs {
         &mut self.prefs
+    }
+
+    /// The sound Listen plays for `settings` at an output of `sample_rate` Hz, and its
+    /// serial number (new for each new sound); `None` while Listen is off.
+    pub fn sound(
+        &mut self,
+        settings: &Settings,
+        sample_rate: u32,
+    ) -> Option<(u64, &Result<Sound, SoundError>)> {
+        let prefs = self.prefs;
+        prefs.listen.on.then(|| {
+            self.listening
+                .sound(settings, &prefs.listen, prefs.mode, sample_rate)
+        })
+    }
+
+    /// What the test hook reports of Listen; the frequency heard only once no slider is
+    /// `settled` (not while a drag makes a sound per frame).
+    pub fn audio_report(&self, settled: bool) -> AudioReport {
+        self.listening.report(&self.prefs.listen, settled)
     }
 
     /// Shows a tab.

@@ -379,11 +379,15 @@ pub fn render(run: &Trajectory, options: &SoundOptions) -> Result<Sound, SoundEr
 
 impl Sound {
     /// The frequency heard (Hz): the spectrum's highest peak over the sound's second half
-    /// (a limit cycle settled there), from 20 Hz to 5 kHz; `None` for a silent one.
+    /// (a limit cycle settled there), its last quarter of a second at most (the scan's
+    /// cost grows with the square of the length), from 20 Hz to 5 kHz; `None` for a
+    /// silent one.
     pub fn frequency(&self) -> Option<f64> {
         let rate = f64::from(self.sample_rate);
+        let n = self.samples.len();
+        let quarter = self.sample_rate as usize / 4;
         dominant_frequency(
-            &self.samples[self.samples.len() / 2..],
+            &self.samples[(n / 2).max(n.saturating_sub(quarter))..],
             rate,
             20.0,
             5_000.0_f64.min(0.45 * rate),

@@ -13,6 +13,48 @@ use super::Sound;
 /// The crossfade between two sounds, at a loop's turn, and at a stop (s).
 pub const CROSSFADE: f64 = 0.02;
 
+/// A sound as a loop: what [`Player::play`] repeats and what the page's Web Audio loops
+/// (an `AudioBufferSourceNode` with `loop` from [`Looped::from`] to the end), so that the
+/// two play the same samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Looped {
+    /// The sound up to the loop's turn (before its own end fade), its last
+    /// [`CROSSFADE`] mixed with the samples before [`Self::from`] so that the end flows
+    /// into the turn without a click.
+    pub samples: Vec<f32>,
+    /// Where the loop turns back to: the sound's middle, where a limit cycle has settled.
+    pub from: usize,
+}
+
+impl Looped {
+    /// `sound` as a loop of its second half, or `None` when it is too short for one (less
+    /// than four crossfades and two end fades).
+    pub fn of(sound: &Sound) -> Option<Self> {
+        let fade = fade_len(sound.sample_rate);
+        #[allow(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "a hundredth of a second at an audio rate"
+        )]
+        let end_fade = (super::FADE * f64::from(sound.sample_rate)).ceil() as usize;
+        let n = sound.samples.len();
+        if n < 4 * fade + 2 * end_fade {
+            return None;
+        }
+        let (from, end) = (n / 2, n - end_fade);
+        let mut samples = sound.samples[..end].to_vec();
+        for j in 0..fade {
+            // The last `fade` samples before the end, mixed with those before `from`.
+            #[allow(clippy::cast_precision_loss, reason = "within a fade's length")]
+            let u = (j + 1) as f32 / fade as f32;
+            let (gain_out, gain_in) = equal_power(u);
+            let at = end - fade + j;
+            samples[at] = sound.samples[at] * gain_out + sound.samples[from - fade + j] * gain_in;
+        }
+        Some(Self { samples, from })
+    }
+}
+
 /// One sound being played.
 #[derive(Debug, Clone)]
 struct Voice {
@@ -21,8 +63,6 @@ struct Voice {
     at: usize,
     /// Where a loop turns back to (`None`: played once).
     loop_from: Option<usize>,
-    /// Where it ends, or where a loop turns (before the sound's own end fade).
-    end: usize,
     /// The fade: 0 silent, 1 full; moving by `step` a sample towards `towards`.
     level: f32,
     towards: f32,
@@ -30,30 +70,12 @@ struct Voice {
 }
 
 impl Voice {
-    /// The next sample, with the voice's fade and, at a loop's turn, the crossfade of its
-    /// end into the point it turns back to.
-    fn next(&mut self, fade_len: usize) -> Option<f32> {
-        let n = self.end;
-        let raw = match self.loop_from {
-            None if self.at < n => self.samples[self.at],
-            None => return None,
-            Some(from) => {
-                // The last `fade_len` samples before the end are mixed with those before
-                // `from`, so that the end flows into the turn.
-                let into_fade = self.at + fade_len;
-                if into_fade >= n && from >= fade_len {
-                    #[allow(clippy::cast_precision_loss, reason = "within a fade's length")]
-                    let u = (into_fade - n) as f32 / fade_len as f32;
-                    let (gain_out, gain_in) = equal_power(u);
-                    self.samples[self.at] * gain_out + self.samples[from + self.at - n] * gain_in
-                } else {
-                    self.samples[self.at]
-                }
-            }
-        };
+    /// The next sample, with the voice's fade.
+    fn next(&mut self) -> Option<f32> {
+        let raw = *self.samples.get(self.at)?;
         self.at += 1;
         if let Some(from) = self.loop_from
-            && self.at >= n
+            && self.at >= self.samples.len()
         {
             self.at = from;
         }
@@ -69,6 +91,17 @@ impl Voice {
     fn silent(&self) -> bool {
         self.level == 0.0 && self.towards == 0.0
     }
+}
+
+/// The crossfade's length at `sample_rate` (samples, at least one).
+fn fade_len(sample_rate: u32) -> usize {
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a fiftieth of a second at an audio rate"
+    )]
+    let n = (CROSSFADE * f64::from(sample_rate)).round() as usize;
+    n.max(1)
 }
 
 /// (fading out, fading in) gains at u ∈ [0, 1] of a crossfade, of constant power.
@@ -100,16 +133,6 @@ impl Player {
         self.sample_rate
     }
 
-    fn fade_len(&self) -> usize {
-        #[allow(
-            clippy::cast_possible_truncation,
-            clippy::cast_sign_loss,
-            reason = "a fiftieth of a second at an audio rate"
-        )]
-        let n = (CROSSFADE * f64::from(self.sample_rate)).round() as usize;
-        n.max(1)
-    }
-
     /// Plays `sound` from its sample `from` (the same moment of the new run as the old
     /// one was at, in Live; 0 for a run played whole), crossfading from what plays now.
     /// `looped` repeats its second half. A sound of another rate than the output's is
@@ -118,32 +141,24 @@ impl Player {
         if sound.sample_rate != self.sample_rate || sound.samples.is_empty() {
             return false;
         }
-        let fade = self.fade_len();
         #[allow(
             clippy::cast_precision_loss,
             reason = "a fade of a few thousand samples"
         )]
-        let step = 1.0 / fade as f32;
+        let step = 1.0 / fade_len(self.sample_rate) as f32;
         for v in &mut self.voices {
             v.towards = 0.0;
             v.step = step;
         }
         self.voices.retain(|v| !v.silent());
-        let n = sound.samples.len();
-        // A loop turns before the sound's own fade-out, and back to its middle.
-        #[allow(
-            clippy::cast_possible_truncation,
-            clippy::cast_sign_loss,
-            reason = "a hundredth of a second at an audio rate"
-        )]
-        let end_fade = (super::FADE * f64::from(self.sample_rate)).ceil() as usize;
-        let loop_from = (looped && n >= 4 * fade + 2 * end_fade).then_some(n / 2);
-        let end = if loop_from.is_some() { n - end_fade } else { n };
+        let (samples, loop_from) = match Looped::of(sound).filter(|_| looped) {
+            Some(l) => (l.samples, Some(l.from)),
+            None => (sound.samples.clone(), None),
+        };
         self.voices.push(Voice {
-            samples: sound.samples.clone(),
-            at: from.min(end - 1),
+            at: from.min(samples.len() - 1),
+            samples,
             loop_from,
-            end,
             level: 0.0,
             towards: 1.0,
             step,
@@ -180,16 +195,15 @@ impl Player {
 
     /// Fills `out` (mono) with what plays: the device's callback.
     pub fn fill(&mut self, out: &mut [f32]) {
-        let fade = self.fade_len();
         for o in out.iter_mut() {
             let mut s = 0.0;
             for v in &mut self.voices {
-                s += v.next(fade).unwrap_or(0.0);
+                s += v.next().unwrap_or(0.0);
             }
             *o = s * self.volume;
         }
         // A voice that ended or faded out is done.
         self.voices
-            .retain(|v| !v.silent() && (v.loop_from.is_some() || v.at < v.end));
+            .retain(|v| !v.silent() && (v.loop_from.is_some() || v.at < v.samples.len()));
     }
 }

@@ -9,7 +9,8 @@
 //!   interface: it takes parameters in SI units and returns plain data.
 //! - [`fit`] and [`session`] (the crate `hydroservo-core`): identification from measured
 //!   responses, and the state of one session of the app (settings, shareable links,
-//!   presets, the live run, the readouts), still without any UI dependency.
+//!   presets, the live run, the readouts), still without any UI dependency; [`sound`]
+//!   (the same crate): a run as sound, what Listen plays.
 //! - [`ui`], this crate: the egui/eframe app drawn over the session, for the web and the
 //!   desktop.
 //!
@@ -18,7 +19,7 @@
 //!
 //! The page builds the engine at full speed and the rest, this crate too, for size.
 
-pub use hydroservo_core::{fit, session};
+pub use hydroservo_core::{fit, session, sound};
 pub use hydroservo_sim as sim;
 pub mod ui;
 

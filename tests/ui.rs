@@ -734,16 +734,18 @@ fn zoomed_pages_lose_no_control_and_no_plot() {
         .filter(|n| !folded.contains(&n.as_str()))
         .collect();
     assert!(want.len() > 40, "{want:?}");
-    let zoomed = Harness::builder()
-        .with_size(egui::vec2(640.0, 400.0))
-        .with_pixels_per_point(2.0)
-        .with_step_dt(FRAME_DT)
-        .build_eframe(|cc| App::new(cc));
-    let scaled = harness_with(None);
-    for (name, mut h) in [("200 % zoom", zoomed), ("scale 2.5", scaled)] {
-        if name == "scale 2.5" {
+    for name in ["200 % zoom", "scale 2.5"] {
+        let mut h = if name == "scale 2.5" {
+            let mut h = harness_with(None);
             set_prefs(&mut h, |p| p.scale = 2.5);
-        }
+            h
+        } else {
+            Harness::builder()
+                .with_size(egui::vec2(640.0, 400.0))
+                .with_pixels_per_point(2.0)
+                .with_step_dt(FRAME_DT)
+                .build_eframe(|cc| App::new(cc))
+        };
         // Twice as large, the plot keeps at least half of its height.
         let height = open(&mut h);
         assert!(

@@ -56,6 +56,8 @@ pub struct App {
     announcer: super::a11y::Announcer,
     /// The parent page was told that the page is ready.
     ready_said: bool,
+    /// Listen's output.
+    audio: Box<super::audio::Audio>,
 }
 
 impl App {
@@ -110,6 +112,7 @@ impl App {
             telemetry: Telemetry::default(),
             announcer: super::a11y::Announcer::default(),
             ready_said: false,
+            audio: Box::default(),
             link_writer: web::LinkWriter::default(),
             autosave: crash::Autosave::default(),
         }
@@ -144,10 +147,13 @@ impl App {
 
     /// What the app shows now, for the test hook.
     pub fn report(&mut self, ctx: &egui::Context) -> PageReport {
-        PageReport {
+        let mut report = PageReport {
             scenes_message: self.scenes.message().cloned(),
             ..PageReport::of(&mut self.session, &self.telemetry, ctx)
-        }
+        };
+        report.session.audio.context = self.audio.state();
+        report.session.audio.heard = self.audio.heard();
+        report
     }
 
     /// The central area: the tab bar, then the tab (or, while a lesson's question is
@@ -190,7 +196,13 @@ impl App {
         if self.session.view().embed().is_some() {
             bars::embed_bar(ui, &mut self.session);
         } else {
-            bars::top_bar(ui, &mut self.session, &mut self.toggles);
+            bars::top_bar(
+                ui,
+                &mut self.session,
+                &mut self.toggles,
+                &self.audio,
+                &self.export_note,
+            );
         }
     }
 
@@ -508,6 +520,19 @@ impl eframe::App for App {
         keys::help_window(&ctx, &mut self.toggles.help);
         data_table::dialog(&ctx, &mut self.session);
         keys::focus_ring(&ctx);
+        // A press in the page lets it make its audio context (the autoplay rule).
+        let pressed = ctx.input(|i| {
+            i.pointer.any_pressed()
+                || i.pointer.any_released()
+                || i.events
+                    .iter()
+                    .any(|e| matches!(e, egui::Event::Key { pressed: true, .. }))
+        });
+        self.audio.frame(&mut self.session, pressed);
+        if self.audio.heard() {
+            // A sound played once ends by itself: the control follows it.
+            ctx.request_repaint_after(std::time::Duration::from_millis(250));
+        }
         self.sync_link(ui.ctx());
         self.announce(ui.ctx());
         self.autosave(ui.ctx(), frame);

@@ -1,8 +1,9 @@
-//! The bars around the views: the top bar (time controls, view mode, theme), the tab
+//! The bars around the views: the top bar (time controls, Listen, view mode, theme), the tab
 //! picker, and the status bar (time, status, export outcome, link notice).
 
 use egui::Ui;
 
+use super::audio::{self, Audio};
 use super::export::Note;
 use super::popup::menu;
 use super::theme::theme_choice;
@@ -40,7 +41,13 @@ const FOLD: f32 = 760.0;
 /// The top bar: the controls' toggle (on narrow windows or when the panel is hidden),
 /// live or instant, the time controls, the lessons, the speed, the look and the
 /// shortcuts' overlay.
-pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
+pub fn top_bar(
+    ui: &mut Ui,
+    session: &mut Session,
+    toggles: &mut Toggles,
+    audio: &Audio,
+    note: &Note,
+) {
     let folded = ui.available_width() < FOLD;
     ui.horizontal_wrapped(|ui| {
         ui.heading("hydroservo");
@@ -52,6 +59,8 @@ pub fn top_bar(ui: &mut Ui, session: &mut Session, toggles: &mut Toggles) {
         mode_switch(ui, session);
         ui.separator();
         play_buttons(ui, session);
+        ui.separator();
+        audio::listen_controls(ui, session, audio, note);
         ui.separator();
         teach::lessons_menu(ui, session, &mut toggles.scenes);
         if folded {

@@ -6,6 +6,7 @@
 //!
 //! - `app`: the eframe [`App`] and its frame.
 //! - `bars`: the top bar (time controls), the tab picker and the status bar.
+//! - `audio`: Listen, the run heard (Web Audio in the page, the system's device natively).
 //! - `controls`: the control panel and the readouts.
 //! - `plots`: the stacked time plots.
 //! - `axis`: ticks and labels of every plot (1-2-5 steps, log axes); `legend`: legends
@@ -27,6 +28,7 @@
 mod a11y;
 mod analysis;
 mod app;
+mod audio;
 mod axis;
 mod bars;
 mod clip;

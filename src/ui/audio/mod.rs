@@ -1,0 +1,106 @@
+//! Listen (issue 40): the run set up, heard. The session makes the sound
+//! ([`crate::session::Session::sound`], the core's `sound`); this plays it on the
+//! platform's output: Web Audio in the page ([`web`]), the system's audio device natively
+//! ([`native`], cpal). In the live view the sound loops its settled half and follows a
+//! slider drag with a crossfade per new run; in the instant view each new run is played
+//! whole, once.
+//!
+//! The page makes its audio context at the first press in the page with Listen on (the
+//! browsers' autoplay rule), never before; a machine without audio says so in the control
+//! and nothing else changes.
+
+mod controls;
+#[cfg(not(target_arch = "wasm32"))]
+mod native;
+#[cfg(target_arch = "wasm32")]
+mod web;
+
+#[cfg(not(target_arch = "wasm32"))]
+use native::Output;
+#[cfg(target_arch = "wasm32")]
+use web::Output;
+
+pub use controls::listen_controls;
+
+use crate::session::{Session, ViewMode};
+
+/// The sound's output, started at the first press with Listen on.
+#[derive(Default)]
+pub struct Audio {
+    /// `None` until started; then the output, or why there is none.
+    output: Option<Result<Box<Output>, String>>,
+    /// The serial number of the sound playing (the session's).
+    playing: Option<u64>,
+    /// Why the sound set up cannot be made, if it cannot (the core's words).
+    refused: Option<String>,
+}
+
+impl Audio {
+    /// One frame: starts the output at a press (`pressed`) once Listen is on, plays each
+    /// new sound the session makes, follows the volume, and fades out when Listen goes off.
+    pub fn frame(&mut self, session: &mut Session, pressed: bool) {
+        let listen = session.view().prefs().listen;
+        if !listen.on {
+            if self.playing.take().is_some()
+                && let Some(Ok(out)) = &mut self.output
+            {
+                out.stop();
+            }
+            self.refused = None;
+            return;
+        }
+        // Natively there is no autoplay rule: the output opens with Listen.
+        if self.output.is_none() && (pressed || cfg!(not(target_arch = "wasm32"))) {
+            self.output = Some(Output::start().map(Box::new));
+        }
+        let Some(Ok(out)) = &mut self.output else {
+            return;
+        };
+        out.set_volume(listen.volume as f32);
+        let looped = session.view().prefs().mode == ViewMode::Live;
+        match session.sound(out.sample_rate()) {
+            Some((serial, Ok(sound))) => {
+                self.refused = None;
+                if self.playing != Some(serial) {
+                    out.play(sound, looped);
+                    self.playing = Some(serial);
+                }
+            }
+            Some((serial, Err(e))) => {
+                if self.playing.take().is_some() {
+                    out.stop();
+                }
+                self.playing = Some(serial);
+                self.refused = Some(e.to_string());
+            }
+            None => {}
+        }
+    }
+
+    /// The output's state for the test hook: `none` before it started, `running` or
+    /// `suspended` (the page's context), or `unavailable` with why.
+    pub fn state(&self) -> String {
+        match &self.output {
+            None => "none".to_owned(),
+            Some(Ok(out)) => out.state().to_owned(),
+            Some(Err(why)) => format!("unavailable: {why}"),
+        }
+    }
+
+    /// Whether the sound is heard now (or fading).
+    pub fn heard(&self) -> bool {
+        matches!(&self.output, Some(Ok(out)) if out.playing())
+    }
+
+    /// What the Listen control says beside it: why nothing is heard, if nothing is.
+    pub fn why_silent(&self, on: bool) -> Option<String> {
+        if !on {
+            return None;
+        }
+        match &self.output {
+            None => Some("Press anywhere in the page to start the sound".to_owned()),
+            Some(Err(why)) => Some(format!("No sound: {why}")),
+            Some(Ok(_)) => self.refused.as_ref().map(|e| format!("No sound: {e}")),
+        }
+    }
+}

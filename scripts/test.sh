@@ -38,6 +38,8 @@ fail() { # a stage that failed before any test could report
     status=1
 }
 
+# The desktop app's audio output (cpal, for Listen) builds against ALSA's headers.
+source scripts/native-deps.sh
 cargo test 2>&1 | tee "$log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 stage "Rust tests"

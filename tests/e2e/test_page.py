@@ -766,6 +766,57 @@ def cycle_equal(browser, server):
         print(f"    A = {v['cycle'][0]!r} m (page) vs {native['amplitude']!r} (CLI)")
 
 
+# Counts the audio contexts the page makes (wasm-bindgen's `new AudioContext()` finds the
+# global at the call), before any of the page's scripts run.
+COUNT_AUDIO_CONTEXTS = """
+window.__audioContexts = 0;
+const Original = window.AudioContext;
+window.AudioContext = class extends Original {
+    constructor(...a) { super(...a); window.__audioContexts += 1; }
+};
+"""
+
+
+@test("listen_starts_at_the_press_and_hums_at_the_cycles_frequency")
+def listen_in_the_page(browser, server):
+    """Issue 40: no audio context before the press in the page, one after it (made by the
+    press on Listen), no console error; report().audio says what is heard, and a
+    second-order limit cycle's hum is at the CLI's 1/period within 0.5 %."""
+    link = "order=2&manual=1&k=6000&t=0.001&h=0.00001&x0=0.00005&duration=0.3"
+    with Page(browser, server.url(link),
+              before=lambda page: page.add_init_script(COUNT_AUDIO_CONTEXTS)) as p:
+        r = p.started()
+        a = r["audio"]
+        check(not a["on"] and a["context"] == "none", f"Listen before the press: {a}")
+        time.sleep(0.3)
+        check(p.page.evaluate("() => window.__audioContexts") == 0,
+              "an audio context before the press")
+        p.press(centre(r["widgets"]["Listen"]))
+        r = p.wait(lambda q: q["audio"]["on"] and q["audio"]["seconds"] > 0
+                   and q["audio"]["frequency"] is not None, "the sound after the press")
+        a = r["audio"]
+        check(p.page.evaluate("() => window.__audioContexts") == 1,
+              f"{p.page.evaluate('() => window.__audioContexts')} audio contexts after the press")
+        check(a["context"] in ("running", "suspended"), f"the context: {a['context']}")
+        native = json.loads(cli("limit-cycle", "--order", "2", "--k", "6000", "--t", "0.001",
+                                "--h", "1e-5", "--json"))
+        f0 = 1.0 / native["period"]
+        check(rel(a["frequency"], f0) <= 5e-3,
+              f"heard {a['frequency']} Hz, the CLI's cycle {f0} Hz")
+        check((a["quantity"], a["speed"]) == ("x", 1.0), f"{a}")
+        check(a["sample_rate"] >= 8000 and 0.45 <= a["peak"] <= 0.5 + 1e-6, f"{a}")
+        check(abs(a["seconds"] - 0.5) < 1e-3, f"{a['seconds']} s of sound")
+        # The link keeps Listen; off again, the page fades out and makes no new context.
+        check("listen=x" in r["link"], f"link {r['link']}")
+        p.press(centre(r["widgets"]["Listen"]))
+        p.wait(lambda q: not q["audio"]["on"], "Listen off")
+        check(p.page.evaluate("() => window.__audioContexts") == 1, "a second audio context")
+        check(not p.errors, f"console errors: {p.errors}")
+        print(f"    heard {a['frequency']:.3f} Hz against the cycle's {f0:.3f} Hz; "
+              f"{a['seconds']} s at {a['sample_rate']} Hz, peak {a['peak']:.3f}, "
+              f"context {a['context']}")
+
+
 @test("final_state_equals_the_cli")
 def final_equal(browser, server):
     # A short run, live at the default speed, to its end.
@@ -1553,7 +1604,8 @@ def main():
         try:
             tests = [page_starts, first_frame, first_contentful_paint, skeleton_without_a_jump,
                      second_visit, wasm_size, missing_font, canvas_drawn, link_opens, bad_link,
-                     slider_drag, view_drag, critical_equal, cycle_equal, final_equal,
+                     slider_drag, view_drag, critical_equal, cycle_equal, listen_in_the_page,
+                     final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
                      keyboard_alone_reaches_and_changes_v, axe_finds_no_serious_violation,

@@ -25,7 +25,9 @@ pub fn listen_controls(ui: &mut Ui, session: &mut Session, audio: &Audio, note: 
     } else {
         egui::RichText::new("Listen")
     };
-    ui.toggle_value(&mut prefs.listen.on, label).on_hover_text(
+    let toggle = ui.toggle_value(&mut prefs.listen.on, label);
+    crate::ui::hook::note_rect(ui.ctx(), "Listen", toggle.rect);
+    toggle.on_hover_text(
         "Hear the run: the piston's displacement (or its acceleration) as sound, at real \
              time or slowed. A limit cycle hums at its own frequency.",
     );

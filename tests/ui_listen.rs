@@ -1,0 +1,81 @@
+//! Listen in the desktop app (issue 40), headless through egui_kittest: the toggle in the
+//! top bar opens the system's audio output, or says in the bar why there is none (a test
+//! machine has no device), and the rest of the app goes on; the projector look shows the
+//! sound's state large.
+
+// Native only: it drives the UI (kittest).
+#![cfg(not(target_arch = "wasm32"))]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use hydroservo::App;
+
+const FRAME_DT: f32 = 1.0 / 60.0;
+
+fn harness() -> Harness<'static, App> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_step_dt(FRAME_DT)
+        .build_eframe(|cc| {
+            let mut app = App::new(cc);
+            app.session_mut()
+                .open_link("order=2&manual=1&k=6000&t=0.001&h=0.00001&x0=0.00005&duration=0.3");
+            app
+        })
+}
+
+fn audio(h: &mut Harness<'static, App>) -> hydroservo::session::listen::AudioReport {
+    let ctx = h.ctx.clone();
+    h.state_mut().report(&ctx).session.audio
+}
+
+/// Contract: Listen starts off with no output; pressed, it opens the output (running) or
+/// says why there is none, in words, beside it, while the run goes on; with an output the
+/// sound of the run is made at the output's rate; off again, nothing more is made.
+#[test]
+fn listen_opens_the_output_or_says_why_not() {
+    let mut h = harness();
+    h.run_steps(2);
+    let a = audio(&mut h);
+    assert!(!a.on && a.context == "none", "{a:?}");
+    h.get_by_label("Listen").click();
+    h.run_steps(3);
+    let a = audio(&mut h);
+    assert!(a.on, "{a:?}");
+    if a.context == "running" {
+        assert!(a.seconds > 0.0 && a.peak > 0.0, "{a:?}");
+    } else {
+        let why = a
+            .context
+            .strip_prefix("unavailable: ")
+            .unwrap_or_else(|| panic!("the output's state: {}", a.context));
+        assert!(!why.is_empty());
+        h.get_by_label(&format!("No sound: {why}"));
+    }
+    let t0 = h.state().session().bench().run().time();
+    h.run_steps(5);
+    assert!(
+        h.state().session().bench().run().time() > t0,
+        "the run goes on"
+    );
+    h.get_by_label("Listen").click();
+    h.run_steps(2);
+    assert!(!audio(&mut h).on);
+}
+
+/// Contract: in the projector look the toggle reads "SOUND ON" in large type while Listen
+/// is on, and "Listen" while it is off.
+#[test]
+fn the_projector_shows_the_sound_large() {
+    let mut h = harness();
+    h.run_steps(2);
+    let s = h.state_mut().session_mut();
+    let mut prefs = *s.view().prefs();
+    prefs.projector = true;
+    s.set_prefs(prefs);
+    h.run_steps(2);
+    h.get_by_label("Listen").click();
+    h.run_steps(3);
+    h.get_by_label("SOUND ON");
+    assert!(h.query_by_label("Listen").is_none());
+}

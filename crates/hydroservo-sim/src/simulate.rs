@@ -268,12 +268,7 @@ impl Simulation {
         }
         // The exact method's samples, in one call: its engine goes on from sample to
         // sample (the loop below, which calls it once per sample, gives the same numbers).
-        // Natively only: in the page its second copy of the engine's loop is 3.5 KB of wasm
-        // that the budget does not have, and the page's runs are a frame's stretch.
-        if !at_event
-            && !cfg!(target_arch = "wasm32")
-            && let Runner::Exact { prop, at } = &mut self.runner
-        {
+        if !at_event && let Runner::Exact { prop, at } = &mut self.runner {
             let (lp, t_scale) = (self.lp, self.t_scale);
             let halt = prop.run_sampled(
                 at,

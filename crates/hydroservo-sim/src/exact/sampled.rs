@@ -5,11 +5,6 @@ use crate::command::Particular;
 use crate::engine::{Engine, Halt, HybridState, RawEvent};
 use std::ops::ControlFlow;
 
-// The page does not take this path (`Simulation::advance`): there it is the tests' alone.
-#[cfg_attr(
-    target_arch = "wasm32",
-    allow(dead_code, reason = "natively only, for the wasm budget")
-)]
 impl ExactPropagator {
     /// A sampled run's stretch from `at`, sample after sample: the samples
     /// n = `*next`, n + 1, … at τ = n·`dtau` that fall at or before `tau_end`, and then

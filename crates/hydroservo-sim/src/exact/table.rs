@@ -140,16 +140,10 @@ impl ModeTable {
         (s, t)
     }
 
-    /// The first level whose step is below `span` (the steps fall by halves). In the page,
-    /// level 0: the levels above are walked and not taken, as the search did before, for
-    /// the wasm budget (the search's binary search is a few hundred bytes it lacks).
+    /// The first level whose step is below `span` (the steps fall by halves).
     #[inline]
     pub(super) fn first_below(&self, span: f64) -> usize {
-        if cfg!(target_arch = "wasm32") {
-            0
-        } else {
-            self.deltas.partition_point(|&d| d >= span)
-        }
+        self.deltas.partition_point(|&d| d >= span)
     }
 
     /// Advances by `delta ≤ base` using the binary digits of delta/base.

@@ -24,11 +24,33 @@ pub use controls::listen_controls;
 
 use crate::session::{Session, ViewMode};
 
+/// Why there is no sound output.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AudioError {
+    /// The machine has no output device.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[error("this machine has no audio output device")]
+    NoDevice,
+    /// The device refused a step of opening it.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[error("the audio device {what}: {why}")]
+    Device {
+        /// What it would not do.
+        what: &'static str,
+        /// Its words.
+        why: String,
+    },
+    /// The browser lacks a part of Web Audio.
+    #[cfg(target_arch = "wasm32")]
+    #[error("this browser cannot play sound (no {0})")]
+    Browser(&'static str),
+}
+
 /// The sound's output, started at the first press with Listen on.
 #[derive(Default)]
 pub struct Audio {
     /// `None` until started; then the output, or why there is none.
-    output: Option<Result<Box<Output>, String>>,
+    output: Option<Result<Box<Output>, AudioError>>,
     /// The serial number of the sound playing (the session's).
     playing: Option<u64>,
     /// Why the sound set up cannot be made, if it cannot (the core's words).

@@ -6,6 +6,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use cpal::traits::{DeviceTrait, HostTrait, StreamTrait};
 
+use super::AudioError;
 use crate::sound::Sound;
 use crate::sound::player::Player;
 
@@ -19,20 +20,23 @@ pub struct Output {
 
 impl Output {
     /// Opens the default output device at its own rate, or says why there is none.
-    pub fn start() -> Result<Self, String> {
+    pub fn start() -> Result<Self, AudioError> {
+        let refused = |what: &'static str, why: &dyn std::fmt::Display| AudioError::Device {
+            what,
+            why: why.to_string(),
+        };
         let host = cpal::default_host();
-        let device = host
-            .default_output_device()
-            .ok_or_else(|| "this machine has no audio output device".to_owned())?;
+        let device = host.default_output_device().ok_or(AudioError::NoDevice)?;
         let supported = device
             .default_output_config()
-            .map_err(|e| format!("the audio device cannot play: {e}"))?;
+            .map_err(|e| refused("cannot play", &e))?;
         let format = supported.sample_format();
         let config: cpal::StreamConfig = supported.into();
         let rate = config.sample_rate.0;
         if !crate::sound::SAMPLE_RATES.contains(&rate) {
-            return Err(format!(
-                "the audio device runs at {rate} Hz, which is not heard here"
+            return Err(refused(
+                "runs at a rate not played here",
+                &format!("{rate} Hz"),
             ));
         }
         let player = Arc::new(Mutex::new(Player::new(rate)));
@@ -41,16 +45,10 @@ impl Output {
             cpal::SampleFormat::I16 => build::<i16>(&device, &config, &player),
             cpal::SampleFormat::U16 => build::<u16>(&device, &config, &player),
             cpal::SampleFormat::I32 => build::<i32>(&device, &config, &player),
-            other => {
-                return Err(format!(
-                    "the audio device's sample format {other} is not played"
-                ));
-            }
+            other => return Err(refused("has a sample format not played here", &other)),
         }
-        .map_err(|e| format!("the audio device could not be opened: {e}"))?;
-        stream
-            .play()
-            .map_err(|e| format!("the audio device would not start: {e}"))?;
+        .map_err(|e| refused("could not be opened", &e))?;
+        stream.play().map_err(|e| refused("would not start", &e))?;
         Ok(Self {
             _stream: stream,
             player,

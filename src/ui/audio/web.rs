@@ -11,6 +11,7 @@ use web_sys::{
     AudioBufferSourceNode, AudioContext, AudioContextState, AudioScheduledSourceNode, GainNode,
 };
 
+use super::AudioError;
 use crate::sound::Sound;
 use crate::sound::player::{CROSSFADE, Looped};
 
@@ -19,7 +20,7 @@ const CURVE_POINTS: usize = 32;
 
 /// One sound playing: its source, its gain, and its fade and position as functions of the
 /// context's time.
-struct Voice {
+struct Playing {
     source: AudioBufferSourceNode,
     gain: GainNode,
     /// The context time at which it started, and the offset it started from (s).
@@ -33,7 +34,7 @@ struct Voice {
     towards: f64,
 }
 
-impl Voice {
+impl Playing {
     /// The fade's level at `now`.
     fn level_at(&self, now: f64) -> f64 {
         let moved = (now - self.at).max(0.0) / CROSSFADE;
@@ -75,19 +76,20 @@ impl Voice {
 /// The page's audio context and the sounds it plays.
 pub struct Output {
     ctx: AudioContext,
-    voices: Vec<Voice>,
+    voices: Vec<Playing>,
     volume: GainNode,
 }
 
 impl Output {
     /// Makes the audio context (at a press in the page), or says why there is none.
-    pub fn start() -> Result<Self, String> {
-        let words = |what: &str| format!("this browser cannot play sound ({what})");
-        let ctx = AudioContext::new().map_err(|_| words("no Web Audio"))?;
-        let volume = ctx.create_gain().map_err(|_| words("no gain"))?;
+    pub fn start() -> Result<Self, AudioError> {
+        let ctx = AudioContext::new().map_err(|_| AudioError::Browser("Web Audio"))?;
+        let volume = ctx
+            .create_gain()
+            .map_err(|_| AudioError::Browser("gain node"))?;
         volume
             .connect_with_audio_node(&ctx.destination())
-            .map_err(|_| words("no output"))?;
+            .map_err(|_| AudioError::Browser("audio output"))?;
         // Made at a press, it runs; were it made suspended, this asks again.
         let _ = ctx.resume();
         Ok(Self {
@@ -139,7 +141,7 @@ impl Output {
         now: f64,
         looped: Option<(f64, f64)>,
         offset: f64,
-    ) -> Option<Voice> {
+    ) -> Option<Playing> {
         let buffer = self
             .ctx
             .create_buffer(1, samples.len() as u32, rate as f32)
@@ -157,7 +159,7 @@ impl Output {
         source.connect_with_audio_node(&gain).ok()?;
         gain.connect_with_audio_node(&self.volume).ok()?;
         source.start_with_when_and_grain_offset(now, offset).ok()?;
-        let mut v = Voice {
+        let mut v = Playing {
             source,
             gain,
             started: now,

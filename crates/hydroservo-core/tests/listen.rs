@@ -154,3 +154,34 @@ fn a_diverging_run_is_reported_fading_out() {
         "{r:?}"
     );
 }
+
+/// Contract: lesson 2's hum step opens with Listen on, its question's answer is the cycle
+/// the sound hums at (1/period of `limit_cycle` within 0.5 %), and the next step, which
+/// does not ask for Listen, leaves it on.
+#[test]
+fn the_lessons_hum_step_opens_listening() {
+    let lesson = hydroservo_core::session::lessons::find("second-order").expect("lesson 2");
+    let i = lesson
+        .scenes
+        .iter()
+        .position(|s| s.link.contains("listen=x"))
+        .expect("a step that listens");
+    let mut s = Session::new(Settings::default());
+    assert!(s.open_lesson("second-order", i));
+    assert!(s.view().prefs().listen.on);
+    let plant = s.bench().settings().plant().expect("valid");
+    let period = limit_cycle(&plant, s.bench().settings().h, Method::Exact)
+        .unwrap()
+        .cycle
+        .expect("the step's loop hunts")
+        .period;
+    s.sound(48_000).expect("on").1.as_ref().expect("a sound");
+    let f = Report::of(&mut s).audio.frequency.expect("a hum");
+    assert!(
+        (f * period - 1.0).abs() < 5e-3,
+        "{f} Hz, the cycle's {}",
+        1.0 / period
+    );
+    s.next_step();
+    assert!(s.view().prefs().listen.on, "the next step keeps Listen on");
+}

@@ -529,7 +529,11 @@ impl Session {
         let Some(scene) = self.teaching.begin_step() else {
             return;
         };
-        let opened = Link::open(&scene.link, &Link::default());
+        let mut opened = Link::open(&scene.link, &Link::default());
+        // A step that does not ask for Listen leaves it as the listener has it.
+        if opened.link.listen.is_none() {
+            opened.link.listen = self.current_link().listen;
+        }
         self.view.set_notice(opened.notice());
         self.bench.forget_marks();
         if let Some(set) = scene.pin {

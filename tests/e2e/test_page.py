@@ -886,7 +886,9 @@ def events_equal(browser, server):
 
 @test("unstable_run_stops_and_recovers")
 def recovers(browser, server):
-    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2")) as p:
+    # In the instant view: the run is computed at once (live, at its 0.01 s/s, it took a
+    # minute of the suite to reach its end), and stops as the live one does.
+    with Page(browser, server.url("order=3&h=2e-5&v=0.02&x0=4e-4&duration=0.2&mode=instant")) as p:
         r = p.wait(lambda q: q["run"]["finished"], "the unstable run to stop", timeout=60)
         check("unstable" in r["run"]["status"] or "diverg" in r["run"]["status"],
               f"status {r['run']['status']}")
@@ -939,19 +941,20 @@ def lesson_steps(browser, server):
                 check(not is_blank, f"{link}: the page looks blank")
                 (SHOTS / f"{lesson['id']}-{n}.png").write_bytes(png)
                 check(not p.errors, f"{link}: console errors {p.errors}")
-            # The same step in the projector look, as a lecturer would show it.
-            with Page(browser, server.url(f"{link}&projector=1")) as p:
-                r = p.wait(lambda q: q.get("lesson") and q["lesson"]["step"] == n
-                           and q["frames"] >= 2, f"{link}&projector=1 to open")
-                check(r["projector"] is True, f"{link}&projector=1: projector {r['projector']}")
+                # The same step in the projector look, as a lecturer would show it: its
+                # key (P) in the same page (projector_look_from_a_link opens it by link).
+                p.page.keyboard.press("p")
+                r = p.wait(lambda q: q["projector"] is True, f"{link}: the projector look")
+                check(r["lesson"]["step"] == n, f"{link}: the step became {r['lesson']}")
+                p.next_frames()
                 time.sleep(0.3)
                 png = p.page.screenshot()
                 is_blank, _ = blank(png)
-                check(not is_blank, f"{link}&projector=1: the page looks blank")
+                check(not is_blank, f"{link} projected: the page looks blank")
                 white = white_fraction(png)
-                check(white >= 0.5, f"{link}&projector=1: only {white:.0%} of the page white")
+                check(white >= 0.5, f"{link} projected: only {white:.0%} of the page white")
                 (SHOTS / f"{lesson['id']}-{n}-projector.png").write_bytes(png)
-                check(not p.errors, f"{link}&projector=1: console errors {p.errors}")
+                check(not p.errors, f"{link} projected: console errors {p.errors}")
             opened += 1
     figures["lesson_steps"] = opened
     print(f"    {opened} steps opened, each also in the projector look; screenshots in {SHOTS}")

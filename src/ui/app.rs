@@ -528,7 +528,12 @@ impl eframe::App for App {
                     .iter()
                     .any(|e| matches!(e, egui::Event::Key { pressed: true, .. }))
         });
+        let before = self.audio.state();
         self.audio.frame(&mut self.session, pressed);
+        if self.audio.state() != before {
+            // The bar says what the output became (started, or why not).
+            ctx.request_repaint();
+        }
         if self.audio.heard() {
             // A sound played once ends by itself: the control follows it.
             ctx.request_repaint_after(std::time::Duration::from_millis(250));

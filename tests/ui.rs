@@ -39,7 +39,6 @@ fn every_control_has_an_accessible_label() {
         "Backlash h (µm)",
         "Air volume ratio v (%)",
         "Initial displacement x0 (µm)",
-        "sim s/s",
     ] {
         h.get_by_role_and_label(Role::Slider, label);
     }
@@ -47,8 +46,9 @@ fn every_control_has_an_accessible_label() {
         "Preset",
         "Initial backlash",
         "Integrator",
-        "Look",
         "Lessons",
+        "Listen",
+        "Sound",
     ] {
         h.get_by_label(label);
     }
@@ -68,13 +68,21 @@ fn every_control_has_an_accessible_label() {
         "Reset to defaults",
         "Live",
         "Instant",
-        "Keep running",
         "Show x_k",
         "Rolling window",
         "Physical data (Table 1 formulas)",
     ] {
         h.get_by_label(label);
     }
+    // Narrower than 1400 points the speed factor, "keep running" and the look are in
+    // "More" (the bar keeps to one row).
+    h.get_by_label("More").click();
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Slider, "sim s/s");
+    h.get_by_label("Keep running");
+    h.get_by_label("Projector look (P)");
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
     // The physical data, inside their collapsing section.
     h.get_by_label("Physical data (Table 1 formulas)").click();
     h.step();

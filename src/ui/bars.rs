@@ -38,6 +38,11 @@ impl Default for Toggles {
 /// into a menu, so that the top bar keeps to two short rows on a phone.
 const FOLD: f32 = 760.0;
 
+/// Windows narrower than this (points) fold the speed slider, "keep running" and the look
+/// into "More" and keep the paces: the bar, with Listen, keeps to one row on a laptop's
+/// 1280 points, where the page's skeleton draws it (index.html).
+const FOLD_SPEED: f32 = 1400.0;
+
 /// The top bar: the controls' toggle (on narrow windows or when the panel is hidden),
 /// live or instant, the time controls, the lessons, the speed, the look and the
 /// shortcuts' overlay.
@@ -49,6 +54,7 @@ pub fn top_bar(
     note: &Note,
 ) {
     let folded = ui.available_width() < FOLD;
+    let speed_folded = ui.available_width() < FOLD_SPEED;
     ui.horizontal_wrapped(|ui| {
         ui.heading("hydroservo");
         if ui.available_width() < 900.0 || !toggles.controls {
@@ -71,6 +77,14 @@ pub fn top_bar(
                 look_controls(ui, session);
             })
             .on_hover_text("The speed, keep running, and the look");
+        } else if speed_folded {
+            pace_buttons(ui, session);
+            menu(ui, "More", &mut |ui| {
+                speed_controls(ui, session);
+                ui.separator();
+                look_controls(ui, session);
+            })
+            .on_hover_text("The speed factor, keep running, and the look");
         } else {
             pace_buttons(ui, session);
             speed_controls(ui, session);

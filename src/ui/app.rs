@@ -524,9 +524,13 @@ impl eframe::App for App {
         let pressed = ctx.input(|i| {
             i.pointer.any_pressed()
                 || i.pointer.any_released()
-                || i.events
-                    .iter()
-                    .any(|e| matches!(e, egui::Event::Key { pressed: true, .. }))
+                || i.events.iter().any(|e| {
+                    matches!(
+                        e,
+                        egui::Event::Key { pressed: true, .. }
+                            | egui::Event::AccessKitActionRequest(_)
+                    )
+                })
         });
         let before = self.audio.state();
         self.audio.frame(&mut self.session, pressed);

@@ -791,7 +791,9 @@ def listen_in_the_page(browser, server):
         time.sleep(0.3)
         check(p.page.evaluate("() => window.__audioContexts") == 0,
               "an audio context before the press")
-        p.press(centre(r["widgets"]["Listen"]))
+        # Pressed through the page's accessibility tree (a screen reader's press, and a
+        # user activation for the browser's autoplay rule).
+        p.page.locator("#a11y_layer").get_by_role("button", name="Listen").dispatch_event("click", timeout=5000)
         r = p.wait(lambda q: q["audio"]["on"] and q["audio"]["seconds"] > 0
                    and q["audio"]["frequency"] is not None, "the sound after the press")
         a = r["audio"]
@@ -808,7 +810,7 @@ def listen_in_the_page(browser, server):
         check(abs(a["seconds"] - 0.5) < 1e-3, f"{a['seconds']} s of sound")
         # The link keeps Listen; off again, the page fades out and makes no new context.
         check("listen=x" in r["link"], f"link {r['link']}")
-        p.press(centre(r["widgets"]["Listen"]))
+        p.page.locator("#a11y_layer").get_by_role("button", name="Listen").dispatch_event("click", timeout=5000)
         p.wait(lambda q: not q["audio"]["on"], "Listen off")
         check(p.page.evaluate("() => window.__audioContexts") == 1, "a second audio context")
         check(not p.errors, f"console errors: {p.errors}")

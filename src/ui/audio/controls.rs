@@ -38,7 +38,10 @@ pub fn listen_controls(ui: &mut Ui, session: &mut Session, audio: &Audio, note: 
     if let Some(why) = audio.why_silent(prefs.listen.on) {
         ui.label(egui::RichText::new(why).small());
     } else if prefs.listen.on
-        && let Some(at) = session.view().audio_report(false).faded_at
+        && let Some(at) = session
+            .view()
+            .sound_kept()
+            .and_then(|s| s.as_ref().ok()?.faded_at)
     {
         ui.label(
             egui::RichText::new(format!(

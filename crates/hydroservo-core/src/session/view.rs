@@ -59,6 +59,11 @@ impl View {
         })
     }
 
+    /// The sound Listen made last, if any (whatever it was made for).
+    pub fn sound_kept(&self) -> Option<&Result<Sound, SoundError>> {
+        self.listening.kept()
+    }
+
     /// What the test hook reports of Listen; the frequency heard only once no slider is
     /// `settled` (not while a drag makes a sound per frame).
     pub fn audio_report(&self, settled: bool) -> AudioReport {

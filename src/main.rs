@@ -52,6 +52,7 @@ fn main() {
             }
         };
         let fonts = hydroservo::ui::fonts_with(egui::FontData::from_owned(font));
+        single_sampled_webgl2(&canvas);
         // eframe's runner installs its panic hook (the console, the runner stopped); the
         // app's crash notice goes after it.
         let runner = eframe::WebRunner::new();
@@ -73,6 +74,26 @@ fn main() {
             log::error!("hydroservo failed to start: {e:?}");
         }
     });
+}
+
+/// Makes the canvas's WebGL2 context before eframe asks for it, without multisampling and
+/// without a depth buffer: eframe asks with WebGL's defaults (4x MSAA and a depth buffer),
+/// and a canvas gives every later request the context its first one made. egui smooths its
+/// own edges (the tessellator's feathering) and draws no 3D; natively eframe's default is
+/// no multisampling either, so the page now draws what the desktop app and its snapshots
+/// draw. Measured in headless Chromium on software GL (SwiftShader, 2 cores): the live
+/// page's frame rate 3.5-4.4 -> 8.8-11.7 frames per second, the first frame painted about
+/// 250 ms sooner. Where WebGL2 is missing, eframe falls back to WebGL1 as before.
+#[cfg(target_arch = "wasm32")]
+fn single_sampled_webgl2(canvas: &web_sys::HtmlCanvasElement) {
+    let options = js_sys::Object::new();
+    for (key, value) in [("antialias", false), ("depth", false)] {
+        // Setting a plain object's property does not fail.
+        let _ = js_sys::Reflect::set(&options, &key.into(), &value.into());
+    }
+    if let Err(e) = canvas.get_context_with_context_options("webgl2", &options) {
+        log::warn!("hydroservo: no single-sampled WebGL2 context ({e:?}); eframe's own");
+    }
 }
 
 /// The bytes of the file at `url` (relative to the page), or why not in words.

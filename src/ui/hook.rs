@@ -368,7 +368,7 @@ pub fn publish(report: PageReport) {
 }
 
 /// `window.hydroservo.report()`: the last frame's [`PageReport`] as JSON, or `{"frames":0}`
-/// until the app has drawn its first frame.
+/// until the app has drawn its second frame (the app publishes from then on).
 #[cfg(target_arch = "wasm32")]
 #[wasm_bindgen::prelude::wasm_bindgen(js_name = report)]
 pub fn report_json() -> String {

@@ -79,3 +79,74 @@ fn the_projector_shows_the_sound_large() {
     h.get_by_label("SOUND ON");
     assert!(h.query_by_label("Listen").is_none());
 }
+
+/// Contract (Listen to a plot): each time plot has a Listen button that plays it as pitch
+/// (the output opened at the press), reported with the pitch range its extremes map to
+/// and a tick per reversal; without an output the bar says why in words. The plot's
+/// description says what the sound will show.
+#[test]
+fn each_time_plot_is_heard_from_its_button_or_says_why_not() {
+    let mut h = harness();
+    let s = h.state_mut().session_mut();
+    let mut prefs = *s.view().prefs();
+    prefs.mode = hydroservo::session::ViewMode::Instant;
+    s.set_prefs(prefs);
+    h.run_steps(4);
+    let described = h.state_mut().session_mut().bench_mut().described().clone();
+    assert!(
+        described
+            .x
+            .contains("Listening plays x(t) as pitch over 4 s: 220 Hz at its lowest"),
+        "{}",
+        described.x
+    );
+    for (name, key) in [("x(t)", "x"), ("y(t)", "v"), ("z(t)", "a")] {
+        h.get_by_label(&format!("Listen to {name}")).click();
+        h.run_steps(2);
+        let a = audio(&mut h);
+        if let Some(p) = &a.plot {
+            assert_eq!(p.plot, key, "{a:?}");
+            assert!((p.seconds - 4.0).abs() < 1e-3, "{p:?}");
+            // The run's extremes are sampled: the sound spans the whole range.
+            assert!((p.pitch_range.0 / p.low - 1.0).abs() < 5e-3, "{p:?}");
+            assert!((p.pitch_range.1 / p.high - 1.0).abs() < 5e-3, "{p:?}");
+            assert!(p.ticks >= 10, "a limit cycle reverses often: {p:?}");
+        } else {
+            let why = a
+                .context
+                .strip_prefix("unavailable: ")
+                .unwrap_or_else(|| panic!("neither heard nor refused: {a:?}"));
+            h.get_by_label(&format!("No sound for the plot: {why}"));
+        }
+    }
+}
+
+/// Contract: the Motion tab's return map is heard too: its sequence of amplitudes as a plot
+/// (one tick per turn of the sequence), or the bar says why not.
+#[test]
+fn the_return_map_is_heard_from_its_button_or_says_why_not() {
+    let mut h = harness();
+    let s = h.state_mut().session_mut();
+    let mut prefs = *s.view().prefs();
+    prefs.mode = hydroservo::session::ViewMode::Instant;
+    s.set_prefs(prefs);
+    h.run_steps(4);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Motion")
+        .click();
+    h.run_steps(4);
+    h.get_by_label("Listen to the return map").click();
+    h.run_steps(2);
+    let a = audio(&mut h);
+    if let Some(p) = &a.plot {
+        assert_eq!(p.plot, "return_map", "{a:?}");
+        assert!((p.seconds - 4.0).abs() < 1e-3, "{p:?}");
+        assert!((p.pitch_range.0 / p.low - 1.0).abs() < 5e-3, "{p:?}");
+        assert!((p.pitch_range.1 / p.high - 1.0).abs() < 5e-3, "{p:?}");
+    } else {
+        let why = a
+            .context
+            .strip_prefix("unavailable: ")
+            .unwrap_or_else(|| panic!("neither heard nor refused: {a:?}"));
+        h.get_by_label(&format!("No sound for the plot: {why}"));
+    }
+}

@@ -153,6 +153,7 @@ impl App {
         };
         report.session.audio.context = self.audio.state();
         report.session.audio.heard = self.audio.heard();
+        report.session.audio.plot = self.audio.plot_heard();
         report
     }
 
@@ -534,11 +535,12 @@ impl eframe::App for App {
         });
         let before = self.audio.state();
         self.audio.frame(&mut self.session, pressed);
+        self.audio.play_requested_plot(ui.ctx(), &self.session);
         if self.audio.state() != before {
             // The bar says what the output became (started, or why not).
             ctx.request_repaint();
         }
-        if self.audio.heard() {
+        if self.audio.heard() || self.audio.plot_heard().is_some_and(|p| p.playing) {
             // A sound played once ends by itself: the control follows it.
             ctx.request_repaint_after(std::time::Duration::from_millis(250));
         }

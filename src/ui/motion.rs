@@ -95,7 +95,11 @@ pub fn caption(ui: &mut Ui, session: &mut Session) {
 /// x_k against x: the play operator's band (slope-one edges x_k = x ∓ h), the run's path
 /// coloured by mode, the current point and the cursor's.
 fn hysteresis_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
-    ui.strong("The backlash: x_k against x");
+    // As high as the return map's title row (its Listen button), so the plots line up.
+    ui.horizontal(|ui| {
+        ui.set_min_height(ui.spacing().interact_size.y);
+        ui.strong("The backlash: x_k against x");
+    });
     let path = session.bench_mut().hysteresis().to_vec();
     let run = session.bench().run();
     let h = run.settings().h;
@@ -214,13 +218,63 @@ fn mode_name(mode: Mode) -> &'static str {
     }
 }
 
+/// The sequence of amplitudes A_0/h, A_1/h, … that the return map's points `[A_n/h,
+/// A_n+1/h]` step through.
+fn amplitudes(points: &[[f64; 2]]) -> Vec<f64> {
+    points
+        .first()
+        .map(|p| p[0])
+        .into_iter()
+        .chain(points.iter().map(|p| p[1]))
+        .collect()
+}
+
+/// The return map's title and its Listen button (the amplitudes `sequence` as a plot).
+fn return_map_title(ui: &mut Ui, sequence: &[f64]) {
+    ui.horizontal(|ui| {
+        ui.set_min_height(ui.spacing().interact_size.y);
+        ui.strong("The return map: amplitude at reversal n + 1 against reversal n");
+        let r = ui
+            .small_button("Listen")
+            .on_hover_text("Play this run's amplitudes A_n/h in order as pitch over 4 s");
+        r.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::Role::Button, true, "Listen to the return map")
+        });
+        super::hook::note_rect(ui.ctx(), "Listen to the return map", r.rect);
+        if r.clicked() {
+            super::audio::ask_sequence(ui.ctx(), "return_map", sequence.to_vec());
+        }
+    });
+}
+
+/// The return map described for a screen reader (with what listening to it plays), and
+/// its context menu (Listen).
+fn described_and_heard(
+    response: &egui::Response,
+    points: &[[f64; 2]],
+    fixed_name: &str,
+    sequence: &[f64],
+) {
+    let words = format!(
+        "{} Listening plays its sequence of amplitudes as pitch over 4 s, low to high, a \
+         tick where it turns, from the left to the right.",
+        return_map_words(points, fixed_name)
+    );
+    super::a11y::describe(response, &words);
+    response.context_menu(|ui| {
+        if ui.button("Listen to the return map").clicked() {
+            super::audio::ask_sequence(ui.ctx(), "return_map", sequence.to_vec());
+            ui.close();
+        }
+    });
+}
+
 /// The return map's name for a screen reader.
 const RETURN_MAP_NAME: &str = "Return map: each amplitude against the one before";
 
 /// The return map: A_n+1/h against A_n/h on the reversal section, with the diagonal, the
 /// map's curve (exact), its fixed point and slope, the run's points and their cobweb.
 fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
-    ui.strong("The return map: amplitude at reversal n + 1 against reversal n");
     let h = session.bench().run().settings().h;
     let rev = reversals(session.bench().run().events());
     let steps = map_points(&rev, h);
@@ -229,6 +283,8 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         .cursor()
         .and_then(|t| steps.iter().rfind(|m| m.t <= t).map(|m| m.p));
     let points: Vec<[f64; 2]> = steps.iter().map(|m| m.p).collect();
+    let sequence = amplitudes(&points);
+    return_map_title(ui, &sequence);
     let map = match session.bench_mut().return_map() {
         Ok(m) => m.clone(),
         Err(e) => {
@@ -310,8 +366,7 @@ fn return_map_plot(ui: &mut Ui, session: &mut Session, size: egui::Vec2) {
         }
     });
     super::hook::note_shown_plot(ui.ctx(), "Return map", &response, RETURN_MAP_NAME);
-    let words = return_map_words(&points, &fixed_name);
-    super::a11y::describe(&response.response, &words);
+    described_and_heard(&response.response, &points, &fixed_name, &sequence);
     legend::keys_row(
         ui,
         &[

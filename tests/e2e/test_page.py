@@ -824,13 +824,52 @@ def listen_in_the_page(browser, server):
         check(abs(a["seconds"] - 0.5) < 1e-3, f"{a['seconds']} s of sound")
         # The link keeps Listen; off again, the page fades out and makes no new context.
         check("listen=x" in r["link"], f"link {r['link']}")
-        p.page.locator("#a11y_layer").get_by_role("button", name="Listen").dispatch_event("click", timeout=5000)
+        p.page.locator("#a11y_layer").get_by_role("button", name="Listen", exact=True).dispatch_event("click", timeout=5000)
         p.wait(lambda q: not q["audio"]["on"], "Listen off")
         check(p.page.evaluate("() => window.__audioContexts") == 1, "a second audio context")
         check(not p.errors, f"console errors: {p.errors}")
         print(f"    heard {a['frequency']:.3f} Hz against the cycle's {f0:.3f} Hz; "
               f"{a['seconds']} s at {a['sample_rate']} Hz, peak {a['peak']:.3f}, "
               f"context {a['context']}")
+
+
+@test("every_time_plot_is_heard_from_the_keyboard")
+def plots_heard_by_keyboard(browser, server):
+    """Issue 40 (Listen to a plot): Tab reaches each time plot's Listen button and Enter
+    plays the plot as pitch: one audio context, made by that press; the run's extremes at
+    the ends of the pitch range; a tick per reversal; no console error. The plot's
+    description in the accessibility tree says what the sound will show."""
+    link = "order=2&manual=1&k=6000&t=0.001&h=0.00001&x0=0.00005&duration=0.03&mode=instant"
+    with Page(browser, server.url(link),
+              before=lambda page: page.add_init_script(COUNT_AUDIO_CONTEXTS)) as p:
+        p.started()
+        layer = p.page.locator("#a11y_layer")
+        described = layer.get_by_role("img", name="x(t): position against time")
+        words = described.get_attribute("aria-description") or ""
+        check("Listening plays x(t) as pitch over 4 s" in words, f"the description: {words!r}")
+        presses = 0
+        heard = []
+        for name, key in [("x(t)", "x"), ("y(t)", "v"), ("z(t)", "a")]:
+            button = layer.get_by_role("button", name=f"Listen to {name}")
+            while presses < 150 and not button.evaluate("e => e === document.activeElement"):
+                p.page.keyboard.press("Tab")
+                presses += 1
+            check(button.evaluate("e => e === document.activeElement"),
+                  f"Listen to {name} not reached in {presses} presses of Tab")
+            p.page.keyboard.press("Enter")
+            r = p.wait(lambda q, key=key: (q["audio"].get("plot") or {}).get("plot") == key,
+                       f"{name} to be heard")
+            a = r["audio"]["plot"]
+            check(a["playing"] and abs(a["seconds"] - 4.0) < 1e-3, f"{name}: {a}")
+            low, high = a["pitch_range"]
+            check(rel(low, a["low"]) < 5e-3 and rel(high, a["high"]) < 5e-3,
+                  f"{name}: pitch {low}-{high} Hz for the range {a['low']}-{a['high']} Hz")
+            check(a["ticks"] >= 10, f"{name}: {a['ticks']} ticks for a limit cycle")
+            heard.append(f"{name} {a['ticks']} ticks")
+        check(p.page.evaluate("() => window.__audioContexts") == 1,
+              f"{p.page.evaluate('() => window.__audioContexts')} audio contexts")
+        check(not p.errors, f"console errors: {p.errors}")
+        print(f"    heard {', '.join(heard)}; first reached by {presses} presses of Tab in all")
 
 
 @test("final_state_equals_the_cli")
@@ -1627,7 +1666,7 @@ def main():
                      second_visit, instant_drag_frame_times, core_speed,
                      wasm_size, missing_font, canvas_drawn, link_opens, bad_link,
                      slider_drag, view_drag, critical_equal, cycle_equal, listen_in_the_page,
-                     final_equal,
+                     plots_heard_by_keyboard, final_equal,
                      sine_equal, events_equal, recovers, lesson_steps, projector, question,
                      fit_in_page, crash_notice, hostile_files, screen_readers_find_every_control,
                      keyboard_alone_reaches_and_changes_v, axe_finds_no_serious_violation,

@@ -505,3 +505,67 @@ fn the_player_loops_the_same_samples_the_page_loops() {
     .expect("the sound");
     assert_eq!(Looped::of(&short), None);
 }
+
+/// Contract (Listen to a plot in the app): the player plays a plot's stereo sound beside
+/// the run's, its left and right in the first two channels of a frame and their mean on a
+/// mono output, to its end and then nothing; the words a plot's description gets say the
+/// same reversal count and range as the sound.
+#[test]
+fn the_player_plays_a_plot_in_stereo_and_its_words_match_the_sound() {
+    use hydroservo_core::sound::player::Player;
+    let (_, scenario) = hunting();
+    let run = simulate(
+        &scenario,
+        &SimOptions {
+            duration: 0.03,
+            sample_interval: 1e-5,
+            ..SimOptions::default()
+        },
+    )
+    .expect("the run");
+    let options = PlotSoundOptions {
+        seconds: 0.5,
+        ..PlotSoundOptions::default()
+    };
+    let p = plot::run_plot(&run, TimePlot::V, &options).expect("the plot's sound");
+    let n = p.left.len();
+    let mut player = Player::new(options.sample_rate);
+    assert!(player.play_plot(&p));
+    assert!(player.plot_playing() && !player.playing());
+    let mut frames = vec![0.0_f32; 3 * n];
+    player.fill_frames(&mut frames, 3);
+    for k in (0..n).step_by(97) {
+        assert_eq!(frames[3 * k], p.left[k], "left at {k}");
+        assert_eq!(frames[3 * k + 1], p.right[k], "right at {k}");
+        assert_eq!(
+            frames[3 * k + 2],
+            0.0,
+            "a third channel has the run's sound only"
+        );
+    }
+    assert!(!player.plot_playing(), "played to its end");
+    assert!(player.play_plot(&p));
+    let mut mono = vec![0.0_f32; n + 10];
+    player.fill(&mut mono);
+    for k in (0..n).step_by(101) {
+        assert!(
+            (mono[k] - 0.5 * (p.left[k] + p.right[k])).abs() < 1e-7,
+            "mono at {k}"
+        );
+    }
+    assert!(mono[n..].iter().all(|&s| s == 0.0));
+    // Another rate than the output's is refused.
+    assert!(!Player::new(44_100).play_plot(&p));
+    // The words: the ticks the sound has, the range, the values at its ends.
+    let words = plot::plot_words(&run.samples, TimePlot::V, &options).expect("words");
+    assert!(
+        words.contains(&format!("each of its {} reversals", p.ticks.len())),
+        "{words}"
+    );
+    let vmax = run.samples.iter().fold(f64::MIN, |m, s| m.max(s.v));
+    assert!(
+        words.contains(&format!("880 Hz at its highest ({:.3} mm/s)", vmax * 1e3)),
+        "{words}"
+    );
+    assert!(plot::plot_words(&run.samples[..1], TimePlot::V, &options).is_none());
+}

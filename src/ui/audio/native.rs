@@ -9,6 +9,7 @@ use cpal::traits::{DeviceTrait, HostTrait, StreamTrait};
 use super::AudioError;
 use crate::sound::Sound;
 use crate::sound::player::Player;
+use crate::sound::plot::PlotSound;
 
 /// An open output stream and the player it pulls from.
 pub struct Output {
@@ -73,7 +74,17 @@ impl Output {
         p.play(sound, from, looped);
     }
 
-    /// Fades out what plays.
+    /// Plays a plot's stereo sound once, beside the run's.
+    pub fn play_plot(&mut self, sound: &PlotSound) {
+        self.player().play_plot(sound);
+    }
+
+    /// Whether a plot's sound plays.
+    pub fn plot_playing(&self) -> bool {
+        self.player().plot_playing()
+    }
+
+    /// Fades out the run's sound.
     pub fn stop(&mut self) {
         self.player().stop();
     }
@@ -98,8 +109,8 @@ impl Output {
     }
 }
 
-/// The output stream in the device's sample type, each frame's channels given the mono
-/// sound.
+/// The output stream in the device's sample type: the run's sound in every channel, a
+/// plot's left and right in the first two.
 fn build<T>(
     device: &cpal::Device,
     config: &cpal::StreamConfig,
@@ -110,17 +121,17 @@ where
 {
     let channels = usize::from(config.channels).max(1);
     let player = Arc::clone(player);
-    let mut mono: Vec<f32> = Vec::new();
+    let mut frames: Vec<f32> = Vec::new();
     device.build_output_stream(
         config,
         move |data: &mut [T], _: &cpal::OutputCallbackInfo| {
-            mono.resize(data.len() / channels, 0.0);
+            frames.resize(data.len(), 0.0);
             player
                 .lock()
                 .unwrap_or_else(PoisonError::into_inner)
-                .fill(&mut mono);
-            for (frame, &s) in data.chunks_mut(channels).zip(&mono) {
-                frame.fill(T::from_sample(s));
+                .fill_frames(&mut frames, channels);
+            for (out, &s) in data.iter_mut().zip(&frames) {
+                *out = T::from_sample(s);
             }
         },
         |e| log::warn!("the audio output failed: {e}"),

@@ -14,6 +14,7 @@ use web_sys::{
 use super::AudioError;
 use crate::sound::Sound;
 use crate::sound::player::{CROSSFADE, Looped};
+use crate::sound::plot::PlotSound;
 
 /// Points of a fade's gain curve (Web Audio interpolates between them).
 const CURVE_POINTS: usize = 32;
@@ -78,6 +79,8 @@ pub struct Output {
     ctx: AudioContext,
     voices: Vec<Playing>,
     volume: GainNode,
+    /// A plot's sound playing once, and when it ends (the context's time, s).
+    plot: Option<(AudioBufferSourceNode, f64)>,
 }
 
 impl Output {
@@ -96,6 +99,7 @@ impl Output {
             ctx,
             voices: Vec::new(),
             volume,
+            plot: None,
         })
     }
 
@@ -193,7 +197,44 @@ impl Output {
         }
     }
 
-    /// Fades out what plays.
+    /// Plays a plot's stereo sound once from its start, beside the run's, in place of the
+    /// plot playing (a plot's sound starts and ends silent).
+    pub fn play_plot(&mut self, sound: &PlotSound) {
+        if let Some((source, _)) = self.plot.take() {
+            let node: &AudioScheduledSourceNode = source.as_ref();
+            let _ = node.stop();
+        }
+        let rate = sound.sample_rate as f32;
+        let Ok(buffer) = self.ctx.create_buffer(2, sound.left.len() as u32, rate) else {
+            return;
+        };
+        if buffer.copy_to_channel(&sound.left, 0).is_err()
+            || buffer.copy_to_channel(&sound.right, 1).is_err()
+        {
+            return;
+        }
+        let Ok(source) = self.ctx.create_buffer_source() else {
+            return;
+        };
+        source.set_buffer(Some(&buffer));
+        if source.connect_with_audio_node(&self.volume).is_err() {
+            return;
+        }
+        let node: &AudioScheduledSourceNode = source.as_ref();
+        if node.start().is_ok() {
+            let end = self.ctx.current_time() + sound.seconds();
+            self.plot = Some((source, end));
+        }
+    }
+
+    /// Whether a plot's sound plays.
+    pub fn plot_playing(&self) -> bool {
+        self.plot
+            .as_ref()
+            .is_some_and(|(_, end)| self.ctx.current_time() < *end)
+    }
+
+    /// Fades out the run's sound.
     pub fn stop(&mut self) {
         let now = self.ctx.current_time();
         self.fade_out(now);

@@ -5,6 +5,8 @@ use crate::ui::theme;
 use egui::{Id, Ui};
 use egui_plot::{Line, PlotPoint, PlotPoints, Points, Polygon};
 
+use crate::sound::plot::TimePlot;
+
 use super::axis::AxisSpec;
 
 mod frame;
@@ -189,6 +191,11 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
                 export::request_png(ui.ctx(), area, "time-plots.png".to_owned(), note.clone());
             }
             super::data_table::button(ui);
+            ui.separator();
+            ui.label("Listen:");
+            for curve in [TimePlot::X, TimePlot::V, TimePlot::A] {
+                listen_button(ui, curve);
+            }
         });
         let mut prefs = *session.view().prefs();
         let follow =
@@ -434,7 +441,7 @@ fn x_plot(
     });
     super::hook::note_rect(ui.ctx(), "x(t) plot", resp.response.rect);
     super::hook::note_plot(ui.ctx(), "x(t)", &resp.transform);
-    super::a11y::describe_image(&resp.response, "x(t): position against time", words);
+    described_and_heard(&resp.response, X_PLOT_NAME, words, TimePlot::X);
     legend::keys_row(ui, &keys);
     resp.inner.filter(|_| resp.response.hovered())
 }
@@ -456,8 +463,52 @@ fn one_series_plot<'a>(
             pu.add(line);
             pu.pointer_coordinate().map(|p| p.x)
         });
-    super::a11y::describe_image(&resp.response, &format!("{name} against time"), words);
+    if let Some(curve) = TimePlot::ALL.into_iter().find(|c| c.name() == name) {
+        described_and_heard(
+            &resp.response,
+            &format!("{name} against time"),
+            words,
+            curve,
+        );
+    }
     resp.inner.filter(|_| resp.response.hovered())
+}
+
+/// The x(t) plot's name for a screen reader.
+const X_PLOT_NAME: &str = "x(t): position against time";
+
+/// A time plot named and described for a screen reader, with its context menu (Listen).
+fn described_and_heard(response: &egui::Response, name: &str, words: &str, curve: TimePlot) {
+    super::a11y::describe_image(response, name, words);
+    listen_menu(response, curve);
+}
+
+/// The button that plays `curve`'s plot as pitch (Listen to a plot): reached by Tab like
+/// every control, pressed by the pointer, the keyboard or a screen reader.
+fn listen_button(ui: &mut Ui, curve: TimePlot) {
+    let name = format!("Listen to {}", curve.name());
+    let r = ui.small_button(curve.name());
+    // Read as what it does, not as the plot's name alone.
+    r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, &name));
+    let r = r.on_hover_text(format!(
+        "Play {} as pitch over 4 s: low to high with its value, a tick at each reversal, \
+         silent while x rests in the play, left to right with time",
+        curve.name()
+    ));
+    super::hook::note_rect(ui.ctx(), &name, r.rect);
+    if r.clicked() {
+        super::audio::ask_plot(ui.ctx(), curve);
+    }
+}
+
+/// The plot's context menu: Listen to it.
+fn listen_menu(response: &egui::Response, curve: TimePlot) {
+    response.context_menu(|ui| {
+        if ui.button(format!("Listen to {}", curve.name())).clicked() {
+            super::audio::ask_plot(ui.ctx(), curve);
+            ui.close();
+        }
+    });
 }
 
 /// When the run is paused or done: a slider that moves the cursor through the run.

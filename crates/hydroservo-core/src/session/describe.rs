@@ -10,6 +10,7 @@ use std::fmt::Write as _;
 
 use super::motion::{Growth, Reversal, growth_per_cycle, reversals};
 use super::run::Run;
+use crate::sound::plot::{self, PlotSoundOptions, TimePlot};
 use hydroservo_sim::{Command, Sample};
 
 /// What a screen reader is told of the run's plots and views.
@@ -225,7 +226,19 @@ pub fn describe(run: &Run) -> Described {
         number(e.a.1, "m/s²"),
     );
     let phase = phase_words(run, &e, (&turns, settled), share);
-    Described { x, v, a, phase }
+    // What listening to each plot lets one hear (its Listen button says it too).
+    let heard =
+        |words: String, curve| match plot::plot_words(samples, curve, &PlotSoundOptions::default())
+        {
+            Some(listen) => format!("{words} {listen}"),
+            None => words,
+        };
+    Described {
+        x: heard(x, TimePlot::X),
+        v: heard(v, TimePlot::V),
+        a: heard(a, TimePlot::A),
+        phase,
+    }
 }
 
 /// The phase-space view's words: the shape the trajectory draws.

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use super::choice::ViewMode;
 use super::keyed::Keyed;
 use super::settings::Settings;
+use crate::sound::plot::{PlotSound, PlotSoundOptions};
 use crate::sound::{self, MAX_SPEED, Signal, Sound, SoundError, SoundOptions};
 
 /// The shortest sound made (s): a run of a few milliseconds is heard on for this long.
@@ -191,6 +192,7 @@ impl Listening {
                 .and_then(|s| s.as_ref().err())
                 .map(ToString::to_string),
             context: "none".to_owned(),
+            plot: None,
             heard: false,
         }
     }
@@ -226,6 +228,50 @@ pub struct AudioReport {
     pub context: String,
     /// Whether the output plays the sound now (filled by the UI).
     pub heard: bool,
+    /// The plot listened to last (filled by the UI), if one was.
+    pub plot: Option<PlotHeard>,
+}
+
+/// A time plot listened to (Listen to a plot): what its sound maps, for the test hook.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlotHeard {
+    /// Which plot: `x`, `v`, `a` or `xk` ([`TimePlot::key`]), or `return_map` (the
+    /// return map's sequence of amplitudes).
+    pub plot: &'static str,
+    /// The sound's length (s).
+    pub seconds: f64,
+    /// The pitch at the series' lowest and highest values (Hz).
+    pub low: f64,
+    /// See `low`.
+    pub high: f64,
+    /// The lowest and highest pitch the sound plays (Hz): `low` and `high` when the
+    /// series' extremes are heard.
+    pub pitch_range: (f64, f64),
+    /// How many reversals tick.
+    pub ticks: usize,
+    /// Whether it still plays.
+    pub playing: bool,
+}
+
+impl PlotHeard {
+    /// What `sound`, of the plot named `plot` made with `options`, maps.
+    pub fn of(plot: &'static str, sound: &PlotSound, options: &PlotSoundOptions) -> Self {
+        let pitch_range = sound
+            .pitch
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &f| {
+                (a.min(f), b.max(f))
+            });
+        Self {
+            plot,
+            seconds: sound.seconds(),
+            low: options.low,
+            high: options.high,
+            pitch_range,
+            ticks: sound.ticks.len(),
+            playing: true,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -340,6 +340,27 @@ impl Session {
         self.view.sound(&settings, sample_rate)
     }
 
+    /// The time plot `curve` of the run shown (as far as it has gone) as sound at
+    /// `sample_rate` (Listen to a plot), with the options it was made with.
+    pub fn plot_sound(
+        &self,
+        curve: crate::sound::plot::TimePlot,
+        sample_rate: u32,
+    ) -> (
+        crate::sound::plot::PlotSoundOptions,
+        Result<crate::sound::plot::PlotSound, crate::sound::SoundError>,
+    ) {
+        let options = crate::sound::plot::PlotSoundOptions {
+            sample_rate,
+            ..Default::default()
+        };
+        let samples = self.bench.run().samples();
+        (
+            options,
+            crate::sound::plot::samples_plot(samples, curve, &options),
+        )
+    }
+
     /// One frame of the run alone, `dt` seconds of real time after the last (see
     /// [`Self::frame`]; the analysis views' jobs wait).
     pub fn advance_run(&mut self, dt: f64) {

@@ -9,6 +9,7 @@
 //! fades out over the same time.
 
 use super::Sound;
+use super::plot::PlotSound;
 
 /// The crossfade between two sounds, at a loop's turn, and at a stop (s).
 pub const CROSSFADE: f64 = 0.02;
@@ -110,11 +111,21 @@ fn equal_power(u: f32) -> (f32, f32) {
     (c, s)
 }
 
-/// Sounds played one after another (see the module's account).
+/// A plot's stereo sound, played once beside the run's ([`Player::play_plot`]).
+#[derive(Debug, Clone)]
+struct Stereo {
+    left: Vec<f32>,
+    right: Vec<f32>,
+    at: usize,
+}
+
+/// Sounds played one after another (see the module's account), and a plot's sound beside
+/// them.
 #[derive(Debug, Clone)]
 pub struct Player {
     sample_rate: u32,
     voices: Vec<Voice>,
+    plot: Option<Stereo>,
     volume: f32,
 }
 
@@ -124,6 +135,7 @@ impl Player {
         Self {
             sample_rate,
             voices: Vec::new(),
+            plot: None,
             volume: 1.0,
         }
     }
@@ -166,7 +178,27 @@ impl Player {
         true
     }
 
-    /// Fades out what plays.
+    /// Plays a plot's sound once from its start, beside the run's sound, in place of the
+    /// plot playing (a plot's sound starts and ends silent: no click). A sound of another
+    /// rate than the output's is refused (false).
+    pub fn play_plot(&mut self, sound: &PlotSound) -> bool {
+        if sound.sample_rate != self.sample_rate || sound.left.is_empty() {
+            return false;
+        }
+        self.plot = Some(Stereo {
+            left: sound.left.clone(),
+            right: sound.right.clone(),
+            at: 0,
+        });
+        true
+    }
+
+    /// Whether a plot's sound plays.
+    pub fn plot_playing(&self) -> bool {
+        self.plot.is_some()
+    }
+
+    /// Fades out the run's sound (a plot's plays on to its end).
     pub fn stop(&mut self) {
         for v in &mut self.voices {
             v.towards = 0.0;
@@ -183,7 +215,7 @@ impl Player {
         };
     }
 
-    /// Whether anything is heard or fading.
+    /// Whether the run's sound is heard or fading.
     pub fn playing(&self) -> bool {
         !self.voices.is_empty()
     }
@@ -193,17 +225,45 @@ impl Player {
         self.voices.last().filter(|v| v.towards > 0.0).map(|v| v.at)
     }
 
-    /// Fills `out` (mono) with what plays: the device's callback.
+    /// Fills `out` (mono) with what plays: the device's callback. A plot's stereo sound is
+    /// mixed down.
     pub fn fill(&mut self, out: &mut [f32]) {
-        for o in out.iter_mut() {
+        self.fill_frames(out, 1);
+    }
+
+    /// Fills `out`, frames of `channels` interleaved samples, with what plays: the run's
+    /// sound in every channel, a plot's left and right in the first two (mixed down on a
+    /// mono output).
+    pub fn fill_frames(&mut self, out: &mut [f32], channels: usize) {
+        let channels = channels.max(1);
+        for frame in out.chunks_mut(channels) {
             let mut s = 0.0;
             for v in &mut self.voices {
                 s += v.next().unwrap_or(0.0);
             }
-            *o = s * self.volume;
+            let (l, r) = match &mut self.plot {
+                Some(p) if p.at < p.left.len() => {
+                    let lr = (p.left[p.at], p.right[p.at]);
+                    p.at += 1;
+                    lr
+                }
+                _ => (0.0, 0.0),
+            };
+            match frame {
+                [only] => *only = (s + 0.5 * (l + r)) * self.volume,
+                [first, second, rest @ ..] => {
+                    *first = (s + l) * self.volume;
+                    *second = (s + r) * self.volume;
+                    rest.fill(s * self.volume);
+                }
+                [] => {}
+            }
         }
-        // A voice that ended or faded out is done.
+        // A voice that ended or faded out is done, and so is a plot played to its end.
         self.voices
             .retain(|v| !v.silent() && (v.loop_from.is_some() || v.at < v.samples.len()));
+        if self.plot.as_ref().is_some_and(|p| p.at >= p.left.len()) {
+            self.plot = None;
+        }
     }
 }

@@ -9,7 +9,7 @@
 
 use std::io::{Seek, Write};
 
-use hydroservo_sim::{Mode, Trajectory};
+use hydroservo_sim::{Mode, Sample, Trajectory};
 use serde::{Deserialize, Serialize};
 
 use super::{SoundError, check_rate_and_volume, write_wav};
@@ -128,7 +128,39 @@ pub enum TimePlot {
 }
 
 impl TimePlot {
-    fn of(self, s: &hydroservo_sim::Sample) -> f64 {
+    /// Every time plot, in the order the time view shows them.
+    pub const ALL: [Self; 4] = [Self::X, Self::V, Self::A, Self::Xk];
+
+    /// The plot's name: `x(t)`, `y(t)` (ẋ), `z(t)` (ẍ), `x_k(t)`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::X => "x(t)",
+            Self::V => "y(t)",
+            Self::A => "z(t)",
+            Self::Xk => "x_k(t)",
+        }
+    }
+
+    /// Its name in a link or a report: `x`, `v`, `a`, `xk`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::X => "x",
+            Self::V => "v",
+            Self::A => "a",
+            Self::Xk => "xk",
+        }
+    }
+
+    /// The factor from SI and the unit its values are said in (µm, mm/s, m/s²).
+    pub fn unit(self) -> (f64, &'static str) {
+        match self {
+            Self::X | Self::Xk => (1e6, "µm"),
+            Self::V => (1e3, "mm/s"),
+            Self::A => (1.0, "m/s²"),
+        }
+    }
+
+    fn of(self, s: &Sample) -> f64 {
         match self {
             Self::X => s.x,
             Self::V => s.v,
@@ -145,14 +177,70 @@ pub fn run_plot(
     curve: TimePlot,
     options: &PlotSoundOptions,
 ) -> Result<PlotSound, SoundError> {
-    let values: Vec<f64> = run.samples.iter().map(|s| curve.of(s)).collect();
-    let fastest = run.samples.iter().fold(0.0_f64, |m, s| m.max(s.v.abs()));
-    let resting: Vec<bool> = run
-        .samples
+    samples_plot(&run.samples, curve, options)
+}
+
+/// [`run_plot`] of a run's samples (the run shown, as far as it has gone).
+pub fn samples_plot(
+    samples: &[Sample],
+    curve: TimePlot,
+    options: &PlotSoundOptions,
+) -> Result<PlotSound, SoundError> {
+    let values: Vec<f64> = samples.iter().map(|s| curve.of(s)).collect();
+    let fastest = samples.iter().fold(0.0_f64, |m, s| m.max(s.v.abs()));
+    let resting: Vec<bool> = samples
         .iter()
         .map(|s| s.mode == Mode::Gap && s.v.abs() <= REST_SPEED * fastest)
         .collect();
     series(&values, &resting, options)
+}
+
+/// Where a series reverses: the indices at which its slope changes sign (flat stretches
+/// skipped), one tick each.
+fn reversals(values: &[f64]) -> impl Iterator<Item = usize> + '_ {
+    let mut slope = 0.0_f64;
+    (1..values.len()).filter_map(move |i| {
+        let d = values[i] - values[i - 1];
+        if d == 0.0 {
+            return None;
+        }
+        let turned = slope != 0.0 && d.signum() != slope;
+        slope = d.signum();
+        turned.then_some(i - 1)
+    })
+}
+
+/// What playing a time plot will let a listener hear, in words (the plot's description
+/// says it): the pitch range and the values at its ends, the reversals' ticks, the
+/// silences, the pan. One pass over the samples, no sound made. `None` for fewer than two
+/// samples or a non-finite value.
+pub fn plot_words(
+    samples: &[Sample],
+    curve: TimePlot,
+    options: &PlotSoundOptions,
+) -> Option<String> {
+    let values: Vec<f64> = samples.iter().map(|s| curve.of(s)).collect();
+    if values.len() < 2 || values.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let (scale, unit) = curve.unit();
+    Some(format!(
+        "Listening plays {} as pitch over {:.0} s: {:.0} Hz at its lowest ({:.3} {unit}) up \
+         to {:.0} Hz at its highest ({:.3} {unit}); a tick at each of its {} reversals; \
+         silent while x rests inside the play; from the left to the right with time.",
+        curve.name(),
+        options.seconds,
+        options.low,
+        lo * scale,
+        options.high,
+        hi * scale,
+        reversals(&values).count(),
+    ))
 }
 
 /// A series as sound. `resting` (empty, or one per value) marks the values played as
@@ -199,18 +287,9 @@ pub fn series(
         let u = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
         options.low * (octaves * u).exp2()
     };
-    // Reversals: where the series' slope changes sign (flat stretches skipped).
-    let mut ticks = Vec::new();
-    let mut slope = 0.0_f64;
-    for i in 1..values.len() {
-        let d = values[i] - values[i - 1];
-        if d != 0.0 {
-            if slope != 0.0 && d.signum() != slope {
-                ticks.push((i - 1) as f64 / last * options.seconds);
-            }
-            slope = d.signum();
-        }
-    }
+    let ticks: Vec<f64> = reversals(values)
+        .map(|i| i as f64 / last * options.seconds)
+        .collect();
     let mut left = Vec::with_capacity(n);
     let mut right = Vec::with_capacity(n);
     let mut pitch = Vec::with_capacity(n);

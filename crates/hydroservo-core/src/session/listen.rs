@@ -235,8 +235,9 @@ pub struct AudioReport {
 /// A time plot listened to (Listen to a plot): what its sound maps, for the test hook.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlotHeard {
-    /// Which plot: `x`, `v`, `a` or `xk` ([`TimePlot::key`]), or `return_map` (the
-    /// return map's sequence of amplitudes).
+    /// Which plot: `x`, `v`, `a` or `xk`
+    /// ([`TimePlot::key`](crate::sound::plot::TimePlot::key)), or `return_map` (the return
+    /// map's sequence of amplitudes).
     pub plot: &'static str,
     /// The sound's length (s).
     pub seconds: f64,

@@ -191,7 +191,13 @@ pub fn time_view(ui: &mut Ui, session: &mut Session, cache: &mut PlotCache, note
                 export::request_png(ui.ctx(), area, "time-plots.png".to_owned(), note.clone());
             }
             super::data_table::button(ui);
-            ui.separator();
+            // Beside the 3D view (half the width) the Listen group takes a line of its own
+            // rather than breaking in two.
+            if area.width() < LISTEN_ON_ITS_OWN_LINE {
+                ui.end_row();
+            } else {
+                ui.separator();
+            }
             ui.label("Listen:");
             for curve in [TimePlot::X, TimePlot::V, TimePlot::A] {
                 listen_button(ui, curve);
@@ -482,6 +488,10 @@ fn described_and_heard(response: &egui::Response, name: &str, words: &str, curve
     super::a11y::describe_image(response, name, words);
     listen_menu(response, curve);
 }
+
+/// Narrower than this (points), the time view puts its Listen buttons on a line of their
+/// own.
+const LISTEN_ON_ITS_OWN_LINE: f32 = 640.0;
 
 /// The button that plays `curve`'s plot as pitch (Listen to a plot): reached by Tab like
 /// every control, pressed by the pointer, the keyboard or a screen reader.

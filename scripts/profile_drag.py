@@ -16,6 +16,7 @@ DIST, DURATION = sys.argv[1], (sys.argv[2] if len(sys.argv) > 2 else "2")
 sys.argv = [sys.argv[0], DIST, "-"]  # test_page reads DIST from its arguments
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "e2e"))
 import test_page as T  # noqa: E402
+from cpu_profile import tally  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
 # The app's functions whose inclusive time is printed (a part of the name).
@@ -53,19 +54,7 @@ def main():
         browser.close()
     server.stop()
     print(f"{DURATION} s run: frame ms {r2['frame_ms']}, the app's part {r2['app_ms']}")
-    nodes = {n["id"]: n for n in prof["nodes"]}
-    parent = {c: n["id"] for n in prof["nodes"] for c in n.get("children", [])}
-    own, incl = collections.Counter(), collections.Counter()
-    for sid, dt in zip(prof["samples"], prof["timeDeltas"]):
-        cf = nodes[sid]["callFrame"]
-        own[cf["functionName"] or cf["url"][-30:] or "(anonymous)"] += dt
-        seen, x = set(), sid
-        while x is not None:
-            name = nodes[x]["callFrame"]["functionName"]
-            if name not in seen:
-                incl[name] += dt
-                seen.add(name)
-            x = parent.get(x)
+    own, incl, _ = tally(prof)
     js = incl.get("js-to-wasm::", 0) or 1
     print("\nOwn time (% of the time in wasm):")
     for name, t in own.most_common(40):

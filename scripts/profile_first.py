@@ -6,7 +6,6 @@ Run by `FIRST=1 scripts/profile-web.sh`, on a build that keeps the wasm's functi
     python scripts/profile_first.py DIST
 """
 
-import collections
 import json
 import os
 import sys
@@ -16,6 +15,7 @@ DIST = sys.argv[1]
 sys.argv = [sys.argv[0], DIST, "-"]  # test_page reads DIST from its arguments
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "e2e"))
 import test_page as T  # noqa: E402
+from cpu_profile import tally  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
 
@@ -38,21 +38,7 @@ def main():
         browser.close()
     server.stop()
     print(f"first frame laid out {r['first_frame_ms']:.0f} ms, painted {r['first_paint_ms']:.0f} ms")
-    nodes = {n["id"]: n for n in prof["nodes"]}
-    parent = {c: n["id"] for n in prof["nodes"] for c in n.get("children", [])}
-    own, incl = collections.Counter(), collections.Counter()
-    total = 0
-    for sid, dt in zip(prof["samples"], prof["timeDeltas"]):
-        total += dt
-        cf = nodes[sid]["callFrame"]
-        own[cf["functionName"] or cf["url"][-30:] or "(anonymous)"] += dt
-        seen, x = set(), sid
-        while x is not None:
-            name = nodes[x]["callFrame"]["functionName"]
-            if name not in seen:
-                incl[name] += dt
-                seen.add(name)
-            x = parent.get(x)
+    own, incl, total = tally(prof)
     print(f"\nprofiled {total / 1e3:.0f} ms; own time (ms):")
     for name, t in own.most_common(45):
         print(f"  {t / 1e3:7.1f}  {name[:120]}")

@@ -55,7 +55,8 @@ def main():
     server.stop()
     print(f"{DURATION} s run: frame ms {r2['frame_ms']}, the app's part {r2['app_ms']}")
     own, incl, _ = tally(prof)
-    js = incl.get("js-to-wasm::", 0) or 1
+    # The entry into wasm: "js-to-wasm::…" in older Chromium, "js-to-wasm" in 156.
+    js = max((t for n, t in incl.items() if n.startswith("js-to-wasm")), default=0) or 1
     print("\nOwn time (% of the time in wasm):")
     for name, t in own.most_common(40):
         if name not in ("(program)", "(idle)", "(root)"):

@@ -45,6 +45,19 @@ fn hunting() -> (Plant, Scenario) {
     (plant, Scenario::new(plant, 10e-6, 50e-6))
 }
 
+/// 30 ms of [`hunting`], sampled every 10 µs: the run the plot tests play.
+fn hunting_run() -> hydroservo_sim::Trajectory {
+    simulate(
+        &hunting().1,
+        &SimOptions {
+            duration: 0.03,
+            sample_interval: 1e-5,
+            ..SimOptions::default()
+        },
+    )
+    .expect("the run")
+}
+
 /// Contract: the sound of a second-order limit cycle has its spectral peak at 1/period of
 /// `limit_cycle` within 0.5 %, at real time and slowed four times (the pitch divided by
 /// four); its level is the headroom's.
@@ -274,16 +287,7 @@ fn bad_options_are_refused_and_the_wav_holds_the_sound() {
 /// reversal, is silent where the series rests, and pans from left to right.
 #[test]
 fn a_plot_is_heard_from_the_low_end_to_the_high_end() {
-    let (_, scenario) = hunting();
-    let run = simulate(
-        &scenario,
-        &SimOptions {
-            duration: 0.03,
-            sample_interval: 1e-5,
-            ..SimOptions::default()
-        },
-    )
-    .expect("the run");
+    let run = hunting_run();
     assert_eq!(run.stop, StopReason::Completed);
     let options = PlotSoundOptions::default();
     let p = plot::run_plot(&run, TimePlot::X, &options).expect("the plot's sound");
@@ -513,16 +517,7 @@ fn the_player_loops_the_same_samples_the_page_loops() {
 #[test]
 fn the_player_plays_a_plot_in_stereo_and_its_words_match_the_sound() {
     use hydroservo_core::sound::player::Player;
-    let (_, scenario) = hunting();
-    let run = simulate(
-        &scenario,
-        &SimOptions {
-            duration: 0.03,
-            sample_interval: 1e-5,
-            ..SimOptions::default()
-        },
-    )
-    .expect("the run");
+    let run = hunting_run();
     let options = PlotSoundOptions {
         seconds: 0.5,
         ..PlotSoundOptions::default()

@@ -86,12 +86,7 @@ fn the_projector_shows_the_sound_large() {
 /// description says what the sound will show.
 #[test]
 fn each_time_plot_is_heard_from_its_button_or_says_why_not() {
-    let mut h = harness();
-    let s = h.state_mut().session_mut();
-    let mut prefs = *s.view().prefs();
-    prefs.mode = hydroservo::session::ViewMode::Instant;
-    s.set_prefs(prefs);
-    h.run_steps(4);
+    let mut h = instant_harness();
     let described = h.state_mut().session_mut().bench_mut().described().clone();
     assert!(
         described
@@ -101,22 +96,8 @@ fn each_time_plot_is_heard_from_its_button_or_says_why_not() {
         described.x
     );
     for (name, key) in [("x(t)", "x"), ("y(t)", "v"), ("z(t)", "a")] {
-        h.get_by_label(&format!("Listen to {name}")).click();
-        h.run_steps(2);
-        let a = audio(&mut h);
-        if let Some(p) = &a.plot {
-            assert_eq!(p.plot, key, "{a:?}");
-            assert!((p.seconds - 4.0).abs() < 1e-3, "{p:?}");
-            // The run's extremes are sampled: the sound spans the whole range.
-            assert!((p.pitch_range.0 / p.low - 1.0).abs() < 5e-3, "{p:?}");
-            assert!((p.pitch_range.1 / p.high - 1.0).abs() < 5e-3, "{p:?}");
+        if let Some(p) = heard_or_refused(&mut h, &format!("Listen to {name}"), key) {
             assert!(p.ticks >= 10, "a limit cycle reverses often: {p:?}");
-        } else {
-            let why = a
-                .context
-                .strip_prefix("unavailable: ")
-                .unwrap_or_else(|| panic!("neither heard nor refused: {a:?}"));
-            h.get_by_label(&format!("No sound for the plot: {why}"));
         }
     }
 }
@@ -125,28 +106,46 @@ fn each_time_plot_is_heard_from_its_button_or_says_why_not() {
 /// (one tick per turn of the sequence), or the bar says why not.
 #[test]
 fn the_return_map_is_heard_from_its_button_or_says_why_not() {
+    let mut h = instant_harness();
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Motion")
+        .click();
+    h.run_steps(4);
+    heard_or_refused(&mut h, "Listen to the return map", "return_map");
+}
+
+/// The harness in the instant view (the whole run shown at once).
+fn instant_harness() -> Harness<'static, App> {
     let mut h = harness();
     let s = h.state_mut().session_mut();
     let mut prefs = *s.view().prefs();
     prefs.mode = hydroservo::session::ViewMode::Instant;
     s.set_prefs(prefs);
     h.run_steps(4);
-    h.get_by_role_and_label(egui::accesskit::Role::Button, "Motion")
-        .click();
-    h.run_steps(4);
-    h.get_by_label("Listen to the return map").click();
+    h
+}
+
+/// Presses the plot's Listen button `label`: with an output, the plot `key` is heard for
+/// 4 s over the whole pitch range (the run's extremes are sampled) and returned; without
+/// one, the bar says why in words and `None` is returned.
+fn heard_or_refused(
+    h: &mut Harness<'static, App>,
+    label: &str,
+    key: &str,
+) -> Option<hydroservo::session::listen::PlotHeard> {
+    h.get_by_label(label).click();
     h.run_steps(2);
-    let a = audio(&mut h);
-    if let Some(p) = &a.plot {
-        assert_eq!(p.plot, "return_map", "{a:?}");
+    let a = audio(h);
+    if let Some(p) = a.plot {
+        assert_eq!(p.plot, key, "{p:?}");
         assert!((p.seconds - 4.0).abs() < 1e-3, "{p:?}");
         assert!((p.pitch_range.0 / p.low - 1.0).abs() < 5e-3, "{p:?}");
         assert!((p.pitch_range.1 / p.high - 1.0).abs() < 5e-3, "{p:?}");
-    } else {
-        let why = a
-            .context
-            .strip_prefix("unavailable: ")
-            .unwrap_or_else(|| panic!("neither heard nor refused: {a:?}"));
-        h.get_by_label(&format!("No sound for the plot: {why}"));
+        return Some(p);
     }
+    let why = a
+        .context
+        .strip_prefix("unavailable: ")
+        .unwrap_or_else(|| panic!("neither heard nor refused: {a:?}"));
+    h.get_by_label(&format!("No sound for the plot: {why}"));
+    None
 }

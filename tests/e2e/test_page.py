@@ -833,6 +833,16 @@ def listen_in_the_page(browser, server):
               f"context {a['context']}")
 
 
+def tab_until_focused(page, target, limit):
+    """Presses Tab until `target` (a locator) has the focus, at most `limit` times;
+    returns how many presses it took."""
+    presses = 0
+    while presses < limit and not target.evaluate("e => e === document.activeElement"):
+        page.keyboard.press("Tab")
+        presses += 1
+    return presses
+
+
 @test("every_time_plot_is_heard_from_the_keyboard")
 def plots_heard_by_keyboard(browser, server):
     """Issue 40 (Listen to a plot): Tab reaches each time plot's Listen button and Enter
@@ -851,9 +861,7 @@ def plots_heard_by_keyboard(browser, server):
         heard = []
         for name, key in [("x(t)", "x"), ("y(t)", "v"), ("z(t)", "a")]:
             button = layer.get_by_role("button", name=f"Listen to {name}")
-            while presses < 150 and not button.evaluate("e => e === document.activeElement"):
-                p.page.keyboard.press("Tab")
-                presses += 1
+            presses += tab_until_focused(p.page, button, 150 - presses)
             check(button.evaluate("e => e === document.activeElement"),
                   f"Listen to {name} not reached in {presses} presses of Tab")
             p.page.keyboard.press("Enter")
@@ -1414,10 +1422,7 @@ def keyboard_alone_reaches_and_changes_v(browser, server):
     with Page(browser, server.url()) as p:
         r0 = p.started()
         v = p.page.get_by_role("slider", name="Air volume ratio v (%)")
-        presses = 0
-        while presses < 80 and not v.evaluate("e => e === document.activeElement"):
-            p.page.keyboard.press("Tab")
-            presses += 1
+        presses = tab_until_focused(p.page, v, 80)
         check(v.evaluate("e => e === document.activeElement"),
               f"the v slider not reached in {presses} presses of Tab")
         p.page.keyboard.press("ArrowRight")

@@ -197,10 +197,11 @@ pub fn samples_plot(
 
 /// Where a series reverses: the indices at which its slope changes sign (flat stretches
 /// skipped), one tick each.
-fn reversals(values: &[f64]) -> impl Iterator<Item = usize> + '_ {
+fn reversals(values: impl IntoIterator<Item = f64>) -> impl Iterator<Item = usize> {
     let mut slope = 0.0_f64;
-    (1..values.len()).filter_map(move |i| {
-        let d = values[i] - values[i - 1];
+    let mut last = None;
+    values.into_iter().enumerate().filter_map(move |(i, v)| {
+        let d = v - last.replace(v)?;
         if d == 0.0 {
             return None;
         }
@@ -219,15 +220,14 @@ pub fn plot_words(
     curve: TimePlot,
     options: &PlotSoundOptions,
 ) -> Option<String> {
-    let values: Vec<f64> = samples.iter().map(|s| curve.of(s)).collect();
-    if values.len() < 2 || values.iter().any(|v| !v.is_finite()) {
+    // The description is made again each frame while a run grows: no copy of the series.
+    let values = || samples.iter().map(|s| curve.of(s));
+    if samples.len() < 2 || values().any(|v| !v.is_finite()) {
         return None;
     }
-    let (lo, hi) = values
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
+    let (lo, hi) = values().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     let (scale, unit) = curve.unit();
     Some(format!(
         "Listening plays {} as pitch over {:.0} s: {:.0} Hz at its lowest ({:.3} {unit}) up \
@@ -239,7 +239,7 @@ pub fn plot_words(
         lo * scale,
         options.high,
         hi * scale,
-        reversals(&values).count(),
+        reversals(values()).count(),
     ))
 }
 
@@ -287,7 +287,7 @@ pub fn series(
         let u = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
         options.low * (octaves * u).exp2()
     };
-    let ticks: Vec<f64> = reversals(values)
+    let ticks: Vec<f64> = reversals(values.iter().copied())
         .map(|i| i as f64 / last * options.seconds)
         .collect();
     let mut left = Vec::with_capacity(n);
